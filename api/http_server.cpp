@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -75,14 +76,27 @@ const Route kRoutes[] = {
 
 #undef NAME
 
+// The route a worker thread is answering, and when it started, for the metrics and the log
+// line. httplib runs pre-routing, the handler and the logger of one request on one thread.
+struct RequestTrace {
+  const char* route = nullptr;
+  std::chrono::steady_clock::time_point start{};
+  double seconds = 0.0;  // set when the response is complete, for the log line
+  std::string error;     // the message of an error response, for the log line
+};
+thread_local RequestTrace trace;
+
 // The /v1 shape everywhere, except on the paths of a protocol that defines its own.
 void send_error(httplib::Response& response, ErrorCode code, const std::string& message,
-                const httplib::Request& request) {
+                const httplib::Request& request, int retry_after_seconds = 0) {
   response.status = http_status(code);
   if (code == ErrorCode::kUnauthorized) {
     response.set_header("WWW-Authenticate", "Bearer realm=\"grasp-server\"");
   }
-  if (code == ErrorCode::kUnavailable) response.set_header("Retry-After", "1");
+  if (code == ErrorCode::kUnavailable) {
+    response.set_header("Retry-After", std::to_string(std::max(1, retry_after_seconds)));
+  }
+  trace.error = message;
   const std::string body =
       is_oip_path(request.path) ? oip_error_body(message) : error_body(code, message);
   response.set_content(body, "application/json");
@@ -103,15 +117,6 @@ void authorize(Access access, const ServerOptions& options, const httplib::Reque
               "this read needs the header \"Authorization: Bearer <key>\" with the --read-key "
               "or the --api-key");
 }
-
-// The route a worker thread is answering, and when it started, for the metrics and the log
-// line. httplib runs pre-routing, the handler and the logger of one request on one thread.
-struct RequestTrace {
-  const char* route = nullptr;
-  std::chrono::steady_clock::time_point start{};
-  double seconds = 0.0;  // set when the response is complete, for the log line
-};
-thread_local RequestTrace trace;
 
 // More parts than any form of ours needs (kMaxBatch images plus a few fields).
 constexpr std::size_t kMaxMultipartParts = 64;
@@ -201,7 +206,7 @@ void HttpServer::register_routes() {
     try {
       std::rethrow_exception(exception);
     } catch (const Error& e) {
-      send_error(response, e.code(), e.what(), request);
+      send_error(response, e.code(), e.what(), request, e.retry_after_seconds());
     } catch (const nlohmann::json::exception& e) {
       // A field of the wrong type, met while a handler decodes the body.
       send_error(response, ErrorCode::kInvalidInput, std::string("bad JSON field: ") + e.what(),
@@ -228,7 +233,7 @@ void HttpServer::register_routes() {
   server_->set_error_handler(fill_in_error);
   server_->set_pre_routing_handler(
       [this](const httplib::Request& request, httplib::Response& response) {
-        trace = {nullptr, std::chrono::steady_clock::now()};
+        trace = {nullptr, std::chrono::steady_clock::now(), 0.0, {}};
         const std::string client_id = request.get_header_value("X-Request-Id");
         response.set_header("X-Request-Id",
                             is_sane_request_id(client_id) ? client_id : new_request_id());
@@ -269,23 +274,32 @@ void HttpServer::register_routes() {
             : 0.0;
     const char* route = trace.route ? trace.route : routed ? "unmatched" : "unrouted";
     metrics_.record_request(request.method, route, response.status, seconds);
-    trace = {nullptr, {}, seconds};
+    trace.route = nullptr;
+    trace.start = {};
+    trace.seconds = seconds;
   });
   server_->set_logger([](const httplib::Request& request, const httplib::Response& response) {
-    log_event(response.status >= 500 ? "error" : "info",
-              request.method + " " + request.path + " " + std::to_string(response.status) +
-                  " id=" + response.get_header_value("X-Request-Id") +
-                  " ms=" + std::to_string(static_cast<long long>(trace.seconds * 1000.0)));
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.1f", trace.seconds * 1000.0);
+    std::vector<LogField> fields = {{"id", response.get_header_value("X-Request-Id")},
+                                    {"method", request.method},
+                                    {"path", request.path},
+                                    {"status", std::to_string(response.status), true},
+                                    {"ms", ms, true}};
+    if (!trace.error.empty()) fields.push_back({"error", trace.error});
+    log_event(response.status >= 500 ? "error" : "info", "request", fields);
     trace.seconds = 0.0;
+    trace.error.clear();
   });
   server_->set_payload_max_length(options_.max_body_bytes);
   server_->set_tcp_nodelay(true);
   server_->set_read_timeout(30);
   server_->set_write_timeout(30);
-  // httplib holds a worker for each open keep-alive connection, and a browser opens six, so the
-  // HTTP pool is larger than the number of network copies (which bounds concurrent inference),
-  // and idle connections are let go after two seconds.
-  const std::size_t workers = std::max<std::size_t>(16, 4 * options_.threads);
+  // httplib holds a thread for each open keep-alive connection, and a browser opens six. The
+  // inference workers bound the networks; the HTTP pool is larger than workers plus queue, so
+  // every recognition that could be queued reaches the queue (and is answered 503 past it)
+  // while cheap requests still find a thread. Idle connections are let go after two seconds.
+  const std::size_t workers = options_.threads + options_.queue + 16;
   server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
   server_->set_keep_alive_timeout(2);
   // Our own file handler, not set_mount_point (whose stat() follows symlinks out of the
@@ -336,6 +350,7 @@ Metrics::Gauges HttpServer::gauges() const {
   out.model_load_seconds = model_load_seconds_;
   out.ready = readiness().first == Readiness::kReady && !draining_;
   out.draining = draining_;
+  out.workers = services_.recognition.worker_stats();
   return out;
 }
 bool HttpServer::is_running() const { return server_->is_running(); }

@@ -35,8 +35,9 @@ struct ServerOptions {
   std::string read_key;  // when set, reads need it or the api_key; /health stays open
   std::vector<std::string> cors_origins;  // origins answered with CORS headers; empty: no CORS
   std::size_t max_body_bytes = 32u << 20;
-  std::string static_dir;  // served at /; empty to serve nothing
-  std::size_t threads = 4;
+  std::string static_dir;    // served at /; empty to serve nothing
+  std::size_t threads = 2;   // inference workers
+  std::size_t queue = 32;    // images that may wait for them
   bool keep_images = false;  // store annotated images, not only their hashes
   LabelStudioOptions label_studio;
 };

@@ -98,6 +98,26 @@ std::string Metrics::render(const Gauges& gauges) const {
       << "# HELP grasp_draining 1 after SIGTERM, while in-flight requests finish.\n"
       << "# TYPE grasp_draining gauge\n"
       << "grasp_draining " << (gauges.draining ? 1 : 0) << "\n";
+  const InferenceQueue::Stats& w = gauges.workers;
+  out << "# HELP grasp_inference_workers Threads running the networks (--threads).\n"
+      << "# TYPE grasp_inference_workers gauge\n"
+      << "grasp_inference_workers " << w.workers << "\n"
+      << "# HELP grasp_inference_workers_busy Workers running a network now.\n"
+      << "# TYPE grasp_inference_workers_busy gauge\n"
+      << "grasp_inference_workers_busy " << w.running << "\n"
+      << "# HELP grasp_inference_queue_depth Images waiting for a worker.\n"
+      << "# TYPE grasp_inference_queue_depth gauge\n"
+      << "grasp_inference_queue_depth " << w.waiting << "\n"
+      << "# HELP grasp_inference_queue_capacity Images that may wait (--queue).\n"
+      << "# TYPE grasp_inference_queue_capacity gauge\n"
+      << "grasp_inference_queue_capacity " << w.capacity << "\n"
+      << "# HELP grasp_inference_rejected_total Images refused with 503 because the queue was "
+         "full.\n"
+      << "# TYPE grasp_inference_rejected_total counter\n"
+      << "grasp_inference_rejected_total " << w.rejected << "\n"
+      << "# HELP grasp_inference_completed_total Images the workers have run.\n"
+      << "# TYPE grasp_inference_completed_total counter\n"
+      << "grasp_inference_completed_total " << w.completed << "\n";
   return out.str();
 }
 

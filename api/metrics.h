@@ -8,6 +8,8 @@
 #include <string>
 #include <tuple>
 
+#include "inference_queue.h"
+
 namespace grasp::api {
 
 // Counters and histograms for GET /metrics, rendered in the Prometheus text format (0.0.4).
@@ -34,6 +36,7 @@ class Metrics {
     double model_load_seconds = 0.0;  // 0 until a model is loaded
     bool ready = false;
     bool draining = false;
+    InferenceQueue::Stats workers;  // all zero when networks run on the callers' threads
   };
   std::string render(const Gauges& gauges) const;
 

@@ -76,15 +76,14 @@ void oip_model_ready(Context& context, const httplib::Request& request,
 void oip_infer(Context& context, const httplib::Request& request, httplib::Response& response) {
   const auto model = model_named(context, request.matches[1]);
   const OipInferRequest decoded = decode_oip_infer(request.body, header_length(request), kMaxBatch);
-  std::vector<Recognition> results;
+  std::vector<RecognitionRequest> requests(decoded.images.size());
   for (std::size_t i = 0; i < decoded.images.size(); ++i) {
-    RecognitionRequest one;
-    one.image = decoded.images[i];
+    requests[i].image = decoded.images[i];
     if (!decoded.objects.empty()) {
-      one.object = decoded.objects.size() == 1 ? decoded.objects[0] : decoded.objects[i];
+      requests[i].object = decoded.objects.size() == 1 ? decoded.objects[0] : decoded.objects[i];
     }
-    results.push_back(context.recognition.recognize(one));
   }
+  const std::vector<Recognition> results = context.recognition.recognize_all(requests);
   // Labels come from the model the answer used, which may have been swapped since model_named.
   const OipBody body = encode_oip_infer(results.front().model->info(), decoded, results);
   response.status = 200;

@@ -8,8 +8,7 @@ void post_recognize(Context& context, const httplib::Request& request,
                     httplib::Response& response) {
   const DecodedRecognize decoded = decode_recognize(request);
   Json results = Json::array();
-  for (const auto& one : decoded.requests) {
-    const Recognition recognition = context.recognition.recognize(one);
+  for (const Recognition& recognition : context.recognition.recognize_all(decoded.requests)) {
     for (const auto& [stage, ms] : recognition.timings)
       context.metrics.record_stage(stage, ms / 1e3);
     results.push_back(encode_recognition(recognition));

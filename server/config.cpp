@@ -1,8 +1,10 @@
 #include "config.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
+#include <thread>
 
 #include "error.h"
 
@@ -48,6 +50,12 @@ bool set_option(Config& c, const std::string& name, const std::string& value) {
     c.models = value;
   } else if (name == "threads") {
     c.threads = to_count(flag, value, 1, 256);
+  } else if (name == "queue") {
+    c.queue = to_count(flag, value, 0, 4096);
+  } else if (name == "log-format") {
+    if (value != "text" && value != "json")
+      bad(flag + " must be text or json, not '" + value + "'");
+    c.log_format = value;
   } else if (name == "max-body-mb") {
     c.max_body_mb = to_count(flag, value, 1, 4096);
   } else if (name == "max-image-pixels") {
@@ -93,6 +101,8 @@ const char* const kEnvironmentFlags[] = {"host",
                                          "db",
                                          "models",
                                          "threads",
+                                         "queue",
+                                         "log-format",
                                          "max-body-mb",
                                          "static",
                                          "api-key",
@@ -169,6 +179,7 @@ Config parse_config(const std::vector<std::string>& args,
     bad("--read-key needs --api-key too: with reads closed, writes must not stay open");
   }
   if (cmd == "serve" && !c.files.empty()) bad("unexpected argument '" + c.files[0] + "'");
+  if (c.threads == 0) c.threads = std::max(1u, std::thread::hardware_concurrency());
   return c;
 }
 
@@ -193,7 +204,11 @@ flags (each also read from the environment variable shown):
                                                   seeded when new       [data/affordances.db]
   --models DIR            GRASP_MODELS            model directory with model.json
                                                   [build/models/default]
-  --threads N             GRASP_THREADS           concurrent inferences (network copies) [4]
+  --threads N             GRASP_THREADS           inference workers, each with its own copy of
+                                                  the networks [the number of cores]
+  --queue N               GRASP_QUEUE             images that may wait for a worker; past that,
+                                                  503 with Retry-After [32]
+  --log-format F          GRASP_LOG_FORMAT        text, or json (one object per line) [text]
   --max-body-mb N         GRASP_MAX_BODY_MB       largest request body in MiB [32]
   --max-image-pixels N    GRASP_MAX_IMAGE_PIXELS  largest image, width x height [40000000]
   --static DIR            GRASP_STATIC            web page folder served at / [static]

@@ -109,15 +109,20 @@ int serve(const Config& config) {
   options.max_body_bytes = config.max_body_mb << 20;
   options.static_dir = std::filesystem::is_directory(config.static_dir) ? config.static_dir : "";
   options.threads = config.threads;
+  options.queue = config.queue;
   options.keep_images = config.keep_images;
   options.label_studio = {config.label_studio_url, config.label_studio_token,
                           config.label_studio_object_field, config.label_studio_basic_auth};
+  InferenceQueue workers(config.threads, config.queue);
+  components.recognition.set_workers(&workers);
   api::HttpServer server({components.recognition, components.affordances, components.annotations,
                           components.training, components.priors},
                          options);
   const int port = server.bind(config.host, config.port);
-  log_event("info", "listening on http://" + config.host + ":" + std::to_string(port) +
-                        " (database " + config.db + ")");
+  log_event("info", "listening on http://" + config.host + ":" + std::to_string(port),
+            {{"db", config.db},
+             {"threads", std::to_string(config.threads), true},
+             {"queue", std::to_string(config.queue), true}});
   std::atomic<bool> listen_returned{false};
   std::thread listener([&server, &listen_returned] {
     server.listen();
@@ -145,8 +150,10 @@ int serve(const Config& config) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
     server.set_readiness(api::Readiness::kReady, "");
     const ModelInfo& info = components.recognition.model()->info();
-    log_event("info",
-              "serving model '" + info.name + "' (" + info.kind + ") from " + config.models);
+    log_event("info", "serving model '" + info.name + "'",
+              {{"kind", info.kind},
+               {"models", config.models},
+               {"fingerprint", components.recognition.model()->fingerprint()}});
   } catch (const Error& e) {
     log_event("error", std::string("cannot load the model: ") + e.what());
     server.set_readiness(api::Readiness::kFailed, e.what());
@@ -244,6 +251,7 @@ int export_csv(const Config& config) {
 
 int run(const std::vector<std::string>& args) {
   const Config config = parse_config(args, [](const char* name) { return std::getenv(name); });
+  set_log_format(config.log_format == "json" ? LogFormat::kJson : LogFormat::kText);
   if (config.command == "help") {
     std::cout << usage();
     return 0;

@@ -51,6 +51,8 @@ grasp_test(core_tests
     core/config_test.cpp
     core/fusion_test.cpp
     core/grasp_taxonomy_test.cpp
+    core/inference_queue_test.cpp
+    core/log_test.cpp
     core/recognition_service_test.cpp
     core/roi_test.cpp
   LIBS grasp_core grasp_config)
@@ -94,6 +96,10 @@ add_test(NAME e2e.server_binary
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/server_binary_test.sh $<TARGET_FILE:grasp-server>
           ${GRASP_TEST_MODELS}/colour)
 set_tests_properties(e2e.server_binary PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+add_test(NAME e2e.json_logs
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/json_logs_test.sh $<TARGET_FILE:grasp-server>
+          ${GRASP_TEST_MODELS}/colour)
+set_tests_properties(e2e.json_logs PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hands/CMakeLists.txt)
   add_subdirectory(hands)

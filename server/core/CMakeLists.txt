@@ -10,6 +10,7 @@ add_library(grasp_core STATIC
   evaluation.cpp
   fusion.cpp
   grasp_taxonomy.cpp
+  inference_queue.cpp
   learned_head.cpp
   log.cpp
   object_name_resolver.cpp

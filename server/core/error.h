@@ -22,10 +22,16 @@ enum class ErrorCode {
 class Error : public std::runtime_error {
  public:
   Error(ErrorCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  // An unavailable error that knows when trying again is worthwhile (Retry-After).
+  Error(ErrorCode code, const std::string& message, int retry_after_seconds)
+      : std::runtime_error(message), code_(code), retry_after_seconds_(retry_after_seconds) {}
   ErrorCode code() const { return code_; }
+  // 0 when the error has no opinion.
+  int retry_after_seconds() const { return retry_after_seconds_; }
 
  private:
   ErrorCode code_;
+  int retry_after_seconds_ = 0;
 };
 
 // A stable snake_case name for the code, as clients see it in the JSON error body.

@@ -1,25 +1,104 @@
 #include "log.h"
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <mutex>
 
 namespace grasp {
+namespace {
 
-void log_event(const std::string& level, const std::string& message) {
-  static std::mutex mutex;
+std::atomic<LogFormat> log_format{LogFormat::kText};
+
+std::string utc_now() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
   const auto millis =
       std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
   std::tm utc{};
   gmtime_r(&seconds, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &utc);
+  char stamp[40];
+  const std::size_t length = std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &utc);
+  std::snprintf(stamp + length, sizeof stamp - length, ".%03dZ", static_cast<int>(millis));
+  return stamp;
+}
+
+std::string text_line(const std::string& time, const std::string& level, const std::string& message,
+                      const std::vector<LogField>& fields) {
+  std::string line = time + " " + level + " " + message;
+  for (const LogField& f : fields) line += " " + f.key + "=" + f.value;
+  return line;
+}
+
+std::string json_line(const std::string& time, const std::string& level, const std::string& message,
+                      const std::vector<LogField>& fields) {
+  std::string line = "{\"time\":\"" + time + "\",\"level\":\"" + json_escape(level) +
+                     "\",\"message\":\"" + json_escape(message) + "\"";
+  for (const LogField& f : fields) {
+    line += ",\"" + json_escape(f.key) + "\":";
+    line += f.number ? f.value : "\"" + json_escape(f.value) + "\"";
+  }
+  return line + "}";
+}
+
+}  // namespace
+
+void set_log_format(LogFormat format) { log_format = format; }
+
+// The length of the well-formed UTF-8 sequence starting at text[i], or 0.
+static std::size_t utf8_length(const std::string& text, std::size_t i) {
+  const auto byte = static_cast<unsigned char>(text[i]);
+  const std::size_t length = byte >= 0xF0 && byte <= 0xF4   ? 4
+                             : byte >= 0xE0                 ? 3
+                             : byte >= 0xC2 && byte <= 0xDF ? 2
+                                                            : 0;
+  if (length == 0 || i + length > text.size()) return 0;
+  for (std::size_t k = 1; k < length; ++k) {
+    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
+  }
+  return length;
+}
+
+std::string json_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    const auto byte = static_cast<unsigned char>(ch);
+    if (byte >= 0x80) {
+      // A log line stays valid JSON whatever bytes a client put in a path.
+      const std::size_t length = utf8_length(text, i);
+      if (length == 0) {
+        out += "\\ufffd";
+      } else {
+        out.append(text, i, length);
+        i += length - 1;
+      }
+    } else if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (ch == '\n') {
+      out += "\\n";
+    } else if (byte < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", byte);
+      out += escaped;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+void log_event(const std::string& level, const std::string& message,
+               const std::vector<LogField>& fields) {
+  static std::mutex mutex;
+  const std::string time = utc_now();
+  const std::string line = log_format == LogFormat::kJson ? json_line(time, level, message, fields)
+                                                          : text_line(time, level, message, fields);
   std::lock_guard<std::mutex> lock(mutex);
-  std::fprintf(stderr, "%s.%03dZ %s %s\n", stamp, static_cast<int>(millis), level.c_str(),
-               message.c_str());
+  std::fprintf(stderr, "%s\n", line.c_str());
 }
 
 }  // namespace grasp

@@ -1,10 +1,30 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace grasp {
 
-// One line to stderr: UTC time, level, message. Safe from any thread.
-void log_event(const std::string& level, const std::string& message);
+// A named value on a log line; `number` writes it unquoted in JSON.
+struct LogField {
+  std::string key;
+  std::string value;
+  bool number = false;
+};
+
+enum class LogFormat {
+  kText,  // 2026-12-13T04:52:17.123Z info message key=value ...
+  kJson,  // {"time":"...","level":"info","message":"...","key":"value",...}, one per line
+};
+
+// For every line from now on; text until set.
+void set_log_format(LogFormat format);
+
+// One line to stderr: UTC time, level, message, fields. Safe from any thread.
+void log_event(const std::string& level, const std::string& message,
+               const std::vector<LogField>& fields = {});
+
+// `text` as the inside of a JSON string (quotes, backslashes and control characters escaped).
+std::string json_escape(const std::string& text);
 
 }  // namespace grasp

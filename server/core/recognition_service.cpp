@@ -1,5 +1,7 @@
 #include "recognition_service.h"
 
+#include <functional>
+
 #include "error.h"
 #include "grasp_taxonomy.h"
 #include "stopwatch.h"
@@ -105,16 +107,43 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService:
 }
 
 Recognition RecognitionService::recognize(const RecognitionRequest& request) const {
-  if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
-    throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
+  std::vector<Recognition> results = recognize_all({request});
+  return std::move(results.front());
+}
+
+std::vector<Recognition> RecognitionService::recognize_all(
+    const std::vector<RecognitionRequest>& requests) const {
+  for (const RecognitionRequest& request : requests) {
+    if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
+      throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
+    }
   }
   std::shared_ptr<const GraspClassifier> current = model();
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");
-  Stopwatch total;
-  ClassifierOutput output = current->classify(request.image, request.roi);
-  Recognition result = fuse(std::move(current), std::move(output), request);
-  result.timings.emplace_back("total", total.elapsed_ms());
-  return result;
+  const Stopwatch total;
+  std::vector<ClassifierOutput> outputs(requests.size());
+  std::vector<double> queued_ms(requests.size(), 0.0);
+  std::vector<std::function<void()>> jobs;
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    jobs.emplace_back([&, i] {
+      queued_ms[i] = total.elapsed_ms();
+      outputs[i] = current->classify(requests[i].image, requests[i].roi);
+    });
+  }
+  if (workers_ != nullptr) {
+    workers_->run_all(std::move(jobs));
+  } else {
+    for (auto& job : jobs) job();
+  }
+  std::vector<Recognition> results;
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    if (workers_ != nullptr) {
+      outputs[i].timings.insert(outputs[i].timings.begin(), {"queue", queued_ms[i]});
+    }
+    results.push_back(fuse(current, std::move(outputs[i]), requests[i]));
+    results.back().timings.emplace_back("total", total.elapsed_ms());
+  }
+  return results;
 }
 
 Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> model,

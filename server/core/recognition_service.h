@@ -11,6 +11,7 @@
 #include "affordance.h"
 #include "affordance_repository.h"
 #include "grasp_classifier.h"
+#include "inference_queue.h"
 #include "object_name_resolver.h"
 
 namespace grasp {
@@ -71,8 +72,18 @@ class RecognitionService {
   // The p(g) fusion uses for this model: the override over its labels, else its own.
   Probabilities prior_of(const GraspClassifier& model) const;
 
-  // unavailable while no model is loaded; invalid_input for a bad smoothing or image.
+  // Networks run on these workers from now on (inline, on the caller's thread, without).
+  void set_workers(InferenceQueue* workers) { workers_ = workers; }
+  // Their state; all zero without workers.
+  InferenceQueue::Stats worker_stats() const {
+    return workers_ ? workers_->stats() : InferenceQueue::Stats{};
+  }
+
+  // unavailable while no model is loaded, or when the workers' queue is full; invalid_input for
+  // a bad smoothing or image.
   Recognition recognize(const RecognitionRequest& request) const;
+  // The images of a batch run side by side on the workers, all admitted or none.
+  std::vector<Recognition> recognize_all(const std::vector<RecognitionRequest>& requests) const;
 
   // The second half of recognize(): given p(g|i) from `model`, resolves the object and fuses.
   // request.image is not read.
@@ -86,6 +97,7 @@ class RecognitionService {
 
  private:
   const AffordanceRepository& affordances_;
+  InferenceQueue* workers_ = nullptr;
   mutable std::mutex mutex_;
   std::shared_ptr<const GraspClassifier> model_;
   std::shared_ptr<const Lexicon> lexicon_;

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <string>
+#include <thread>
 
 #include "error.h"
 
@@ -37,6 +39,18 @@ TEST(ParseConfig, DefaultsServeOnLoopback) {
   EXPECT_EQ(c.port, 8080);
   EXPECT_EQ(c.max_body_mb, 32u);
   EXPECT_TRUE(c.api_key.empty());
+  EXPECT_EQ(c.threads, std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_EQ(c.queue, 32u);
+  EXPECT_EQ(c.log_format, "text");
+}
+
+TEST(ParseConfig, ReadsTheWorkerQueueAndLogFlags) {
+  const Config c = parse({"--queue", "0", "--log-format", "json"}, {{"GRASP_THREADS", "2"}});
+  EXPECT_EQ(c.threads, 2u);
+  EXPECT_EQ(c.queue, 0u);
+  EXPECT_EQ(c.log_format, "json");
+  EXPECT_NE(error_of({"--log-format", "xml"}).find("text or json"), std::string::npos);
+  EXPECT_NE(error_of({"--queue", "-1"}).find("--queue"), std::string::npos);
 }
 
 TEST(ParseConfig, ReadsEveryServeFlagInBothSpellings) {

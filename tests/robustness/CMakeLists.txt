@@ -3,6 +3,7 @@ grasp_test(robustness_tests
   SOURCES
     drain_test.cpp
     metrics_test.cpp
+    overload_test.cpp
   LIBS grasp_api grasp_models grasp_storage ZLIB::ZLIB)
 
 # SIGKILL during a stream of acknowledged writes, then integrity_check and every write present.

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "api_server.h"
+#include "metrics_text.h"
 #include "test_images.h"
 
 namespace grasp {
@@ -15,14 +16,7 @@ namespace {
 
 using test::json_of;
 
-// The value of the sample line `series` (name plus labels exactly), or -1 when absent.
-double sample(const std::string& text, const std::string& series) {
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
-  }
-  return -1;
-}
+using test::sample;
 
 // Every line is a comment (# HELP / # TYPE) or a sample whose family was declared by TYPE.
 ::testing::AssertionResult well_formed(const std::string& text) {

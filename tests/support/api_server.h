@@ -33,6 +33,9 @@ class ApiServer {
     // nullptr with load_colour_model false: no model, as while one is loading.
     std::shared_ptr<const GraspClassifier> model;
     bool load_colour_model = true;
+    // Networks run on options.threads workers behind a queue of options.queue, as main.cpp
+    // sets up; on the HTTP threads without.
+    bool workers = false;
     api::ServerOptions options;
   };
 
@@ -50,6 +53,10 @@ class ApiServer {
         priors_(recognition_, prior_store_, annotation_store_),
         server_({recognition_, affordances_, annotations_, training_, priors_}, setup.options) {
     priors_.load();
+    if (setup.workers) {
+      workers_ = std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue);
+      recognition_.set_workers(workers_.get());
+    }
     if (!setup.model && setup.load_colour_model && has_model(colour_model_dir())) {
       setup.model = load_model(colour_model_dir(), {});
     }
@@ -95,6 +102,7 @@ class ApiServer {
   api::HttpServer& server() { return server_; }
 
  private:
+  std::unique_ptr<InferenceQueue> workers_;  // outlives the server, whose threads use it
   std::shared_ptr<SqliteConnection> connection_;
   SqliteAffordanceRepository repository_;
   SqliteAnnotationRepository annotation_store_;

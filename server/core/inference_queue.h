@@ -1,0 +1,66 @@
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace grasp {
+
+// A fixed set of inference workers behind a bounded queue. Each worker runs one job at a time,
+// so with one network copy per worker a job never waits for a network, and a client never
+// waits behind more than `capacity` others: past that it is told to come back (unavailable,
+// with a retry hint) instead of piling up.
+class InferenceQueue {
+ public:
+  struct Stats {
+    std::size_t workers = 0;
+    std::size_t capacity = 0;  // jobs that may wait
+    std::size_t waiting = 0;
+    std::size_t running = 0;
+    std::uint64_t completed = 0;
+    std::uint64_t rejected = 0;  // jobs refused because the queue was full
+  };
+
+  InferenceQueue(std::size_t workers, std::size_t capacity);
+  // Finishes the jobs already queued, then joins the workers.
+  ~InferenceQueue();
+  InferenceQueue(const InferenceQueue&) = delete;
+  InferenceQueue& operator=(const InferenceQueue&) = delete;
+
+  // Runs every job on the workers and returns when all have ended, rethrowing the first
+  // exception a job threw. All are admitted or none: when the queue cannot take them (it takes
+  // a batch larger than `capacity` only when empty), throws unavailable with a retry hint and
+  // runs nothing. Called from a worker (a job that recognizes again), runs the jobs inline.
+  void run_all(std::vector<std::function<void()>> jobs);
+
+  Stats stats() const;
+
+ private:
+  struct Batch;
+  struct Job {
+    std::function<void()> work;
+    Batch* batch;
+    std::size_t index;
+  };
+
+  void work();
+  // Seconds a newcomer would wait behind `waiting` jobs, from the recent job times; at least 1.
+  int retry_after_seconds(std::size_t waiting) const;
+
+  const std::size_t capacity_;
+  mutable std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Job> queue_;
+  bool stopping_ = false;
+  std::size_t running_ = 0;
+  std::uint64_t completed_ = 0;
+  std::uint64_t rejected_ = 0;
+  double mean_job_seconds_ = 0.1;  // moving average, for the retry hint
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace grasp

@@ -1,0 +1,166 @@
+#include "inference_queue.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <stdexcept>
+#include <thread>
+
+#include "error.h"
+#include "expect_error.h"
+
+namespace grasp {
+namespace {
+
+// Holds the jobs that wait on it until opened; opens itself when destroyed so no test hangs.
+class Gate {
+ public:
+  ~Gate() { open(); }
+  void open() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      open_ = true;
+    }
+    opened_.notify_all();
+  }
+  void wait() {
+    ++waiting_;
+    std::unique_lock<std::mutex> lock(mutex_);
+    opened_.wait(lock, [this] { return open_; });
+  }
+  int waiting() const { return waiting_; }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable opened_;
+  bool open_ = false;
+  std::atomic<int> waiting_{0};
+};
+
+// Polls until `condition` holds, for at most ten seconds.
+bool eventually(const std::function<bool()>& condition) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+TEST(InferenceQueueTest, RunsEveryJobOfABatchAndWaitsForAll) {
+  InferenceQueue queue(2, 8);
+  std::vector<int> results(5, 0);
+  std::vector<std::function<void()>> jobs;
+  for (int i = 0; i < 5; ++i) jobs.emplace_back([&results, i] { results[i] = i * i; });
+  queue.run_all(std::move(jobs));
+  EXPECT_EQ(results, (std::vector<int>{0, 1, 4, 9, 16}));
+  EXPECT_EQ(queue.stats().completed, 5u);
+  EXPECT_EQ(queue.stats().waiting, 0u);
+}
+
+TEST(InferenceQueueTest, ABatchRunsSideBySideOnTheWorkers) {
+  InferenceQueue queue(2, 8);
+  Gate gate;
+  std::atomic<int> running{0}, most{0};
+  std::vector<std::function<void()>> jobs;
+  for (int i = 0; i < 4; ++i) {
+    jobs.emplace_back([&] {
+      const int now = ++running;
+      int seen = most;
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      gate.wait();
+      --running;
+    });
+  }
+  auto done = std::async(std::launch::async, [&] { queue.run_all(std::move(jobs)); });
+  ASSERT_TRUE(eventually([&] { return gate.waiting() == 2; }));
+  EXPECT_EQ(queue.stats().running, 2u);
+  EXPECT_EQ(queue.stats().waiting, 2u);
+  gate.open();
+  done.get();
+  EXPECT_EQ(most, 2);  // never more than the workers
+}
+
+TEST(InferenceQueueTest, RethrowsAJobsErrorAfterTheOthersEnded) {
+  InferenceQueue queue(2, 8);
+  std::atomic<int> finished{0};
+  std::vector<std::function<void()>> jobs;
+  jobs.emplace_back([] { throw Error(ErrorCode::kInvalidInput, "cannot decode image 0"); });
+  for (int i = 0; i < 3; ++i) {
+    jobs.emplace_back([&finished] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      ++finished;
+    });
+  }
+  EXPECT_GRASP_ERROR(queue.run_all(std::move(jobs)), ErrorCode::kInvalidInput, "image 0");
+  EXPECT_EQ(finished, 3);  // the caller's data the jobs use is not freed under them
+}
+
+TEST(InferenceQueueTest, AFullQueueRefusesWithARetryHintAndRunsNothing) {
+  InferenceQueue queue(1, 1);
+  Gate gate;
+  auto busy = std::async(std::launch::async, [&] { queue.run_all({[&] { gate.wait(); }}); });
+  ASSERT_TRUE(eventually([&] { return gate.waiting() == 1; }));
+  std::atomic<bool> queued_ran{false};
+  auto queued =
+      std::async(std::launch::async, [&] { queue.run_all({[&] { queued_ran = true; }}); });
+  ASSERT_TRUE(eventually([&] { return queue.stats().waiting == 1; }));
+
+  std::atomic<bool> refused_ran{false};
+  try {
+    queue.run_all({[&] { refused_ran = true; }});
+    ADD_FAILURE() << "a full queue took another job";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kUnavailable);
+    EXPECT_NE(std::string(e.what()).find("--queue"), std::string::npos) << e.what();
+    EXPECT_GE(e.retry_after_seconds(), 1);
+    EXPECT_LE(e.retry_after_seconds(), 60);
+  }
+  EXPECT_EQ(queue.stats().rejected, 1u);
+
+  gate.open();
+  busy.get();
+  queued.get();
+  EXPECT_TRUE(queued_ran);
+  EXPECT_FALSE(refused_ran);
+}
+
+TEST(InferenceQueueTest, ABatchIsAdmittedWholeOrNotAtAll) {
+  InferenceQueue queue(1, 2);
+  Gate gate;
+  auto busy = std::async(std::launch::async, [&] { queue.run_all({[&] { gate.wait(); }}); });
+  ASSERT_TRUE(eventually([&] { return gate.waiting() == 1; }));
+  auto one = std::async(std::launch::async, [&] { queue.run_all({[] {}}); });
+  ASSERT_TRUE(eventually([&] { return queue.stats().waiting == 1; }));
+  std::atomic<int> ran{0};
+  // One place is left; a batch of two does not take it half.
+  EXPECT_GRASP_ERROR(queue.run_all({[&] { ++ran; }, [&] { ++ran; }}), ErrorCode::kUnavailable,
+                     "busy");
+  EXPECT_EQ(queue.stats().waiting, 1u);
+  EXPECT_EQ(queue.stats().rejected, 2u);
+  gate.open();
+  busy.get();
+  one.get();
+  EXPECT_EQ(ran, 0);
+}
+
+TEST(InferenceQueueTest, ABatchLargerThanTheQueueGoesWhenNothingWaits) {
+  InferenceQueue queue(1, 0);
+  std::atomic<int> ran{0};
+  std::vector<std::function<void()>> jobs(4, [&ran] { ++ran; });
+  queue.run_all(std::move(jobs));
+  EXPECT_EQ(ran, 4);
+}
+
+TEST(InferenceQueueTest, AJobThatSubmitsAgainRunsItInline) {
+  InferenceQueue queue(1, 0);
+  int inner = 0;
+  queue.run_all({[&] { queue.run_all({[&] { inner = 7; }}); }});
+  EXPECT_EQ(inner, 7);
+}
+
+}  // namespace
+}  // namespace grasp
