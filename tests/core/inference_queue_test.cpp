@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "error.h"
+#include "eventually.h"
 #include "expect_error.h"
 
 namespace grasp {
@@ -39,15 +40,7 @@ class Gate {
   std::atomic<int> waiting_{0};
 };
 
-// Polls until `condition` holds, for at most ten seconds.
-bool eventually(const std::function<bool()>& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return true;
-}
+using test::eventually;
 
 TEST(InferenceQueueTest, RunsEveryJobOfABatchAndWaitsForAll) {
   InferenceQueue queue(2, 8);

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "api_server.h"
+#include "eventually.h"
 #include "fake_classifier.h"
 #include "metrics_text.h"
 
@@ -71,14 +72,7 @@ test::ApiServer::Setup with_workers(std::shared_ptr<GatedClassifier> model, std:
   return s;
 }
 
-bool eventually(const std::function<bool()>& condition) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!condition()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return true;
-}
+using test::eventually;
 
 TEST(OverloadTest, AFullQueueAnswers503WithRetryAfterAndTheQueuedOnesFinish) {
   auto model = std::make_shared<GatedClassifier>();
