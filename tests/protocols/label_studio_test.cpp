@@ -171,7 +171,7 @@ TEST_F(LabelStudioTest, PredictAnswersOneChoicesResultPerTaskInOrder) {
     EXPECT_EQ(result["type"], "choices");
     EXPECT_EQ(result["from_name"], "grasp_type");  // from the label config
     EXPECT_EQ(result["to_name"], "photo");
-    EXPECT_EQ(result["value"]["choices"], json({recognition["grasp"]}));
+    EXPECT_EQ(result["value"]["choices"], json::array({recognition["grasp"]}));
   }
 }
 
