@@ -66,12 +66,18 @@ class GraspClientAgainstTheServer(unittest.TestCase):
     def tearDownClass(cls):
         cls.server.terminate()
         try:
-            cls.server.wait(timeout=10)
+            status = cls.server.wait(timeout=10)
         except subprocess.TimeoutExpired:
             cls.server.kill()
-            cls.server.wait()
+            status = cls.server.wait()
         cls.log.close()
+        with open(cls.log.name, errors="replace") as f:
+            log = f.read()
         shutil.rmtree(cls.work, ignore_errors=True)
+        # SIGTERM drains and exits 0; in the sanitized build a status is also how a report that
+        # comes at exit (a leak) reaches the test.
+        if status != 0:
+            raise AssertionError("the server exited with status %d on SIGTERM:\n%s" % (status, log))
 
     def setUp(self):
         self.client = GraspClient(self.base, timeout=10)

@@ -1,6 +1,6 @@
 # Shared by the shell tests that run the built grasp-server as a user runs it. Source it after
 # setting server_bin and model_dir; it checks what the tests need (exit 77, ctest's skip, when the
-# test model or curl is missing), makes $work, and stops $server_pid and removes $work on exit.
+# test model or curl is missing), makes $work, and kills $server_pid and removes $work on exit.
 python=/usr/bin/python3
 
 [[ -f $model_dir/model.json ]] || { echo "SKIP: no test model in $model_dir"; exit 77; }
@@ -24,6 +24,23 @@ fail() {
     cat "$work/server.log" >&2
   fi
   exit 1
+}
+
+# Stops $server_pid with SIGTERM and requires exit 0 within 10 s: the drain's contract, and in
+# the sanitized build the check that the server ended without a report (leaks are found at exit).
+stop_server() {
+  kill -TERM "$server_pid"
+  for _ in $(seq 1 200); do
+    if ! kill -0 "$server_pid" 2>/dev/null; then
+      local status=0
+      wait "$server_pid" || status=$?
+      server_pid=
+      [[ $status == 0 ]] || fail "the server exited with status $status on SIGTERM"
+      return 0
+    fi
+    sleep 0.05
+  done
+  fail "the server did not stop within 10 s of SIGTERM"
 }
 
 # Evaluates a Python expression over the JSON in file $1 (bound to j); prints the result.

@@ -31,21 +31,6 @@ start_server() {
   fail "/health did not answer 200 within 10 s"
 }
 
-stop_server() {
-  kill -TERM "$server_pid"
-  for _ in $(seq 1 200); do
-    if ! kill -0 "$server_pid" 2>/dev/null; then
-      local status=0
-      wait "$server_pid" || status=$?
-      server_pid=
-      [[ $status == 0 ]] || fail "the server exited with status $status on SIGTERM"
-      return 0
-    fi
-    sleep 0.05
-  done
-  fail "the server did not stop within 10 s of SIGTERM"
-}
-
 echo "== serve"
 start_server
 curl -sf "$base/health" -o "$work/health.json" || fail "GET /health"

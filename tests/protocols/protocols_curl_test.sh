@@ -68,4 +68,5 @@ curl -sf -u ls:secret $base/ls/predict -H 'Content-Type: application/json' \
   -o predict.json || fail "ls predict"
 [[ $(json predict.json 'j["results"][0]["result"][0]["value"]["choices"][0]') == medium_wrap ]] \
   || fail "predict: $(cat predict.json)"
+stop_server
 echo "PASS"
