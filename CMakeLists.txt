@@ -19,12 +19,11 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
-# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer (its own build dir):
-#   cmake -S . -B build-asan -DGRASP_SANITIZE=ON && make -C build-asan && (cd build-asan && ctest)
+# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer, in its own build dir.
+# `make test` configures build-asan with both options and clang, so one sanitized build holds the
+# suite and the libFuzzer targets in fuzz/ (whose short runs are tests there).
 option(GRASP_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
-# libFuzzer targets in fuzz/ (clang only): cmake -S . -B build-fuzz -DGRASP_FUZZ=ON
-#   -DCMAKE_CXX_COMPILER=clang++; `make fuzz` does this and runs them.
-option(GRASP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(GRASP_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 if(GRASP_SANITIZE OR GRASP_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
@@ -44,17 +43,17 @@ add_subdirectory(storage)
 add_subdirectory(api)
 add_subdirectory(server)
 
-# Benchmarks only where Debian's libbenchmark-dev is installed.
+# Benchmarks only where Debian's libbenchmark-dev is installed, and never sanitized (they would
+# time the sanitizers).
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND NOT (GRASP_SANITIZE OR GRASP_FUZZ))
   add_subdirectory(bench)
 endif()
 
+include(CTest)
 if(GRASP_FUZZ)
   add_subdirectory(fuzz)
 endif()
-
-include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

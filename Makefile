@@ -6,14 +6,17 @@ PORT ?= 8080
 DB ?= data/affordances.db
 MODELS ?= $(BUILD)/models/default
 
-.PHONY: run test test-deps build deps models configure bench clean format fuzz fuzz-build sanitize
+.PHONY: run test test-deps build deps models configure bench clean format fuzz fuzz-build \
+  sanitize asan-configure
 
 run: build models
 	@echo "Serving $(MODELS) on http://$(HOST):$(PORT) (database $(DB)); Ctrl-C stops it."
 	./$(BUILD)/grasp-server --host $(HOST) --port $(PORT) --db $(DB) --models $(MODELS)
 
+# The suite, then the suite again under the sanitizers with the fuzzers' short runs (`sanitize`).
 test: build models test-deps
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+	@$(MAKE) --no-print-directory sanitize
 
 test-deps:
 	@tools/install_deps.sh tools/debian-packages-test.txt
@@ -36,29 +39,42 @@ bench: build models
 	cmake --build $(BUILD) -j$(JOBS) --target hand_pipeline_bench
 	GRASP_MODELS_DIR=$(BUILD)/models $(BUILD)/bench/hand_pipeline_bench
 
-# libFuzzer targets under ASan and UBSan, each run FUZZ_SECONDS from fuzz/corpus/<target>.
-FUZZ_BUILD ?= build-fuzz
+# One sanitized build, by clang with ASan and UBSan: the suite (reading $(BUILD)'s converted
+# models) and the four libFuzzer targets, whose short runs from fuzz/corpus are its fuzz.* tests.
+ASAN_BUILD ?= build-asan
+ASAN_CMAKE = -DGRASP_SANITIZE=ON -DGRASP_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASP_MODELS_DIR=$(abspath $(BUILD))/models
+# A finding fails its test: ASan and UBSan stop at the first report (UBSan is also compiled with
+# -fno-sanitize-recover), leaks are reported at exit, and status 99 cannot pass for a status a
+# test expects of the server (0, 1, 2; 77 is ctest's skip).
+SANITIZER_ENV = \
+  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:exitcode=99:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1 \
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=99
+
+asan-configure: deps test-deps
+	@cmake -S . -B $(ASAN_BUILD) $(ASAN_CMAKE) >/dev/null
+
+sanitize: models asan-configure
+	cmake --build $(ASAN_BUILD) -j$(JOBS)
+	cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -j$(JOBS)
+
+# The long runs: each fuzzer FUZZ_SECONDS (0: unbounded) and at most FUZZ_RUNS inputs (empty:
+# unbounded) from fuzz/corpus/<target>; new inputs go to a scratch folder, a finding's reproducer
+# to /tmp/grasp-fuzz-artifacts.
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?=
 FUZZERS = multipart_fuzz json_fuzz csv_fuzz image_fuzz
 
-fuzz-build: deps
-	@tools/install_deps.sh tools/debian-packages-test.txt
-	@cmake -S . -B $(FUZZ_BUILD) -DGRASP_FUZZ=ON -DBUILD_TESTING=OFF \
-	  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target $(FUZZERS)
+fuzz-build: asan-configure
+	cmake --build $(ASAN_BUILD) -j$(JOBS) --target $(FUZZERS)
 
 fuzz: fuzz-build
-	@for f in $(FUZZERS); do echo "== $$f ($(FUZZ_SECONDS) s)"; \
-	  fuzz/run_fuzzer.sh $(FUZZ_BUILD)/fuzz/$$f fuzz/corpus/$$f $(FUZZ_SECONDS) || exit 1; done
-
-# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer.
-sanitize: deps test-deps
-	@cmake -S . -B build-asan -DGRASP_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-	cmake --build build-asan -j$(JOBS)
-	cd build-asan && ctest --output-on-failure -j$(JOBS)
+	@for f in $(FUZZERS); do echo "== $$f ($(FUZZ_SECONDS) s, $(or $(FUZZ_RUNS),any number of) runs)"; \
+	  $(SANITIZER_ENV) fuzz/run_fuzzer.sh $(ASAN_BUILD)/fuzz/$$f fuzz/corpus/$$f $(FUZZ_SECONDS) \
+	    $(FUZZ_RUNS) || exit 1; done
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.h')
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD)

@@ -6,6 +6,10 @@ include(GoogleTest)
 # with Debian's python3-onnx. Without it the tests that need them skip, and say why.
 set(GRASP_TEST_MODELS ${CMAKE_BINARY_DIR}/test-models)
 set(GRASP_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)
+# The MediaPipe models `make models` prepares; the sanitized build reads the normal build's
+# rather than converting them again.
+set(GRASP_MODELS_DIR ${PROJECT_BINARY_DIR}/models CACHE PATH
+    "Where tools/prepare_default_model.sh wrote the models the hand and conversion tests run")
 execute_process(COMMAND /usr/bin/python3 -c "import onnx, numpy"
                 RESULT_VARIABLE GRASP_HAVE_PYTHON_ONNX OUTPUT_QUIET ERROR_QUIET)
 if(GRASP_HAVE_PYTHON_ONNX EQUAL 0)
@@ -86,7 +90,7 @@ target_include_directories(converted_models_test SYSTEM PRIVATE ${OpenCV_INCLUDE
 # One variable per property: gtest_discover_tests splits a ';' inside a property value.
 gtest_discover_tests(converted_models_test DISCOVERY_TIMEOUT 60
   PROPERTIES
-    ENVIRONMENT "GRASP_CONVERTED_DIR=${PROJECT_BINARY_DIR}/models/mediapipe"
+    ENVIRONMENT "GRASP_CONVERTED_DIR=${GRASP_MODELS_DIR}/mediapipe"
     ENVIRONMENT_MODIFICATION "GRASP_SHARED_DIR=set:${GRASP_SHARED_DIR}")
 
 # The built binary, started as a user starts it.
@@ -104,10 +108,13 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lexicon/CMakeLists.txt)
   add_subdirectory(lexicon)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
+# Not in the sanitized build: these drive Node and Chromium (web) or train with torch (cnn) against
+# a server the e2e, API and vision tests already run sanitized; under ASan they would add minutes
+# of browser and training time and no code of ours that those tests do not reach.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt AND NOT (GRASP_SANITIZE OR GRASP_FUZZ))
   add_subdirectory(web)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cnn/CMakeLists.txt)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cnn/CMakeLists.txt AND NOT (GRASP_SANITIZE OR GRASP_FUZZ))
   add_subdirectory(cnn)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocols/CMakeLists.txt)

@@ -10,14 +10,15 @@ add_executable(hands_unit_tests
 target_link_libraries(hands_unit_tests PRIVATE grasp_hands GTest::gtest GTest::gtest_main)
 gtest_discover_tests(hands_unit_tests DISCOVERY_TIMEOUT 60)
 
-# The real networks on the shared photos. GRASP_MODELS_DIR is what tools/prepare_default_model.sh
-# fills; each test skips, saying why, when the models or the photos are absent.
+# The real networks on the shared photos. GRASP_MODELS_DIR (tests/CMakeLists.txt) is what
+# tools/prepare_default_model.sh fills; each test skips, saying why, when the models or the photos
+# are absent.
 # gtest_discover_tests splits a semicolon-separated ENVIRONMENT into separate arguments (CMake
 # 3.25), so the second variable goes through ENVIRONMENT_MODIFICATION instead.
 add_executable(hands_model_tests hand_landmark_classifier_test.cpp)
 target_link_libraries(hands_model_tests PRIVATE grasp_models GTest::gtest GTest::gtest_main)
 gtest_discover_tests(hands_model_tests DISCOVERY_TIMEOUT 60
   PROPERTIES
-    ENVIRONMENT "GRASP_MODELS_DIR=${PROJECT_BINARY_DIR}/models"
+    ENVIRONMENT "GRASP_MODELS_DIR=${GRASP_MODELS_DIR}"
     ENVIRONMENT_MODIFICATION "GRASP_SHARED_DIR=set:${PROJECT_SOURCE_DIR}/../shared"
     TIMEOUT 300)
