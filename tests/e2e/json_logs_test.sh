@@ -33,9 +33,7 @@ code=$(curl -s -o /dev/null -w '%{http_code}' -H 'X-Request-Id: bad-one' \
 [[ $code == 400 ]] || fail "a bad edit answered $code"
 curl -s -o /dev/null "$base/v1/objects/%ff%22quoted%22" || true
 
-kill -TERM "$server_pid"
-wait "$server_pid" || fail "the server exited with an error on SIGTERM"
-server_pid=
+stop_server
 
 "$python" - "$work/server.log" <<'PY' || fail "the log is not one JSON object per line"
 import json, sys
