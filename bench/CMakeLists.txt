@@ -5,3 +5,10 @@ target_link_libraries(hand_pipeline_bench PRIVATE grasp_hands benchmark::benchma
 target_compile_definitions(hand_pipeline_bench PRIVATE
   GRASP_DEFAULT_MODELS_DIR="${PROJECT_BINARY_DIR}/models"
   GRASP_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+# The measurements behind the hand tracker's shortcuts (not a benchmark: counts and distances).
+add_executable(hand_look_survey hand_look_survey.cpp)
+target_link_libraries(hand_look_survey PRIVATE grasp_hands)
+target_compile_definitions(hand_look_survey PRIVATE
+  GRASP_DEFAULT_MODELS_DIR="${PROJECT_BINARY_DIR}/models"
+  GRASP_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

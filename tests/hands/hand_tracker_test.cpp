@@ -2,8 +2,89 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace grasp {
 namespace {
+
+// A flat hand, fingers up, the middle finger straight above the wrist; `scale` is wrist -> MCP.
+std::vector<cv::Point2d> upright_hand(cv::Point2d wrist, double scale) {
+  std::vector<cv::Point2d> p(21);
+  p[0] = wrist;
+  for (int j = 1; j <= 4; ++j) p[j] = wrist + cv::Point2d(-0.3 * j, -0.25 * j) * scale;
+  const double xs[] = {-0.2, 0.0, 0.2, 0.4};
+  for (int f = 0; f < 4; ++f) {
+    for (int j = 0; j < 4; ++j)
+      p[5 + 4 * f + j] = wrist + cv::Point2d(xs[f], -1.0 - 0.3 * j) * scale;
+  }
+  return p;
+}
+
+// The palm detector's view of the hand above: its 7 keypoints where the landmarks put them.
+PalmDetection palm_on(const std::vector<cv::Point2d>& hand, cv::Point2d shift) {
+  PalmDetection palm;
+  const int joints[] = {0, 5, 9, 13, 17, 1, 2};
+  for (std::size_t k = 0; k < palm.keypoints.size(); ++k)
+    palm.keypoints[k] = hand[joints[k]] + shift;
+  return palm;
+}
+
+Anatomy plausible() {
+  Anatomy a;
+  a.score = 0.6;
+  return a;
+}
+
+// The evidence of a look that every rule accepts, for varying one field at a time.
+LookEvidence confident_look() {
+  LookEvidence e;
+  e.presence = 0.99;
+  e.anatomy = 0.5;
+  e.tilt_degrees = 10;
+  e.framing = 1.05;
+  e.offset = 0.07;
+  e.keypoint_disagreement = 0.03;
+  return e;
+}
+
+TEST(LookEvidence, MeasuresTiltFramingAndAgreementWithThePalm) {
+  const std::vector<cv::Point2d> hand = upright_hand({200, 300}, 100);
+  const HandCrop framed = hand_crop_from_landmarks(hand);
+  HandCrop looked = framed;
+  looked.side = framed.side / 1.25;
+  looked.centre += cv::Point2d(0.1 * looked.side, 0);
+  const PalmDetection palm = palm_on(hand, {0.05 * looked.side, 0});
+  const LookEvidence e = look_evidence(looked, hand, 0.97, plausible(), &palm);
+  EXPECT_DOUBLE_EQ(e.presence, 0.97);
+  EXPECT_DOUBLE_EQ(e.anatomy, 0.6);
+  EXPECT_NEAR(e.tilt_degrees, 0.0, 1e-9);
+  EXPECT_NEAR(e.framing, 1.25, 1e-9);
+  EXPECT_NEAR(e.offset, 0.1, 1e-9);
+  ASSERT_TRUE(e.keypoint_disagreement.has_value());
+  EXPECT_NEAR(*e.keypoint_disagreement, 0.05, 1e-9);
+  EXPECT_FALSE(look_evidence(looked, hand, 0.97, plausible(), nullptr).keypoint_disagreement);
+
+  // The same skeleton seen through a crop turned half round: the hand is upside down in it.
+  looked.rotation = 3.14159265358979323846;
+  EXPECT_NEAR(look_evidence(looked, hand, 0.97, plausible(), nullptr).tilt_degrees, 180.0, 1e-6);
+}
+
+TEST(FirstLookSuffices, OnlyWhenTheLandmarksAgreeWithTheDetectorsKeypoints) {
+  EXPECT_TRUE(first_look_suffices(confident_look()));
+  const auto with = [](auto change) {
+    LookEvidence e = confident_look();
+    change(e);
+    return first_look_suffices(e);
+  };
+  EXPECT_FALSE(with([](LookEvidence& e) { e.keypoint_disagreement.reset(); }));
+  // Measured: winners agreed within 0.149, the closest loser (upside down in its crop) at 0.152.
+  EXPECT_FALSE(with([](LookEvidence& e) { e.keypoint_disagreement = 0.15; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.presence = 0.9; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.anatomy = 0.1; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.tilt_degrees = 175; }));
+  // The detector's crop is framed on the palm, not on the whole hand: its framing is not judged.
+  EXPECT_TRUE(with([](LookEvidence& e) { e.framing = 2.0; }));
+}
 
 TEST(CandidateQuality, FallsWithDriftAndPoorAnatomy) {
   Anatomy typical;

@@ -41,6 +41,7 @@ ModelInfo describe(const HandModelConfig& c, const GraspHead& head, std::size_t 
       {"min_quality", format("%.2f", t.min_quality)},
       {"max_hands", std::to_string(t.max_hands)},
       {"fallback_search", t.fallback_search ? "centre, then 4 tiles" : "off"},
+      {"single_look", t.single_look ? "on" : "off"},
   };
   return info;
 }
@@ -86,6 +87,7 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
   if (hand.turn_degrees != 0.0) {
     how += ", the detector's orientation turned " + format("%.0f", hand.turn_degrees) + " degrees";
   }
+  if (hand.looks == 1) how += ", one look agreeing with the detector's keypoints";
   how += ", quality " + format("%.2f", hand.quality);
   o.selection = hands_found <= 1 ? "the only hand (" + how + ")"
                                  : "the largest of " + std::to_string(hands_found) +

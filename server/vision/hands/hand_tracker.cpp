@@ -20,6 +20,25 @@ constexpr double kDriftScale = 0.03;
 // Anatomy scores of the right skeletons measured 0.46 and up; below this the factor falls.
 constexpr double kTypicalAnatomy = 0.3;
 
+// The thresholds below were measured by bench/hand_look_survey on the shared photos, hand crops
+// cut from them at 1.2 to 2 times the hand's box, and the 8 turned and mirrored copies of each.
+// A single look "was right" when it lay within 0.027 per hand crop side (the drift between two
+// looks at a real hand) of the two-look answer.
+//
+// The landmark model is trained on crops turned so the fingers point up.
+constexpr double kMaxTiltDegrees = 45.0;
+// A palm's first look, through the detector's own orientation, is the answer when it is confident,
+// upright and plausible (all 89 such looks in the survey were within 0.016 of the two-look
+// answer; the wrong ones at that orientation had hand_flag under 0.89) and, a guard no survey
+// case needed, when the two networks agree where the palm is: the winners' landmarks lay within
+// 0.02-0.15 per crop side of the detector's 7 keypoints, and 0.1 keeps the tighter half.
+constexpr double kFirstLookMinPresence = 0.95;
+constexpr double kMaxKeypointDisagreement = 0.1;
+
+// The landmarks at the palm detector's keypoints: wrist, index, middle, ring and pinky MCP, thumb
+// CMC and thumb MCP.
+constexpr int kPalmKeypointLandmarks[] = {0, 5, 9, 13, 17, 1, 2};
+
 struct Look {
   CropLandmarks landmarks;
   std::vector<cv::Point3d> points;  // image pixels
@@ -43,7 +62,46 @@ bool same_hand(const HandCrop& a, const HandCrop& b) {
   return cv::norm(a.centre - b.centre) < 0.5 * std::max(a.side, b.side);
 }
 
+TrackedHand one_look_hand(Look&& look, const HandCrop& framed, const Anatomy& anatomy) {
+  TrackedHand hand;
+  hand.looks = 1;
+  hand.anatomy = anatomy;
+  // No second look to drift from: the agreement factor is 1, the rest as for two looks.
+  hand.quality = candidate_quality(look.landmarks.presence, 0.0, anatomy);
+  hand.crop = framed;
+  hand.points = std::move(look.points);
+  hand.landmarks = std::move(look.landmarks);
+  return hand;
+}
+
 }  // namespace
+
+LookEvidence look_evidence(const HandCrop& looked, const std::vector<cv::Point2d>& landmarks,
+                           double presence, const Anatomy& anatomy, const PalmDetection* palm) {
+  LookEvidence e;
+  e.framed = hand_crop_from_landmarks(landmarks);
+  e.presence = presence;
+  e.anatomy = anatomy.score;
+  e.tilt_degrees =
+      std::abs(std::remainder(e.framed.rotation - looked.rotation, 2 * kPi)) * 180 / kPi;
+  e.framing = e.framed.side / looked.side;
+  e.offset = cv::norm(e.framed.centre - looked.centre) / looked.side;
+  if (palm != nullptr) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < palm->keypoints.size(); ++k) {
+      sum += cv::norm(palm->keypoints[k] -
+                      landmarks[static_cast<std::size_t>(kPalmKeypointLandmarks[k])]);
+    }
+    e.keypoint_disagreement = sum / (static_cast<double>(palm->keypoints.size()) * looked.side);
+  }
+  return e;
+}
+
+bool first_look_suffices(const LookEvidence& e) {
+  return e.keypoint_disagreement && *e.keypoint_disagreement <= kMaxKeypointDisagreement &&
+         e.presence >= kFirstLookMinPresence && e.anatomy >= kTypicalAnatomy &&
+         e.tilt_degrees <= kMaxTiltDegrees;
+}
 
 double candidate_quality(double presence, double disagreement, const Anatomy& anatomy) {
   return presence * std::exp(-disagreement / kDriftScale) *
@@ -86,12 +144,23 @@ std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const P
     // are tried only when one of the first two looks saw a hand, so a false palm costs two runs.
     if (turn == 90.0 && !any_presence) break;
     const HandCrop first_crop = hand_crop_from_palm(palm, turn * kPi / 180.0);
-    const Look first = look(landmarks_, bgr, first_crop);
+    Look first = look(landmarks_, bgr, first_crop);
     ++stats.landmark_forwards;
     // The right candidates measured hand_flag >= 0.71 on their first look; a lower one is spared
     // the second look, which is half the cost of rejecting a false palm.
     if (first.landmarks.presence < options_.min_presence) continue;
     any_presence = true;
+    if (turn == 0.0 && options_.single_look) {
+      const Anatomy anatomy = assess_anatomy(first.landmarks.world);
+      const LookEvidence evidence =
+          look_evidence(first_crop, first.flat, first.landmarks.presence, anatomy, &palm);
+      if (first_look_suffices(evidence)) {
+        TrackedHand hand = one_look_hand(std::move(first), evidence.framed, anatomy);
+        hand.palm = palm;
+        stats.landmarks_ms += watch.elapsed_ms();
+        return hand;
+      }
+    }
     const HandCrop second_crop = hand_crop_from_landmarks(first.flat);
     Look second = look(landmarks_, bgr, second_crop);
     ++stats.landmark_forwards;

@@ -21,6 +21,9 @@ struct HandTrackerOptions {
   double min_presence = 0.5;  // hand_flag a first look needs before it is looked at again
   int max_hands = 2;
   bool fallback_search = true;  // zoom in (centre, then tiles) when the region shows no hand
+  // A palm's single look when it agrees with the detector (see HandTracker); off, every candidate
+  // is looked at twice.
+  bool single_look = true;
 };
 
 // One hand, after the candidate crops were compared.
@@ -31,8 +34,9 @@ struct TrackedHand {
   HandCrop crop;                    // the final crop, framed on the landmarks
   double turn_degrees = 0.0;        // the winning turn of the detector's orientation
   double quality = 0.0;             // see HandTracker: presence x agreement x anatomy
-  double disagreement = 0.0;        // first look vs re-framed look, per crop side
+  double disagreement = 0.0;        // first look vs re-framed look, per crop side; 0 for one look
   Anatomy anatomy;
+  int looks = 2;         // landmark runs behind the answer: 1 when its first look sufficed
   std::string found_by;  // "roi", "frame", "centre", "tile 1".. "tile 4"
 };
 
@@ -54,7 +58,12 @@ struct TrackResult {
 // frame to frame); a real hand gives the same skeleton both times, a skeleton forced onto the
 // wrong part of the image drifts. quality = hand_flag of the first look x exp(-drift / 0.03) x
 // an anatomy factor; the first candidate reaching accept_quality wins, otherwise the best one
-// reaching min_quality, and its second look is the answer. Safe to call from many threads.
+// reaching min_quality, and its second look is the answer.
+//
+// The single look spares a run where the measured evidence makes the second look redundant: a
+// palm's first look through the detector's own orientation is the answer when the landmark model
+// agrees with the detector's seven palm keypoints and the skeleton is confident, upright and
+// plausible: two networks agreeing where the hand is. Safe to call from many threads.
 class HandTracker {
  public:
   HandTracker(const PalmDetector& palms, const LandmarkModel& landmarks,
@@ -80,6 +89,26 @@ class HandTracker {
 
 // Quality of one candidate from its pieces; see HandTracker.
 double candidate_quality(double presence, double disagreement, const Anatomy& anatomy);
+
+// What one look at a crop says about the skeleton it drew, for deciding whether it suffices.
+struct LookEvidence {
+  HandCrop framed;            // the crop its landmarks frame (hand_crop_from_landmarks)
+  double presence = 0.0;      // hand_flag
+  double anatomy = 0.0;       // Anatomy::score of its world landmarks
+  double tilt_degrees = 0.0;  // wrist -> middle MCP against the crop's up, 0..180
+  double framing = 0.0;       // side of the crop its landmarks frame, over the crop's side
+  double offset = 0.0;        // that crop's centre from this one's, over this one's side
+  // Mean distance between the palm detector's 7 keypoints and the landmarks at the same joints,
+  // over the crop's side; absent when no detector ran.
+  std::optional<double> keypoint_disagreement;
+};
+
+// `landmarks` in the pixels `looked` and `palm` are in; `palm` null when no detector ran.
+LookEvidence look_evidence(const HandCrop& looked, const std::vector<cv::Point2d>& landmarks,
+                           double presence, const Anatomy& anatomy, const PalmDetection* palm);
+
+// Whether a palm's first look, through the detector's own orientation, is the answer.
+bool first_look_suffices(const LookEvidence& e);
 
 // The overlapping search areas tried when `area` shows no hand: its centred half, then its four
 // quadrants grown to 55% of each side. Empty when `area` is already near the detector's input.
