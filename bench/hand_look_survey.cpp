@@ -1,13 +1,13 @@
-// The measurements behind HandTracker's single look (a palm's first look as the answer), printed
-// so that anyone can rerun them: on the shared photos, the benchmark's 640x480 frame of
+// The measurements behind HandTracker's two shortcuts (the crop look and a palm's single look),
+// printed so that anyone can rerun them: on the shared photos, the benchmark's 640x480 frame of
 // apple_grasp.jpg, hand crops cut from each at 1.2, 1.4, 1.7 and 2 times the hand's box (as
 // the HTTP benchmark cuts its hand crop at 1.4), and the 8 turned and mirrored copies of each.
 //
-// The reference answer of each image is the two-look search, the single look off. A single
+// The reference answer of each image is the two-look search with both shortcuts off. A single
 // look "is right" when it lies within 0.027 of that answer (mean landmark distance per side of
 // the answer's crop; real hands drift up to 0.027 between two looks). For each image the survey
-// prints each palm's first look through the detector's orientation, whether the rule accepts it,
-// and the forward passes a request makes before and after.
+// prints the crop look's evidence, each palm's first look through the detector's orientation,
+// whether the rule accepts it, and the forward passes a request makes before and after.
 //
 //   build/bench/hand_look_survey [MODELS_DIR [SHARED_DIR]]   (defaults as hand_pipeline_bench)
 
@@ -93,7 +93,7 @@ cv::Rect hand_square(const std::vector<cv::Point3d>& points, cv::Size size, doub
 struct Networks {
   const PalmDetector& palms;
   const LandmarkModel& landmarks;
-  const HandTracker& reference;  // the single look off: the two-look search
+  const HandTracker& reference;  // both shortcuts off: the two-look search
   const HandTracker& tracker;    // as configured
 };
 
@@ -142,7 +142,7 @@ struct Tally {
 };
 
 struct Totals {
-  Tally first;
+  Tally crop, first;
   int palm_before = 0, palm_after = 0, landmark_before = 0, landmark_after = 0, images = 0;
   int lost = 0, gained = 0, gained_right = 0, moved = 0;
 };
@@ -213,6 +213,11 @@ void survey(const Networks& n, const std::string& name, const cv::Mat& image, co
     if (err) std::printf(", %.4f from the answer%s", *err, *err <= kRightWithin ? "" : " (wrong)");
     std::printf("\n");
   };
+  const Look crop = look_through(n, image, crop_look_crop(image.size()), nullptr);
+  const bool crop_accepts = crop_look_suffices(crop.evidence);
+  totals.crop.add(crop_accepts, error(crop.points));
+  show("crop look", crop, crop_accepts, error(crop.points));
+
   const std::vector<PalmDetection> palms =
       n.palms.detect(image, n.tracker.options().min_palm_score);
   for (std::size_t i = 0; i < palms.size() && i < 3; ++i) {
@@ -226,6 +231,7 @@ void survey(const Networks& n, const std::string& name, const cv::Mat& image, co
 int run(const fs::path& models, const fs::path& shared) {
   const HandModelConfig config = read_hand_model_config(models.string());
   HandTrackerOptions reference_options = config.tracker;
+  reference_options.crop_first = false;
   reference_options.single_look = false;
   const PalmDetector palms((models / config.palm_detector).string(), 1);
   const LandmarkModel landmarks((models / config.landmark_model).string(), 1);
@@ -288,6 +294,7 @@ int run(const fs::path& models, const fs::path& shared) {
     }
   }
   std::printf("\n");
+  totals.crop.print("crop look");
   totals.first.print("palm first look");
   std::printf(
       "%d images: palm runs %d -> %d, landmark runs %d -> %d; hands lost %d, gained %d (%d where "

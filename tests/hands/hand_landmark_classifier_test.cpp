@@ -4,6 +4,8 @@
 // is its default/) and GRASP_SHARED_DIR (with data/images/). Skips, saying why, when either is
 // missing. The pixel regions below were picked by drawing the landmarks onto each photo.
 
+#include "hand_landmark_classifier.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "error.h"
+#include "hand_model_config.h"
 #include "model_loader.h"
 
 namespace grasp {
@@ -144,7 +147,12 @@ TEST_F(HandModelTest, AppleGraspLandmarksLieOnTheFingers) {
 
 TEST_F(HandModelTest, MirroredAppleGraspIsFoundThroughTheTurnedCrop) {
   // Mirrored, the detector's crop gets hand_flag 0.60 (the original's 0.49 is under the bar), so
-  // the drift between its two looks and its anatomy (either suffices) must reject it.
+  // the drift between its two looks and its anatomy (either suffices) must reject it. The palm
+  // search alone: the crop look, which sees this hand upright already, would answer first.
+  HandModelConfig config =
+      read_hand_model_config((*directory_from_env("GRASP_MODELS_DIR") / "default").string());
+  config.tracker.crop_first = false;
+  const HandLandmarkClassifier palm_search(config, 1, 40'000'000);
   const std::string bytes = photo("apple_grasp.jpg");
   cv::Mat image = cv::imdecode(
       cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
@@ -154,7 +162,7 @@ TEST_F(HandModelTest, MirroredAppleGraspIsFoundThroughTheTurnedCrop) {
   std::vector<uchar> png;
   ASSERT_TRUE(cv::imencode(".png", image, png));
   const ClassifierOutput out =
-      classifier_->classify(std::string(png.begin(), png.end()), std::nullopt);
+      palm_search.classify(std::string(png.begin(), png.end()), std::nullopt);
   ASSERT_TRUE(out.hand.has_value()) << out.note.value_or("");
   EXPECT_NE(out.hand->selection.find("turned 180 degrees"), std::string::npos)
       << out.hand->selection;

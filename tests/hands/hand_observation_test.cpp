@@ -47,5 +47,22 @@ TEST(Observe, SaysWhyThisHandWasChosen) {
   EXPECT_NE(selection.find("turned 180 degrees"), std::string::npos) << selection;
 }
 
+TEST(Observe, SaysWhenNoDetectorRanOrOneLookSufficed) {
+  TrackedHand crop = tracked(0.9);
+  crop.found_by = "roi crop";
+  crop.looks = 1;
+  const std::string by_crop = observe(crop, 1).selection;
+  EXPECT_NE(by_crop.find("found by the roi seen whole as a hand crop, without palm detection"),
+            std::string::npos)
+      << by_crop;
+  TrackedHand agreed = tracked(0.9);
+  agreed.looks = 1;
+  const std::string by_palm = observe(agreed, 1).selection;
+  EXPECT_NE(by_palm.find("found by the frame search, one look agreeing with the detector's"),
+            std::string::npos)
+      << by_palm;
+  EXPECT_EQ(observe(tracked(0.9), 1).selection.find("one look"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace grasp

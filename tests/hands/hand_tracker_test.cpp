@@ -47,6 +47,14 @@ LookEvidence confident_look() {
   return e;
 }
 
+TEST(CropLookCrop, CentresTheImageUnturnedWithAMargin) {
+  const HandCrop crop = crop_look_crop({640, 480});
+  EXPECT_DOUBLE_EQ(crop.centre.x, 320);
+  EXPECT_DOUBLE_EQ(crop.centre.y, 240);
+  EXPECT_DOUBLE_EQ(crop.rotation, 0.0);
+  EXPECT_NEAR(crop.side, 1.15 * 640, 1e-9);
+}
+
 TEST(LookEvidence, MeasuresTiltFramingAndAgreementWithThePalm) {
   const std::vector<cv::Point2d> hand = upright_hand({200, 300}, 100);
   const HandCrop framed = hand_crop_from_landmarks(hand);
@@ -67,6 +75,25 @@ TEST(LookEvidence, MeasuresTiltFramingAndAgreementWithThePalm) {
   // The same skeleton seen through a crop turned half round: the hand is upside down in it.
   looked.rotation = 3.14159265358979323846;
   EXPECT_NEAR(look_evidence(looked, hand, 0.97, plausible(), nullptr).tilt_degrees, 180.0, 1e-6);
+}
+
+TEST(CropLookSuffices, OnlyForAConfidentUprightPlausibleHandFillingTheCrop) {
+  EXPECT_TRUE(crop_look_suffices(confident_look()));
+  const auto with = [](auto change) {
+    LookEvidence e = confident_look();
+    change(e);
+    return crop_look_suffices(e);
+  };
+  // Measured: right looks reached 0.978; a look at 0.954 was 0.053 off the two-look answer.
+  EXPECT_TRUE(with([](LookEvidence& e) { e.presence = 0.978; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.presence = 0.954; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.anatomy = 0.2; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.tilt_degrees = 160; }));  // upside down
+  EXPECT_FALSE(with([](LookEvidence& e) { e.framing = 0.5; }));       // a small hand in a frame
+  EXPECT_FALSE(with([](LookEvidence& e) { e.framing = 2.0; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.offset = 0.3; }));  // off to one side
+  // No detector ran: the crop look does not need its keypoints.
+  EXPECT_TRUE(with([](LookEvidence& e) { e.keypoint_disagreement.reset(); }));
 }
 
 TEST(FirstLookSuffices, OnlyWhenTheLandmarksAgreeWithTheDetectorsKeypoints) {

@@ -41,6 +41,7 @@ ModelInfo describe(const HandModelConfig& c, const GraspHead& head, std::size_t 
       {"min_quality", format("%.2f", t.min_quality)},
       {"max_hands", std::to_string(t.max_hands)},
       {"fallback_search", t.fallback_search ? "centre, then 4 tiles" : "off"},
+      {"crop_first", t.crop_first ? "on" : "off"},
       {"single_look", t.single_look ? "on" : "off"},
   };
   return info;
@@ -55,10 +56,13 @@ GraspHead load_head(const HandModelConfig& c) {
   return head;
 }
 
-std::string no_hand_note(const TrackResult& found) {
+std::string no_hand_note(const TrackResult& found, bool in_roi) {
   std::string areas;
   for (const std::string& name : found.searched) areas += (areas.empty() ? "" : ", ") + name;
-  return "no hand found (searched: " + areas + "); p(g|i) is the grasp head's prior";
+  const std::string crop = found.crop_looked ? std::string("the landmark model saw none in the ") +
+                                                   (in_roi ? "roi" : "image") + " as a whole; "
+                                             : "";
+  return "no hand found (" + crop + "searched: " + areas + "); p(g|i) is the grasp head's prior";
 }
 
 }  // namespace
@@ -83,11 +87,15 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
   o.handedness_score = std::max(right_score, 1.0 - right_score);
   o.world_landmarks = hand.landmarks.world;
   o.hands_found = static_cast<int>(hands_found);
-  std::string how = "found by the " + hand.found_by + " search";
+  const bool crop_look = hand.found_by == "crop" || hand.found_by == "roi crop";
+  std::string how = crop_look ? std::string("found by the ") +
+                                    (hand.found_by == "crop" ? "image" : "roi") +
+                                    " seen whole as a hand crop, without palm detection"
+                              : "found by the " + hand.found_by + " search";
   if (hand.turn_degrees != 0.0) {
     how += ", the detector's orientation turned " + format("%.0f", hand.turn_degrees) + " degrees";
   }
-  if (hand.looks == 1) how += ", one look agreeing with the detector's keypoints";
+  if (!crop_look && hand.looks == 1) how += ", one look agreeing with the detector's keypoints";
   how += ", quality " + format("%.2f", hand.quality);
   o.selection = hands_found <= 1 ? "the only hand (" + how + ")"
                                  : "the largest of " + std::to_string(hands_found) +
@@ -123,7 +131,7 @@ ClassifierOutput HandLandmarkClassifier::classify(std::string_view encoded,
   out.timings.emplace_back("landmarks", found.landmarks_ms);
   if (found.hands.empty()) {
     out.probabilities = head_.prior();
-    out.note = no_hand_note(found);
+    out.note = no_hand_note(found, roi.has_value());
     out.timings.emplace_back("head", 0.0);
     return out;
   }

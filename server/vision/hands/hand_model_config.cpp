@@ -56,6 +56,7 @@ HandModelConfig read_hand_model_config(const std::string& directory) {
       throw Error(ErrorCode::kInvalidInput, "max_hands must be 1..8");
     }
     t.fallback_search = meta.value("fallback_search", t.fallback_search);
+    t.crop_first = meta.value("crop_first", t.crop_first);
     t.single_look = meta.value("single_look", t.single_look);
     return c;
   } catch (const json::exception& e) {

@@ -25,7 +25,23 @@ constexpr double kTypicalAnatomy = 0.3;
 // A single look "was right" when it lay within 0.027 per hand crop side (the drift between two
 // looks at a real hand) of the two-look answer.
 //
-// The landmark model is trained on crops turned so the fingers point up.
+// The crop look sees the region grown by this much: the landmark model expects a margin around
+// the hand (MediaPipe frames 2x the palm and finger bases). Unmargined, its look at apple_grasp
+// drew the curled fingers straight (0.034-0.043 from the answer); at 1.15 every accepted look was
+// within 0.026.
+constexpr double kCropLookMargin = 1.15;
+// Accepted crop looks measured hand_flag 0.977 and up; upright, plausible looks at 0.955 and under
+// were up to 0.053 off (the wrong looks above that were upside down or implausible), and the
+// hand-free photos reached 0.26.
+constexpr double kCropLookMinPresence = 0.97;
+// The right looks filled the crop as MediaPipe's own crops do: the crop their landmarks frame
+// measured 0.87-1.23 of the crop looked at, centred within 0.13 of its side. A hand far smaller
+// (a frame with a small hand, or two hands side by side) is for the palm search.
+constexpr double kCropLookMinFraming = 0.75;
+constexpr double kCropLookMaxFraming = 1.5;
+constexpr double kCropLookMaxOffset = 0.2;
+// The landmark model is trained on crops turned so the fingers point up; the right unturned looks
+// measured tilts under 28 degrees, while the upside-down ones (150+) were wrong when confident.
 constexpr double kMaxTiltDegrees = 45.0;
 // A palm's first look, through the detector's own orientation, is the answer when it is confident,
 // upright and plausible (all 89 such looks in the survey were within 0.016 of the two-look
@@ -62,6 +78,21 @@ bool same_hand(const HandCrop& a, const HandCrop& b) {
   return cv::norm(a.centre - b.centre) < 0.5 * std::max(a.side, b.side);
 }
 
+// The detector-shaped summary of a hand the crop look found: its landmarks' palm.
+PalmDetection palm_of(const std::vector<cv::Point2d>& landmarks, double presence) {
+  PalmDetection palm;
+  palm.score = presence;
+  cv::Point2d low(1e300, 1e300), high(-1e300, -1e300);
+  for (std::size_t k = 0; k < palm.keypoints.size(); ++k) {
+    const cv::Point2d p = landmarks[static_cast<std::size_t>(kPalmKeypointLandmarks[k])];
+    palm.keypoints[k] = p;
+    low = {std::min(low.x, p.x), std::min(low.y, p.y)};
+    high = {std::max(high.x, p.x), std::max(high.y, p.y)};
+  }
+  palm.box = cv::Rect2d(low, high);
+  return palm;
+}
+
 TrackedHand one_look_hand(Look&& look, const HandCrop& framed, const Anatomy& anatomy) {
   TrackedHand hand;
   hand.looks = 1;
@@ -75,6 +106,13 @@ TrackedHand one_look_hand(Look&& look, const HandCrop& framed, const Anatomy& an
 }
 
 }  // namespace
+
+HandCrop crop_look_crop(const cv::Size& size) {
+  HandCrop crop;
+  crop.centre = cv::Point2d(size.width / 2.0, size.height / 2.0);
+  crop.side = kCropLookMargin * std::max(size.width, size.height);
+  return crop;
+}
 
 LookEvidence look_evidence(const HandCrop& looked, const std::vector<cv::Point2d>& landmarks,
                            double presence, const Anatomy& anatomy, const PalmDetection* palm) {
@@ -95,6 +133,12 @@ LookEvidence look_evidence(const HandCrop& looked, const std::vector<cv::Point2d
     e.keypoint_disagreement = sum / (static_cast<double>(palm->keypoints.size()) * looked.side);
   }
   return e;
+}
+
+bool crop_look_suffices(const LookEvidence& e) {
+  return e.presence >= kCropLookMinPresence && e.anatomy >= kTypicalAnatomy &&
+         e.tilt_degrees <= kMaxTiltDegrees && e.framing >= kCropLookMinFraming &&
+         e.framing <= kCropLookMaxFraming && e.offset <= kCropLookMaxOffset;
 }
 
 bool first_look_suffices(const LookEvidence& e) {
@@ -220,11 +264,45 @@ void HandTracker::search(const cv::Mat& bgr, const cv::Rect& area, const std::st
   }
 }
 
+std::optional<TrackedHand> HandTracker::look_as_crop(const cv::Mat& bgr, const cv::Rect& area,
+                                                     TrackResult& stats) const {
+  Stopwatch watch;
+  // The region is the image: outside it the crop repeats its border, as beyond a photo's edge.
+  const cv::Mat image = bgr(area);
+  const HandCrop crop = crop_look_crop(image.size());
+  Look seen = look(landmarks_, image, crop);
+  ++stats.landmark_forwards;
+  const Anatomy anatomy = assess_anatomy(seen.landmarks.world);
+  const LookEvidence evidence =
+      look_evidence(crop, seen.flat, seen.landmarks.presence, anatomy, nullptr);
+  std::optional<TrackedHand> hand;
+  if (crop_look_suffices(evidence)) {
+    const cv::Point2d origin(area.x, area.y);
+    for (cv::Point2d& p : seen.flat) p += origin;
+    for (cv::Point3d& p : seen.points) p += cv::Point3d(origin.x, origin.y, 0.0);
+    HandCrop framed = evidence.framed;
+    framed.centre += origin;
+    const PalmDetection palm = palm_of(seen.flat, seen.landmarks.presence);
+    hand = one_look_hand(std::move(seen), framed, anatomy);
+    hand->palm = palm;
+  }
+  stats.landmarks_ms += watch.elapsed_ms();
+  return hand;
+}
+
 TrackResult HandTracker::track(const cv::Mat& bgr, std::optional<cv::Rect> region) const {
   TrackResult result;
   std::vector<HandCrop> rejected;
   const cv::Rect area = region.value_or(cv::Rect(0, 0, bgr.cols, bgr.rows));
   const std::string prefix = region ? "roi" : "frame";
+  if (options_.crop_first) {
+    result.crop_looked = true;
+    if (std::optional<TrackedHand> hand = look_as_crop(bgr, area, result)) {
+      hand->found_by = region ? "roi crop" : "crop";
+      result.hands.push_back(std::move(*hand));
+      return result;
+    }
+  }
   search(bgr, area, prefix, rejected, result);
   if (result.hands.empty() && options_.fallback_search) {
     for (const auto& [name, part] : fallback_areas(area, PalmDetector::kInputSize)) {

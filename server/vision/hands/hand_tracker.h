@@ -21,14 +21,17 @@ struct HandTrackerOptions {
   double min_presence = 0.5;  // hand_flag a first look needs before it is looked at again
   int max_hands = 2;
   bool fallback_search = true;  // zoom in (centre, then tiles) when the region shows no hand
-  // A palm's single look when it agrees with the detector (see HandTracker); off, every candidate
-  // is looked at twice.
+  // The two shortcuts of HandTracker: the crop look before detecting palms, and a palm's single
+  // look when it agrees with the detector. Off, the search is the two-look one alone.
+  bool crop_first = true;
   bool single_look = true;
 };
 
 // One hand, after the candidate crops were compared.
 struct TrackedHand {
-  PalmDetection palm;               // image pixels
+  // Image pixels. For a hand the crop look found, no detector ran: the score is its hand_flag and
+  // the box and keypoints are its landmarks' (wrist, the four MCPs, the thumb's CMC and MCP).
+  PalmDetection palm;
   std::vector<cv::Point3d> points;  // 21, x, y image pixels, z in the same scale
   CropLandmarks landmarks;          // of the final crop
   HandCrop crop;                    // the final crop, framed on the landmarks
@@ -37,12 +40,13 @@ struct TrackedHand {
   double disagreement = 0.0;        // first look vs re-framed look, per crop side; 0 for one look
   Anatomy anatomy;
   int looks = 2;         // landmark runs behind the answer: 1 when its first look sufficed
-  std::string found_by;  // "roi", "frame", "centre", "tile 1".. "tile 4"
+  std::string found_by;  // "crop", "roi crop", "roi", "frame", "centre", "tile 1".. "tile 4"
 };
 
 struct TrackResult {
   std::vector<TrackedHand> hands;     // distinct hands, largest first
   std::vector<std::string> searched;  // the areas the detector ran on, in order
+  bool crop_looked = false;           // whether the crop look ran first
   int palm_forwards = 0;
   int landmark_forwards = 0;
   double detect_ms = 0.0;     // palm detector, with its letterboxing and decoding
@@ -60,22 +64,31 @@ struct TrackResult {
 // an anatomy factor; the first candidate reaching accept_quality wins, otherwise the best one
 // reaching min_quality, and its second look is the answer.
 //
-// The single look spares a run where the measured evidence makes the second look redundant: a
-// palm's first look through the detector's own orientation is the answer when the landmark model
-// agrees with the detector's seven palm keypoints and the skeleton is confident, upright and
-// plausible: two networks agreeing where the hand is. Safe to call from many threads.
+// Two shortcuts spare network runs where the measured evidence makes them redundant. The crop
+// look: before any palm detection, the whole region (grown by 15%, unturned) is shown to the
+// landmark model as a hand crop; when it sees a hand confidently, upright, anatomically
+// plausible and filling the crop as MediaPipe's crops do, that one run is the answer. Otherwise
+// the palm search runs as above, and the failed crop look has cost one landmark run. The single
+// look: a palm's first look through the detector's own orientation is the answer, without a
+// second look, when the landmark model agrees with the detector's seven palm keypoints and the
+// skeleton is confident, upright and plausible: two networks agreeing where the hand is. Safe to
+// call from many threads.
 class HandTracker {
  public:
   HandTracker(const PalmDetector& palms, const LandmarkModel& landmarks,
               HandTrackerOptions options);
 
-  // Searches `region` of `bgr` (the whole image when empty), and when no hand is there and the
-  // region is larger than the detector's input, a centred half and four overlapping tiles of it.
+  // Searches `region` of `bgr` (the whole image when empty): the crop look when enabled, then
+  // palms, and when no hand is there and the region is larger than the detector's input, a
+  // centred half and four overlapping tiles of it.
   TrackResult track(const cv::Mat& bgr, std::optional<cv::Rect> region) const;
 
   const HandTrackerOptions& options() const { return options_; }
 
  private:
+  // The hand the crop look sees in `area`, when it needs no palm search.
+  std::optional<TrackedHand> look_as_crop(const cv::Mat& bgr, const cv::Rect& area,
+                                          TrackResult& stats) const;
   std::optional<TrackedHand> examine_palm(const cv::Mat& bgr, const PalmDetection& palm,
                                           TrackResult& stats) const;
   // Adds the hands in `area` to `result`; `rejected` holds the palms already found wanting.
@@ -90,6 +103,9 @@ class HandTracker {
 // Quality of one candidate from its pieces; see HandTracker.
 double candidate_quality(double presence, double disagreement, const Anatomy& anatomy);
 
+// The crop look's square for an image of `size`: centred, its longer side grown by 15%, unturned.
+HandCrop crop_look_crop(const cv::Size& size);
+
 // What one look at a crop says about the skeleton it drew, for deciding whether it suffices.
 struct LookEvidence {
   HandCrop framed;            // the crop its landmarks frame (hand_crop_from_landmarks)
@@ -99,7 +115,7 @@ struct LookEvidence {
   double framing = 0.0;       // side of the crop its landmarks frame, over the crop's side
   double offset = 0.0;        // that crop's centre from this one's, over this one's side
   // Mean distance between the palm detector's 7 keypoints and the landmarks at the same joints,
-  // over the crop's side; absent when no detector ran.
+  // over the crop's side; absent for the crop look, where no detector ran.
   std::optional<double> keypoint_disagreement;
 };
 
@@ -107,6 +123,8 @@ struct LookEvidence {
 LookEvidence look_evidence(const HandCrop& looked, const std::vector<cv::Point2d>& landmarks,
                            double presence, const Anatomy& anatomy, const PalmDetection* palm);
 
+// Whether the crop look's single run is the answer; see HandTracker.
+bool crop_look_suffices(const LookEvidence& e);
 // Whether a palm's first look, through the detector's own orientation, is the answer.
 bool first_look_suffices(const LookEvidence& e);
 
