@@ -14,7 +14,7 @@ gtest_discover_tests(hands_unit_tests DISCOVERY_TIMEOUT 60)
 # fills; each test skips, saying why, when the models or the photos are absent.
 # gtest_discover_tests splits a semicolon-separated ENVIRONMENT into separate arguments (CMake
 # 3.25), so the second variable goes through ENVIRONMENT_MODIFICATION instead.
-add_executable(hands_model_tests hand_landmark_classifier_test.cpp)
+add_executable(hands_model_tests hand_landmark_classifier_test.cpp hand_search_cost_test.cpp)
 target_link_libraries(hands_model_tests PRIVATE grasp_models GTest::gtest GTest::gtest_main)
 gtest_discover_tests(hands_model_tests DISCOVERY_TIMEOUT 60
   PROPERTIES
