@@ -1,7 +1,9 @@
-// Latency of the MediaPipe hand classifier on a 640x480 JPEG made from apple_grasp.jpg: each
-// stage, the whole request, and the two networks' forward passes alone, in the same run. The
-// closing line is the ratio of a request's wall time to the forward time of the network runs it
-// made (the rest is decoding, resizing, warping and bookkeeping; the target is <= 1.15).
+// Latency of the MediaPipe hand classifier on a 640x480 JPEG made from apple_grasp.jpg, and on
+// the hand crop cut from it as the HTTP benchmark cuts one (a square 1.4 times the hand's box):
+// each stage, the whole request, and the two networks' forward passes alone, in the same run.
+// The closing lines give each request's network runs and the ratio of its wall time to the
+// forward time of those runs (the rest is decoding, resizing, warping and bookkeeping; the
+// target is <= 1.15).
 //
 // Environment: GRASP_MODELS_DIR (default: the build's models/, with default/ and mediapipe/) and
 // GRASP_SHARED_DIR (default: ../shared beside the source tree). Without them the benchmarks
@@ -50,10 +52,17 @@ double median(std::vector<double> values) {
 }
 
 // Loaded once; nullptr members and `problem` set when something is missing.
+// One image a request sends, and what its recognition costs.
+struct Request {
+  std::string jpeg;
+  cv::Mat image;  // the JPEG decoded
+  int palm_runs = 0, landmark_runs = 0;
+};
+
 struct Fixture {
   std::string problem;
-  std::string jpeg;  // 640x480
-  cv::Mat image;     // the JPEG decoded
+  Request frame;  // 640x480
+  Request crop;   // the hand crop of the frame
   std::unique_ptr<HandLandmarkClassifier> classifier;
   std::unique_ptr<PalmDetector> palms;
   // Separate copies for timing the forward passes alone.
@@ -63,8 +72,30 @@ struct Fixture {
   cv::Mat landmark_blob;
   // Medians in ms, from the benchmarks that ran, for the summary.
   std::map<std::string, double> medians;
-  double palm_runs = 0, landmark_runs = 0;
 };
+
+std::string encode_jpeg(const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return std::string(bytes.begin(), bytes.end());
+}
+
+// The square 1.4 times the box of `hand`'s landmarks, inside the image.
+cv::Rect hand_square(const TrackedHand& hand, cv::Size size) {
+  double left = 1e300, top = 1e300, right = -1e300, bottom = -1e300;
+  for (const cv::Point3d& p : hand.points) {
+    left = std::min(left, p.x);
+    right = std::max(right, p.x);
+    top = std::min(top, p.y);
+    bottom = std::max(bottom, p.y);
+  }
+  const double side = std::min({1.4 * std::max(right - left, bottom - top),
+                                static_cast<double>(size.width), static_cast<double>(size.height)});
+  const double x = std::clamp((left + right - side) / 2, 0.0, size.width - side);
+  const double y = std::clamp((top + bottom - side) / 2, 0.0, size.height - side);
+  return {static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)),
+          static_cast<int>(side), static_cast<int>(side)};
+}
 
 Fixture& fixture() {
   static Fixture f = [] {
@@ -89,10 +120,8 @@ Fixture& fixture() {
     cv::Mat frame(480, 640, CV_8UC3, cv::Scalar::all(128));
     resized.copyTo(frame(
         cv::Rect((640 - resized.cols) / 2, (480 - resized.rows) / 2, resized.cols, resized.rows)));
-    std::vector<uchar> bytes;
-    cv::imencode(".jpg", frame, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
-    x.jpeg.assign(bytes.begin(), bytes.end());
-    x.image = decode_image(x.jpeg, 40'000'000);
+    x.frame.jpeg = encode_jpeg(frame);
+    x.frame.image = decode_image(x.frame.jpeg, 40'000'000);
 
     try {
       const HandModelConfig config = read_hand_model_config(models.string());
@@ -104,9 +133,21 @@ Fixture& fixture() {
       x.problem = e.what();
       return x;
     }
-    x.palm_blob = to_rgb_unit_blob(letterbox(x.image, {192, 192}).image);
+    const TrackResult found = x.classifier->track(x.frame.image, std::nullopt);
+    if (found.hands.empty()) {
+      x.problem = "no hand found in the 640x480 frame of " + photo.string();
+      return x;
+    }
+    x.crop.jpeg = encode_jpeg(x.frame.image(hand_square(found.hands.front(), frame.size())));
+    x.crop.image = decode_image(x.crop.jpeg, 40'000'000);
+    for (Request* r : {&x.frame, &x.crop}) {
+      const TrackResult runs = x.classifier->track(r->image, std::nullopt);
+      r->palm_runs = runs.palm_forwards;
+      r->landmark_runs = runs.landmark_forwards;
+    }
+    x.palm_blob = to_rgb_unit_blob(letterbox(x.frame.image, {192, 192}).image);
     cv::Mat crop;
-    cv::resize(x.image(cv::Rect(160, 120, 320, 320)), crop, {224, 224});
+    cv::resize(x.frame.image(cv::Rect(160, 120, 320, 320)), crop, {224, 224});
     x.landmark_blob = to_rgb_unit_blob(crop);
     return x;
   }();
@@ -161,7 +202,7 @@ void BM_Decode(benchmark::State& state) {
   std::vector<double> ms;
   for (auto _ : state) {
     Stopwatch watch;
-    benchmark::DoNotOptimize(decode_image(fixture().jpeg, 40'000'000).data);
+    benchmark::DoNotOptimize(decode_image(fixture().frame.jpeg, 40'000'000).data);
     ms.push_back(watch.elapsed_ms());
   }
   state.counters["median_ms"] = median(ms);
@@ -173,70 +214,81 @@ void BM_PalmDetect(benchmark::State& state) {
   std::vector<double> ms;
   for (auto _ : state) {
     Stopwatch watch;
-    benchmark::DoNotOptimize(fixture().palms->detect(fixture().image, 0.5).size());
+    benchmark::DoNotOptimize(fixture().palms->detect(fixture().frame.image, 0.5).size());
     ms.push_back(watch.elapsed_ms());
   }
   state.counters["median_ms"] = median(ms);
 }
 
 // The whole request as the service makes it, with the classifier's own stage timings.
-void BM_EndToEnd(benchmark::State& state) {
-  if (!ready(state)) return;
+void end_to_end(benchmark::State& state, const Request& request, const std::string& key) {
   std::vector<double> total;
   std::map<std::string, std::vector<double>> stages;
   bool found = false;
   for (auto _ : state) {
     Stopwatch watch;
-    const ClassifierOutput out = fixture().classifier->classify(fixture().jpeg, std::nullopt);
+    const ClassifierOutput out = fixture().classifier->classify(request.jpeg, std::nullopt);
     total.push_back(watch.elapsed_ms());
     for (const auto& [stage, ms] : out.timings) stages[stage].push_back(ms);
     found = out.hand.has_value();
   }
-  const TrackResult track = fixture().classifier->track(fixture().image, std::nullopt);
-  fixture().palm_runs = track.palm_forwards;
-  fixture().landmark_runs = track.landmark_forwards;
-  fixture().medians["end to end"] = median(total);
+  fixture().medians[key] = median(total);
   state.counters["median_ms"] = median(total);
   for (const auto& [stage, ms] : stages) state.counters[stage + "_ms"] = median(ms);
-  state.counters["palm_runs"] = track.palm_forwards;
-  state.counters["landmark_runs"] = track.landmark_forwards;
+  state.counters["palm_runs"] = request.palm_runs;
+  state.counters["landmark_runs"] = request.landmark_runs;
   state.counters["hand_found"] = found ? 1 : 0;
+}
+
+void BM_EndToEnd(benchmark::State& state) {
+  if (ready(state)) end_to_end(state, fixture().frame, "end to end");
+}
+
+void BM_EndToEndHandCrop(benchmark::State& state) {
+  if (ready(state)) end_to_end(state, fixture().crop, "crop end to end");
 }
 
 // The ratio, from a request and the forward passes it made timed alone right after it, so that
 // both halves see the same load on a shared machine.
-void BM_OverheadRatio(benchmark::State& state) {
-  if (!ready(state)) return;
+void overhead_ratio(benchmark::State& state, const Request& request, const std::string& key) {
   Fixture& f = fixture();
-  const TrackResult track = f.classifier->track(f.image, std::nullopt);
   std::vector<double> ratios, requests, forwards, cpu_ratios;
   for (auto _ : state) {
     Stopwatch watch;
     const double request_cpu = cpu_ms();
-    benchmark::DoNotOptimize(f.classifier->classify(f.jpeg, std::nullopt).probabilities.data());
-    const double request = watch.elapsed_ms();
+    benchmark::DoNotOptimize(
+        f.classifier->classify(request.jpeg, std::nullopt).probabilities.data());
+    const double request_ms = watch.elapsed_ms();
     const double forward_cpu = cpu_ms();
     double alone = 0.0;
-    for (int i = 0; i < track.palm_forwards; ++i) {
+    for (int i = 0; i < request.palm_runs; ++i) {
       alone += forward_ms(f.palm_net, f.palm_blob, kPalmOutputs);
     }
-    for (int i = 0; i < track.landmark_forwards; ++i) {
+    for (int i = 0; i < request.landmark_runs; ++i) {
       alone += forward_ms(f.landmark_net, f.landmark_blob, kLandmarkOutputs);
     }
     const double end_cpu = cpu_ms();
-    ratios.push_back(request / alone);
+    ratios.push_back(request_ms / alone);
     cpu_ratios.push_back((forward_cpu - request_cpu) / (end_cpu - forward_cpu));
-    requests.push_back(request);
+    requests.push_back(request_ms);
     forwards.push_back(alone);
   }
-  f.medians["ratio"] = median(ratios);
-  f.medians["cpu ratio"] = median(cpu_ratios);
-  f.medians["ratio request"] = median(requests);
-  f.medians["ratio forwards"] = median(forwards);
+  f.medians[key + "ratio"] = median(ratios);
+  f.medians[key + "cpu ratio"] = median(cpu_ratios);
+  f.medians[key + "ratio request"] = median(requests);
+  f.medians[key + "ratio forwards"] = median(forwards);
   state.counters["ratio"] = median(ratios);
   state.counters["cpu_ratio"] = median(cpu_ratios);
   state.counters["request_ms"] = median(requests);
   state.counters["forwards_ms"] = median(forwards);
+}
+
+void BM_OverheadRatio(benchmark::State& state) {
+  if (ready(state)) overhead_ratio(state, fixture().frame, "");
+}
+
+void BM_OverheadRatioHandCrop(benchmark::State& state) {
+  if (ready(state)) overhead_ratio(state, fixture().crop, "crop ");
 }
 
 BENCHMARK(BM_Decode)->Unit(benchmark::kMillisecond)->MinTime(1.0);
@@ -244,26 +296,35 @@ BENCHMARK(BM_PalmForward)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LandmarkForward)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PalmDetect)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EndToEnd)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_EndToEndHandCrop)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_OverheadRatio)->Unit(benchmark::kMillisecond)->MinTime(5.0);
+BENCHMARK(BM_OverheadRatioHandCrop)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 
-void print_summary() {
+void print_request_summary(const char* what, const Request& r, const std::string& key,
+                           const std::string& end_to_end) {
   Fixture& f = fixture();
-  if (!f.problem.empty() || !f.medians.count("ratio")) return;
+  if (!f.medians.count(key + "ratio")) return;
   std::printf(
-      "\nrequest: %.0f palm + %.0f landmark runs; interleaved medians: request %.1f ms, "
-      "its forward passes alone %.1f ms\nratio end-to-end / forward = %.3f wall, %.3f process CPU "
-      "(target <= 1.15)\n",
-      f.palm_runs, f.landmark_runs, f.medians["ratio request"], f.medians["ratio forwards"],
-      f.medians["ratio"], f.medians["cpu ratio"]);
+      "\n%s: %d palm + %d landmark runs; interleaved medians: request %.1f ms, its forward passes "
+      "alone %.1f ms\nratio end-to-end / forward = %.3f wall, %.3f process CPU (target <= 1.15)\n",
+      what, r.palm_runs, r.landmark_runs, f.medians[key + "ratio request"],
+      f.medians[key + "ratio forwards"], f.medians[key + "ratio"], f.medians[key + "cpu ratio"]);
   if (f.medians.count("palm forward") && f.medians.count("landmark forward") &&
-      f.medians.count("end to end")) {
+      f.medians.count(end_to_end)) {
     const double forwards =
-        f.palm_runs * f.medians["palm forward"] + f.landmark_runs * f.medians["landmark forward"];
+        r.palm_runs * f.medians["palm forward"] + r.landmark_runs * f.medians["landmark forward"];
     std::printf(
         "from the separate benchmarks (comparable only on an idle machine): %.1f ms / "
         "%.1f ms = %.3f\n",
-        f.medians["end to end"], forwards, f.medians["end to end"] / forwards);
+        f.medians[end_to_end], forwards, f.medians[end_to_end] / forwards);
   }
+}
+
+void print_summary() {
+  Fixture& f = fixture();
+  if (!f.problem.empty()) return;
+  print_request_summary("640x480 frame", f.frame, "", "end to end");
+  print_request_summary("hand crop", f.crop, "crop ", "crop end to end");
 }
 
 }  // namespace
