@@ -12,6 +12,9 @@ namespace grasp {
 
 // The MediaPipe palm detector: finds palms in an image, letterboxed to its 192x192 input.
 // Safe to call from many threads; each call borrows one of `instances` network copies.
+// The network is fully convolutional and runs at 192x160 too (a 4:3 frame with less padding, a
+// sixth less work), but there it moved the 640x480 frame's palm keypoints by up to 12 input
+// pixels and raised a false palm on parrot.jpg to 0.53: the square input stays.
 class PalmDetector {
  public:
   static constexpr int kInputSize = 192;
