@@ -122,6 +122,9 @@ Json encode_recognition(const Recognition& r) {
   out["hand"] = r.hand ? encode_hand(*r.hand) : Json(nullptr);
   out["model"] = {{"name", info.name}, {"kind", info.kind}, {"version", info.version}};
   out["timings_ms"] = timings(r.timings);
+  Json runs = Json::object();
+  for (const auto& [network, count] : r.network_runs) runs[network] = count;
+  out["network_runs"] = runs;
   return out;
 }
 

@@ -271,7 +271,8 @@ Json schemas() {
                           {"prior", distribution},
                           {"object", object},
                           {"model", object},
-                          {"timings_ms", object}}}};
+                          {"timings_ms", object},
+                          {"network_runs", object}}}};
   out["AffordanceObject"] = {{"type", "object"},
                              {"properties",
                               {{"name", {{"type", "string"}}},

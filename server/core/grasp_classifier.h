@@ -13,6 +13,9 @@ namespace grasp {
 
 // Wall time per stage, in milliseconds, in the order the stages ran.
 using StageTimings = std::vector<std::pair<std::string, double>>;
+// Forward passes made per network (named as in model.json), so that a request's cost can be
+// compared with its networks' own forward times.
+using NetworkRuns = std::vector<std::pair<std::string, int>>;
 
 struct Point3 {
   double x = 0.0;
@@ -40,6 +43,7 @@ struct ClassifierOutput {
   // Set when the classifier could not look at a hand and answered with its prior instead.
   std::optional<std::string> note;
   StageTimings timings;
+  NetworkRuns network_runs;
   std::vector<float> features;  // what a learned head could train on; may be empty
 };
 

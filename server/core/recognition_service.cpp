@@ -130,6 +130,7 @@ Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> mode
   result.hand = std::move(output.hand);
   result.features = std::move(output.features);
   result.timings = std::move(output.timings);
+  result.network_runs = std::move(output.network_runs);
   if (output.note) result.notes.push_back(*output.note);
   result.prior = prior_of(*result.model);
 

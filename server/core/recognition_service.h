@@ -49,6 +49,7 @@ struct Recognition {
   std::optional<HandObservation> hand;
   std::vector<float> features;
   StageTimings timings;
+  NetworkRuns network_runs;
 };
 
 // The method of the paper: classify the image, look the object's affordance up, fuse. The model

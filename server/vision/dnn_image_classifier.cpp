@@ -125,6 +125,7 @@ ClassifierOutput DnnImageClassifier::classify(std::string_view encoded,
   out.probabilities = std::move(result.probabilities);
   out.features = std::move(result.features);
   out.timings.emplace_back("forward", watch.lap_ms());
+  out.network_runs = {{"network", 1}};
   return out;
 }
 

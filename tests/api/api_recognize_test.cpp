@@ -121,6 +121,7 @@ TEST_F(RecognizeApiTest, MultipartImageAndObjectGiveTheFusedDistribution) {
   for (const char* stage : {"decode", "preprocess", "forward", "database", "fuse", "total"}) {
     EXPECT_TRUE(body["timings_ms"].contains(stage)) << stage;
   }
+  EXPECT_EQ(body["network_runs"], json({{"network", 1}}));
 }
 
 TEST_F(RecognizeApiTest, UniformAffordanceSmoothingAndRoiAreFormFields) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -281,6 +282,30 @@ TEST_F(HandModelTest, ReportsItsStages) {
     EXPECT_GE(ms, 0.0) << stage;
   }
   EXPECT_EQ(stages, (std::vector<std::string>{"decode", "detect", "landmarks", "head"}));
+}
+
+int runs_of(const ClassifierOutput& out, const std::string& network) {
+  for (const auto& [name, count] : out.network_runs) {
+    if (name == network) return count;
+  }
+  return -1;
+}
+
+TEST_F(HandModelTest, ReportsItsNetworkRuns) {
+  // Found in the whole image: one detection at most (none if the landmark model is shown the
+  // image first), and a landmark run for each look at the hand.
+  const ClassifierOutput found = classify("apple_grasp.jpg");
+  ASSERT_TRUE(found.hand.has_value());
+  EXPECT_GE(runs_of(found, "palm_detector"), 0);
+  EXPECT_LE(runs_of(found, "palm_detector"), 1);
+  EXPECT_GE(runs_of(found, "landmark_model"), 1);
+  // No hand: one detection per area the note says was searched.
+  const ClassifierOutput none = classify("parrot.jpg");
+  ASSERT_TRUE(none.note.has_value());
+  const std::size_t areas =
+      1 + static_cast<std::size_t>(std::count(none.note->begin(), none.note->end(), ','));
+  EXPECT_EQ(runs_of(none, "palm_detector"), static_cast<int>(areas)) << *none.note;
+  EXPECT_GE(runs_of(none, "landmark_model"), 0);
 }
 
 }  // namespace

@@ -119,6 +119,8 @@ ClassifierOutput HandLandmarkClassifier::classify(std::string_view encoded,
   watch.lap_ms();
   out.timings.emplace_back("detect", found.detect_ms);
   out.timings.emplace_back("landmarks", found.landmarks_ms);
+  out.network_runs = {{"palm_detector", found.palm_forwards},
+                      {"landmark_model", found.landmark_forwards}};
   if (found.hands.empty()) {
     out.probabilities = head_.prior();
     out.note = no_hand_note(found);
