@@ -1,0 +1,267 @@
+// A small HTTP load generator for the benchmarks: N clients, each on its own keep-alive
+// connection, send the same kind of request (cycling through the given bodies, so repeated images
+// can differ in bytes) to a server on 127.0.0.1, for a bounded number of requests and seconds.
+// Prints one JSON line: throughput, latency percentiles, errors, and the client's own CPU time per
+// request, which shows whether the generator could be the bottleneck.
+//
+//   http_load --url 'http://127.0.0.1:PORT/v1/recognize?object=apple' --body a.jpg --body b.jpg
+//       --content-type image/jpeg --connections 8 --seconds 10 --requests 100000 --warmup 16
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "http_connection.h"
+
+namespace grasp::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  std::string label;
+  int port = 0;
+  std::string target;  // path and query
+  std::string method;
+  std::vector<std::string> bodies;
+  std::string content_type;
+  std::vector<std::string> headers;
+  int connections = 1;
+  long requests = 0;     // measured requests at most; 0 when only seconds bound the run
+  double seconds = 0.0;  // measured seconds at most; 0 when only requests bound it
+  long warmup = 0;
+  long timeout_ms = 30000;
+};
+
+[[noreturn]] void usage(const std::string& problem) {
+  std::fprintf(stderr,
+               "http_load: %s\nusage: http_load --url http://127.0.0.1:PORT/PATH [--method M]\n"
+               "  [--body FILE]... [--data TEXT]... [--content-type T] [--header 'K: V']...\n"
+               "  --connections N (--requests N | --seconds S | both) [--warmup N]\n"
+               "  [--timeout-ms MS] [--label TEXT]\n",
+               problem.c_str());
+  std::exit(2);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) usage("cannot read " + path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Only http://127.0.0.1[:port][/path]: the benchmark must never load another machine.
+void parse_url(const std::string& url, Options& o) {
+  const std::string scheme = "http://127.0.0.1";
+  if (url.rfind(scheme, 0) != 0) usage("refusing " + url + ": only http://127.0.0.1 is loaded");
+  std::string rest = url.substr(scheme.size());
+  o.port = 80;
+  if (!rest.empty() && rest[0] == ':') {
+    char* end = nullptr;
+    const long port = std::strtol(rest.c_str() + 1, &end, 10);
+    if (end == rest.c_str() + 1 || port < 1 || port > 65535) usage("bad port in " + url);
+    o.port = static_cast<int>(port);
+    rest = end;
+  }
+  if (!rest.empty() && rest[0] != '/') usage("refusing " + url + ": only http://127.0.0.1");
+  o.target = rest.empty() ? "/" : rest;
+}
+
+double to_number(const std::string& flag, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(value >= lo && value <= hi)) {
+    usage(flag + " must be a number from " + std::to_string(lo) + " to " + std::to_string(hi));
+  }
+  return value;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  bool have_url = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (i + 1 >= argc) usage(flag + " needs a value");
+    const std::string value = argv[++i];
+    if (flag == "--url") {
+      parse_url(value, o);
+      have_url = true;
+    } else if (flag == "--method") {
+      o.method = value;
+    } else if (flag == "--body") {
+      o.bodies.push_back(read_file(value));
+    } else if (flag == "--data") {
+      o.bodies.push_back(value);
+    } else if (flag == "--content-type") {
+      o.content_type = value;
+    } else if (flag == "--header") {
+      o.headers.push_back(value);
+    } else if (flag == "--connections") {
+      o.connections = static_cast<int>(to_number(flag, value, 1, 256));
+    } else if (flag == "--requests") {
+      o.requests = static_cast<long>(to_number(flag, value, 1, 1e8));
+    } else if (flag == "--seconds") {
+      o.seconds = to_number(flag, value, 0.1, 3600);
+    } else if (flag == "--warmup") {
+      o.warmup = static_cast<long>(to_number(flag, value, 0, 1e6));
+    } else if (flag == "--timeout-ms") {
+      o.timeout_ms = static_cast<long>(to_number(flag, value, 1, 600000));
+    } else if (flag == "--label") {
+      o.label = value;
+    } else {
+      usage("unknown flag " + flag);
+    }
+  }
+  if (!have_url) usage("--url is required");
+  if (o.requests == 0 && o.seconds == 0.0) usage("bound the run: --requests, --seconds or both");
+  if (o.method.empty()) o.method = o.bodies.empty() ? "GET" : "POST";
+  if (!o.bodies.empty() && o.content_type.empty()) usage("a body needs --content-type");
+  return o;
+}
+
+// The complete bytes of each request, built once so that sending one costs a single send().
+std::vector<std::string> build_requests(const Options& o) {
+  std::vector<std::string> out;
+  const std::vector<std::string> bodies =
+      o.bodies.empty() ? std::vector<std::string>{""} : o.bodies;
+  for (const std::string& body : bodies) {
+    std::string r = o.method + " " + o.target +
+                    " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(o.port) +
+                    "\r\nUser-Agent: grasp-http-load\r\n";
+    for (const std::string& h : o.headers) r += h + "\r\n";
+    if (!o.bodies.empty() || o.method == "POST" || o.method == "PUT") {
+      if (!o.content_type.empty()) r += "Content-Type: " + o.content_type + "\r\n";
+      r += "Content-Length: " + std::to_string(body.size()) + "\r\n";
+    }
+    r += "\r\n" + body;
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+struct Tally {
+  std::vector<double> latencies_ms;  // of successful (2xx) requests
+  std::map<int, long> statuses;      // 0: transport failure
+};
+
+// Runs the clients until `budget` requests were started or `deadline` passed; returns the wall
+// time from the first request to the last answer.
+double run_phase(std::vector<std::unique_ptr<HttpConnection>>& connections,
+                 const std::vector<std::string>& requests, long budget, Clock::time_point deadline,
+                 std::vector<Tally>& tallies) {
+  std::atomic<long> next{0};
+  const auto start = Clock::now();
+  std::vector<std::thread> clients;
+  for (std::size_t c = 0; c < connections.size(); ++c) {
+    clients.emplace_back([&, c] {
+      HttpConnection& connection = *connections[c];
+      Tally& tally = tallies[c];
+      for (;;) {
+        const long i = next.fetch_add(1);
+        if (i >= budget || Clock::now() >= deadline) break;
+        const auto sent = Clock::now();
+        const int status =
+            connection.exchange(requests[static_cast<std::size_t>(i) % requests.size()]);
+        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
+        ++tally.statuses[status];
+        if (status >= 200 && status < 300) tally.latencies_ms.push_back(ms);
+      }
+    });
+  }
+  for (std::thread& t : clients) t.join();
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec / 1e6; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+// Nearest-rank percentile of sorted values.
+double percentile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) return 0.0;
+  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * sorted.size()));
+  return sorted[std::min(sorted.size(), std::max<std::size_t>(rank, 1)) - 1];
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (static_cast<unsigned char>(ch) >= 0x20) out += ch;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+}  // namespace grasp::bench
+
+int main(int argc, char** argv) {
+  using namespace grasp::bench;
+  const Options o = parse(argc, argv);
+  const std::vector<std::string> requests = build_requests(o);
+  std::vector<std::unique_ptr<HttpConnection>> connections;
+  for (int c = 0; c < o.connections; ++c) {
+    connections.push_back(
+        std::make_unique<HttpConnection>(o.port, std::chrono::milliseconds(o.timeout_ms)));
+  }
+  const auto forever = Clock::time_point::max();
+  std::vector<Tally> tallies(connections.size());
+  if (o.warmup > 0) run_phase(connections, requests, o.warmup, forever, tallies);
+  long warm_connects = 0;
+  for (const auto& c : connections) warm_connects += c->connects();
+
+  tallies.assign(connections.size(), Tally{});
+  const long budget = o.requests > 0 ? o.requests : std::numeric_limits<long>::max();
+  const auto deadline = o.seconds > 0.0
+                            ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(o.seconds))
+                            : forever;
+  const double cpu_before = cpu_seconds();
+  const double wall = run_phase(connections, requests, budget, deadline, tallies);
+  const double cpu = cpu_seconds() - cpu_before;
+
+  std::vector<double> latencies;
+  std::map<int, long> statuses;
+  long connects = -warm_connects;
+  for (std::size_t c = 0; c < connections.size(); ++c) {
+    latencies.insert(latencies.end(), tallies[c].latencies_ms.begin(),
+                     tallies[c].latencies_ms.end());
+    for (const auto& [status, n] : tallies[c].statuses) statuses[status] += n;
+    connects += connections[c]->connects();
+  }
+  std::sort(latencies.begin(), latencies.end());
+  long total = 0;
+  for (const auto& [status, n] : statuses) total += n;
+  const long ok = static_cast<long>(latencies.size());
+  std::ostringstream statuses_json;
+  for (const auto& [status, n] : statuses) {
+    statuses_json << (statuses_json.tellp() > 0 ? ", " : "") << '"' << status << "\": " << n;
+  }
+  std::printf(
+      "{\"label\": %s, \"connections\": %d, \"warmup\": %ld, \"requests\": %ld, \"ok\": %ld, "
+      "\"errors\": %ld, \"seconds\": %.3f, \"rps\": %.2f, \"p50_ms\": %.3f, \"p90_ms\": %.3f, "
+      "\"p99_ms\": %.3f, \"max_ms\": %.3f, \"connects\": %ld, "
+      "\"client_cpu_us_per_request\": %.2f, \"statuses\": {%s}}\n",
+      json_string(o.label).c_str(), o.connections, o.warmup, total, ok, total - ok, wall,
+      wall > 0 ? ok / wall : 0.0, percentile(latencies, 50), percentile(latencies, 90),
+      percentile(latencies, 99), latencies.empty() ? 0.0 : latencies.back(), connects,
+      total > 0 ? 1e6 * cpu / total : 0.0, statuses_json.str().c_str());
+  return 0;
+}
