@@ -6,6 +6,6 @@ target_compile_definitions(hand_pipeline_bench PRIVATE
   GRASP_DEFAULT_MODELS_DIR="${PROJECT_BINARY_DIR}/models"
   GRASP_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
-# The HTTP benchmark's load generator (bench/run_http_bench.sh); raw sockets, no HTTP library.
-add_executable(http_load http_load.cpp http_connection.cpp)
+# The HTTP benchmark's load generator (bench/run_http_bench.sh): one epoll thread on raw sockets.
+add_executable(http_load http_load.cpp load_driver.cpp canned_server.cpp)
 target_link_libraries(http_load PRIVATE Threads::Threads)

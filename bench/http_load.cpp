@@ -2,7 +2,8 @@
 // connection, send the same kind of request (cycling through the given bodies, so repeated images
 // can differ in bytes) to a server on 127.0.0.1, for a bounded number of requests and seconds.
 // Prints one JSON line: throughput, latency percentiles, errors, and the client's own CPU time per
-// request, which shows whether the generator could be the bottleneck.
+// request. --self-test loads an in-process canned responder instead: the most the generator can
+// measure on this machine.
 //
 //   http_load --url 'http://127.0.0.1:PORT/v1/recognize?object=apple' --body a.jpg --body b.jpg
 //       --content-type image/jpeg --connections 8 --seconds 10 --requests 100000 --warmup 16
@@ -10,7 +11,6 @@
 #include <sys/resource.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,20 +18,16 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
-#include <map>
 #include <memory>
 #include <sstream>
-#include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "http_connection.h"
+#include "canned_server.h"
+#include "load_driver.h"
 
 namespace grasp::bench {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 struct Options {
   std::string label;
@@ -46,12 +42,14 @@ struct Options {
   double seconds = 0.0;  // measured seconds at most; 0 when only requests bound it
   long warmup = 0;
   long timeout_ms = 30000;
+  bool self_test = false;  // load an in-process canned responder instead of --url
 };
 
 [[noreturn]] void usage(const std::string& problem) {
   std::fprintf(stderr,
-               "http_load: %s\nusage: http_load --url http://127.0.0.1:PORT/PATH [--method M]\n"
-               "  [--body FILE]... [--data TEXT]... [--content-type T] [--header 'K: V']...\n"
+               "http_load: %s\nusage: http_load (--url http://127.0.0.1:PORT/PATH | --self-test)\n"
+               "  [--method M]"
+               " [--body FILE]... [--data TEXT]... [--content-type T] [--header 'K: V']...\n"
                "  --connections N (--requests N | --seconds S | both) [--warmup N]\n"
                "  [--timeout-ms MS] [--label TEXT]\n",
                problem.c_str());
@@ -95,6 +93,10 @@ Options parse(int argc, char** argv) {
   bool have_url = false;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
+    if (flag == "--self-test") {
+      o.self_test = true;
+      continue;
+    }
     if (i + 1 >= argc) usage(flag + " needs a value");
     const std::string value = argv[++i];
     if (flag == "--url") {
@@ -126,7 +128,7 @@ Options parse(int argc, char** argv) {
       usage("unknown flag " + flag);
     }
   }
-  if (!have_url) usage("--url is required");
+  if (have_url == o.self_test) usage("give one of --url and --self-test");
   if (o.requests == 0 && o.seconds == 0.0) usage("bound the run: --requests, --seconds or both");
   if (o.method.empty()) o.method = o.bodies.empty() ? "GET" : "POST";
   if (!o.bodies.empty() && o.content_type.empty()) usage("a body needs --content-type");
@@ -151,39 +153,6 @@ std::vector<std::string> build_requests(const Options& o) {
     out.push_back(std::move(r));
   }
   return out;
-}
-
-struct Tally {
-  std::vector<double> latencies_ms;  // of successful (2xx) requests
-  std::map<int, long> statuses;      // 0: transport failure
-};
-
-// Runs the clients until `budget` requests were started or `deadline` passed; returns the wall
-// time from the first request to the last answer.
-double run_phase(std::vector<std::unique_ptr<HttpConnection>>& connections,
-                 const std::vector<std::string>& requests, long budget, Clock::time_point deadline,
-                 std::vector<Tally>& tallies) {
-  std::atomic<long> next{0};
-  const auto start = Clock::now();
-  std::vector<std::thread> clients;
-  for (std::size_t c = 0; c < connections.size(); ++c) {
-    clients.emplace_back([&, c] {
-      HttpConnection& connection = *connections[c];
-      Tally& tally = tallies[c];
-      for (;;) {
-        const long i = next.fetch_add(1);
-        if (i >= budget || Clock::now() >= deadline) break;
-        const auto sent = Clock::now();
-        const int status =
-            connection.exchange(requests[static_cast<std::size_t>(i) % requests.size()]);
-        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
-        ++tally.statuses[status];
-        if (status >= 200 && status < 300) tally.latencies_ms.push_back(ms);
-      }
-    });
-  }
-  for (std::thread& t : clients) t.join();
-  return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 double cpu_seconds() {
@@ -214,54 +183,46 @@ std::string json_string(const std::string& s) {
 
 int main(int argc, char** argv) {
   using namespace grasp::bench;
-  const Options o = parse(argc, argv);
-  const std::vector<std::string> requests = build_requests(o);
-  std::vector<std::unique_ptr<HttpConnection>> connections;
-  for (int c = 0; c < o.connections; ++c) {
-    connections.push_back(
-        std::make_unique<HttpConnection>(o.port, std::chrono::milliseconds(o.timeout_ms)));
+  Options o = parse(argc, argv);
+  std::unique_ptr<CannedServer> canned;
+  if (o.self_test) {
+    canned = std::make_unique<CannedServer>();
+    o.port = canned->port();
+    o.target = "/";
+    if (!o.bodies.empty() || o.method != "GET") usage("--self-test sends bodiless GETs");
   }
+  const std::vector<std::string> requests = build_requests(o);
+  LoadDriver driver(o.port, o.connections, std::chrono::milliseconds(o.timeout_ms));
   const auto forever = Clock::time_point::max();
-  std::vector<Tally> tallies(connections.size());
-  if (o.warmup > 0) run_phase(connections, requests, o.warmup, forever, tallies);
-  long warm_connects = 0;
-  for (const auto& c : connections) warm_connects += c->connects();
+  if (o.warmup > 0) driver.run(requests, o.warmup, forever);
+  const long warm_connects = driver.connects();
 
-  tallies.assign(connections.size(), Tally{});
   const long budget = o.requests > 0 ? o.requests : std::numeric_limits<long>::max();
   const auto deadline = o.seconds > 0.0
                             ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                  std::chrono::duration<double>(o.seconds))
                             : forever;
   const double cpu_before = cpu_seconds();
-  const double wall = run_phase(connections, requests, budget, deadline, tallies);
+  LoadResult r = driver.run(requests, budget, deadline);
   const double cpu = cpu_seconds() - cpu_before;
 
-  std::vector<double> latencies;
-  std::map<int, long> statuses;
-  long connects = -warm_connects;
-  for (std::size_t c = 0; c < connections.size(); ++c) {
-    latencies.insert(latencies.end(), tallies[c].latencies_ms.begin(),
-                     tallies[c].latencies_ms.end());
-    for (const auto& [status, n] : tallies[c].statuses) statuses[status] += n;
-    connects += connections[c]->connects();
-  }
-  std::sort(latencies.begin(), latencies.end());
+  std::sort(r.latencies_ms.begin(), r.latencies_ms.end());
   long total = 0;
-  for (const auto& [status, n] : statuses) total += n;
-  const long ok = static_cast<long>(latencies.size());
-  std::ostringstream statuses_json;
-  for (const auto& [status, n] : statuses) {
-    statuses_json << (statuses_json.tellp() > 0 ? ", " : "") << '"' << status << "\": " << n;
+  for (const auto& [status, n] : r.statuses) total += n;
+  const long ok = static_cast<long>(r.latencies_ms.size());
+  std::ostringstream statuses;
+  for (const auto& [status, n] : r.statuses) {
+    statuses << (statuses.tellp() > 0 ? ", " : "") << '"' << status << "\": " << n;
   }
   std::printf(
       "{\"label\": %s, \"connections\": %d, \"warmup\": %ld, \"requests\": %ld, \"ok\": %ld, "
       "\"errors\": %ld, \"seconds\": %.3f, \"rps\": %.2f, \"p50_ms\": %.3f, \"p90_ms\": %.3f, "
       "\"p99_ms\": %.3f, \"max_ms\": %.3f, \"connects\": %ld, "
       "\"client_cpu_us_per_request\": %.2f, \"statuses\": {%s}}\n",
-      json_string(o.label).c_str(), o.connections, o.warmup, total, ok, total - ok, wall,
-      wall > 0 ? ok / wall : 0.0, percentile(latencies, 50), percentile(latencies, 90),
-      percentile(latencies, 99), latencies.empty() ? 0.0 : latencies.back(), connects,
-      total > 0 ? 1e6 * cpu / total : 0.0, statuses_json.str().c_str());
+      json_string(o.label).c_str(), o.connections, o.warmup, total, ok, total - ok, r.seconds,
+      r.seconds > 0 ? ok / r.seconds : 0.0, percentile(r.latencies_ms, 50),
+      percentile(r.latencies_ms, 90), percentile(r.latencies_ms, 99),
+      r.latencies_ms.empty() ? 0.0 : r.latencies_ms.back(), driver.connects() - warm_connects,
+      total > 0 ? 1e6 * cpu / total : 0.0, statuses.str().c_str());
   return 0;
 }
