@@ -1,7 +1,8 @@
 // Latency of the MediaPipe hand classifier on a 640x480 JPEG made from apple_grasp.jpg: each
-// stage, the whole request, and the two networks' forward passes alone, in the same run. The
-// closing line is the ratio of a request's wall time to the forward time of the network runs it
-// made (the rest is decoding, resizing, warping and bookkeeping; the target is <= 1.15).
+// stage, the whole request, and the two networks' forward passes alone (/0 with OpenCV's default
+// threads, /1 on one thread: bench/run_http_bench.sh reads both), in the same run. The closing
+// line is the ratio of a request's wall time to the forward time of the network runs it made
+// (the rest is decoding, resizing, warping and bookkeeping; the target is <= 1.15).
 //
 // Environment: GRASP_MODELS_DIR (default: the build's models/, with default/ and mediapipe/) and
 // GRASP_SHARED_DIR (default: ../shared beside the source tree). Without them the benchmarks
@@ -12,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -137,23 +139,42 @@ const std::vector<std::string> kPalmOutputs = {"regressors", "classificators"};
 const std::vector<std::string> kLandmarkOutputs = {"landmarks", "hand_flag", "handedness",
                                                    "world_landmarks"};
 
+// OpenCV's threads for the benchmark's argument: 0 keeps its default (what one request gets on
+// an idle server), 1 gives the single-thread time that bounds throughput under full load.
+class OpenCvThreads {
+ public:
+  explicit OpenCvThreads(int64_t threads) : saved_(cv::getNumThreads()) {
+    if (threads > 0) cv::setNumThreads(static_cast<int>(threads));
+  }
+  ~OpenCvThreads() { cv::setNumThreads(saved_); }
+  OpenCvThreads(const OpenCvThreads&) = delete;
+  OpenCvThreads& operator=(const OpenCvThreads&) = delete;
+
+ private:
+  int saved_;
+};
+
 void BM_PalmForward(benchmark::State& state) {
   if (!ready(state)) return;
+  const OpenCvThreads threads(state.range(0));
   std::vector<double> ms;
   for (auto _ : state)
     ms.push_back(forward_ms(fixture().palm_net, fixture().palm_blob, kPalmOutputs));
-  fixture().medians["palm forward"] = median(ms);
+  if (state.range(0) == 0) fixture().medians["palm forward"] = median(ms);
   state.counters["median_ms"] = median(ms);
+  state.counters["threads"] = cv::getNumThreads();
 }
 
 void BM_LandmarkForward(benchmark::State& state) {
   if (!ready(state)) return;
+  const OpenCvThreads threads(state.range(0));
   std::vector<double> ms;
   for (auto _ : state) {
     ms.push_back(forward_ms(fixture().landmark_net, fixture().landmark_blob, kLandmarkOutputs));
   }
-  fixture().medians["landmark forward"] = median(ms);
+  if (state.range(0) == 0) fixture().medians["landmark forward"] = median(ms);
   state.counters["median_ms"] = median(ms);
+  state.counters["threads"] = cv::getNumThreads();
 }
 
 void BM_Decode(benchmark::State& state) {
@@ -240,8 +261,8 @@ void BM_OverheadRatio(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Decode)->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_PalmForward)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_LandmarkForward)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PalmForward)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_LandmarkForward)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PalmDetect)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EndToEnd)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_OverheadRatio)->Unit(benchmark::kMillisecond)->MinTime(5.0);
