@@ -6,7 +6,7 @@ PORT ?= 8080
 DB ?= data/affordances.db
 MODELS ?= $(BUILD)/models/default
 
-.PHONY: run test test-deps build deps models configure bench clean format fuzz fuzz-build sanitize
+.PHONY: run test test-deps build deps models configure bench bench-deps clean format fuzz fuzz-build sanitize
 
 run: build models
 	@echo "Serving $(MODELS) on http://$(HOST):$(PORT) (database $(DB)); Ctrl-C stops it."
@@ -31,10 +31,15 @@ build: configure
 models: deps
 	@tools/prepare_default_model.sh $(BUILD)/models
 
-# Benchmarks, never timed tests: each prints ratios measured in one run.
-bench: build models
-	cmake --build $(BUILD) -j$(JOBS) --target hand_pipeline_bench
+# Benchmarks, never timed tests: each prints ratios measured in one run. The HTTP one starts the
+# built server and a Python peer on 127.0.0.1 (bench/run_http_bench.sh says what it measures).
+bench: build models bench-deps
+	cmake --build $(BUILD) -j$(JOBS) --target hand_pipeline_bench http_load
 	GRASP_MODELS_DIR=$(BUILD)/models $(BUILD)/bench/hand_pipeline_bench
+	bench/run_http_bench.sh $(BUILD)
+
+bench-deps:
+	@tools/install_deps.sh tools/debian-packages-bench.txt
 
 # libFuzzer targets under ASan and UBSan, each run FUZZ_SECONDS from fuzz/corpus/<target>.
 FUZZ_BUILD ?= build-fuzz

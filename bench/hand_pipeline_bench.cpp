@@ -162,7 +162,7 @@ void BM_PalmForward(benchmark::State& state) {
     ms.push_back(forward_ms(fixture().palm_net, fixture().palm_blob, kPalmOutputs));
   if (state.range(0) == 0) fixture().medians["palm forward"] = median(ms);
   state.counters["median_ms"] = median(ms);
-  state.counters["threads"] = cv::getNumThreads();
+  state.counters["opencv_threads"] = cv::getNumThreads();
 }
 
 void BM_LandmarkForward(benchmark::State& state) {
@@ -174,7 +174,7 @@ void BM_LandmarkForward(benchmark::State& state) {
   }
   if (state.range(0) == 0) fixture().medians["landmark forward"] = median(ms);
   state.counters["median_ms"] = median(ms);
-  state.counters["threads"] = cv::getNumThreads();
+  state.counters["opencv_threads"] = cv::getNumThreads();
 }
 
 void BM_Decode(benchmark::State& state) {
