@@ -1,8 +1,13 @@
 """Prints the HTTP benchmark's figures and its targets as ratios, from the files
-bench/run_http_bench.sh left in WORK: phase results (http_load's JSON plus the serving processes'
-CPU time), the in-process forward times (hand_pipeline_bench's JSON), probe answers, RSS readings.
+bench/run_http_bench.sh left in WORK: each phase's http_load JSON (with the serving processes' CPU
+time) and latencies, the in-process forward times (hand_pipeline_bench's JSON), the probe
+answers, the RSS readings.
 
-    http_bench_report.py WORK CORES MODELS
+    http_bench_report.py WORK CORES MODELS ROUNDS RSS_RECOGNITIONS
+
+Recognition phases ran in ROUNDS short slices, taking turns; a table pools a phase's slices, and
+a target's ratio is the median of its ratios within each round, where both sides met the same
+load on a shared machine.
 """
 
 import glob
@@ -12,20 +17,43 @@ import statistics
 import sys
 
 work, cores, models = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+rounds, rss_recognitions = int(sys.argv[4]), int(sys.argv[5])
+
+
+def path(name):
+    return os.path.join(work, name)
 
 
 def load(name):
-    with open(os.path.join(work, name)) as f:
+    with open(path(name)) as f:
         return json.load(f)
 
 
 def phase(name):
-    return load(name + ".json")
+    result = load(name + ".json")
+    result["cpu_ms"] = 1000.0 * result["server_cpu_s"] / max(result["requests"], 1)
+    return result
 
 
-def read_number(name):
-    with open(os.path.join(work, name)) as f:
-        return float(f.read().split()[0])
+def percentile(values, p):
+    """Nearest rank, as http_load computes it."""
+    values = sorted(values)
+    return values[max(1, min(len(values), -(-len(values) * p // 100))) - 1] if values else 0.0
+
+
+def pooled(name):
+    """A recognition phase over its rounds: counts summed, percentiles of all latencies."""
+    slices = [phase(f"{name}_r{r}") for r in range(1, rounds + 1)]
+    samples = []
+    for r in range(1, rounds + 1):
+        with open(path(f"{name}_r{r}.samples")) as f:
+            samples += [float(line) for line in f]
+    seconds = sum(s["seconds"] for s in slices)
+    cpu = sum(s["server_cpu_s"] for s in slices)
+    requests = sum(s["requests"] for s in slices)
+    return {"rps": len(samples) / seconds, "p50_ms": percentile(samples, 50),
+            "p99_ms": percentile(samples, 99), "errors": sum(s["errors"] for s in slices),
+            "cpu_ms": 1000.0 * cpu / max(requests, 1), "cores": cpu / seconds, "slices": slices}
 
 
 def forward_times(name):
@@ -44,8 +72,10 @@ def forward_times(name):
 
 def probes(stem):
     """Mean network runs and the share of answers with a hand, over the image's variants."""
-    paths = sorted(glob.glob(os.path.join(work, stem + "_*.json")))
-    answers = [json.load(open(p)) for p in paths]
+    answers = []
+    for p in sorted(glob.glob(path(stem + "_*.json"))):
+        with open(p) as f:
+            answers.append(json.load(f))
     runs = {}
     for a in answers:
         if "network_runs" not in a:
@@ -56,56 +86,61 @@ def probes(stem):
     return runs, found, answers[0]
 
 
-# Measured before and after the recognition phases; the ratios use their means. Forward-only
-# latency is wall time with OpenCV's default threads, as one request on an idle server gets; the
-# compute limit uses the CPU time of one thread, which other jobs on the machine inflate least.
-before, after = forward_times("forward_before.json"), forward_times("forward_after.json")
-forward = {key: tuple(statistics.mean([before[key][i], after[key][i]]) for i in range(2))
-           for key in before}
-opencv_threads = before[("BM_PalmForward", 0)][2]
-palm_ms, landmark_ms = forward[("BM_PalmForward", 0)][0], forward[("BM_LandmarkForward", 0)][0]
-palm_1t, landmark_1t = forward[("BM_PalmForward", 1)][1], forward[("BM_LandmarkForward", 1)][1]
-
-kinds = {"frame": "whole frame 640x480", "crop": "hand crop " + open(os.path.join(work, "crop_size")).read().split()[0]}
-ours, peer = {}, {}
-for kind in kinds:
-    ours[kind] = probes("probe_" + kind)
-    peer[kind] = probes("peer_probe_" + kind)
-model = ours["frame"][2]["model"]
-variants = len(glob.glob(os.path.join(work, "frame_*.jpg")))
-
-
 def cost(runs, palm, landmark):
     return runs.get("palm_detector", 0) * palm + runs.get("landmark_model", 0) * landmark
 
 
+def median_of(values):
+    return statistics.median(values), values
+
+
+with open(path("crop_size")) as f:
+    kinds = {"frame": "whole frame 640x480", "crop": "hand crop " + f.read().split()[0]}
+ours = {kind: probes("probe_" + kind) for kind in kinds}
+peer = {kind: probes("peer_probe_" + kind) for kind in kinds}
+model = ours["frame"][2]["model"]
+variants = len(glob.glob(path("frame_*.jpg")))
+
+# Forward-only latency is wall time with OpenCV's default threads, as one request on an idle
+# server gets it, measured at the start of each image's round; the compute limit uses one thread's
+# CPU time, which other jobs inflate least, measured before and after the recognition phases.
+before, after = forward_times("forward_before.json"), forward_times("forward_after.json")
+opencv_threads = before[("BM_PalmForward", 0)][2]
+single = {net: statistics.mean([before[(net, 1)][1], after[(net, 1)][1]])
+          for net in ("BM_PalmForward", "BM_LandmarkForward")}
+per_round = {(kind, r): forward_times(f"forward_{kind}_r{r}.json")
+             for kind in kinds for r in range(1, rounds + 1)}
+
 print()
-print(f"HTTP benchmark, one run on this machine: {cores} cores (shared with other jobs, so "
-      "figures are compared as ratios within the run)")
+print(f"HTTP benchmark, one run on this machine: {cores} cores, shared with other jobs, so every "
+      f"target is a ratio within the run ({rounds} rounds; the median of the rounds' ratios)")
 print(f"model {model['name']} ({models}); the server with its defaults (--threads 4), the peer "
       f"Flask under gunicorn -w {cores}")
 print(f"images: JPEGs in {variants} variants each, differing in one border pixel and cycled "
       "through, so that no cache could answer a repeat (the server keeps none)")
 print()
-print("forward-only, in-process (hand_pipeline_bench, before and after the recognition phases, "
-      "and their mean):")
-print(f"  {'':16} {'wall ms, ' + str(opencv_threads) + ' threads (median)':>34} "
-      f"{'1 thread, wall ms':>24} {'1 thread, CPU ms':>24}")
+print("forward-only, in-process (hand_pipeline_bench):")
 for net, label in (("BM_PalmForward", "palm detector"), ("BM_LandmarkForward", "landmark model")):
-    cells = [f"{before[(net, t)][i]:6.1f} {after[(net, t)][i]:6.1f} -> {forward[(net, t)][i]:6.1f}"
-             for t, i in ((0, 0), (1, 0), (1, 1))]
-    print(f"  {label:16} {cells[0]:>34} {cells[1]:>24} {cells[2]:>24}")
-print("network runs per request (the answers' network_runs, mean over the variants), "
-      "and what they cost:")
+    walls = " ".join(f"{per_round[(k, r)][(net, 0)][0]:.1f}" for r in range(1, rounds + 1)
+                     for k in kinds)
+    print(f"  {label:15} wall, {opencv_threads} threads, as each image's round began: {walls} ms; "
+          f"1 thread CPU: {before[(net, 1)][1]:.1f} before, {after[(net, 1)][1]:.1f} after, "
+          f"{single[net]:.1f} ms mean")
+
 limits = {}
+fwd = {}
+print("network runs per request (the answers' network_runs, mean over the variants):")
 for kind, label in kinds.items():
     runs, found, _ = ours[kind]
-    fwd, single = cost(runs, palm_ms, landmark_ms), cost(runs, palm_1t, landmark_1t)
-    limits[kind] = (fwd, single, cores * 1000.0 / single)
+    cpu = cost(runs, single["BM_PalmForward"], single["BM_LandmarkForward"])
+    limits[kind] = (cpu, cores * 1000.0 / cpu)
+    fwd[kind] = [cost(runs, per_round[(kind, r)][("BM_PalmForward", 0)][0],
+                      per_round[(kind, r)][("BM_LandmarkForward", 0)][0])
+                 for r in range(1, rounds + 1)]
     print(f"  ours  {label:24} {runs.get('palm_detector', 0):.1f} palm + "
           f"{runs.get('landmark_model', 0):.1f} landmark, hand found {found:4.0%}: forward-only "
-          f"{fwd:.1f} ms; compute limit {cores} cores / {single:.1f} ms single-thread CPU = "
-          f"{limits[kind][2]:.1f} rps")
+          f"{' '.join(f'{v:.1f}' for v in fwd[kind])} ms; compute limit {cores} cores / "
+          f"{cpu:.1f} ms single-thread CPU = {limits[kind][1]:.1f} rps")
     runs, found, _ = peer[kind]
     print(f"  peer  {label:24} {runs.get('palm_detector', 0):.1f} palm + "
           f"{runs.get('landmark_model', 0):.1f} landmark, hand found {found:4.0%}")
@@ -113,27 +148,22 @@ for kind, label in kinds.items():
 print()
 print(f"{'recognition (POST /v1/recognize, raw JPEG)':48} {'rps':>8} {'p50 ms':>8} {'p99 ms':>8} "
       f"{'errors':>7} {'CPU ms/req':>10} {'cores':>6}")
-
-
-def row(name, label):
-    """One phase; CPU is the serving processes' (the peer's: gunicorn and its workers)."""
-    r = phase(name)
-    r["cpu_ms"] = 1000.0 * r["server_cpu_s"] / r["requests"] if r["requests"] else 0.0
-    print(f"  {label:46} {r['rps']:8.1f} {r['p50_ms']:8.1f} {r['p99_ms']:8.1f} {r['errors']:7d} "
-          f"{r['cpu_ms']:10.1f} {r['server_cpu_s'] / r['seconds']:6.2f}")
-    return r
-
-
 results = {}
 for kind, label in kinds.items():
     for who in ("ours", "peer"):
         for c in (1, 2, 8):
             name = f"{who}_{kind}_c{c}"
-            if os.path.exists(os.path.join(work, name + ".json")):
-                results[name] = row(name, f"{who} {label}, {c} client{'s' if c > 1 else ''}")
+            if not os.path.exists(path(name + "_r1.json")):
+                continue
+            r = results[name] = pooled(name)
+            print(f"  {who + ' ' + label + ', ' + str(c) + ' client' + ('s' if c > 1 else ''):46} "
+                  f"{r['rps']:8.1f} {r['p50_ms']:8.1f} {r['p99_ms']:8.1f} {r['errors']:7d} "
+                  f"{r['cpu_ms']:10.1f} {r['cores']:6.2f}")
+print("  (CPU: of the serving processes, the peer's gunicorn and its workers; cores: the CPU "
+      "they got per second of the phase)")
 
 print()
-print(f"{'affordances (8 or 1 clients)':48} {'rps':>8} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7} "
+print(f"{'affordances (clients)':48} {'rps':>8} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7} "
       f"{'CPU us/req':>10} {'connects':>9}")
 for name, label in (("trivial_get_c8", "GET /health, 8 (the cheapest route)"),
                     ("reads_c1", "GET /v1/objects/apple, 1"),
@@ -142,66 +172,75 @@ for name, label in (("trivial_get_c8", "GET /health, 8 (the cheapest route)"),
                     ("writes_c8", "POST /v1/objects/bench-jar/observations, 8")):
     r = results[name] = phase(name)
     print(f"  {label:46} {r['rps']:8.0f} {r['p50_ms']:8.2f} {r['p99_ms']:8.2f} {r['errors']:7d} "
-          f"{1e6 * r['server_cpu_s'] / r['requests']:10.1f} {r['connects']:9d}")
+          f"{1000 * r['cpu_ms']:10.1f} {r['connects']:9d}")
 self_test = load("generator_self_test.json")
 print(f"  (connects: connections the clients opened; the server closes each after 5 requests. "
       f"The generator alone, against a canned responder in its own process, 8 connections: "
       f"{self_test['rps']:.0f} rps, so it is not what limits these figures)")
 
-rss_start, rss_warm, rss_after = (read_number(n) for n in ("rss_start", "rss_warm", "rss_after"))
-rss_phases = [phase(n) for n in ("rss_first", "rss_recognitions", "rss_reads")
-              if os.path.exists(os.path.join(work, n + ".json"))]
+with open(path("rss_series")) as f:
+    series = [tuple(int(v) for v in line.split()) for line in f]
+rss_phases = [phase(os.path.basename(p)[:-5]) for p in sorted(glob.glob(path("rss_*.json")))]
 rss_count = sum(r["requests"] for r in rss_phases)
-recognitions = rss_phases[0]["requests"] + rss_phases[1]["requests"]
+(_, rss_start), (_, rss_end) = series[0], series[-1]
+halfway = [kb for n, kb in series if n == rss_recognitions * 55 // 100]
 print()
-print(f"memory (VmRSS of a fresh server over {rss_count} requests, 8 clients: {recognitions} "
-      f"recognitions of hand crops, then {rss_count - recognitions} affordance reads; "
-      f"{sum(r['errors'] for r in rss_phases)} errors): {rss_start / 1024:.1f} MiB at start "
-      f"(ready, before any request), {rss_warm / 1024:.1f} MiB after the first "
-      f"{rss_phases[0]['requests']} recognitions, {rss_after / 1024:.1f} MiB at the end: "
-      f"{100 * (rss_after / rss_warm - 1):+.2f}% after the first")
+print(f"memory (VmRSS of a fresh server over {rss_count} requests, 8 clients: {rss_recognitions} "
+      f"recognitions of hand crops, then {rss_count - rss_recognitions} affordance reads; "
+      f"{sum(r['errors'] for r in rss_phases)} errors):")
+print("  " + ", ".join(f"{kb / 1024:.1f} MiB after {n}" for n, kb in series))
+if halfway:
+    at_end = [kb for n, kb in series if n == rss_recognitions][0]
+    print(f"  over the second half of the recognitions: {100 * (at_end / halfway[0] - 1):+.2f}%; "
+          f"over the reads: {100 * (rss_end / at_end - 1):+.2f}%")
 
 targets = []
 unequal = []
+
+
+def per_round_rps(name):
+    return [s["rps"] for s in results[name]["slices"]]
+
+
 for kind, label in kinds.items():
-    fwd, single, limit = limits[kind]
-    c1, c2, c8 = (results[f"ours_{kind}_c{c}"] for c in (1, 2, 8))
+    c1 = results[f"ours_{kind}_c1"]["slices"]
+    c8, p8 = per_round_rps(f"ours_{kind}_c8"), per_round_rps(f"peer_{kind}_c8")
     targets += [
-        (f"{label}: p50 at 1 client / forward-only ({c1['p50_ms']:.1f} / {fwd:.1f} ms)",
-         c1["p50_ms"] / fwd, "<=", 1.1),
-        (f"{label}: rps 8 clients / 1 client ({c8['rps']:.1f} / {c1['rps']:.1f})",
-         c8["rps"] / c1["rps"], ">=", 1.8),
-        (f"{label}: rps 8 clients / compute limit ({c8['rps']:.1f} / {limit:.1f})",
-         c8["rps"] / limit, ">=", 0.9),
-        (f"{label}: rps 8 clients, ours / peer ({c8['rps']:.1f} / "
-         f"{results[f'peer_{kind}_c8']['rps']:.1f})",
-         c8["rps"] / results[f"peer_{kind}_c8"]["rps"], ">=", 1.2 if kind == "frame" else 2.0),
+        (f"{label}: p50 at 1 client / forward-only",
+         median_of([s["p50_ms"] / f for s, f in zip(c1, fwd[kind])]), "<=", 1.1),
+        (f"{label}: rps 8 clients / 1 client",
+         median_of([a / s["rps"] for a, s in zip(c8, c1)]), ">=", 1.8),
+        (f"{label}: rps 8 clients / compute limit ({limits[kind][1]:.1f} rps)",
+         median_of([a / limits[kind][1] for a in c8]), ">=", 0.9),
+        (f"{label}: rps 8 clients, ours / peer",
+         median_of([a / b for a, b in zip(c8, p8)]), ">=", 1.2 if kind == "frame" else 2.0),
     ]
     if peer[kind][1] < ours[kind][1]:
         unequal.append(f"on the {label} the peer found a hand in {peer[kind][1]:.0%} of the images "
                        f"and we in {ours[kind][1]:.0%}: its answers without a hand cost it only "
                        "the palm detector, so ours / peer there compares unequal work")
 targets += [
-    (f"affordance reads, 8 clients (rps / 20000)", results["reads_c8"]["rps"] / 20000, ">=", 1.0),
-    (f"RSS growth from start over {rss_count} requests ({rss_start / 1024:.1f} -> "
-     f"{rss_after / 1024:.1f} MiB), %", 100 * (rss_after / rss_start - 1), "<", 5.0),
+    ("affordance reads, 8 clients: rps / 20000", (results["reads_c8"]["rps"] / 20000, []), ">=",
+     1.0),
+    (f"RSS growth from start over {rss_count} requests, %",
+     (100 * (rss_end / rss_start - 1), []), "<", 5.0),
 ]
 print()
-print("targets                                                                     ratio  target")
+print(f"{'targets':70} {'ratio':>6}  target           {'rounds':>16}")
 unmet = 0
-for label, value, op, target in targets:
+for label, (value, each), op, target in targets:
     met = {"<=": value <= target, ">=": value >= target, "<": value < target}[op]
     unmet += not met
-    print(f"  {label:72} {value:6.2f}  {op} {target:<4} {'met' if met else 'NOT MET'}")
+    print(f"  {label:68} {value:6.2f}  {op} {target:<4} {'met' if met else 'NOT MET':8} "
+          f"{' '.join(f'{v:.2f}' for v in each):>16}")
 errors = sum(r["errors"] for r in results.values()) + sum(r["errors"] for r in rss_phases)
 print(f"{len(targets) - unmet} of {len(targets)} targets met; {errors} errors in all phases")
 for note in unequal:
     print("note: " + note)
 print("load-independent view (CPU time, which other jobs on the machine inflate least):")
 for kind, label in kinds.items():
-    c8, single = results[f"ours_{kind}_c8"], limits[kind][1]
-    print(f"  {label}, 8 clients: the server got {c8['server_cpu_s'] / c8['seconds']:.2f} of "
-          f"{cores} cores and spent {c8['cpu_ms']:.1f} ms CPU per request, "
-          f"{c8['cpu_ms'] / single:.2f}x its networks' single-thread forward CPU "
-          f"({single:.1f} ms; at most {1 / 0.9:.2f}x reaches 0.9x the limit on an idle machine); "
-          f"the peer {results[f'peer_{kind}_c8']['cpu_ms']:.1f} ms")
+    c8, cpu = results[f"ours_{kind}_c8"], limits[kind][0]
+    print(f"  {label}, 8 clients: the server got {c8['cores']:.2f} of {cores} cores and spent "
+          f"{c8['cpu_ms']:.1f} ms CPU per request, {c8['cpu_ms'] / cpu:.2f}x its networks' "
+          f"single-thread forward CPU ({cpu:.1f} ms; with every core its own, 0.9x the limit "
+          f"needs at most {1 / 0.9:.2f}x); the peer {results[f'peer_{kind}_c8']['cpu_ms']:.1f} ms")

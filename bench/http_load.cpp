@@ -2,8 +2,8 @@
 // connection, send the same kind of request (cycling through the given bodies, so repeated images
 // can differ in bytes) to a server on 127.0.0.1, for a bounded number of requests and seconds.
 // Prints one JSON line: throughput, latency percentiles, errors, and the client's own CPU time per
-// request. --self-test loads an in-process canned responder instead: the most the generator can
-// measure on this machine.
+// request; --samples keeps every latency, for pooling runs. --self-test loads an in-process canned
+// responder instead: the most the generator can measure on this machine.
 //
 //   http_load --url 'http://127.0.0.1:PORT/v1/recognize?object=apple' --body a.jpg --body b.jpg
 //       --content-type image/jpeg --connections 8 --seconds 10 --requests 100000 --warmup 16
@@ -42,6 +42,7 @@ struct Options {
   double seconds = 0.0;  // measured seconds at most; 0 when only requests bound it
   long warmup = 0;
   long timeout_ms = 30000;
+  std::string samples;     // a file for every 2xx latency, in ms, one a line
   bool self_test = false;  // load an in-process canned responder instead of --url
 };
 
@@ -51,7 +52,7 @@ struct Options {
                "  [--method M]"
                " [--body FILE]... [--data TEXT]... [--content-type T] [--header 'K: V']...\n"
                "  --connections N (--requests N | --seconds S | both) [--warmup N]\n"
-               "  [--timeout-ms MS] [--label TEXT]\n",
+               "  [--timeout-ms MS] [--label TEXT] [--samples FILE]\n",
                problem.c_str());
   std::exit(2);
 }
@@ -124,6 +125,8 @@ Options parse(int argc, char** argv) {
       o.timeout_ms = static_cast<long>(to_number(flag, value, 1, 600000));
     } else if (flag == "--label") {
       o.label = value;
+    } else if (flag == "--samples") {
+      o.samples = value;
     } else {
       usage("unknown flag " + flag);
     }
@@ -207,6 +210,11 @@ int main(int argc, char** argv) {
   const double cpu = cpu_seconds() - cpu_before;
 
   std::sort(r.latencies_ms.begin(), r.latencies_ms.end());
+  if (!o.samples.empty()) {
+    std::ofstream out(o.samples);
+    for (double ms : r.latencies_ms) out << ms << '\n';
+    if (!out) usage("cannot write " + o.samples);
+  }
   long total = 0;
   for (const auto& [status, n] : r.statuses) total += n;
   const long ok = static_cast<long>(r.latencies_ms.size());

@@ -9,7 +9,9 @@
 #
 # Usage: bench/run_http_bench.sh [BUILD]        (default: build beside this script's folder)
 # Environment (each bounded):
-#   BENCH_SECONDS       seconds per recognition phase (10)
+#   BENCH_SECONDS       seconds of each recognition phase (10), split over BENCH_ROUNDS rounds (3):
+#                       the phases take turns in short slices, so that each ratio can be taken
+#                       within a round, under the load the machine had then
 #   BENCH_AFFORDANCE_SECONDS  seconds per affordance phase (5)
 #   BENCH_RSS_REQUESTS  requests between the RSS readings of a fresh server (20000): a mix of
 #                       BENCH_RSS_RECOGNITIONS recognitions of hand crops (a tenth of them) and
@@ -24,6 +26,7 @@ models=$build/models/default
 shared=${GRASP_SHARED_DIR:-$src/../shared}
 photo=$shared/data/images/apple_grasp.jpg
 seconds=${BENCH_SECONDS:-10}
+rounds=${BENCH_ROUNDS:-3}
 affordance_seconds=${BENCH_AFFORDANCE_SECONDS:-5}
 rss_requests=${BENCH_RSS_REQUESTS:-20000}
 rss_recognitions=${BENCH_RSS_RECOGNITIONS:-$((rss_requests / 10))}
@@ -108,11 +111,12 @@ print(json.dumps(result))
 PY
   echo "  $name: $(cut -c1-150 "$work/$name.load")" >&2
 }
-recognize_phase() { # NAME PID PORT IMAGE_STEM CONNECTIONS
+recognize_phase() { # NAME PID PORT IMAGE_STEM CONNECTIONS: one slice, its latencies kept
   local bodies=() i
   for ((i = 0; i < variants; i++)); do bodies+=(--body "$work/$4_$i.jpg"); done
   phase "$1" "$2" $((2 * $5)) "http://127.0.0.1:$3/v1/recognize?object=apple" "${bodies[@]}" \
-    --content-type image/jpeg --connections "$5" --seconds "$seconds" --requests 1000000
+    --content-type image/jpeg --connections "$5" --seconds "$slice" --requests 1000000 \
+    --samples "$work/$1.samples"
 }
 
 start_server() { # sets port and server_pid
@@ -122,9 +126,9 @@ start_server() { # sets port and server_pid
   server_pid=$!
   wait_ready "http://127.0.0.1:$port/health" "$server_pid" "$work/server.log"
 }
-forward_times() { # OUT: the networks' forward passes alone, in-process
+forward_times() { # OUT FILTER: the networks' forward passes alone, in-process
   GRASP_MODELS_DIR=$build/models GRASP_SHARED_DIR=$shared "$build/bench/hand_pipeline_bench" \
-    --benchmark_filter='BM_(Palm|Landmark)Forward/' --benchmark_format=json >"$work/$1"
+    --benchmark_filter="$2" --benchmark_format=json >"$work/$1"
 }
 
 echo "run_http_bench: images, server and peer in $work" >&2
@@ -145,7 +149,7 @@ probe "http://127.0.0.1:$port/v1/recognize?object=apple" crop probe_crop
 echo "$crop_size" >"$work/crop_size"
 
 echo "run_http_bench: the networks' forward passes in-process (hand_pipeline_bench)" >&2
-forward_times forward_before.json
+forward_times forward_before.json 'BM_(Palm|Landmark)Forward/'
 
 peer_port=$(free_port)
 GRASP_MODELS=$models setsid gunicorn -w "$cores" -b "127.0.0.1:$peer_port" \
@@ -155,18 +159,30 @@ wait_ready "http://127.0.0.1:$peer_port/health" "$peer_pid" "$work/peer.log"
 probe "http://127.0.0.1:$peer_port/v1/recognize?object=apple" frame peer_probe_frame
 probe "http://127.0.0.1:$peer_port/v1/recognize?object=apple" crop peer_probe_crop
 
-echo "run_http_bench: recognition, $seconds s per phase, ours and the peer's interleaved" >&2
-for image in frame crop; do
-  recognize_phase "ours_${image}_c1" "$server_pid" "$port" "$image" 1
-  recognize_phase "peer_${image}_c1" "$peer_pid" "$peer_port" "$image" 1
-  recognize_phase "ours_${image}_c8" "$server_pid" "$port" "$image" 8
-  recognize_phase "peer_${image}_c8" "$peer_pid" "$peer_port" "$image" 8
-  recognize_phase "ours_${image}_c2" "$server_pid" "$port" "$image" 2
+slice=$(awk -v s="$seconds" -v r="$rounds" 'BEGIN { print s / r }')
+echo "run_http_bench: recognition, $rounds rounds of $slice s per phase," \
+  "each image's round opening with the forward passes alone" >&2
+order=("ours 1" "peer 1" "ours 8" "peer 8" "ours 2")
+for ((round = 1; round <= rounds; round++)); do
+  for image in frame crop; do
+    forward_times "forward_${image}_r$round.json" 'BM_(Palm|Landmark)Forward/0'
+    for ((k = 0; k < ${#order[@]}; k++)); do
+      # Every other round in reverse, so that no phase always runs first.
+      ((round % 2)) && entry=${order[k]} || entry=${order[${#order[@]} - 1 - k]}
+      read -r who clients <<<"$entry"
+      if [[ $who == ours ]]; then
+        recognize_phase "ours_${image}_c${clients}_r$round" "$server_pid" "$port" "$image" "$clients"
+      else
+        recognize_phase "peer_${image}_c${clients}_r$round" "$peer_pid" "$peer_port" "$image" \
+          "$clients"
+      fi
+    done
+  done
 done
 stop "$peer_pid"
 peer_pid= # reaped: its number may be reused, and stop signals a whole process group
 echo "run_http_bench: the forward passes again, for the drift over the phases" >&2
-forward_times forward_after.json
+forward_times forward_after.json 'BM_(Palm|Landmark)Forward/'
 
 echo "run_http_bench: affordances, $affordance_seconds s per phase" >&2
 base=http://127.0.0.1:$port
@@ -186,27 +202,30 @@ phase writes_c8 "$server_pid" 8 "$base/v1/objects/bench-jar/observations" --meth
   --data "$observation" --content-type application/json --connections 8 \
   --seconds "$affordance_seconds" --requests 10000000
 
-# A fresh server, so that "at start" and "after N requests" bracket exactly those requests; the
-# reading after the first 1% of the recognitions shows how much of the growth is the first use of
-# the network copies.
+# A fresh server, so that "at start" and "after N requests" bracket exactly those requests; RSS
+# is read after 1%, 10%, 55% and all of the recognitions too, so that the first use of the network
+# copies can be told from growth that goes on.
 echo "run_http_bench: RSS of a fresh server over $rss_requests requests" \
   "($rss_recognitions recognitions of hand crops, then affordance reads)" >&2
 stop "$server_pid"
 start_server
 base=http://127.0.0.1:$port
-rss_kb "$server_pid" >"$work/rss_start"
+echo "0 $(rss_kb "$server_pid")" >"$work/rss_series"
 bodies=()
 for ((i = 0; i < variants; i++)); do bodies+=(--body "$work/crop_$i.jpg"); done
-first=$((rss_recognitions / 100 > 8 ? rss_recognitions / 100 : 8))
-phase rss_first "$server_pid" 0 "$base/v1/recognize?object=apple" "${bodies[@]}" \
-  --content-type image/jpeg --connections 8 --requests "$first" --seconds 3600
-rss_kb "$server_pid" >"$work/rss_warm"
-phase rss_recognitions "$server_pid" 0 "$base/v1/recognize?object=apple" "${bodies[@]}" \
-  --content-type image/jpeg --connections 8 --requests $((rss_recognitions - first)) --seconds 3600
+done_so_far=0
+for mark in $((rss_recognitions / 100 > 8 ? rss_recognitions / 100 : 8)) $((rss_recognitions / 10)) \
+  $((rss_recognitions * 55 / 100)) "$rss_recognitions"; do
+  ((mark > done_so_far)) || continue
+  phase "rss_recognitions_$mark" "$server_pid" 0 "$base/v1/recognize?object=apple" "${bodies[@]}" \
+    --content-type image/jpeg --connections 8 --requests $((mark - done_so_far)) --seconds 3600
+  done_so_far=$mark
+  echo "$mark $(rss_kb "$server_pid")" >>"$work/rss_series"
+done
 if ((rss_requests > rss_recognitions)); then
   phase rss_reads "$server_pid" 0 "$base/v1/objects/apple" --connections 8 \
     --requests $((rss_requests - rss_recognitions)) --seconds 3600
+  echo "$rss_requests $(rss_kb "$server_pid")" >>"$work/rss_series"
 fi
-rss_kb "$server_pid" >"$work/rss_after"
 
-"$python" "$src/bench/http_bench_report.py" "$work" "$cores" "$models"
+"$python" "$src/bench/http_bench_report.py" "$work" "$cores" "$models" "$rounds" "$rss_recognitions"
