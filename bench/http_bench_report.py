@@ -123,8 +123,8 @@ print("forward-only, in-process (hand_pipeline_bench):")
 for net, label in (("BM_PalmForward", "palm detector"), ("BM_LandmarkForward", "landmark model")):
     walls = " ".join(f"{per_round[(k, r)][(net, 0)][0]:.1f}" for r in range(1, rounds + 1)
                      for k in kinds)
-    print(f"  {label:15} wall, {opencv_threads} threads, as each image's round began: {walls} ms; "
-          f"1 thread CPU: {before[(net, 1)][1]:.1f} before, {after[(net, 1)][1]:.1f} after, "
+    print(f"  {label:15} wall, {opencv_threads} threads, as each image's round began: {walls} "
+          f"ms; 1 thread CPU: {before[(net, 1)][1]:.1f} before, {after[(net, 1)][1]:.1f} after, "
           f"{single[net]:.1f} ms mean")
 
 limits = {}
@@ -164,7 +164,7 @@ print("  (CPU: of the serving processes, the peer's gunicorn and its workers; co
 
 print()
 print(f"{'affordances (clients)':48} {'rps':>8} {'p50 ms':>8} {'p99 ms':>8} {'errors':>7} "
-      f"{'CPU us/req':>10} {'connects':>9}")
+      f"{'CPU us/req':>10} {'req/conn':>9}")
 for name, label in (("trivial_get_c8", "GET /health, 8 (the cheapest route)"),
                     ("reads_c1", "GET /v1/objects/apple, 1"),
                     ("reads_c8", "GET /v1/objects/apple, 8"),
@@ -172,11 +172,10 @@ for name, label in (("trivial_get_c8", "GET /health, 8 (the cheapest route)"),
                     ("writes_c8", "POST /v1/objects/bench-jar/observations, 8")):
     r = results[name] = phase(name)
     print(f"  {label:46} {r['rps']:8.0f} {r['p50_ms']:8.2f} {r['p99_ms']:8.2f} {r['errors']:7d} "
-          f"{1000 * r['cpu_ms']:10.1f} {r['connects']:9d}")
+          f"{1000 * r['cpu_ms']:10.1f} {r['requests'] / max(r['connects'], 1):9.1f}")
 self_test = load("generator_self_test.json")
-print(f"  (connects: connections the clients opened; the server closes each after 5 requests. "
-      f"The generator alone, against a canned responder in its own process, 8 connections: "
-      f"{self_test['rps']:.0f} rps, so it is not what limits these figures)")
+print(f"  (req/conn: requests per connection the clients opened; the generator alone, against a "
+      f"canned responder in its own process, 8 connections: {self_test['rps']:.0f} rps)")
 
 with open(path("rss_series")) as f:
     series = [tuple(int(v) for v in line.split()) for line in f]

@@ -4,8 +4,9 @@
 # same models, on a 640x480 whole frame and on a hand crop; affordance reads and writes; RSS over
 # many requests. Every figure is printed as a ratio measured in this run, with its target.
 #
-# Builds nothing: it needs BUILD/grasp-server, BUILD/bench/http_load, BUILD/bench/hand_pipeline_bench
-# and BUILD/models/default (make bench makes them), gunicorn and Debian's python3-opencv/flask.
+# Builds nothing: it needs BUILD/grasp-server, BUILD/bench/http_load,
+# BUILD/bench/hand_pipeline_bench and BUILD/models/default (make bench makes them), gunicorn and
+# Debian's python3-opencv and python3-flask.
 #
 # Usage: bench/run_http_bench.sh [BUILD]        (default: build beside this script's folder)
 # Environment (each bounded):
@@ -46,7 +47,10 @@ fi
 for f in "$build/grasp-server" "$load" "$build/bench/hand_pipeline_bench" "$models/model.json"; do
   [[ -e $f ]] || { echo "run_http_bench: missing $f (run make bench)" >&2; exit 1; }
 done
-command -v gunicorn >/dev/null || { echo "run_http_bench: no gunicorn (make bench installs it)" >&2; exit 1; }
+if ! command -v gunicorn >/dev/null; then
+  echo "run_http_bench: no gunicorn (make bench installs it)" >&2
+  exit 1
+fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/grasp-http-bench.XXXXXX")
 server_pid=
@@ -103,7 +107,8 @@ phase() {
   before=$(cpu_ticks "$pid")
   "$load" --label "$name" --url "$url" "$@" >"$work/$name.load"
   after=$(cpu_ticks "$pid")
-  "$python" - "$work/$name.load" "$((after - before))" "$(getconf CLK_TCK)" >"$work/$name.json" <<'PY'
+  "$python" - "$work/$name.load" "$((after - before))" "$(getconf CLK_TCK)" \
+    >"$work/$name.json" <<'PY'
 import json, sys
 result = json.load(open(sys.argv[1]))
 result["server_cpu_s"] = int(sys.argv[2]) / int(sys.argv[3])
@@ -171,7 +176,8 @@ for ((round = 1; round <= rounds; round++)); do
       ((round % 2)) && entry=${order[k]} || entry=${order[${#order[@]} - 1 - k]}
       read -r who clients <<<"$entry"
       if [[ $who == ours ]]; then
-        recognize_phase "ours_${image}_c${clients}_r$round" "$server_pid" "$port" "$image" "$clients"
+        recognize_phase "ours_${image}_c${clients}_r$round" "$server_pid" "$port" "$image" \
+          "$clients"
       else
         recognize_phase "peer_${image}_c${clients}_r$round" "$peer_pid" "$peer_port" "$image" \
           "$clients"
@@ -214,8 +220,9 @@ echo "0 $(rss_kb "$server_pid")" >"$work/rss_series"
 bodies=()
 for ((i = 0; i < variants; i++)); do bodies+=(--body "$work/crop_$i.jpg"); done
 done_so_far=0
-for mark in $((rss_recognitions / 100 > 8 ? rss_recognitions / 100 : 8)) $((rss_recognitions / 10)) \
-  $((rss_recognitions * 55 / 100)) "$rss_recognitions"; do
+first=$((rss_recognitions / 100 > 8 ? rss_recognitions / 100 : 8))
+for mark in "$first" $((rss_recognitions / 10)) $((rss_recognitions * 55 / 100)) \
+  "$rss_recognitions"; do
   ((mark > done_so_far)) || continue
   phase "rss_recognitions_$mark" "$server_pid" 0 "$base/v1/recognize?object=apple" "${bodies[@]}" \
     --content-type image/jpeg --connections 8 --requests $((mark - done_so_far)) --seconds 3600

@@ -92,7 +92,7 @@ def detect_palms(image):
 
 
 def crop_transform(palm):
-    """MediaPipe's crop: wrist -> middle MCP points up, 2.6x the palm box, shifted to the fingers."""
+    """MediaPipe's crop: wrist -> middle MCP up, 2.6x the palm box, shifted to the fingers."""
     (wx, wy), (mx, my) = palm["keypoints"][0], palm["keypoints"][2]
     rotation = math.pi / 2 - math.atan2(-(my - wy), mx - wx)
     x, y, w, h = palm["box"]
