@@ -12,3 +12,7 @@ target_link_libraries(hand_look_survey PRIVATE grasp_hands)
 target_compile_definitions(hand_look_survey PRIVATE
   GRASP_DEFAULT_MODELS_DIR="${PROJECT_BINARY_DIR}/models"
   GRASP_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+# The HTTP benchmark's load generator (bench/run_http_bench.sh): one epoll thread on raw sockets.
+add_executable(http_load http_load.cpp load_driver.cpp canned_server.cpp)
+target_link_libraries(http_load PRIVATE Threads::Threads)

@@ -1,9 +1,10 @@
 // Latency of the MediaPipe hand classifier on a 640x480 JPEG made from apple_grasp.jpg, and on
 // the hand crop cut from it as the HTTP benchmark cuts one (a square 1.4 times the hand's box):
-// each stage, the whole request, and the two networks' forward passes alone, in the same run.
-// The closing lines give each request's network runs and the ratio of its wall time to the
-// forward time of those runs (the rest is decoding, resizing, warping and bookkeeping; the
-// target is <= 1.15).
+// each stage, the whole request, and the two networks' forward passes alone (/0 with OpenCV's
+// default threads, /1 on one thread: bench/run_http_bench.sh reads both), in the same run. The
+// closing lines give each request's network runs and the ratio of its wall time to the forward
+// time of those runs (the rest is decoding, resizing, warping and bookkeeping; the target is
+// <= 1.15).
 //
 // Environment: GRASP_MODELS_DIR (default: the build's models/, with default/ and mediapipe/) and
 // GRASP_SHARED_DIR (default: ../shared beside the source tree). Without them the benchmarks
@@ -14,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -178,23 +180,42 @@ const std::vector<std::string> kPalmOutputs = {"regressors", "classificators"};
 const std::vector<std::string> kLandmarkOutputs = {"landmarks", "hand_flag", "handedness",
                                                    "world_landmarks"};
 
+// OpenCV's threads for the benchmark's argument: 0 keeps its default (what one request gets on
+// an idle server), 1 gives the single-thread time that bounds throughput under full load.
+class OpenCvThreads {
+ public:
+  explicit OpenCvThreads(int64_t threads) : saved_(cv::getNumThreads()) {
+    if (threads > 0) cv::setNumThreads(static_cast<int>(threads));
+  }
+  ~OpenCvThreads() { cv::setNumThreads(saved_); }
+  OpenCvThreads(const OpenCvThreads&) = delete;
+  OpenCvThreads& operator=(const OpenCvThreads&) = delete;
+
+ private:
+  int saved_;
+};
+
 void BM_PalmForward(benchmark::State& state) {
   if (!ready(state)) return;
+  const OpenCvThreads threads(state.range(0));
   std::vector<double> ms;
   for (auto _ : state)
     ms.push_back(forward_ms(fixture().palm_net, fixture().palm_blob, kPalmOutputs));
-  fixture().medians["palm forward"] = median(ms);
+  if (state.range(0) == 0) fixture().medians["palm forward"] = median(ms);
   state.counters["median_ms"] = median(ms);
+  state.counters["opencv_threads"] = cv::getNumThreads();
 }
 
 void BM_LandmarkForward(benchmark::State& state) {
   if (!ready(state)) return;
+  const OpenCvThreads threads(state.range(0));
   std::vector<double> ms;
   for (auto _ : state) {
     ms.push_back(forward_ms(fixture().landmark_net, fixture().landmark_blob, kLandmarkOutputs));
   }
-  fixture().medians["landmark forward"] = median(ms);
+  if (state.range(0) == 0) fixture().medians["landmark forward"] = median(ms);
   state.counters["median_ms"] = median(ms);
+  state.counters["opencv_threads"] = cv::getNumThreads();
 }
 
 void BM_Decode(benchmark::State& state) {
@@ -292,8 +313,8 @@ void BM_OverheadRatioHandCrop(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Decode)->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_PalmForward)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_LandmarkForward)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PalmForward)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_LandmarkForward)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PalmDetect)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EndToEnd)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_EndToEndHandCrop)->Unit(benchmark::kMillisecond)->MinTime(3.0);
