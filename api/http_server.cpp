@@ -302,6 +302,9 @@ void HttpServer::register_routes() {
   const std::size_t workers = options_.threads + options_.queue + 16;
   server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
   server_->set_keep_alive_timeout(2);
+  // httplib closes a keep-alive connection after 5 requests by default, so a robot or a
+  // labelling tool reconnected every fifth request.
+  server_->set_keep_alive_max_count(10000);
   // Our own file handler, not set_mount_point (whose stat() follows symlinks out of the
   // folder): every path is realpath()ed and must stay under the folder. Registered last, so
   // every route above wins; what it cannot serve is the usual 404.

@@ -17,6 +17,11 @@ NetPool::Lease NetPool::borrow() {
   return Lease(*this, index);
 }
 
+void NetPool::for_each(const std::function<void(cv::dnn::Net&)>& run) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (cv::dnn::Net& net : nets_) run(net);
+}
+
 void NetPool::give_back(std::size_t index) {
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -29,6 +29,9 @@ class NetPool {
 
   // Waits until a copy is free.
   Lease borrow();
+  // Calls `run` on every copy in turn, e.g. a first forward pass, which allocates a network's
+  // buffers: done at start-up, the first requests do not pay for it. Not while others borrow.
+  void for_each(const std::function<void(cv::dnn::Net&)>& run);
   std::size_t size() const { return nets_.size(); }
 
  private:

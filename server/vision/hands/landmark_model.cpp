@@ -27,6 +27,12 @@ LandmarkModel::LandmarkModel(const std::string& path, std::size_t instances)
     throw Error(ErrorCode::kInvalidInput,
                 path + " is not a 224x224 hand landmark model: " + e.what());
   }
+  // The other copies run once too, so the first requests do not allocate their buffers.
+  nets_.for_each([](cv::dnn::Net& net) {
+    std::vector<cv::Mat> outs;
+    net.setInput(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f));
+    net.forward(outs, output_names());
+  });
 }
 
 CropLandmarks LandmarkModel::run(const cv::Mat& crop) const {

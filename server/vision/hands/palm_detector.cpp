@@ -35,11 +35,13 @@ PalmDetector::PalmDetector(const std::string& path, std::size_t instances)
     : anchors_(palm_anchors(kInputSize)),
       nets_(std::max<std::size_t>(1, instances), [&path] { return read_onnx_network(path); }) {
   // Fail at start-up, not on the first request, when the file is some other network.
-  auto lease = nets_.borrow();
+  // Every copy runs once (warm, so the first requests do not allocate); the outputs are checked.
   std::vector<cv::Mat> outs;
   try {
-    lease.net().setInput(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f));
-    lease.net().forward(outs, std::vector<std::string>{"regressors", "classificators"});
+    nets_.for_each([&outs](cv::dnn::Net& net) {
+      net.setInput(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f));
+      net.forward(outs, std::vector<std::string>{"regressors", "classificators"});
+    });
   } catch (const cv::Exception& e) {
     throw Error(ErrorCode::kInvalidInput, path + " is not a 192x192 palm detector: " + e.what());
   }
