@@ -114,7 +114,8 @@ per_round = {(kind, r): forward_times(f"forward_{kind}_r{r}.json")
 print()
 print(f"HTTP benchmark, one run on this machine: {cores} cores, shared with other jobs, so every "
       f"target is a ratio within the run ({rounds} rounds; the median of the rounds' ratios)")
-print(f"model {model['name']} ({models}); the server with its defaults (--threads 4), the peer "
+print(f"model {model['name']} ({models}); the server with its defaults (--threads {cores}, "
+      f"--queue 32), the peer "
       f"Flask under gunicorn -w {cores}")
 print(f"images: JPEGs in {variants} variants each, differing in one border pixel and cycled "
       "through, so that no cache could answer a repeat (the server keeps none)")
