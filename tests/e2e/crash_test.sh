@@ -49,11 +49,15 @@ start_server() {
   fail "/health did not answer 200 within 10 s"
 }
 
-# The client: at most $2 writes with prefix $1, one connection each; every acknowledged write is
-# appended (and flushed) to $work/acked-$1. It stops by itself at the first refused connection.
+# The client: at most LIMIT writes with PREFIX, one connection each; every acknowledged write is
+# appended (and flushed) to OUT. It stops by itself at the first refused connection, or, with
+# "killed", at an answer cut short: a SIGKILL can land between an answer's header and its body.
+# A drain must finish every answer it starts, so without "killed" a cut answer is a failure.
+# usage: client.py PORT PREFIX LIMIT OUT [killed]
 cat >"$work/client.py" <<'PY'
 import http.client, json, sys
 port, prefix, limit, out = int(sys.argv[1]), sys.argv[2], int(sys.argv[3]), sys.argv[4]
+killed = sys.argv[5:] == ["killed"]
 with open(out, "a", buffering=1) as acked:
     for i in range(limit):
         try:
@@ -78,6 +82,10 @@ with open(out, "a", buffering=1) as acked:
                 sys.exit("unexpected status %d" % r.status)
             c.close()
         except (ConnectionError, OSError):
+            break
+        except http.client.HTTPException as e:
+            if not killed:
+                sys.exit("an answer was cut short: %r" % e)
             break
 PY
 
@@ -112,7 +120,7 @@ PY
 echo "== SIGKILL during a stream of writes"
 start_server
 touch "$work/acked-kill"
-"$python" "$work/client.py" "$port" kill 20000 "$work/acked-kill" &
+"$python" "$work/client.py" "$port" kill 20000 "$work/acked-kill" killed &
 client_pid=$!
 # Kill once at least 100 writes were acknowledged (or after 10 s).
 for _ in $(seq 1 200); do
