@@ -99,14 +99,13 @@ class GraspClientAgainstTheServer(unittest.TestCase):
         self.assertEqual(sorted(from_bytes["fused"]), sorted(from_path["fused"]))
 
     def test_calls_share_one_keep_alive_connection(self):
-        # Four: httplib closes a connection after its fifth request (keep_alive_max_count).
+        # Past httplib's default of 5 requests a connection: the server raises it to 10000.
         for _ in range(2):
             self.client.grasp_types()
             self.client.recognize(self.image)
-        self.assertEqual(self.client.connections_opened, 1)
         for _ in range(6):
             self.client.grasp_types()
-        self.assertEqual(self.client.connections_opened, 2)  # reopened after the server's close
+        self.assertEqual(self.client.connections_opened, 1)
 
     def test_a_connection_the_server_closed_is_reopened(self):
         self.client.health()
