@@ -56,6 +56,8 @@ bool set_option(Config& c, const std::string& name, const std::string& value) {
     if (value != "text" && value != "json")
       bad(flag + " must be text or json, not '" + value + "'");
     c.log_format = value;
+  } else if (name == "opencv-threads") {
+    c.opencv_threads = to_count(flag, value, 0, 256);
   } else if (name == "max-body-mb") {
     c.max_body_mb = to_count(flag, value, 1, 4096);
   } else if (name == "max-image-pixels") {
@@ -103,6 +105,7 @@ const char* const kEnvironmentFlags[] = {"host",
                                          "threads",
                                          "queue",
                                          "log-format",
+                                         "opencv-threads",
                                          "max-body-mb",
                                          "static",
                                          "api-key",
@@ -179,7 +182,11 @@ Config parse_config(const std::vector<std::string>& args,
     bad("--read-key needs --api-key too: with reads closed, writes must not stay open");
   }
   if (cmd == "serve" && !c.files.empty()) bad("unexpected argument '" + c.files[0] + "'");
-  if (c.threads == 0) c.threads = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  if (c.threads == 0) c.threads = cores;
+  // A server's workers share the cores: each forward on cores / workers threads, so that a busy
+  // server never runs more threads than cores. A one-off command's single image gets them all.
+  if (c.opencv_threads == 0 && cmd == "serve") c.opencv_threads = std::max<std::size_t>(1, cores / c.threads);
   return c;
 }
 
@@ -209,6 +216,9 @@ flags (each also read from the environment variable shown):
   --queue N               GRASP_QUEUE             images that may wait for a worker; past that,
                                                   503 with Retry-After [32]
   --log-format F          GRASP_LOG_FORMAT        text, or json (one object per line) [text]
+  --opencv-threads N      GRASP_OPENCV_THREADS    OpenCV's threads inside each forward pass;
+                                                  0 = cores / --threads when serving, else
+                                                  one per core [0]
   --max-body-mb N         GRASP_MAX_BODY_MB       largest request body in MiB [32]
   --max-image-pixels N    GRASP_MAX_IMAGE_PIXELS  largest image, width x height [40000000]
   --static DIR            GRASP_STATIC            web page folder served at / [static]

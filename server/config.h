@@ -19,6 +19,7 @@ struct Config {
   std::size_t threads = 0;          // inference workers; 0 until parsed, then the number of cores
   std::size_t queue = 32;           // images that may wait for a worker before 503
   std::string log_format = "text";  // text | json
+  std::size_t opencv_threads = 0;   // threads inside each forward; 0: cores / threads when serving
   std::size_t max_body_mb = 32;
   std::size_t max_image_pixels = 40'000'000;
   std::string static_dir = "static";

@@ -122,7 +122,8 @@ int serve(const Config& config) {
   log_event("info", "listening on http://" + config.host + ":" + std::to_string(port),
             {{"db", config.db},
              {"threads", std::to_string(config.threads), true},
-             {"queue", std::to_string(config.queue), true}});
+             {"queue", std::to_string(config.queue), true},
+             {"opencv_threads", std::to_string(config.opencv_threads), true}});
   std::atomic<bool> listen_returned{false};
   std::thread listener([&server, &listen_returned] {
     server.listen();
@@ -252,6 +253,7 @@ int export_csv(const Config& config) {
 int run(const std::vector<std::string>& args) {
   const Config config = parse_config(args, [](const char* name) { return std::getenv(name); });
   set_log_format(config.log_format == "json" ? LogFormat::kJson : LogFormat::kText);
+  set_inference_threads(config.opencv_threads);
   if (config.command == "help") {
     std::cout << usage();
     return 0;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "dnn_image_classifier.h"
@@ -61,6 +62,10 @@ std::shared_ptr<const GraspClassifier> load_kind(const std::string& directory,
 }
 
 }  // namespace
+
+void set_inference_threads(std::size_t threads) {
+  if (threads > 0) cv::setNumThreads(static_cast<int>(threads));
+}
 
 std::shared_ptr<const GraspClassifier> load_model(const std::string& directory,
                                                   const ModelLoadOptions& options) {

@@ -12,6 +12,10 @@ struct ModelLoadOptions {
   std::size_t max_pixels = 40'000'000;
 };
 
+// How many threads OpenCV uses inside each forward pass (and its other parallel calls), for the
+// whole process; 0 leaves OpenCV's default, one per core.
+void set_inference_threads(std::size_t threads);
+
 // Loads the model in `directory` by the kind its model.json names.
 std::shared_ptr<const GraspClassifier> load_model(const std::string& directory,
                                                   const ModelLoadOptions& options);

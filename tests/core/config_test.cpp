@@ -39,7 +39,9 @@ TEST(ParseConfig, DefaultsServeOnLoopback) {
   EXPECT_EQ(c.port, 8080);
   EXPECT_EQ(c.max_body_mb, 32u);
   EXPECT_TRUE(c.api_key.empty());
-  EXPECT_EQ(c.threads, std::max(1u, std::thread::hardware_concurrency()));
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  EXPECT_EQ(c.threads, cores);
+  EXPECT_EQ(c.opencv_threads, 1u);  // one worker per core: each forward on its own core
   EXPECT_EQ(c.queue, 32u);
   EXPECT_EQ(c.log_format, "text");
 }
@@ -53,10 +55,20 @@ TEST(ParseConfig, ReadsTheWorkerQueueAndLogFlags) {
   EXPECT_NE(error_of({"--queue", "-1"}).find("--queue"), std::string::npos);
 }
 
+TEST(ParseConfig, WorkersShareTheCoresBetweenThemUnlessTold) {
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  EXPECT_EQ(parse({"--threads", "1"}).opencv_threads, cores);
+  EXPECT_EQ(parse({"--threads", std::to_string(4 * cores)}).opencv_threads, 1u);
+  EXPECT_EQ(parse({"--threads", "1", "--opencv-threads", "3"}).opencv_threads, 3u);
+  EXPECT_EQ(parse({}, {{"GRASP_OPENCV_THREADS", "2"}}).opencv_threads, 2u);
+  // A one-off command runs one image: OpenCV keeps its default, one thread per core.
+  EXPECT_EQ(parse({"recognize", "x.jpg"}).opencv_threads, 0u);
+}
+
 TEST(ParseConfig, ReadsEveryServeFlagInBothSpellings) {
   const Config c = parse({"--host", "0.0.0.0", "--port=9000", "--db", "/tmp/x.db", "--models", "m",
                           "--threads", "3", "--max-body-mb=5", "--static", "web", "--api-key",
-                          "s3cret", "--max-image-pixels", "1000"});
+                          "s3cret", "--max-image-pixels", "1000", "--opencv-threads", "1"});
   EXPECT_EQ(c.host, "0.0.0.0");
   EXPECT_EQ(c.port, 9000);
   EXPECT_EQ(c.db, "/tmp/x.db");
@@ -66,6 +78,7 @@ TEST(ParseConfig, ReadsEveryServeFlagInBothSpellings) {
   EXPECT_EQ(c.static_dir, "web");
   EXPECT_EQ(c.api_key, "s3cret");
   EXPECT_EQ(c.max_image_pixels, 1000u);
+  EXPECT_EQ(c.opencv_threads, 1u);
 }
 
 TEST(ParseConfig, TheEnvironmentSetsDefaultsAndFlagsBeatIt) {
@@ -102,6 +115,7 @@ TEST(ParseConfig, BadValuesNameTheFlag) {
   EXPECT_NE(error_of({"--port", "70000"}).find("--port"), std::string::npos);
   EXPECT_NE(error_of({"--port", "-1"}).find("--port"), std::string::npos);
   EXPECT_NE(error_of({"--threads", "0"}).find("--threads"), std::string::npos);
+  EXPECT_NE(error_of({"--opencv-threads", "-2"}).find("--opencv-threads"), std::string::npos);
   EXPECT_NE(error_of({"--max-body-mb", "lots"}).find("--max-body-mb"), std::string::npos);
   EXPECT_NE(error_of({"--smoothing", "2"}).find("--smoothing"), std::string::npos);
   EXPECT_NE(error_of({"--port"}).find("needs a value"), std::string::npos);
