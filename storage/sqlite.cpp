@@ -64,13 +64,48 @@ void Database::set_user_version(int version) {
 
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_.get()); }
 
-Statement::Statement(Database& db, std::string_view sql) : db_(db) {
+std::int64_t Database::total_changes() const { return sqlite3_total_changes64(db_.get()); }
+
+std::int64_t Database::data_version() {
+  Statement statement(*this, "PRAGMA data_version");
+  statement.step();
+  return statement.column_int(0);
+}
+
+Database::Prepared Database::take(std::string_view sql) {
+  if (auto it = idle_.find(std::string(sql)); it != idle_.end() && !it->second.empty()) {
+    Prepared statement = std::move(it->second.back());
+    it->second.pop_back();
+    return statement;
+  }
   sqlite3_stmt* raw = nullptr;
   const int rc =
-      sqlite3_prepare_v2(db.handle(), sql.data(), static_cast<int>(sql.size()), &raw, nullptr);
-  statement_.reset(raw);
-  check(db.handle(), rc, "prepare");
+      sqlite3_prepare_v2(db_.get(), sql.data(), static_cast<int>(sql.size()), &raw, nullptr);
+  Prepared statement(raw);
+  check(db_.get(), rc, "prepare");
+  return statement;
 }
+
+void Database::give_back(std::string_view sql, Prepared statement) {
+  // Enough for the statements a call nests (a query inside another's loop), and for the SQL texts
+  // the code writes (a filter's IN lists vary in length, so texts are not strictly a fixed set);
+  // past either, a statement is finalized as usual.
+  constexpr std::size_t kIdlePerSql = 4;
+  constexpr std::size_t kSqlTexts = 128;
+  sqlite3_reset(statement.get());
+  sqlite3_clear_bindings(statement.get());
+  auto it = idle_.find(std::string(sql));
+  if (it == idle_.end()) {
+    if (idle_.size() >= kSqlTexts) return;
+    it = idle_.emplace(std::string(sql), std::vector<Prepared>{}).first;
+  }
+  if (it->second.size() < kIdlePerSql) it->second.push_back(std::move(statement));
+}
+
+Statement::Statement(Database& db, std::string_view sql)
+    : db_(db), sql_(sql), statement_(db.take(sql)) {}
+
+Statement::~Statement() { db_.give_back(sql_, std::move(statement_)); }
 
 Statement& Statement::bind(int index, std::string_view text) {
   check(db_.handle(),

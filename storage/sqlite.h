@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <vector>
 
 // sqlite3.h stays out of headers: callers see only these wrappers.
 struct sqlite3;
@@ -21,6 +23,7 @@ struct StatementFinalizer {
 
 // An open connection. Failures throw grasp::Error: busy or locked -> unavailable, full or
 // read-only or I/O -> unavailable with SQLite's message, everything else -> internal.
+// Not thread-safe: one caller at a time (SqliteConnection serializes them).
 class Database {
  public:
   explicit Database(const std::string& path);
@@ -28,16 +31,34 @@ class Database {
   int user_version();
   void set_user_version(int version);
   std::int64_t last_insert_rowid() const;
+  // Rows changed by this connection's own statements since it opened.
+  std::int64_t total_changes() const;
+  // Changes when another connection (or process) has committed since the last call.
+  std::int64_t data_version();
   sqlite3* handle() const { return db_.get(); }
 
  private:
+  friend class Statement;
+  using Prepared = std::unique_ptr<sqlite3_stmt, StatementFinalizer>;
+  // A prepared statement for `sql`: a cached one when one is idle, else a new one. Parsing the SQL
+  // was most of the work of a small read.
+  Prepared take(std::string_view sql);
+  // Back into the cache, reset and with its bindings cleared.
+  void give_back(std::string_view sql, Prepared statement);
+
   std::unique_ptr<sqlite3, DatabaseCloser> db_;
+  // Idle statements by their SQL; declared after db_, so they are finalized before it closes.
+  std::unordered_map<std::string, std::vector<Prepared>> idle_;
 };
 
-// A prepared statement with 1-based parameter binding.
+// A prepared statement with 1-based parameter binding; its SQL is compiled once per connection
+// and reused (distinct SQL texts are few: they are written in the code).
 class Statement {
  public:
   Statement(Database& db, std::string_view sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
   Statement& bind(int index, std::string_view text);
   Statement& bind(int index, std::int64_t value);
   Statement& bind(int index, double value);
@@ -56,7 +77,8 @@ class Statement {
 
  private:
   Database& db_;
-  std::unique_ptr<sqlite3_stmt, StatementFinalizer> statement_;
+  std::string sql_;
+  Database::Prepared statement_;
 };
 
 // BEGIN IMMEDIATE on construction; rolls back in the destructor unless commit() ran.

@@ -160,11 +160,17 @@ std::vector<Annotation> SqliteAnnotationRepository::list(const AnnotationFilter&
     const Where where = where_of(db, filter);
     std::string sql =
         std::string("SELECT ") + kColumns + " FROM annotations" + where.sql + " ORDER BY id DESC";
+    const int limit_index = static_cast<int>(where.parameters.size()) + 1;
     if (filter.limit > 0) {
-      sql += " LIMIT " + std::to_string(filter.limit) + " OFFSET " + std::to_string(filter.offset);
+      sql +=
+          " LIMIT ?" + std::to_string(limit_index) + " OFFSET ?" + std::to_string(limit_index + 1);
     }
     Statement read(db, sql);
     bind_all(read, where);
+    if (filter.limit > 0) {
+      read.bind(limit_index, static_cast<std::int64_t>(filter.limit));
+      read.bind(limit_index + 1, static_cast<std::int64_t>(filter.offset));
+    }
     std::vector<Annotation> out;
     while (read.step()) out.push_back(read_row(read));
     return out;
