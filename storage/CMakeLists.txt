@@ -3,6 +3,7 @@ add_library(grasp_storage STATIC
   migrations.cpp
   seed_affordances.cpp
   sqlite.cpp
+  affordance_read_cache.cpp
   affordance_rows.cpp
   sqlite_affordance_repository.cpp
   sqlite_annotation_repository.cpp

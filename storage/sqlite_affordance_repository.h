@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "affordance_read_cache.h"
 #include "affordance_repository.h"
 #include "sqlite_connection.h"
 
@@ -34,6 +35,8 @@ class SqliteAffordanceRepository : public AffordanceRepository {
 
  private:
   std::shared_ptr<SqliteConnection> connection_;
+  // find()'s answers until the database changes; used only under the connection's lock.
+  std::unique_ptr<AffordanceReadCache> cache_ = std::make_unique<AffordanceReadCache>();
 };
 
 }  // namespace grasp

@@ -63,9 +63,11 @@ grasp_test(core_tests
 
 grasp_test(storage_tests
   SOURCES
+    storage/affordance_read_cache_test.cpp
     storage/affordance_service_test.cpp
     storage/reference_csv_test.cpp
     storage/sqlite_affordance_repository_test.cpp
+    storage/sqlite_statement_test.cpp
   LIBS grasp_storage SQLite::SQLite3)
 
 grasp_test(vision_tests

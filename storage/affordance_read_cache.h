@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+#include "affordance.h"
+#include "sqlite.h"
+
+namespace grasp {
+
+// Objects as last read, so that repeated reads of one object (every recognition names one, every
+// GET reads one) skip SQLite. Any change to the database empties it: a change made through this
+// connection (its total_changes), or a commit by another connection or process (PRAGMA
+// data_version), so an answer is never older than the database. Used under the connection lock.
+class AffordanceReadCache {
+ public:
+  using Entry = std::optional<ObjectAffordance>;  // nullopt: no object has that key
+
+  // The entry stored for `key`, or nullptr when there is none or the database changed since.
+  const Entry* find(sqlite::Database& db, const std::string& key);
+  // Stores what was read for `key` after find() missed; at kCapacity entries the cache starts over,
+  // so names that match nothing cannot grow it without bound.
+  void store(const std::string& key, Entry entry);
+
+  static constexpr std::size_t kCapacity = 4096;
+
+ private:
+  struct Stamp {
+    std::int64_t own_changes = -1;
+    std::int64_t data_version = -1;
+    bool operator!=(const Stamp& other) const {
+      return own_changes != other.own_changes || data_version != other.data_version;
+    }
+  };
+  Stamp stamp_;
+  std::unordered_map<std::string, Entry> entries_;
+};
+
+}  // namespace grasp
