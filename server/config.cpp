@@ -186,7 +186,8 @@ Config parse_config(const std::vector<std::string>& args,
   if (c.threads == 0) c.threads = cores;
   // A server's workers share the cores: each forward on cores / workers threads, so that a busy
   // server never runs more threads than cores. A one-off command's single image gets them all.
-  if (c.opencv_threads == 0 && cmd == "serve") c.opencv_threads = std::max<std::size_t>(1, cores / c.threads);
+  if (c.opencv_threads == 0 && cmd == "serve")
+    c.opencv_threads = std::max<std::size_t>(1, cores / c.threads);
   return c;
 }
 
