@@ -1,4 +1,5 @@
 // The composition root: the one place that knows every concrete type.
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -30,6 +31,7 @@
 #include "sqlite_annotation_repository.h"
 #include "sqlite_model_repositories.h"
 #include "training_service.h"
+#include "warm_up_image.h"
 #include "wordnet_lexicon.h"
 
 namespace grasp {
@@ -93,7 +95,26 @@ struct Components {
   PriorService priors;
 };
 
+// One recognition per worker before the server says it is ready, so that the first clients wait
+// neither for code to page in nor for buffers to be allocated (nor does RSS grow under them).
+void warm_up(const RecognitionService& recognition, std::size_t workers) {
+  const std::string image = warm_up_jpeg();
+  std::vector<RecognitionRequest> requests(workers);
+  for (auto& request : requests) request.image = image;
+  recognition.recognize_all(requests);
+}
+
+// glibc gives each thread that allocates an arena of its own, up to eight per core, and keeps
+// what each arena once held. The HTTP pool has dozens of threads and a connection may land on any
+// of them, so RSS crept up for as long as new threads took their first image. One arena per core
+// bounds that; MALLOC_ARENA_MAX, when set, is left to rule.
+void bound_malloc_arenas() {
+  if (std::getenv("MALLOC_ARENA_MAX") != nullptr) return;
+  mallopt(M_ARENA_MAX, static_cast<int>(std::max(2u, std::thread::hardware_concurrency())));
+}
+
 int serve(const Config& config) {
+  bound_malloc_arenas();
   // Block the stop signals in every thread; one thread waits for them below.
   sigset_t signals;
   sigemptyset(&signals);
@@ -147,6 +168,7 @@ int serve(const Config& config) {
     server.set_readiness(api::Readiness::kLoading, "loading the model in " + config.models);
     const auto load_start = std::chrono::steady_clock::now();
     components.load_model(config);
+    warm_up(components.recognition, config.threads);
     server.set_model_load_seconds(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
     server.set_readiness(api::Readiness::kReady, "");

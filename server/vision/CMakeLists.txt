@@ -5,6 +5,7 @@ add_library(grasp_vision STATIC
   model_metadata.cpp
   net_pool.cpp
   preprocessing.cpp
+  warm_up_image.cpp
 )
 target_include_directories(grasp_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_vision PUBLIC grasp_core ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)

@@ -36,6 +36,10 @@ start_server
 curl -sf "$base/health" -o "$work/health.json" || fail "GET /health"
 [[ $(json "$work/health.json" 'j["status"]') == ok ]] || fail "health is not ok"
 
+echo "== each of the 2 workers recognized the warm-up image before the server said it was ready"
+warmed=$(curl -sf "$base/metrics" | awk '$1 == "grasp_inference_completed_total" {print $2}')
+[[ $warmed == 2 ]] || fail "grasp_inference_completed_total at start is '$warmed', not 2"
+
 echo "== curl -F image=@red.png -F object=mug $base/v1/recognize"
 code=$(curl -s -o "$work/mug.json" -w '%{http_code}' -F "image=@$work/red.png" -F object=mug \
   "$base/v1/recognize")
