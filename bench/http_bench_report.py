@@ -101,11 +101,13 @@ peer = {kind: probes("peer_probe_" + kind) for kind in kinds}
 model = ours["frame"][2]["model"]
 variants = len(glob.glob(path("frame_*.jpg")))
 
-# Forward-only latency is wall time with OpenCV's default threads, as one request on an idle
-# server gets it, measured at the start of each image's round; the compute limit uses one thread's
-# CPU time, which other jobs inflate least, measured before and after the recognition phases.
+# Forward-only latency is wall time on as many OpenCV threads as each server worker uses (the
+# server's start-up line names them), measured at the start of each image's round; the compute
+# limit uses one thread's CPU time, which other jobs inflate least, measured before and after the
+# recognition phases.
 before, after = forward_times("forward_before.json"), forward_times("forward_after.json")
-opencv_threads = before[("BM_PalmForward", 0)][2]
+with open(path("opencv_threads")) as f:
+    opencv_threads, forward_arg = (int(v) for v in f.read().split())
 single = {net: statistics.mean([before[(net, 1)][1], after[(net, 1)][1]])
           for net in ("BM_PalmForward", "BM_LandmarkForward")}
 per_round = {(kind, r): forward_times(f"forward_{kind}_r{r}.json")
@@ -115,16 +117,16 @@ print()
 print(f"HTTP benchmark, one run on this machine: {cores} cores, shared with other jobs, so every "
       f"target is a ratio within the run ({rounds} rounds; the median of the rounds' ratios)")
 print(f"model {model['name']} ({models}); the server with its defaults (--threads {cores}, "
-      f"--queue 32), the peer "
+      f"--queue 32, so {opencv_threads} OpenCV thread{'s' * (opencv_threads > 1)} per forward), the peer "
       f"Flask under gunicorn -w {cores}")
 print(f"images: JPEGs in {variants} variants each, differing in one border pixel and cycled "
       "through, so that no cache could answer a repeat (the server keeps none)")
 print()
 print("forward-only, in-process (hand_pipeline_bench):")
 for net, label in (("BM_PalmForward", "palm detector"), ("BM_LandmarkForward", "landmark model")):
-    walls = " ".join(f"{per_round[(k, r)][(net, 0)][0]:.1f}" for r in range(1, rounds + 1)
+    walls = " ".join(f"{per_round[(k, r)][(net, forward_arg)][0]:.1f}" for r in range(1, rounds + 1)
                      for k in kinds)
-    print(f"  {label:15} wall, {opencv_threads} threads, as each image's round began: {walls} "
+    print(f"  {label:15} wall, {opencv_threads} thread{'s' * (opencv_threads > 1)}, as each image's round began: {walls} "
           f"ms; 1 thread CPU: {before[(net, 1)][1]:.1f} before, {after[(net, 1)][1]:.1f} after, "
           f"{single[net]:.1f} ms mean")
 
@@ -135,8 +137,8 @@ for kind, label in kinds.items():
     runs, found, _ = ours[kind]
     cpu = cost(runs, single["BM_PalmForward"], single["BM_LandmarkForward"])
     limits[kind] = (cpu, cores * 1000.0 / cpu)
-    fwd[kind] = [cost(runs, per_round[(kind, r)][("BM_PalmForward", 0)][0],
-                      per_round[(kind, r)][("BM_LandmarkForward", 0)][0])
+    fwd[kind] = [cost(runs, per_round[(kind, r)][("BM_PalmForward", forward_arg)][0],
+                      per_round[(kind, r)][("BM_LandmarkForward", forward_arg)][0])
                  for r in range(1, rounds + 1)]
     print(f"  ours  {label:24} {runs.get('palm_detector', 0):.1f} palm + "
           f"{runs.get('landmark_model', 0):.1f} landmark, hand found {found:4.0%}: forward-only "

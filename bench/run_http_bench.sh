@@ -139,6 +139,16 @@ forward_times() { # OUT FILTER: the networks' forward passes alone, in-process
 echo "run_http_bench: images, server and peer in $work" >&2
 "$python" "$src/bench/http_bench_images.py" frames "$photo" "$work" "$variants"
 start_server
+# Forward-only is timed on as many OpenCV threads as each of the server's workers uses, which its
+# start-up line names; hand_pipeline_bench times one thread (/1) and OpenCV's default (/0).
+opencv_threads=$(grep -o 'opencv_threads=[0-9]*' "$work/server.log" | head -1 | cut -d= -f2)
+case $opencv_threads in
+  1) forward_arg=1 ;;
+  "$cores") forward_arg=0 ;;
+  *) echo "run_http_bench: the server runs forwards on '$opencv_threads' threads;" \
+    "hand_pipeline_bench times only 1 or $cores" >&2; exit 1 ;;
+esac
+echo "$opencv_threads $forward_arg" >"$work/opencv_threads"
 
 # What one request of each kind does, from the server's own answers (network_runs), per variant.
 probe() { # URL IMAGE_STEM OUT_STEM
@@ -170,7 +180,7 @@ echo "run_http_bench: recognition, $rounds rounds of $slice s per phase," \
 order=("ours 1" "peer 1" "ours 8" "peer 8" "ours 2")
 for ((round = 1; round <= rounds; round++)); do
   for image in frame crop; do
-    forward_times "forward_${image}_r$round.json" 'BM_(Palm|Landmark)Forward/0'
+    forward_times "forward_${image}_r$round.json" "BM_(Palm|Landmark)Forward/$forward_arg/"
     for ((k = 0; k < ${#order[@]}; k++)); do
       # Every other round in reverse, so that no phase always runs first.
       ((round % 2)) && entry=${order[k]} || entry=${order[${#order[@]} - 1 - k]}
