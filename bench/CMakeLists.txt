@@ -2,6 +2,8 @@
 # tools/prepare_default_model.sh writes into ${PROJECT_BINARY_DIR}/models.
 add_executable(hand_pipeline_bench hand_pipeline_bench.cpp)
 target_link_libraries(hand_pipeline_bench PRIVATE grasp_hands benchmark::benchmark)
+# benchmark_frames.h: the inputs, made as the tests of their costs make them.
+target_include_directories(hand_pipeline_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(hand_pipeline_bench PRIVATE
   GRASP_DEFAULT_MODELS_DIR="${PROJECT_BINARY_DIR}/models"
   GRASP_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
@@ -9,6 +11,7 @@ target_compile_definitions(hand_pipeline_bench PRIVATE
 # The measurements behind the hand tracker's shortcuts (not a benchmark: counts and distances).
 add_executable(hand_look_survey hand_look_survey.cpp)
 target_link_libraries(hand_look_survey PRIVATE grasp_hands)
+target_include_directories(hand_look_survey PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(hand_look_survey PRIVATE
   GRASP_DEFAULT_MODELS_DIR="${PROJECT_BINARY_DIR}/models"
   GRASP_DEFAULT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmark_frames.h"
 #include "error.h"
 #include "hand_crop.h"
 #include "hand_model_config.h"
@@ -37,15 +38,9 @@ namespace fs = std::filesystem;
 
 constexpr double kRightWithin = 0.027;
 
-// Copy `v` of 8: v / 4 mirrors, v % 4 quarter turns clockwise.
-cv::Mat dihedral_copy(const cv::Mat& image, int v) {
-  cv::Mat out = image.clone();
-  if (v >= 4) cv::flip(out, out, 1);
-  static const cv::RotateFlags kTurns[] = {cv::ROTATE_90_CLOCKWISE, cv::ROTATE_180,
-                                           cv::ROTATE_90_COUNTERCLOCKWISE};
-  if (v % 4 != 0) cv::rotate(out, out, kTurns[v % 4 - 1]);
-  return out;
-}
+using test::camera_frame;
+using test::dihedral_copy;
+using test::hand_square;
 
 // Where a point of `image` lands in dihedral_copy(image, v); pixel centres map onto pixel centres.
 cv::Point2d dihedral_point(cv::Point2d p, cv::Size size, int v) {
@@ -60,34 +55,6 @@ cv::Point2d dihedral_point(cv::Point2d p, cv::Size size, int v) {
     default:
       return p;
   }
-}
-
-// The benchmark's whole frame: the photo fitted into 640x480 on grey.
-cv::Mat camera_frame(const cv::Mat& photo) {
-  const double scale = std::min(640.0 / photo.cols, 480.0 / photo.rows);
-  cv::Mat resized;
-  cv::resize(photo, resized, {}, scale, scale, cv::INTER_AREA);
-  cv::Mat frame(480, 640, CV_8UC3, cv::Scalar::all(128));
-  resized.copyTo(frame(
-      cv::Rect((640 - resized.cols) / 2, (480 - resized.rows) / 2, resized.cols, resized.rows)));
-  return frame;
-}
-
-// A square `margin` times the landmarks' box around them, inside the image (as the benchmark).
-cv::Rect hand_square(const std::vector<cv::Point3d>& points, cv::Size size, double margin) {
-  double left = 1e300, top = 1e300, right = -1e300, bottom = -1e300;
-  for (const cv::Point3d& p : points) {
-    left = std::min(left, p.x);
-    right = std::max(right, p.x);
-    top = std::min(top, p.y);
-    bottom = std::max(bottom, p.y);
-  }
-  const double side = std::min({margin * std::max(right - left, bottom - top),
-                                static_cast<double>(size.width), static_cast<double>(size.height)});
-  const double x = std::clamp((left + right - side) / 2, 0.0, size.width - side);
-  const double y = std::clamp((top + bottom - side) / 2, 0.0, size.height - side);
-  return {static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)),
-          static_cast<int>(side), static_cast<int>(side)};
 }
 
 struct Networks {

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmark_frames.h"
 #include "error.h"
 #include "hand_landmark_classifier.h"
 #include "hand_model_config.h"
@@ -82,23 +83,6 @@ std::string encode_jpeg(const cv::Mat& image) {
   return std::string(bytes.begin(), bytes.end());
 }
 
-// The square 1.4 times the box of `hand`'s landmarks, inside the image.
-cv::Rect hand_square(const TrackedHand& hand, cv::Size size) {
-  double left = 1e300, top = 1e300, right = -1e300, bottom = -1e300;
-  for (const cv::Point3d& p : hand.points) {
-    left = std::min(left, p.x);
-    right = std::max(right, p.x);
-    top = std::min(top, p.y);
-    bottom = std::max(bottom, p.y);
-  }
-  const double side = std::min({1.4 * std::max(right - left, bottom - top),
-                                static_cast<double>(size.width), static_cast<double>(size.height)});
-  const double x = std::clamp((left + right - side) / 2, 0.0, size.width - side);
-  const double y = std::clamp((top + bottom - side) / 2, 0.0, size.height - side);
-  return {static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)),
-          static_cast<int>(side), static_cast<int>(side)};
-}
-
 Fixture& fixture() {
   static Fixture f = [] {
     Fixture x;
@@ -115,13 +99,7 @@ Fixture& fixture() {
       x.problem = "cannot read " + photo.string() + " (set GRASP_SHARED_DIR)";
       return x;
     }
-    // Fit the photo into 640x480 keeping its aspect, on grey, as a camera frame would hold it.
-    const double scale = std::min(640.0 / original.cols, 480.0 / original.rows);
-    cv::Mat resized;
-    cv::resize(original, resized, {}, scale, scale, cv::INTER_AREA);
-    cv::Mat frame(480, 640, CV_8UC3, cv::Scalar::all(128));
-    resized.copyTo(frame(
-        cv::Rect((640 - resized.cols) / 2, (480 - resized.rows) / 2, resized.cols, resized.rows)));
+    const cv::Mat frame = test::camera_frame(original);
     x.frame.jpeg = encode_jpeg(frame);
     x.frame.image = decode_image(x.frame.jpeg, 40'000'000);
 
@@ -140,7 +118,8 @@ Fixture& fixture() {
       x.problem = "no hand found in the 640x480 frame of " + photo.string();
       return x;
     }
-    x.crop.jpeg = encode_jpeg(x.frame.image(hand_square(found.hands.front(), frame.size())));
+    x.crop.jpeg =
+        encode_jpeg(x.frame.image(test::hand_square(found.hands.front().points, frame.size())));
     x.crop.image = decode_image(x.crop.jpeg, 40'000'000);
     for (Request* r : {&x.frame, &x.crop}) {
       const TrackResult runs = x.classifier->track(r->image, std::nullopt);

@@ -18,11 +18,7 @@ base=http://127.0.0.1:$port
 GRASP_LOG_FORMAT=json "$server_bin" --port "$port" --db "$work/affordances.db" \
   --models "$model_dir" --static "$work/no-static" 2>"$work/server.log" &
 server_pid=$!
-for _ in $(seq 1 200); do
-  kill -0 "$server_pid" 2>/dev/null || fail "the server exited while starting"
-  [[ $(curl -s -o /dev/null -w '%{http_code}' "$base/health") == 200 ]] && break
-  sleep 0.05
-done
+wait_until_ready "$base/health"
 
 code=$(curl -s -o "$work/mug.json" -w '%{http_code}' -H 'X-Request-Id: lab-run-7' \
   -F "image=@$work/red.png" -F object=mug "$base/v1/recognize")

@@ -26,6 +26,16 @@ fail() {
   exit 1
 }
 
+# Waits up to 10 s for URL to answer 200, failing at once if $server_pid exits meanwhile.
+wait_until_ready() {
+  for _ in $(seq 1 200); do
+    kill -0 "$server_pid" 2>/dev/null || fail "the server exited while starting"
+    [[ $(curl -s -o /dev/null -w '%{http_code}' "$1") == 200 ]] && return 0
+    sleep 0.05
+  done
+  fail "$1 did not answer 200 within 10 s"
+}
+
 # Stops $server_pid with SIGTERM and requires exit 0 within 10 s: the drain's contract, and in
 # the sanitized build the check that the server ended without a report (leaks are found at exit).
 stop_server() {

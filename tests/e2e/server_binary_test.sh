@@ -23,12 +23,7 @@ start_server() {
   "$server_bin" --host 127.0.0.1 --port "$port" --db "$db" --models "$model_dir" \
     --static "$work/no-static" --threads 2 >>"$work/server.log" 2>&1 &
   server_pid=$!
-  for _ in $(seq 1 200); do
-    kill -0 "$server_pid" 2>/dev/null || fail "the server exited while starting"
-    if [[ $(curl -s -o /dev/null -w '%{http_code}' "$base/health") == 200 ]]; then return 0; fi
-    sleep 0.05
-  done
-  fail "/health did not answer 200 within 10 s"
+  wait_until_ready "$base/health"
 }
 
 echo "== serve"

@@ -24,17 +24,14 @@
 #include "error.h"
 #include "hand_model_config.h"
 #include "model_loader.h"
+#include "shared_photos_test.h"
 
 namespace grasp {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::optional<fs::path> directory_from_env(const char* variable) {
-  const char* value = std::getenv(variable);
-  if (value == nullptr || *value == '\0' || !fs::is_directory(value)) return std::nullopt;
-  return fs::path(value);
-}
+using test::directory_from_env;
 
 std::string read_file(const fs::path& path) {
   std::ifstream file(path, std::ios::binary);
@@ -69,31 +66,20 @@ double mass(const ClassifierOutput& out, const ModelInfo& info,
   return sum;
 }
 
-class HandModelTest : public ::testing::Test {
+class HandModelTest : public test::SharedPhotosTest {
  protected:
   static void SetUpTestSuite() {
-    const auto models = directory_from_env("GRASP_MODELS_DIR");
-    if (!models || !fs::exists(*models / "default" / "model.json")) return;
+    const auto model = test::default_model_dir();
+    if (!model) return;
     try {
-      classifier_ = load_model((*models / "default").string(), ModelLoadOptions{});
+      classifier_ = load_model(model->string(), ModelLoadOptions{});
     } catch (const Error& e) {
       load_error_ = e.what();
     }
   }
   static void TearDownTestSuite() { classifier_.reset(); }
 
-  void SetUp() override {
-    if (!load_error_.empty()) FAIL() << "the default model did not load: " << load_error_;
-    if (!classifier_) {
-      GTEST_SKIP() << "no model: set GRASP_MODELS_DIR to a directory holding default/model.json "
-                      "(tools/prepare_default_model.sh BUILD_DIR/models writes it)";
-    }
-    const auto shared = directory_from_env("GRASP_SHARED_DIR");
-    if (!shared || !fs::is_directory(*shared / "data" / "images")) {
-      GTEST_SKIP() << "no photos: set GRASP_SHARED_DIR to the shared folder with data/images/";
-    }
-    images_ = *shared / "data" / "images";
-  }
+  void SetUp() override { require_model_and_photos(classifier_ != nullptr, load_error_); }
 
   std::string photo(const std::string& name) {
     const fs::path path = images_ / name;
@@ -107,7 +93,6 @@ class HandModelTest : public ::testing::Test {
 
   static inline std::shared_ptr<const GraspClassifier> classifier_;
   static inline std::string load_error_;
-  fs::path images_;
 };
 
 TEST_F(HandModelTest, DescribesItself) {
@@ -150,8 +135,7 @@ TEST_F(HandModelTest, MirroredAppleGraspIsFoundThroughTheTurnedCrop) {
   // Mirrored, the detector's crop gets hand_flag 0.60 (the original's 0.49 is under the bar), so
   // the drift between its two looks and its anatomy (either suffices) must reject it. The palm
   // search alone: the crop look, which sees this hand upright already, would answer first.
-  HandModelConfig config =
-      read_hand_model_config((*directory_from_env("GRASP_MODELS_DIR") / "default").string());
+  HandModelConfig config = read_hand_model_config(test::default_model_dir()->string());
   config.tracker.crop_first = false;
   const HandLandmarkClassifier palm_search(config, 1, 40'000'000);
   const std::string bytes = photo("apple_grasp.jpg");
@@ -259,10 +243,9 @@ TEST_F(HandModelTest, OfTwoHandsClassifiesTheLargest) {
 }
 
 TEST_F(HandModelTest, ConcurrentRequestsGetTheSameAnswer) {
-  const auto models = directory_from_env("GRASP_MODELS_DIR");
   ModelLoadOptions options;
   options.instances = 2;
-  const auto shared = load_model((*models / "default").string(), options);
+  const auto shared = load_model(test::default_model_dir()->string(), options);
   const std::string apple = photo("apple_grasp.jpg");
   const ClassifierOutput alone = shared->classify(apple, std::nullopt);
   ASSERT_TRUE(alone.hand.has_value());

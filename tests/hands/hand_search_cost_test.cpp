@@ -16,10 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "benchmark_frames.h"
 #include "error.h"
 #include "hand_landmark_classifier.h"
 #include "hand_model_config.h"
 #include "hand_plausibility.h"
+#include "shared_photos_test.h"
 
 namespace grasp {
 namespace {
@@ -30,49 +32,14 @@ namespace fs = std::filesystem;
 // are the same answer.
 constexpr double kSameAnswer = 0.027;
 
-std::optional<fs::path> directory_from_env(const char* variable) {
-  const char* value = std::getenv(variable);
-  if (value == nullptr || *value == '\0' || !fs::is_directory(value)) return std::nullopt;
-  return fs::path(value);
-}
+using test::camera_frame;
 
-// The HTTP benchmark's whole frame: the photo fitted into 640x480 on grey.
-cv::Mat camera_frame(const cv::Mat& photo) {
-  const double scale = std::min(640.0 / photo.cols, 480.0 / photo.rows);
-  cv::Mat resized;
-  cv::resize(photo, resized, {}, scale, scale, cv::INTER_AREA);
-  cv::Mat frame(480, 640, CV_8UC3, cv::Scalar::all(128));
-  resized.copyTo(frame(
-      cv::Rect((640 - resized.cols) / 2, (480 - resized.rows) / 2, resized.cols, resized.rows)));
-  return frame;
-}
-
-// The benchmark's hand crop: a square 1.4 times the hand's box, kept inside the image.
+// The benchmark's hand crop of `image`, around `hand`.
 cv::Mat hand_crop_of(const cv::Mat& image, const TrackedHand& hand) {
-  double left = 1e300, top = 1e300, right = -1e300, bottom = -1e300;
-  for (const cv::Point3d& p : hand.points) {
-    left = std::min(left, p.x);
-    right = std::max(right, p.x);
-    top = std::min(top, p.y);
-    bottom = std::max(bottom, p.y);
-  }
-  const double side = std::min({1.4 * std::max(right - left, bottom - top),
-                                static_cast<double>(image.cols), static_cast<double>(image.rows)});
-  const double x = std::clamp((left + right - side) / 2, 0.0, image.cols - side);
-  const double y = std::clamp((top + bottom - side) / 2, 0.0, image.rows - side);
-  return image(cv::Rect(static_cast<int>(x), static_cast<int>(y), static_cast<int>(side),
-                        static_cast<int>(side)))
-      .clone();
+  return image(test::hand_square(hand.points, image.size())).clone();
 }
 
-cv::Mat dihedral_copy(const cv::Mat& image, int v) {
-  cv::Mat out = image.clone();
-  if (v >= 4) cv::flip(out, out, 1);
-  static const cv::RotateFlags kTurns[] = {cv::ROTATE_90_CLOCKWISE, cv::ROTATE_180,
-                                           cv::ROTATE_90_COUNTERCLOCKWISE};
-  if (v % 4 != 0) cv::rotate(out, out, kTurns[v % 4 - 1]);
-  return out;
-}
+using test::dihedral_copy;
 
 // How far apart two answers' landmarks are, per side of the reference's final crop.
 double distance(const TrackedHand& hand, const TrackedHand& reference) {
@@ -82,13 +49,13 @@ double distance(const TrackedHand& hand, const TrackedHand& reference) {
   return skeleton_disagreement(a, b, reference.crop.side);
 }
 
-class HandSearchCostTest : public ::testing::Test {
+class HandSearchCostTest : public test::SharedPhotosTest {
  protected:
   static void SetUpTestSuite() {
-    const auto models = directory_from_env("GRASP_MODELS_DIR");
-    if (!models || !fs::exists(*models / "default" / "model.json")) return;
+    const auto model = test::default_model_dir();
+    if (!model) return;
     try {
-      HandModelConfig config = read_hand_model_config((*models / "default").string());
+      HandModelConfig config = read_hand_model_config(model->string());
       fast_ = std::make_unique<HandLandmarkClassifier>(config, 1, 40'000'000);
       config.tracker.crop_first = false;
       palms_only_ = std::make_unique<HandLandmarkClassifier>(config, 1, 40'000'000);
@@ -104,18 +71,7 @@ class HandSearchCostTest : public ::testing::Test {
     two_looks_.reset();
   }
 
-  void SetUp() override {
-    if (!load_error_.empty()) FAIL() << "the default model did not load: " << load_error_;
-    if (!fast_) {
-      GTEST_SKIP() << "no model: set GRASP_MODELS_DIR to a directory holding default/model.json "
-                      "(tools/prepare_default_model.sh BUILD_DIR/models writes it)";
-    }
-    const auto shared = directory_from_env("GRASP_SHARED_DIR");
-    if (!shared || !fs::is_directory(*shared / "data" / "images")) {
-      GTEST_SKIP() << "no photos: set GRASP_SHARED_DIR to the shared folder with data/images/";
-    }
-    images_ = *shared / "data" / "images";
-  }
+  void SetUp() override { require_model_and_photos(fast_ != nullptr, load_error_); }
 
   cv::Mat photo(const std::string& name) {
     const cv::Mat image = cv::imread((images_ / name).string());
@@ -140,7 +96,6 @@ class HandSearchCostTest : public ::testing::Test {
   static inline std::unique_ptr<HandLandmarkClassifier> palms_only_;  // no crop look
   static inline std::unique_ptr<HandLandmarkClassifier> two_looks_;   // neither shortcut
   static inline std::string load_error_;
-  fs::path images_;
 };
 
 TEST_F(HandSearchCostTest, AHandCropCostsOneLandmarkRunAndNoDetection) {

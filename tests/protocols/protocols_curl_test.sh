@@ -18,12 +18,7 @@ base=http://127.0.0.1:$port
   --static "$work/no-static" --threads 2 --label-studio-basic-auth ls:secret \
   >>"$work/server.log" 2>&1 &
 server_pid=$!
-for _ in $(seq 1 200); do
-  kill -0 "$server_pid" 2>/dev/null || fail "the server exited while starting"
-  [[ $(curl -s -o /dev/null -w '%{http_code}' "$base/v2/health/ready") == 200 ]] && break
-  sleep 0.05
-done
-[[ $(curl -s -o /dev/null -w '%{http_code}' "$base/v2/health/ready") == 200 ]] || fail "not ready"
+wait_until_ready "$base/v2/health/ready"
 
 echo "== GET /openapi.json"
 curl -sf "$base/openapi.json" -o "$work/openapi.json" || fail "openapi.json"
