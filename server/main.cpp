@@ -168,9 +168,9 @@ int serve(const Config& config) {
     server.set_readiness(api::Readiness::kLoading, "loading the model in " + config.models);
     const auto load_start = std::chrono::steady_clock::now();
     components.load_model(config);
-    warm_up(components.recognition, config.threads);
     server.set_model_load_seconds(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
+    warm_up(components.recognition, config.threads);
     server.set_readiness(api::Readiness::kReady, "");
     const ModelInfo& info = components.recognition.model()->info();
     log_event("info", "serving model '" + info.name + "'",
