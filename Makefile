@@ -56,7 +56,12 @@ SANITIZER_ENV = \
   ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:exitcode=99:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=99
 
+# A build-asan configured by an older Makefile with another compiler would make CMake delete its
+# cache and stop; start that cache afresh instead.
 asan-configure: deps test-deps
+	@if [ -f $(ASAN_BUILD)/CMakeCache.txt ] && \
+	  ! grep -q '^CMAKE_CXX_COMPILER:.*clang++' $(ASAN_BUILD)/CMakeCache.txt; then \
+	  rm -f $(ASAN_BUILD)/CMakeCache.txt; fi
 	@cmake -S . -B $(ASAN_BUILD) $(ASAN_CMAKE) >/dev/null
 
 sanitize: models asan-configure
