@@ -1,6 +1,6 @@
 """The HTTP benchmark's input images, written as JPEG files.
 
-    http_bench_images.py frames PHOTO OUTDIR N          # frame_0.jpg .. : 640x480 whole frames
+    http_bench_images.py frames PHOTO OUTDIR N [STEM]   # frame_0.jpg .. : 640x480 whole frames
     http_bench_images.py crops FRAME ANSWER OUTDIR N    # crop_0.jpg ..  : the hand, cut out
 
 A frame is the photo fitted into 640x480 on grey, as a camera frame would hold it (the same frame
@@ -27,7 +27,7 @@ def variants(image, directory, stem, count):
             f.write(data.tobytes())
 
 
-def frames(photo, directory, count):
+def frames(photo, directory, count, stem="frame"):
     original = cv2.imread(photo)
     if original is None:
         sys.exit(f"cannot read {photo}")
@@ -36,7 +36,7 @@ def frames(photo, directory, count):
     frame = np.full((480, 640, 3), 128, np.uint8)
     top, left = (480 - resized.shape[0]) // 2, (640 - resized.shape[1]) // 2
     frame[top:top + resized.shape[0], left:left + resized.shape[1]] = resized
-    variants(frame, directory, "frame", count)
+    variants(frame, directory, stem, count)
 
 
 def crops(frame_path, answer_path, directory, count):
@@ -57,8 +57,8 @@ def crops(frame_path, answer_path, directory, count):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 5 and sys.argv[1] == "frames":
-        frames(sys.argv[2], sys.argv[3], int(sys.argv[4]))
+    if len(sys.argv) in (5, 6) and sys.argv[1] == "frames":
+        frames(sys.argv[2], sys.argv[3], int(sys.argv[4]), *sys.argv[5:])
     elif len(sys.argv) == 6 and sys.argv[1] == "crops":
         crops(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]))
     else:

@@ -96,8 +96,11 @@ def median_of(values):
 
 with open(path("crop_size")) as f:
     kinds = {"frame": "whole frame 640x480", "crop": "hand crop " + f.read().split()[0]}
-ours = {kind: probes("probe_" + kind) for kind in kinds}
-peer = {kind: probes("peer_probe_" + kind) for kind in kinds}
+# Timed as the others but held to no target: a frame whose hand is small, where the crop look sees
+# nothing and the palm search answers (present when the shared photo is).
+extra = {"small": "small-hand frame 640x480"} if os.path.exists(path("probe_small_0.json")) else {}
+ours = {kind: probes("probe_" + kind) for kind in {**kinds, **extra}}
+peer = {kind: probes("peer_probe_" + kind) for kind in {**kinds, **extra}}
 model = ours["frame"][2]["model"]
 variants = len(glob.glob(path("frame_*.jpg")))
 
@@ -116,9 +119,9 @@ per_round = {(kind, r): forward_times(f"forward_{kind}_r{r}.json")
 print()
 print(f"HTTP benchmark, one run on this machine: {cores} cores, shared with other jobs, so every "
       f"target is a ratio within the run ({rounds} rounds; the median of the rounds' ratios)")
+threads_label = f"{opencv_threads} OpenCV thread{'s' * (opencv_threads > 1)}"
 print(f"model {model['name']} ({models}); the server with its defaults (--threads {cores}, "
-      f"--queue 32, so {opencv_threads} OpenCV thread{'s' * (opencv_threads > 1)} per forward), the peer "
-      f"Flask under gunicorn -w {cores}")
+      f"--queue 32, so {threads_label} per forward), the peer Flask under gunicorn -w {cores}")
 print(f"images: JPEGs in {variants} variants each, differing in one border pixel and cycled "
       "through, so that no cache could answer a repeat (the server keeps none)")
 print()
@@ -126,7 +129,7 @@ print("forward-only, in-process (hand_pipeline_bench):")
 for net, label in (("BM_PalmForward", "palm detector"), ("BM_LandmarkForward", "landmark model")):
     walls = " ".join(f"{per_round[(k, r)][(net, forward_arg)][0]:.1f}" for r in range(1, rounds + 1)
                      for k in kinds)
-    print(f"  {label:15} wall, {opencv_threads} thread{'s' * (opencv_threads > 1)}, as each image's round began: {walls} "
+    print(f"  {label:15} wall, {threads_label}, as each image's round began: {walls} "
           f"ms; 1 thread CPU: {before[(net, 1)][1]:.1f} before, {after[(net, 1)][1]:.1f} after, "
           f"{single[net]:.1f} ms mean")
 
@@ -147,12 +150,19 @@ for kind, label in kinds.items():
     runs, found, _ = peer[kind]
     print(f"  peer  {label:24} {runs.get('palm_detector', 0):.1f} palm + "
           f"{runs.get('landmark_model', 0):.1f} landmark, hand found {found:4.0%}")
+for kind, label in extra.items():
+    for who, answers in (("ours", ours), ("peer", peer)):
+        runs, found, _ = answers[kind]
+        cpu = cost(runs, single["BM_PalmForward"], single["BM_LandmarkForward"])
+        print(f"  {who:5} {label:24} {runs.get('palm_detector', 0):.1f} palm + "
+              f"{runs.get('landmark_model', 0):.1f} landmark, hand found {found:4.0%}: "
+              f"{cpu:.1f} ms single-thread forward CPU (no target)")
 
 print()
 print(f"{'recognition (POST /v1/recognize, raw JPEG)':48} {'rps':>8} {'p50 ms':>8} {'p99 ms':>8} "
       f"{'errors':>7} {'CPU ms/req':>10} {'cores':>6}")
 results = {}
-for kind, label in kinds.items():
+for kind, label in {**kinds, **extra}.items():
     for who in ("ours", "peer"):
         for c in (1, 2, 8):
             name = f"{who}_{kind}_c{c}"
@@ -237,6 +247,11 @@ for label, (value, each), op, target in targets:
           f"{' '.join(f'{v:.2f}' for v in each):>16}")
 errors = sum(r["errors"] for r in results.values()) + sum(r["errors"] for r in rss_phases)
 print(f"{len(targets) - unmet} of {len(targets)} targets met; {errors} errors in all phases")
+for kind, label in extra.items():
+    c8 = median_of([a / b for a, b in zip(per_round_rps(f"ours_{kind}_c8"),
+                                          per_round_rps(f"peer_{kind}_c8"))])
+    print(f"no target: {label}, rps 8 clients, ours / peer {c8[0]:.2f} (rounds "
+          f"{' '.join(f'{v:.2f}' for v in c8[1])}): a frame the crop look cannot answer")
 for note in unequal:
     print("note: " + note)
 print("load-independent view (CPU time, which other jobs on the machine inflate least):")

@@ -26,6 +26,8 @@ build=$(cd "${1:-$src/build}" && pwd)
 models=$build/models/default
 shared=${GRASP_SHARED_DIR:-$src/../shared}
 photo=$shared/data/images/apple_grasp.jpg
+# A frame whose hand is small, where the crop look finds nothing and the palm search answers.
+small_photo=$shared/data/images/pexels-natalie-3759656.jpg
 seconds=${BENCH_SECONDS:-10}
 rounds=${BENCH_ROUNDS:-3}
 affordance_seconds=${BENCH_AFFORDANCE_SECONDS:-5}
@@ -127,7 +129,7 @@ recognize_phase() { # NAME PID PORT IMAGE_STEM CONNECTIONS: one slice, its laten
 start_server() { # sets port and server_pid
   port=$(free_port)
   "$build/grasp-server" --host 127.0.0.1 --port "$port" --db "$work/bench.db" --models "$models" \
-    --static "$src/static" >>"$work/server.log" 2>&1 &
+    --static "$src/static" --log-format text >>"$work/server.log" 2>&1 &
   server_pid=$!
   wait_ready "http://127.0.0.1:$port/health" "$server_pid" "$work/server.log"
 }
@@ -138,15 +140,22 @@ forward_times() { # OUT FILTER: the networks' forward passes alone, in-process
 
 echo "run_http_bench: images, server and peer in $work" >&2
 "$python" "$src/bench/http_bench_images.py" frames "$photo" "$work" "$variants"
+images=(frame crop)
+if [[ -f $small_photo ]]; then
+  "$python" "$src/bench/http_bench_images.py" frames "$small_photo" "$work" "$variants" small
+  images+=(small)
+fi
 start_server
 # Forward-only is timed on as many OpenCV threads as each of the server's workers uses, which its
 # start-up line names; hand_pipeline_bench times one thread (/1) and OpenCV's default (/0).
-opencv_threads=$(grep -o 'opencv_threads=[0-9]*' "$work/server.log" | head -1 | cut -d= -f2)
+opencv_threads=$(grep -o 'opencv_threads=[0-9]*' "$work/server.log" | head -1 | cut -d= -f2 ||
+  true)
+online=$(getconf _NPROCESSORS_ONLN) # OpenCV's default, as the server counts cores
 case $opencv_threads in
   1) forward_arg=1 ;;
-  "$cores") forward_arg=0 ;;
+  "$online") forward_arg=0 ;;
   *) echo "run_http_bench: the server runs forwards on '$opencv_threads' threads;" \
-    "hand_pipeline_bench times only 1 or $cores" >&2; exit 1 ;;
+    "hand_pipeline_bench times only 1 or $online" >&2; exit 1 ;;
 esac
 echo "$opencv_threads $forward_arg" >"$work/opencv_threads"
 
@@ -161,6 +170,9 @@ probe "http://127.0.0.1:$port/v1/recognize?object=apple" frame probe_frame
 crop_size=$("$python" "$src/bench/http_bench_images.py" crops "$work/frame_0.jpg" \
   "$work/probe_frame_0.json" "$work" "$variants")
 probe "http://127.0.0.1:$port/v1/recognize?object=apple" crop probe_crop
+if [[ -f $work/small_0.jpg ]]; then
+  probe "http://127.0.0.1:$port/v1/recognize?object=apple" small probe_small
+fi
 echo "$crop_size" >"$work/crop_size"
 
 echo "run_http_bench: the networks' forward passes in-process (hand_pipeline_bench)" >&2
@@ -173,14 +185,19 @@ peer_pid=$!
 wait_ready "http://127.0.0.1:$peer_port/health" "$peer_pid" "$work/peer.log"
 probe "http://127.0.0.1:$peer_port/v1/recognize?object=apple" frame peer_probe_frame
 probe "http://127.0.0.1:$peer_port/v1/recognize?object=apple" crop peer_probe_crop
+if [[ -f $work/small_0.jpg ]]; then
+  probe "http://127.0.0.1:$peer_port/v1/recognize?object=apple" small peer_probe_small
+fi
 
 slice=$(awk -v s="$seconds" -v r="$rounds" 'BEGIN { print s / r }')
 echo "run_http_bench: recognition, $rounds rounds of $slice s per phase," \
   "each image's round opening with the forward passes alone" >&2
 order=("ours 1" "peer 1" "ours 8" "peer 8" "ours 2")
 for ((round = 1; round <= rounds; round++)); do
-  for image in frame crop; do
-    forward_times "forward_${image}_r$round.json" "BM_(Palm|Landmark)Forward/$forward_arg/"
+  for image in "${images[@]}"; do
+    # The small-hand frame has no forward-only target: its rounds need no timing of their own.
+    [[ $image == small ]] ||
+      forward_times "forward_${image}_r$round.json" "BM_(Palm|Landmark)Forward/$forward_arg/"
     for ((k = 0; k < ${#order[@]}; k++)); do
       # Every other round in reverse, so that no phase always runs first.
       ((round % 2)) && entry=${order[k]} || entry=${order[${#order[@]} - 1 - k]}

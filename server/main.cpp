@@ -97,11 +97,17 @@ struct Components {
 
 // One recognition per worker before the server says it is ready, so that the first clients wait
 // neither for code to page in nor for buffers to be allocated (nor does RSS grow under them).
+// Never fatal: clients already queued may leave it no room, and a model that cannot answer a
+// made-up frame will say so to the first real one.
 void warm_up(const RecognitionService& recognition, std::size_t workers) {
-  const std::string image = warm_up_jpeg();
-  std::vector<RecognitionRequest> requests(workers);
-  for (auto& request : requests) request.image = image;
-  recognition.recognize_all(requests);
+  try {
+    const std::string image = warm_up_jpeg();
+    std::vector<RecognitionRequest> requests(workers);
+    for (auto& request : requests) request.image = image;
+    recognition.recognize_all(requests);
+  } catch (const std::exception& e) {
+    log_event("warning", std::string("skipped the start-up warm-up: ") + e.what());
+  }
 }
 
 // glibc gives each thread that allocates an arena of its own, up to eight per core, and keeps

@@ -15,6 +15,8 @@ namespace grasp {
 // GET reads one) skip SQLite. Any change to the database empties it: a change made through this
 // connection (its total_changes), or a commit by another connection or process (PRAGMA
 // data_version), so an answer is never older than the database. Used under the connection lock.
+// Schema changes do not count as changes (total_changes ignores DDL): migrations run when the
+// connection opens, before any read.
 class AffordanceReadCache {
  public:
   using Entry = std::optional<ObjectAffordance>;  // nullopt: no object has that key

@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <tuple>
+
 #include "error.h"
 
 namespace grasp::sqlite {
@@ -72,40 +74,44 @@ std::int64_t Database::data_version() {
   return statement.column_int(0);
 }
 
-Database::Prepared Database::take(std::string_view sql) {
-  if (auto it = idle_.find(std::string(sql)); it != idle_.end() && !it->second.empty()) {
-    Prepared statement = std::move(it->second.back());
-    it->second.pop_back();
-    return statement;
+std::pair<Database::Prepared, Database::Idle*> Database::take(std::string_view sql) {
+  // Enough for the statements a call nests (a query inside another's loop), and for the SQL texts
+  // the code writes (a filter's IN lists vary in length, so texts are not strictly a fixed set);
+  // past either, a statement is finalized as usual.
+  constexpr std::size_t kIdlePerSql = 4;
+  constexpr std::size_t kSqlTexts = 128;
+  auto it = idle_.find(std::string(sql));
+  if (it == idle_.end() && idle_.size() < kSqlTexts) {
+    it = idle_.emplace(std::string(sql), Idle{}).first;
+    it->second.reserve(kIdlePerSql);
+  }
+  Idle* idle = it == idle_.end() ? nullptr : &it->second;
+  if (idle && !idle->empty()) {
+    Prepared statement = std::move(idle->back());
+    idle->pop_back();
+    return {std::move(statement), idle};
   }
   sqlite3_stmt* raw = nullptr;
   const int rc =
       sqlite3_prepare_v2(db_.get(), sql.data(), static_cast<int>(sql.size()), &raw, nullptr);
   Prepared statement(raw);
   check(db_.get(), rc, "prepare");
-  return statement;
+  // SQL of only white space or comments prepares to no statement at all.
+  if (!statement) throw Error(ErrorCode::kInternal, "database error (no SQL statement to run)");
+  return {std::move(statement), idle};
 }
 
-void Database::give_back(std::string_view sql, Prepared statement) {
-  // Enough for the statements a call nests (a query inside another's loop), and for the SQL texts
-  // the code writes (a filter's IN lists vary in length, so texts are not strictly a fixed set);
-  // past either, a statement is finalized as usual.
-  constexpr std::size_t kIdlePerSql = 4;
-  constexpr std::size_t kSqlTexts = 128;
+void Database::give_back(Prepared statement, Idle* idle) noexcept {
   sqlite3_reset(statement.get());
   sqlite3_clear_bindings(statement.get());
-  auto it = idle_.find(std::string(sql));
-  if (it == idle_.end()) {
-    if (idle_.size() >= kSqlTexts) return;
-    it = idle_.emplace(std::string(sql), std::vector<Prepared>{}).first;
-  }
-  if (it->second.size() < kIdlePerSql) it->second.push_back(std::move(statement));
+  if (idle && idle->size() < idle->capacity()) idle->push_back(std::move(statement));
 }
 
-Statement::Statement(Database& db, std::string_view sql)
-    : db_(db), sql_(sql), statement_(db.take(sql)) {}
+Statement::Statement(Database& db, std::string_view sql) : db_(db) {
+  std::tie(statement_, idle_) = db.take(sql);
+}
 
-Statement::~Statement() { db_.give_back(sql_, std::move(statement_)); }
+Statement::~Statement() { Database::give_back(std::move(statement_), idle_); }
 
 Statement& Statement::bind(int index, std::string_view text) {
   check(db_.handle(),

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 // sqlite3.h stays out of headers: callers see only these wrappers.
@@ -40,15 +41,18 @@ class Database {
  private:
   friend class Statement;
   using Prepared = std::unique_ptr<sqlite3_stmt, StatementFinalizer>;
-  // A prepared statement for `sql`: a cached one when one is idle, else a new one. Parsing the SQL
-  // was most of the work of a small read.
-  Prepared take(std::string_view sql);
-  // Back into the cache, reset and with its bindings cleared.
-  void give_back(std::string_view sql, Prepared statement);
+  using Idle = std::vector<Prepared>;
+  // A prepared statement for `sql`, an idle one when there is one (parsing the SQL was most of the
+  // work of a small read), and where it goes back to (nullptr: nowhere, past the texts cached).
+  std::pair<Prepared, Idle*> take(std::string_view sql);
+  // Resets the statement, clears its bindings and keeps it in `idle` when there is room; the
+  // room was reserved by take(), so a destructor can call this.
+  static void give_back(Prepared statement, Idle* idle) noexcept;
 
   std::unique_ptr<sqlite3, DatabaseCloser> db_;
-  // Idle statements by their SQL; declared after db_, so they are finalized before it closes.
-  std::unordered_map<std::string, std::vector<Prepared>> idle_;
+  // Idle statements by their SQL; declared after db_, so they are finalized before it closes. Map
+  // nodes stay put as it grows, and none is erased, so an Idle* stays valid.
+  std::unordered_map<std::string, Idle> idle_;
 };
 
 // A prepared statement with 1-based parameter binding; its SQL is compiled once per connection
@@ -77,8 +81,8 @@ class Statement {
 
  private:
   Database& db_;
-  std::string sql_;
   Database::Prepared statement_;
+  Database::Idle* idle_;
 };
 
 // BEGIN IMMEDIATE on construction; rolls back in the destructor unless commit() ran.

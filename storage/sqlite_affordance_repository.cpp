@@ -16,11 +16,11 @@ std::optional<ObjectAffordance> SqliteAffordanceRepository::find(std::string_vie
   const std::string key = name_key(name);
   if (key.empty()) return std::nullopt;
   return connection_->with([&](Database& db) -> std::optional<ObjectAffordance> {
-    if (const auto* cached = cache_->find(db, key)) return *cached;
+    if (const auto* cached = cache_.find(db, key)) return *cached;
     const auto id = rows::owner_of(db, key);
     std::optional<ObjectAffordance> object;
     if (id) object = rows::load(db, *id);
-    cache_->store(key, object);
+    cache_.store(key, object);
     return object;
   });
 }

@@ -36,7 +36,7 @@ class SqliteAffordanceRepository : public AffordanceRepository {
  private:
   std::shared_ptr<SqliteConnection> connection_;
   // find()'s answers until the database changes; used only under the connection's lock.
-  std::unique_ptr<AffordanceReadCache> cache_ = std::make_unique<AffordanceReadCache>();
+  mutable AffordanceReadCache cache_;
 };
 
 }  // namespace grasp

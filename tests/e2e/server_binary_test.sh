@@ -31,7 +31,7 @@ start_server
 curl -sf "$base/health" -o "$work/health.json" || fail "GET /health"
 [[ $(json "$work/health.json" 'j["status"]') == ok ]] || fail "health is not ok"
 
-echo "== each of the 2 workers recognized the warm-up image before the server said it was ready"
+echo "== the warm-up recognized one image per worker (2) before the server said it was ready"
 warmed=$(curl -sf "$base/metrics" | awk '$1 == "grasp_inference_completed_total" {print $2}')
 [[ $warmed == 2 ]] || fail "grasp_inference_completed_total at start is '$warmed', not 2"
 

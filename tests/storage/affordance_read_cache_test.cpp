@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "error.h"
 #include "sqlite_affordance_repository.h"
 #include "temp_dir.h"
 
@@ -62,6 +63,21 @@ TEST(AffordanceReadCache, AReadSeesAWriteOfAnotherRepositoryOnTheSameConnection)
   EXPECT_DOUBLE_EQ(count_of(reader, "cup", "tripod"), 2.0);
   writer.remove("cup", {});
   EXPECT_FALSE(reader.find("cup"));
+}
+
+TEST(AffordanceReadCache, AWriteThatRollsBackLeavesTheReadsAsTheyWere) {
+  Repository repository(":memory:", Repository::Options{false});
+  repository.apply(add_counts("mug", {{"medium_wrap", 1}}));
+  EXPECT_DOUBLE_EQ(count_of(repository, "mug", "medium_wrap"), 1.0);  // remembered
+  EXPECT_FALSE(repository.find("pen"));                               // remembered as missing
+  // The batch writes the pen and the mug, then names the mug twice: all of it rolls back.
+  EXPECT_THROW(repository.apply_all(
+                   {add_counts("pen", {{"tripod", 1}}), add_counts("mug", {{"medium_wrap", 5}}),
+                    add_counts("MUG", {{"lateral", 1}})},
+                   false),
+               Error);
+  EXPECT_DOUBLE_EQ(count_of(repository, "mug", "medium_wrap"), 1.0);
+  EXPECT_FALSE(repository.find("pen"));
 }
 
 TEST(AffordanceReadCache, KeepsAnEntryUntilTheDatabaseChangesAndStaysBounded) {

@@ -55,5 +55,11 @@ TEST(SqliteStatement, AStatementThatFailedRunsAgainAfterwards) {
   EXPECT_EQ(db.total_changes(), 2);  // the first INSERT, in execute(), and this one
 }
 
+TEST(SqliteStatement, SqlWithNoStatementInItIsAnError) {
+  Database db(":memory:");
+  EXPECT_GRASP_ERROR(Statement(db, "  -- nothing here"), ErrorCode::kInternal, "no SQL statement");
+  Statement(db, "SELECT 1").step();  // the connection is still usable
+}
+
 }  // namespace
 }  // namespace grasp::sqlite
