@@ -105,7 +105,7 @@ model = ours["frame"][2]["model"]
 variants = len(glob.glob(path("frame_*.jpg")))
 
 # Forward-only latency is wall time on as many OpenCV threads as each server worker uses (the
-# server's start-up line names them), measured at the start of each image's round; the compute
+# server's start-up line names them), measured right before each round's 1-client slice; the compute
 # limit uses one thread's CPU time, which other jobs inflate least, measured before and after the
 # recognition phases.
 before, after = forward_times("forward_before.json"), forward_times("forward_after.json")
@@ -129,7 +129,7 @@ print("forward-only, in-process (hand_pipeline_bench):")
 for net, label in (("BM_PalmForward", "palm detector"), ("BM_LandmarkForward", "landmark model")):
     walls = " ".join(f"{per_round[(k, r)][(net, forward_arg)][0]:.1f}" for r in range(1, rounds + 1)
                      for k in kinds)
-    print(f"  {label:15} wall, {threads_label}, as each image's round began: {walls} "
+    print(f"  {label:15} wall, {threads_label}, before each 1-client slice: {walls} "
           f"ms; 1 thread CPU: {before[(net, 1)][1]:.1f} before, {after[(net, 1)][1]:.1f} after, "
           f"{single[net]:.1f} ms mean")
 

@@ -191,17 +191,20 @@ fi
 
 slice=$(awk -v s="$seconds" -v r="$rounds" 'BEGIN { print s / r }')
 echo "run_http_bench: recognition, $rounds rounds of $slice s per phase," \
-  "each image's round opening with the forward passes alone" >&2
+  "the forward passes alone timed right before each 1-client slice" >&2
 order=("ours 1" "peer 1" "ours 8" "peer 8" "ours 2")
 for ((round = 1; round <= rounds; round++)); do
   for image in "${images[@]}"; do
-    # The small-hand frame has no forward-only target: its rounds need no timing of their own.
-    [[ $image == small ]] ||
-      forward_times "forward_${image}_r$round.json" "BM_(Palm|Landmark)Forward/$forward_arg/"
     for ((k = 0; k < ${#order[@]}; k++)); do
       # Every other round in reverse, so that no phase always runs first.
       ((round % 2)) && entry=${order[k]} || entry=${order[${#order[@]} - 1 - k]}
       read -r who clients <<<"$entry"
+      # "p50 at 1 client / forward-only" compares two timings: taken back to back, the machine's
+      # drift (its speed moves by a third within minutes here) stays out of the ratio. The
+      # small-hand frame has no such target.
+      if [[ $who == ours && $clients == 1 && $image != small ]]; then
+        forward_times "forward_${image}_r$round.json" "BM_(Palm|Landmark)Forward/$forward_arg/"
+      fi
       if [[ $who == ours ]]; then
         recognize_phase "ours_${image}_c${clients}_r$round" "$server_pid" "$port" "$image" \
           "$clients"
