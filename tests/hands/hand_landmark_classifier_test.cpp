@@ -9,9 +9,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -265,21 +267,35 @@ TEST_F(HandModelTest, ConcurrentRequestsGetTheSameAnswer) {
   }
 }
 
-TEST_F(HandModelTest, ReportsItsStages) {
-  const ClassifierOutput out = classify("apple_grasp.jpg");
-  std::vector<std::string> stages;
-  for (const auto& [stage, ms] : out.timings) {
-    stages.push_back(stage);
-    EXPECT_GE(ms, 0.0) << stage;
-  }
-  EXPECT_EQ(stages, (std::vector<std::string>{"decode", "detect", "landmarks", "head"}));
-}
-
 int runs_of(const ClassifierOutput& out, const std::string& network) {
   for (const auto& [name, count] : out.network_runs) {
     if (name == network) return count;
   }
   return -1;
+}
+
+TEST_F(HandModelTest, ReportsItsStages) {
+  const auto started = std::chrono::steady_clock::now();
+  const ClassifierOutput out = classify("apple_grasp.jpg");
+  const double wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  std::vector<std::string> stages;
+  std::map<std::string, double> ms_of;
+  double sum_ms = 0.0;
+  for (const auto& [stage, ms] : out.timings) {
+    stages.push_back(stage);
+    ms_of[stage] = ms;
+    sum_ms += ms;
+    EXPECT_GE(ms, 0.0) << stage;
+  }
+  EXPECT_EQ(stages,
+            (std::vector<std::string>{"decode", "preprocess", "detect", "landmarks", "head"}));
+  // Every landmark run has its crop cut first, and that time is counted once: in preprocess,
+  // not again in landmarks.
+  ASSERT_GT(runs_of(out, "landmark_model"), 0);
+  EXPECT_GT(ms_of["preprocess"], 0.0);
+  EXPECT_GT(ms_of["landmarks"], 0.0);
+  EXPECT_LE(sum_ms, wall_ms);
 }
 
 TEST_F(HandModelTest, ReportsItsNetworkRuns) {

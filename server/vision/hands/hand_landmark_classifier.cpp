@@ -127,6 +127,7 @@ ClassifierOutput HandLandmarkClassifier::classify(std::string_view encoded,
   out.timings.emplace_back("decode", watch.lap_ms());
   const TrackResult found = track(image, roi);
   watch.lap_ms();
+  out.timings.emplace_back("preprocess", found.preprocess_ms);
   out.timings.emplace_back("detect", found.detect_ms);
   out.timings.emplace_back("landmarks", found.landmarks_ms);
   out.network_runs = {{"palm_detector", found.palm_forwards},

@@ -61,9 +61,15 @@ struct Look {
   std::vector<cv::Point2d> flat;
 };
 
-Look look(const LandmarkModel& model, const cv::Mat& bgr, const HandCrop& crop) {
+// One landmark run on `crop`, its preprocessing and the run counted in `stats`.
+Look look(const LandmarkModel& model, const cv::Mat& bgr, const HandCrop& crop,
+          TrackResult& stats) {
+  Stopwatch watch;
+  const cv::Mat blob = to_rgb_unit_blob(warp_hand_crop(bgr, crop, LandmarkModel::kInputSize));
+  stats.preprocess_ms += watch.elapsed_ms();
   Look out;
-  out.landmarks = model.run(warp_hand_crop(bgr, crop, LandmarkModel::kInputSize));
+  out.landmarks = model.forward(blob);
+  ++stats.landmark_forwards;
   const cv::Matx23d to_image = crop_to_image(crop, LandmarkModel::kInputSize);
   const double depth_scale = crop.side / LandmarkModel::kInputSize;
   for (const cv::Point3d& p : out.landmarks.points) {
@@ -72,6 +78,12 @@ Look look(const LandmarkModel& model, const cv::Mat& bgr, const HandCrop& crop) 
     out.flat.push_back(q);
   }
   return out;
+}
+
+// Adds the time since `watch` started to landmarks_ms, less the preprocessing counted meanwhile
+// (which was `preprocess_before` when it started).
+void add_landmarks_time(const Stopwatch& watch, double preprocess_before, TrackResult& stats) {
+  stats.landmarks_ms += watch.elapsed_ms() - (stats.preprocess_ms - preprocess_before);
 }
 
 bool same_hand(const HandCrop& a, const HandCrop& b) {
@@ -181,6 +193,7 @@ HandTracker::HandTracker(const PalmDetector& palms, const LandmarkModel& landmar
 std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const PalmDetection& palm,
                                                      TrackResult& stats) const {
   Stopwatch watch;
+  const double preprocess_before = stats.preprocess_ms;
   std::optional<TrackedHand> best;
   bool any_presence = false;
   for (double turn : kTurnsDegrees) {
@@ -188,8 +201,7 @@ std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const P
     // are tried only when one of the first two looks saw a hand, so a false palm costs two runs.
     if (turn == 90.0 && !any_presence) break;
     const HandCrop first_crop = hand_crop_from_palm(palm, turn * kPi / 180.0);
-    Look first = look(landmarks_, bgr, first_crop);
-    ++stats.landmark_forwards;
+    Look first = look(landmarks_, bgr, first_crop, stats);
     // The right candidates measured hand_flag >= 0.71 on their first look; a lower one is spared
     // the second look, which is half the cost of rejecting a false palm.
     if (first.landmarks.presence < options_.min_presence) continue;
@@ -201,13 +213,12 @@ std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const P
       if (first_look_suffices(evidence)) {
         TrackedHand hand = one_look_hand(std::move(first), evidence.framed, anatomy);
         hand.palm = palm;
-        stats.landmarks_ms += watch.elapsed_ms();
+        add_landmarks_time(watch, preprocess_before, stats);
         return hand;
       }
     }
     const HandCrop second_crop = hand_crop_from_landmarks(first.flat);
-    Look second = look(landmarks_, bgr, second_crop);
-    ++stats.landmark_forwards;
+    Look second = look(landmarks_, bgr, second_crop, stats);
     TrackedHand hand;
     hand.palm = palm;
     hand.turn_degrees = turn;
@@ -221,7 +232,7 @@ std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const P
     if (!best || hand.quality > best->quality) best = std::move(hand);
     if (good_enough) break;
   }
-  stats.landmarks_ms += watch.elapsed_ms();
+  add_landmarks_time(watch, preprocess_before, stats);
   if (best && best->quality >= options_.min_quality) return best;
   return std::nullopt;
 }
@@ -229,7 +240,9 @@ std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const P
 void HandTracker::search(const cv::Mat& bgr, const cv::Rect& area, const std::string& name,
                          std::vector<HandCrop>& rejected, TrackResult& result) const {
   Stopwatch watch;
-  std::vector<PalmDetection> palms = palms_.detect(bgr(area), options_.min_palm_score);
+  const PalmDetector::Input input = PalmDetector::prepare(bgr(area));
+  result.preprocess_ms += watch.lap_ms();
+  std::vector<PalmDetection> palms = palms_.detect(input, options_.min_palm_score);
   ++result.palm_forwards;
   result.searched.push_back(name);
   const cv::Point2d origin(area.x, area.y);
@@ -267,11 +280,11 @@ void HandTracker::search(const cv::Mat& bgr, const cv::Rect& area, const std::st
 std::optional<TrackedHand> HandTracker::look_as_crop(const cv::Mat& bgr, const cv::Rect& area,
                                                      TrackResult& stats) const {
   Stopwatch watch;
+  const double preprocess_before = stats.preprocess_ms;
   // The region is the image: outside it the crop repeats its border, as beyond a photo's edge.
   const cv::Mat image = bgr(area);
   const HandCrop crop = crop_look_crop(image.size());
-  Look seen = look(landmarks_, image, crop);
-  ++stats.landmark_forwards;
+  Look seen = look(landmarks_, image, crop, stats);
   const Anatomy anatomy = assess_anatomy(seen.landmarks.world);
   const LookEvidence evidence =
       look_evidence(crop, seen.flat, seen.landmarks.presence, anatomy, nullptr);
@@ -286,7 +299,7 @@ std::optional<TrackedHand> HandTracker::look_as_crop(const cv::Mat& bgr, const c
     hand = one_look_hand(std::move(seen), framed, anatomy);
     hand->palm = palm;
   }
-  stats.landmarks_ms += watch.elapsed_ms();
+  add_landmarks_time(watch, preprocess_before, stats);
   return hand;
 }
 

@@ -49,8 +49,9 @@ struct TrackResult {
   bool crop_looked = false;           // whether the crop look ran first
   int palm_forwards = 0;
   int landmark_forwards = 0;
-  double detect_ms = 0.0;     // palm detector, with its letterboxing and decoding
-  double landmarks_ms = 0.0;  // crops, landmark model, comparison of candidates
+  double preprocess_ms = 0.0;  // letterboxing, hand crops and their blobs, for both networks
+  double detect_ms = 0.0;      // palm detector and the decoding of its palms
+  double landmarks_ms = 0.0;   // landmark model and the comparison of candidates
 };
 
 // Finds hands and their landmarks in a still image. The palm detector's orientation is wrong on

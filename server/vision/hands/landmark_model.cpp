@@ -43,6 +43,10 @@ CropLandmarks LandmarkModel::run(const cv::Mat& crop) const {
 }
 
 CropLandmarks LandmarkModel::forward(const cv::Mat& blob) const {
+  if (blob.dims != 4 || blob.size[1] != 3 || blob.size[2] != kInputSize ||
+      blob.size[3] != kInputSize || blob.type() != CV_32F) {
+    throw Error(ErrorCode::kInternal, "the landmark model takes a 1x3x224x224 float blob");
+  }
   std::vector<cv::Mat> outs;
   {
     auto lease = nets_.borrow();

@@ -31,10 +31,10 @@ class LandmarkModel {
 
   // `crop` is 8-bit BGR, kInputSize square.
   CropLandmarks run(const cv::Mat& crop) const;
-
- private:
+  // run() after its preprocessing: `blob` is to_rgb_unit_blob of such a crop.
   CropLandmarks forward(const cv::Mat& blob) const;
 
+ private:
   mutable NetPool nets_;
 };
 

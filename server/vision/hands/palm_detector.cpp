@@ -53,14 +53,24 @@ PalmDetector::PalmDetector(const std::string& path, std::size_t instances)
   }
 }
 
+PalmDetector::Input PalmDetector::prepare(const cv::Mat& bgr) {
+  Input input;
+  input.letterbox = letterbox(bgr, {kInputSize, kInputSize});
+  input.blob = to_rgb_unit_blob(input.letterbox.image);
+  return input;
+}
+
 std::vector<PalmDetection> PalmDetector::detect(const cv::Mat& bgr, double min_score) const {
-  const Letterbox boxed = letterbox(bgr, {kInputSize, kInputSize});
-  const cv::Mat blob = to_rgb_unit_blob(boxed.image);
+  return detect(prepare(bgr), min_score);
+}
+
+std::vector<PalmDetection> PalmDetector::detect(const Input& input, double min_score) const {
+  const Letterbox& boxed = input.letterbox;
   std::vector<cv::Mat> outs;
   {
     auto lease = nets_.borrow();
     try {
-      lease.net().setInput(blob);
+      lease.net().setInput(input.blob);
       // OpenCV orders unnamed outputs differently from the ONNX file, so name them.
       lease.net().forward(outs, std::vector<std::string>{"regressors", "classificators"});
     } catch (const cv::Exception& e) {

@@ -7,6 +7,7 @@
 
 #include "net_pool.h"
 #include "palm_decoding.h"
+#include "preprocessing.h"
 
 namespace grasp {
 
@@ -22,9 +23,17 @@ class PalmDetector {
   // invalid_input when the file does not load or its outputs have the wrong shape.
   PalmDetector(const std::string& path, std::size_t instances);
 
+  // `bgr` letterboxed to the input and made a blob: the preprocessing, apart so it can be timed.
+  struct Input {
+    cv::Mat blob;
+    Letterbox letterbox;
+  };
+  static Input prepare(const cv::Mat& bgr);
+
   // Palms in `bgr` scoring at least `min_score`, in its pixel coordinates, best first, after
   // weighted non-maximum suppression.
   std::vector<PalmDetection> detect(const cv::Mat& bgr, double min_score) const;
+  std::vector<PalmDetection> detect(const Input& input, double min_score) const;
 
  private:
   std::vector<cv::Point2d> anchors_;
