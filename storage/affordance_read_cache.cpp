@@ -6,11 +6,16 @@ namespace grasp {
 
 const AffordanceReadCache::Entry* AffordanceReadCache::find(sqlite::Database& db,
                                                             const std::string& key) {
-  const Stamp now{db.total_changes(), db.data_version()};
-  if (now != stamp_) {
-    entries_.clear();
-    stamp_ = now;
-    return nullptr;
+  const std::int64_t own_changes = db.total_changes();
+  const Clock::time_point now = Clock::now();
+  if (own_changes != stamp_.own_changes || now - checked_ >= recheck_) {
+    const Stamp current{own_changes, db.data_version()};
+    checked_ = now;
+    if (current != stamp_) {
+      entries_.clear();
+      stamp_ = current;
+      return nullptr;
+    }
   }
   const auto it = entries_.find(key);
   return it == entries_.end() ? nullptr : &it->second;

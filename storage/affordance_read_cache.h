@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -13,13 +14,20 @@ namespace grasp {
 
 // Objects as last read, so that repeated reads of one object (every recognition names one, every
 // GET reads one) skip SQLite. Any change to the database empties it: a change made through this
-// connection (its total_changes), or a commit by another connection or process (PRAGMA
-// data_version), so an answer is never older than the database. Used under the connection lock.
-// Schema changes do not count as changes (total_changes ignores DDL): migrations run when the
-// connection opens, before any read.
+// connection (its total_changes), seen by the next read, or a commit by another connection or
+// process (PRAGMA data_version), seen by every read that starts `recheck` or more after it.
+// Every repository of the server shares one connection, so the server's own writes are always
+// seen at once. Asking data_version costs a read transaction, an eighth of the server's CPU per
+// cached read under load when asked every time; within `recheck` it is not asked again.
+// Used under the connection lock. Schema changes do not count as changes (total_changes ignores
+// DDL): migrations run when the connection opens, before any read.
 class AffordanceReadCache {
  public:
   using Entry = std::optional<ObjectAffordance>;  // nullopt: no object has that key
+  using Clock = std::chrono::steady_clock;
+
+  static constexpr Clock::duration kRecheck = std::chrono::milliseconds(2);
+  explicit AffordanceReadCache(Clock::duration recheck = kRecheck) : recheck_(recheck) {}
 
   // The entry stored for `key`, or nullptr when there is none or the database changed since.
   const Entry* find(sqlite::Database& db, const std::string& key);
@@ -37,6 +45,8 @@ class AffordanceReadCache {
       return own_changes != other.own_changes || data_version != other.data_version;
     }
   };
+  Clock::duration recheck_;
+  Clock::time_point checked_;  // when data_version was last asked
   Stamp stamp_;
   std::unordered_map<std::string, Entry> entries_;
 };

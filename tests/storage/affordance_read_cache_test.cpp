@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "error.h"
 #include "sqlite_affordance_repository.h"
@@ -37,6 +39,11 @@ void execute_elsewhere(const std::string& path, const std::string& sql) {
   sqlite3_close(db);
 }
 
+// A read starting this long after another connection's commit sees it.
+void past_the_recheck() {
+  std::this_thread::sleep_for(AffordanceReadCache::kRecheck + std::chrono::milliseconds(1));
+}
+
 TEST(AffordanceReadCache, AReadSeesACommitOfAnotherConnection) {
   test::TempDir dir;
   const std::string path = dir.file("db.sqlite");
@@ -44,11 +51,34 @@ TEST(AffordanceReadCache, AReadSeesACommitOfAnotherConnection) {
   Repository writer(path, Repository::Options{false});
   EXPECT_FALSE(reader.find("mug"));  // remembered as missing
   writer.apply(add_counts("mug", {{"medium_wrap", 2}}));
+  past_the_recheck();
   EXPECT_DOUBLE_EQ(count_of(reader, "mug", "medium_wrap"), 2.0);  // remembered now
   writer.apply(add_counts("mug", {{"medium_wrap", 3}}));
+  past_the_recheck();
   EXPECT_DOUBLE_EQ(count_of(reader, "mug", "medium_wrap"), 5.0);
   execute_elsewhere(path, "UPDATE counts SET count = 7 WHERE grasp = 'medium_wrap'");
+  past_the_recheck();
   EXPECT_DOUBLE_EQ(count_of(reader, "mug", "medium_wrap"), 7.0);
+}
+
+TEST(AffordanceReadCache, AnotherConnectionsCommitIsSeenOnceTheRecheckIsDue) {
+  test::TempDir dir;
+  const std::string path = dir.file("db.sqlite");
+  sqlite::Database db(path);
+  db.execute("CREATE TABLE t (x INTEGER)");
+  ObjectAffordance object;
+  object.name = "A";
+  AffordanceReadCache every_read(AffordanceReadCache::Clock::duration::zero());
+  AffordanceReadCache hourly(std::chrono::hours(1));
+  for (AffordanceReadCache* cache : {&every_read, &hourly}) {
+    EXPECT_EQ(cache->find(db, "a"), nullptr);
+    cache->store("a", object);
+  }
+  execute_elsewhere(path, "INSERT INTO t VALUES (1)");
+  EXPECT_EQ(every_read.find(db, "a"), nullptr);
+  EXPECT_NE(hourly.find(db, "a"), nullptr) << "another process's commit waits for the recheck";
+  db.execute("INSERT INTO t VALUES (2)");
+  EXPECT_EQ(hourly.find(db, "a"), nullptr) << "a change through this connection is seen at once";
 }
 
 TEST(AffordanceReadCache, AReadSeesAWriteOfAnotherRepositoryOnTheSameConnection) {
