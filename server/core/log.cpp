@@ -95,10 +95,12 @@ void log_event(const std::string& level, const std::string& message,
                const std::vector<LogField>& fields) {
   static std::mutex mutex;
   const std::string time = utc_now();
-  const std::string line = log_format == LogFormat::kJson ? json_line(time, level, message, fields)
-                                                          : text_line(time, level, message, fields);
+  std::string line = log_format == LogFormat::kJson ? json_line(time, level, message, fields)
+                                                    : text_line(time, level, message, fields);
+  line += '\n';
+  // One write of the whole line (stderr is unbuffered), without printf's formatting pass.
   std::lock_guard<std::mutex> lock(mutex);
-  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fwrite(line.data(), 1, line.size(), stderr);
 }
 
 }  // namespace grasp
