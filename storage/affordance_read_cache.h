@@ -17,8 +17,8 @@ namespace grasp {
 // connection (its total_changes), seen by the next read, or a commit by another connection or
 // process (PRAGMA data_version), seen by every read that starts `recheck` or more after it.
 // Every repository of the server shares one connection, so the server's own writes are always
-// seen at once. Asking data_version costs a read transaction, an eighth of the server's CPU per
-// cached read under load when asked every time; within `recheck` it is not asked again.
+// seen at once. Asking data_version costs a read transaction (8.5% of the server's CPU under a
+// load of cached reads when asked on every one); within `recheck` it is not asked again.
 // Used under the connection lock. Schema changes do not count as changes (total_changes ignores
 // DDL): migrations run when the connection opens, before any read.
 class AffordanceReadCache {

@@ -275,8 +275,9 @@ int runs_of(const ClassifierOutput& out, const std::string& network) {
 }
 
 TEST_F(HandModelTest, ReportsItsStages) {
+  const std::string bytes = photo("apple_grasp.jpg");
   const auto started = std::chrono::steady_clock::now();
-  const ClassifierOutput out = classify("apple_grasp.jpg");
+  const ClassifierOutput out = classifier_->classify(bytes, std::nullopt);
   const double wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   std::vector<std::string> stages;
@@ -291,7 +292,8 @@ TEST_F(HandModelTest, ReportsItsStages) {
   EXPECT_EQ(stages,
             (std::vector<std::string>{"decode", "preprocess", "detect", "landmarks", "head"}));
   // Every landmark run has its crop cut first, and that time is counted once: in preprocess,
-  // not again in landmarks.
+  // not again in landmarks (the stages cover the whole call, so a time counted twice would
+  // take their sum past the call's wall time).
   ASSERT_GT(runs_of(out, "landmark_model"), 0);
   EXPECT_GT(ms_of["preprocess"], 0.0);
   EXPECT_GT(ms_of["landmarks"], 0.0);
