@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "base64.h"
 #include "error.h"
 
 namespace grasp::api {
@@ -19,10 +20,32 @@ bool same_secret(std::string_view given, std::string_view expected) {
   return difference == 0;
 }
 
-std::optional<std::string> bearer_key(const std::string& authorization) {
-  const std::string prefix = "Bearer ";
+namespace {
+
+std::optional<std::string> after_scheme(const std::string& authorization, const char* scheme) {
+  const std::string prefix = std::string(scheme) + " ";
   if (authorization.rfind(prefix, 0) != 0) return std::nullopt;
   return authorization.substr(prefix.size());
+}
+
+}  // namespace
+
+std::optional<std::string> bearer_key(const std::string& authorization) {
+  return after_scheme(authorization, "Bearer");
+}
+
+std::optional<std::string> token_key(const std::string& authorization) {
+  return after_scheme(authorization, "Token");
+}
+
+std::optional<std::string> basic_credentials(const std::string& authorization) {
+  const auto encoded = after_scheme(authorization, "Basic");
+  if (!encoded) return std::nullopt;
+  try {
+    return decode_base64(*encoded);
+  } catch (const Error&) {
+    return std::nullopt;
+  }
 }
 
 bool is_sane_request_id(std::string_view id) {

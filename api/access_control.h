@@ -13,6 +13,10 @@ bool same_secret(std::string_view given, std::string_view expected);
 
 // The KEY of "Authorization: Bearer KEY"; nullopt for any other form.
 std::optional<std::string> bearer_key(const std::string& authorization);
+// The KEY of "Authorization: Token KEY", the scheme Label Studio sends; nullopt otherwise.
+std::optional<std::string> token_key(const std::string& authorization);
+// "user:password" from "Authorization: Basic BASE64"; nullopt for any other form or bad base64.
+std::optional<std::string> basic_credentials(const std::string& authorization);
 
 // A client's X-Request-Id we echo: 1 to 128 characters of [A-Za-z0-9._:-].
 bool is_sane_request_id(std::string_view id);

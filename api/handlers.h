@@ -65,7 +65,7 @@ void oip_model_metadata(Context&, const httplib::Request&, httplib::Response&);
 void oip_model_ready(Context&, const httplib::Request&, httplib::Response&);
 void oip_infer(Context&, const httplib::Request&, httplib::Response&);
 
-// The Label Studio ML backend (label_studio_handlers.cpp); each checks its own auth.
+// The Label Studio ML backend (label_studio_handlers.cpp).
 void ls_health(Context&, const httplib::Request&, httplib::Response&);
 void ls_setup(Context&, const httplib::Request&, httplib::Response&);
 void ls_predict(Context&, const httplib::Request&, httplib::Response&);

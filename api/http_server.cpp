@@ -22,6 +22,8 @@ namespace {
 
 // Who may call a route: public routes never need a key; open routes (reads) need the read or
 // the admin key only when --read-key is set; writes need the admin key (--api-key) when set.
+// On the Label Studio routes, --label-studio-basic-auth's user and password count as the admin
+// key, and the key may also come as "Token <key>", the scheme Label Studio itself uses.
 enum class Access { kPublic, kOpen, kWrite };
 
 struct Route {
@@ -66,12 +68,11 @@ const Route kRoutes[] = {
     {"GET", "/v2/models/" NAME, oip_model_metadata, Access::kOpen},
     {"GET", "/v2/models/" NAME "/ready", oip_model_ready, Access::kOpen},
     {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen},
-    // The Label Studio ML backend: Label Studio sends no bearer key, so these check HTTP Basic
-    // (--label-studio-basic-auth) themselves.
+    // The Label Studio ML backend.
     {"GET", "/ls/health", ls_health, Access::kPublic},
-    {"POST", "/ls/setup", ls_setup, Access::kPublic},
-    {"POST", "/ls/predict", ls_predict, Access::kPublic},
-    {"POST", "/ls/webhook", ls_webhook, Access::kPublic},
+    {"POST", "/ls/setup", ls_setup, Access::kOpen},
+    {"POST", "/ls/predict", ls_predict, Access::kOpen},
+    {"POST", "/ls/webhook", ls_webhook, Access::kWrite},
 };
 
 #undef NAME
@@ -86,13 +87,19 @@ struct RequestTrace {
 };
 thread_local RequestTrace trace;
 
+bool is_label_studio_path(const std::string& path) { return path.rfind("/ls/", 0) == 0; }
+
+// The challenge a 401 carries: Label Studio's clients answer only a Basic one.
+std::string challenge(const httplib::Request& request) {
+  return is_label_studio_path(request.path) ? "Basic realm=\"grasp-server\""
+                                            : "Bearer realm=\"grasp-server\"";
+}
+
 // The /v1 shape everywhere, except on the paths of a protocol that defines its own.
 void send_error(httplib::Response& response, ErrorCode code, const std::string& message,
                 const httplib::Request& request, int retry_after_seconds = 0) {
   response.status = http_status(code);
-  if (code == ErrorCode::kUnauthorized) {
-    response.set_header("WWW-Authenticate", "Bearer realm=\"grasp-server\"");
-  }
+  if (code == ErrorCode::kUnauthorized) response.set_header("WWW-Authenticate", challenge(request));
   if (code == ErrorCode::kUnavailable) {
     response.set_header("Retry-After", std::to_string(std::max(1, retry_after_seconds)));
   }
@@ -105,17 +112,30 @@ void send_error(httplib::Response& response, ErrorCode code, const std::string& 
 // Throws unauthorized unless the request carries a key that `access` accepts.
 void authorize(Access access, const ServerOptions& options, const httplib::Request& request) {
   if (access == Access::kPublic) return;
-  const std::optional<std::string> key = bearer_key(request.get_header_value("Authorization"));
-  const bool admin = key && same_secret(*key, options.api_key);
+  const std::string header = request.get_header_value("Authorization");
+  const bool label_studio = is_label_studio_path(request.path);
+  std::optional<std::string> key = bearer_key(header);
+  if (!key && label_studio) key = token_key(header);
+  const bool admin =
+      (key && same_secret(*key, options.api_key)) ||
+      (label_studio && !options.label_studio.basic_auth.empty() &&
+       same_secret(basic_credentials(header).value_or(""), options.label_studio.basic_auth));
+  const char* how = label_studio ? "HTTP Basic with --label-studio-basic-auth, or the header "
+                                   "\"Authorization: Bearer <key>\""
+                                 : "the header \"Authorization: Bearer <key>\"";
   if (access == Access::kWrite) {
-    if (options.api_key.empty() || admin) return;
+    if (admin ||
+        (options.api_key.empty() && (!label_studio || options.label_studio.basic_auth.empty()))) {
+      return;
+    }
     throw Error(ErrorCode::kUnauthorized,
-                "this write needs the header \"Authorization: Bearer <key>\" with the --api-key");
+                std::string("this write needs ") + how + " with the --api-key");
   }
-  if (options.read_key.empty() || admin || (key && same_secret(*key, options.read_key))) return;
+  const bool keyed =
+      !options.read_key.empty() || (label_studio && !options.label_studio.basic_auth.empty());
+  if (!keyed || admin || (key && same_secret(*key, options.read_key))) return;
   throw Error(ErrorCode::kUnauthorized,
-              "this read needs the header \"Authorization: Bearer <key>\" with the --read-key "
-              "or the --api-key");
+              std::string("this read needs ") + how + " with the --read-key or the --api-key");
 }
 
 // More parts than any form of ours needs (kMaxBatch images plus a few fields).

@@ -7,7 +7,6 @@
 #include <mutex>
 #include <regex>
 
-#include "access_control.h"
 #include "base64.h"
 #include "error.h"
 #include "grasp_taxonomy.h"
@@ -21,32 +20,6 @@ using nlohmann::json;
 
 [[noreturn]] void bad(const std::string& message) {
   throw Error(ErrorCode::kInvalidInput, message);
-}
-
-// HTTP Basic with --label-studio-basic-auth when set; the admin bearer key also passes. Without
-// Basic configured, the webhook (a write) needs the bearer --api-key like every other write.
-void check_auth(const Context& context, const httplib::Request& request, bool write) {
-  const ServerOptions& options = context.options;
-  const std::string header = request.get_header_value("Authorization");
-  if (auto key = bearer_key(header); key && same_secret(*key, options.api_key)) return;
-  if (!options.label_studio.basic_auth.empty()) {
-    const std::string prefix = "Basic ";
-    if (header.rfind(prefix, 0) == 0) {
-      std::string credentials;
-      try {
-        credentials = decode_base64(header.substr(prefix.size()));
-      } catch (const Error&) {
-        credentials.clear();
-      }
-      if (same_secret(credentials, options.label_studio.basic_auth)) return;
-    }
-    throw Error(ErrorCode::kUnauthorized,
-                "the Label Studio routes need HTTP Basic auth with --label-studio-basic-auth");
-  }
-  if (write && !options.api_key.empty()) {
-    throw Error(ErrorCode::kUnauthorized,
-                "the webhook needs --label-studio-basic-auth configured, or the --api-key");
-  }
 }
 
 std::string model_version(const Context& context) {
@@ -234,20 +207,17 @@ json remove(Context& context, const json& body) {
 
 }  // namespace
 
-void ls_health(Context& context, const httplib::Request& request, httplib::Response& response) {
-  check_auth(context, request, false);
+void ls_health(Context& context, const httplib::Request&, httplib::Response& response) {
   const bool ready = context.readiness().first == Readiness::kReady && context.recognition.model();
   send_json(response, ready ? 200 : 503,
             {{"status", ready ? "UP" : "LOADING"}, {"model_class", "grasp-server"}});
 }
 
-void ls_setup(Context& context, const httplib::Request& request, httplib::Response& response) {
-  check_auth(context, request, false);
+void ls_setup(Context& context, const httplib::Request&, httplib::Response& response) {
   send_json(response, 200, {{"model_version", model_version(context)}});
 }
 
 void ls_predict(Context& context, const httplib::Request& request, httplib::Response& response) {
-  check_auth(context, request, false);
   const json body = parse_json_object(request.body);
   if (!body.contains("tasks") || !body["tasks"].is_array()) bad("send {\"tasks\": [...]}");
   const LabelNames names = label_names(body);
@@ -276,7 +246,6 @@ void ls_predict(Context& context, const httplib::Request& request, httplib::Resp
 }
 
 void ls_webhook(Context& context, const httplib::Request& request, httplib::Response& response) {
-  check_auth(context, request, true);
   const json body = parse_json_object(request.body);
   const std::string action = body.value("action", "");
   std::lock_guard<std::mutex> lock(webhook_mutex);

@@ -117,14 +117,18 @@ class LabelStudioTest : public ::testing::Test {
   std::unique_ptr<test::ApiServer> server_;
 };
 
-TEST_F(LabelStudioTest, HealthAndSetupNeedBasicAuthAndTheVersionFollowsEdits) {
+TEST_F(LabelStudioTest, SetupNeedsBasicAuthAndTheVersionFollowsEdits) {
   auto anonymous = server_->client();
-  EXPECT_TRUE(test::is_error(anonymous.Get("/ls/health"), 401, "unauthorized", "Basic"));
+  auto denied = anonymous.Post("/ls/setup", "{}", "application/json");
+  EXPECT_TRUE(test::is_error(denied, 401, "unauthorized", "Basic"));
+  // Label Studio's clients answer a Basic challenge only.
+  EXPECT_EQ(denied->get_header_value("WWW-Authenticate"), "Basic realm=\"grasp-server\"");
   auto wrong = server_->client();
   wrong.set_basic_auth("ls", "nope");
   EXPECT_TRUE(
       test::is_error(wrong.Post("/ls/setup", "{}", "application/json"), 401, "unauthorized"));
-  auto health = client().Get("/ls/health");
+  // Health, like /health, never needs a key.
+  auto health = anonymous.Get("/ls/health");
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 200);
   EXPECT_EQ(test::json_of(health)["status"], "UP");
@@ -223,6 +227,52 @@ TEST_F(LabelStudioTest, TheWebhookIsAWriteAndAnUnknownGraspIsRefused) {
   const json refused = webhook("ANNOTATION_CREATED", 41, "karate_chop", 400);
   EXPECT_NE(refused["error"]["message"].get<std::string>().find("karate_chop"), std::string::npos);
   EXPECT_EQ(annotations()["count"], 0);
+}
+
+// Hostile clients, item 2: with --read-key and no --label-studio-basic-auth, every /ls route but
+// health answered without a key (and /ls/predict ran a whole recognition for anyone).
+TEST(LabelStudioKeysTest, TheRoutesFollowTheReadAndAdminKeys) {
+  GRASP_REQUIRE_MODEL(test::colour_model_dir());
+  test::ApiServer::Setup setup;
+  setup.options.read_key = "reader";
+  setup.options.api_key = "admin";
+  test::ApiServer server(setup);
+  const std::string predict =
+      json{{"tasks", {{{"data", {{"image", "data:image/png;base64,AAAA"}}}}}}}.dump();
+  auto anonymous = server.client();
+  EXPECT_TRUE(test::is_error(anonymous.Post("/ls/setup", "{}", "application/json"), 401,
+                             "unauthorized", "--read-key"));
+  EXPECT_TRUE(test::is_error(anonymous.Post("/ls/predict", predict, "application/json"), 401,
+                             "unauthorized"));
+  EXPECT_TRUE(test::is_error(
+      anonymous.Post("/ls/webhook", R"({"action":"PROJECT_UPDATED"})", "application/json"), 401,
+      "unauthorized", "--api-key"));
+  auto health = anonymous.Get("/ls/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+
+  // Label Studio sends its key as "Token <key>"; a bearer works too.
+  for (const char* scheme : {"Token ", "Bearer "}) {
+    SCOPED_TRACE(scheme);
+    auto reader = server.client();
+    reader.set_default_headers({{"Authorization", std::string(scheme) + "reader"}});
+    auto setup_answer = reader.Post("/ls/setup", "{}", "application/json");
+    ASSERT_TRUE(setup_answer);
+    EXPECT_EQ(setup_answer->status, 200);
+    // A read key does not make a write.
+    EXPECT_TRUE(test::is_error(
+        reader.Post("/ls/webhook", R"({"action":"PROJECT_UPDATED"})", "application/json"), 401,
+        "unauthorized"));
+    auto admin = server.client();
+    admin.set_default_headers({{"Authorization", std::string(scheme) + "admin"}});
+    auto ignored = admin.Post("/ls/webhook", R"({"action":"PROJECT_UPDATED"})", "application/json");
+    ASSERT_TRUE(ignored);
+    EXPECT_EQ(ignored->status, 200);
+  }
+  // "Token" is Label Studio's scheme, not ours: elsewhere only a bearer counts.
+  auto token = server.client();
+  token.set_default_headers({{"Authorization", "Token reader"}});
+  EXPECT_TRUE(test::is_error(token.Get("/v1/objects"), 401, "unauthorized"));
 }
 
 }  // namespace
