@@ -1,9 +1,11 @@
-# The HTTP layer: the only code that sees cpp-httplib and request/response JSON.
+# The HTTP layer: the only code that sees cpp-httplib, sockets and request/response JSON.
 add_library(grasp_api STATIC
   access_control.cpp
   annotation_filter.cpp
   annotation_handlers.cpp
   base64.cpp
+  chunked_body.cpp
+  connection_loop.cpp
   http_errors.cpp
   http_server.cpp
   http_util.cpp
@@ -13,12 +15,14 @@ add_library(grasp_api STATIC
   metrics.cpp
   metrics_handlers.cpp
   model_handlers.cpp
+  multipart_check.cpp
   object_handlers.cpp
   oip_codec.cpp
   oip_handlers.cpp
   openapi.cpp
   recognize_handlers.cpp
   recognize_request.cpp
+  request_head.cpp
   static_files.cpp
 )
 target_include_directories(grasp_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

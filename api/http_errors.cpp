@@ -20,6 +20,8 @@ int http_status(ErrorCode code) {
       return 413;
     case ErrorCode::kUnsupportedMedia:
       return 415;
+    case ErrorCode::kTimeout:
+      return 408;
     case ErrorCode::kUnavailable:
       return 503;
     case ErrorCode::kInternal:
@@ -37,11 +39,15 @@ ErrorCode code_for_status(int status) {
     case 404:
     case 405:
       return ErrorCode::kNotFound;
+    case 408:
+      return ErrorCode::kTimeout;
     case 409:
       return ErrorCode::kConflict;
     case 412:
       return ErrorCode::kPreconditionFailed;
     case 413:
+    case 414:
+    case 431:
       return ErrorCode::kTooLarge;
     case 415:
       return ErrorCode::kUnsupportedMedia;
@@ -53,9 +59,12 @@ ErrorCode code_for_status(int status) {
 }
 
 std::string error_body(ErrorCode code, const std::string& message) {
+  return error_body(code, message, http_status(code));
+}
+
+std::string error_body(ErrorCode code, const std::string& message, int status) {
   nlohmann::ordered_json body;
-  body["error"] = {
-      {"code", error_code_name(code)}, {"message", message}, {"status", http_status(code)}};
+  body["error"] = {{"code", error_code_name(code)}, {"message", message}, {"status", status}};
   // Messages may quote client input; replace invalid UTF-8 rather than fail to report.
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }

@@ -11,6 +11,8 @@ int http_status(ErrorCode code);
 
 // The one JSON error shape: {"error": {"code": "...", "message": "...", "status": N}}.
 std::string error_body(ErrorCode code, const std::string& message);
+// The same shape for a status the code does not map to by itself (414 and 431 are too_large).
+std::string error_body(ErrorCode code, const std::string& message, int status);
 
 // The Open Inference Protocol's paths (/v2, /v2/health/..., /v2/models/...) answer errors in
 // that protocol's shape instead: {"error": "message"}.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -11,10 +12,13 @@
 #include <thread>
 
 #include "access_control.h"
+#include "connection_loop.h"
 #include "handlers.h"
 #include "http_errors.h"
 #include "http_util.h"
 #include "log.h"
+#include "multipart_check.h"
+#include "request_head.h"
 #include "static_files.h"
 
 namespace grasp::api {
@@ -90,16 +94,18 @@ thread_local RequestTrace trace;
 bool is_label_studio_path(const std::string& path) { return path.rfind("/ls/", 0) == 0; }
 
 // The challenge a 401 carries: Label Studio's clients answer only a Basic one.
-std::string challenge(const httplib::Request& request) {
-  return is_label_studio_path(request.path) ? "Basic realm=\"grasp-server\""
-                                            : "Bearer realm=\"grasp-server\"";
+std::string challenge(const std::string& path) {
+  return is_label_studio_path(path) ? "Basic realm=\"grasp-server\""
+                                    : "Bearer realm=\"grasp-server\"";
 }
 
 // The /v1 shape everywhere, except on the paths of a protocol that defines its own.
 void send_error(httplib::Response& response, ErrorCode code, const std::string& message,
                 const httplib::Request& request, int retry_after_seconds = 0) {
   response.status = http_status(code);
-  if (code == ErrorCode::kUnauthorized) response.set_header("WWW-Authenticate", challenge(request));
+  if (code == ErrorCode::kUnauthorized) {
+    response.set_header("WWW-Authenticate", challenge(request.path));
+  }
   if (code == ErrorCode::kUnavailable) {
     response.set_header("Retry-After", std::to_string(std::max(1, retry_after_seconds)));
   }
@@ -109,43 +115,46 @@ void send_error(httplib::Response& response, ErrorCode code, const std::string& 
   response.set_content(body, "application/json");
 }
 
-// Throws unauthorized unless the request carries a key that `access` accepts.
-void authorize(Access access, const ServerOptions& options, const httplib::Request& request) {
+// Throws unauthorized unless the request, by its path and Authorization header, carries a key
+// that `access` accepts.
+void authorize(Access access, const ServerOptions& options, const std::string& path,
+               const std::string& header) {
   if (access == Access::kPublic) return;
-  const std::string header = request.get_header_value("Authorization");
-  const bool label_studio = is_label_studio_path(request.path);
+  const bool label_studio = is_label_studio_path(path);
   std::optional<std::string> key = bearer_key(header);
   if (!key && label_studio) key = token_key(header);
-  const bool admin =
-      (key && same_secret(*key, options.api_key)) ||
-      (label_studio && !options.label_studio.basic_auth.empty() &&
-       same_secret(basic_credentials(header).value_or(""), options.label_studio.basic_auth));
+  const bool basic = label_studio && !options.label_studio.basic_auth.empty();
+  const bool admin = (key && same_secret(*key, options.api_key)) ||
+                     (basic && same_secret(basic_credentials(header).value_or(""),
+                                           options.label_studio.basic_auth));
   const char* how = label_studio ? "HTTP Basic with --label-studio-basic-auth, or the header "
                                    "\"Authorization: Bearer <key>\""
                                  : "the header \"Authorization: Bearer <key>\"";
   if (access == Access::kWrite) {
-    if (admin ||
-        (options.api_key.empty() && (!label_studio || options.label_studio.basic_auth.empty()))) {
-      return;
-    }
+    if (admin || (options.api_key.empty() && !basic)) return;
     throw Error(ErrorCode::kUnauthorized,
                 std::string("this write needs ") + how + " with the --api-key");
   }
-  const bool keyed =
-      !options.read_key.empty() || (label_studio && !options.label_studio.basic_auth.empty());
+  const bool keyed = !options.read_key.empty() || basic;
   if (!keyed || admin || (key && same_secret(*key, options.read_key))) return;
   throw Error(ErrorCode::kUnauthorized,
               std::string("this read needs ") + how + " with the --read-key or the --api-key");
 }
 
-// More parts than any form of ours needs (kMaxBatch images plus a few fields).
-constexpr std::size_t kMaxMultipartParts = 64;
+// The route of the table a request is for; nullptr when none (static files, or a 404).
+const Route* route_for(const std::string& method, const std::string& path) {
+  const std::string& as = method == "HEAD" ? std::string("GET") : method;
+  for (const Route& route : kRoutes) {
+    if (as == route.method && matches_route_pattern(route.pattern, path)) return &route;
+  }
+  return nullptr;
+}
 
 constexpr const char* kCorsMethods = "GET, POST, PUT, DELETE, OPTIONS";
 constexpr const char* kCorsHeaders =
     "Authorization, Content-Type, If-Match, If-None-Match, X-Request-Id";
 
-// Bodies for statuses httplib produces itself (no route, body over the limit, bad request line).
+// Bodies for statuses httplib produces itself (no route, a bad request line or body).
 std::string library_error_message(int status, const httplib::Request& request,
                                   const ServerOptions& options) {
   switch (status) {
@@ -155,14 +164,125 @@ std::string library_error_message(int status, const httplib::Request& request,
       return "the request body is over " + std::to_string(options.max_body_bytes >> 20) +
              " MiB; raise it with --max-body-mb";
     case 400:
-      return "the HTTP request is malformed (a POST or PUT without a body still needs "
-             "\"Content-Length: 0\"; with curl, add -d '')";
+      return "the request's body could not be read as its Content-Type says";
     default:
       return "HTTP status " + std::to_string(status);
   }
 }
 
+const char* reason_phrase(int status) {
+  switch (status) {
+    case 400:
+      return "Bad Request";
+    case 401:
+      return "Unauthorized";
+    case 404:
+      return "Not Found";
+    case 408:
+      return "Request Timeout";
+    case 413:
+      return "Payload Too Large";
+    case 414:
+      return "URI Too Long";
+    case 415:
+      return "Unsupported Media Type";
+    case 417:
+      return "Expectation Failed";
+    case 431:
+      return "Request Header Fields Too Large";
+    case 503:
+      return "Service Unavailable";
+    case 505:
+      return "HTTP Version Not Supported";
+    default:
+      return status < 500 ? "Bad Request" : "Internal Server Error";
+  }
+}
+
+// A whole request as httplib's process_request reads it, and the response it writes, buffered
+// so that headers and body leave in one send (and a streamed body in pieces of kFlushAt).
+class RequestStream : public httplib::Stream {
+ public:
+  RequestStream(const std::string& request, const Peer& peer, ResponseWriter& out)
+      : request_(request), peer_(peer), out_(out) {}
+
+  bool is_readable() const override { return true; }
+  bool is_writable() const override { return !failed_; }
+  ssize_t read(char* ptr, size_t size) override {
+    const std::size_t n = std::min(size, request_.size() - read_);
+    std::memcpy(ptr, request_.data() + read_, n);
+    read_ += n;
+    return static_cast<ssize_t>(n);
+  }
+  ssize_t write(const char* ptr, size_t size) override {
+    if (failed_) return -1;
+    pending_.append(ptr, size);
+    if (pending_.size() >= kFlushAt && !flush()) return -1;
+    return static_cast<ssize_t>(size);
+  }
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = peer_.remote_addr;
+    port = peer_.remote_port;
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip = peer_.local_addr;
+    port = peer_.local_port;
+  }
+  // No descriptor: every byte goes through read() and write() (and httplib's check that a
+  // descriptor fits select() must pass).
+  socket_t socket() const override { return INVALID_SOCKET; }
+
+  bool flush() {
+    if (!failed_ && !pending_.empty()) failed_ = !out_.write(pending_);
+    pending_.clear();
+    return !failed_;
+  }
+
+ private:
+  static constexpr std::size_t kFlushAt = 64u << 10;
+  const std::string& request_;
+  std::size_t read_ = 0;
+  const Peer& peer_;
+  ResponseWriter& out_;
+  std::string pending_;
+  bool failed_ = false;
+};
+
 }  // namespace
+
+// httplib's routing, handlers and response writing, fed by the connection loop: its protected
+// process_request reads one request from a stream and writes the response to it.
+class Router : public httplib::Server {
+ public:
+  using httplib::Server::process_request;
+  // httplib ends streamed responses early once its own socket is unset; ours stands in for it.
+  void set_serving(int socket) { svr_sock_ = socket; }
+};
+
+bool matches_route_pattern(std::string_view pattern, std::string_view path) {
+  while (!pattern.empty() || !path.empty()) {
+    if (pattern.empty() || path.empty() || pattern.front() != '/' || path.front() != '/') {
+      return false;
+    }
+    pattern.remove_prefix(1);
+    path.remove_prefix(1);
+    const std::string_view want = pattern.substr(0, pattern.find('/'));
+    const std::string_view have = path.substr(0, path.find('/'));
+    pattern.remove_prefix(want.size());
+    path.remove_prefix(have.size());
+    if (want == "([^/]+)") {
+      if (have.empty()) return false;
+    } else if (want == "(\\d+)") {
+      if (have.empty() ||
+          !std::all_of(have.begin(), have.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        return false;
+      }
+    } else if (want != have) {
+      return false;
+    }
+  }
+  return true;
+}
 
 std::vector<RouteInfo> registered_routes() {
   std::vector<RouteInfo> out;
@@ -173,10 +293,43 @@ std::vector<RouteInfo> registered_routes() {
 }
 
 HttpServer::HttpServer(Services services, ServerOptions options)
-    : services_(services),
-      options_(std::move(options)),
-      server_(std::make_unique<httplib::Server>()) {
+    : services_(services), options_(std::move(options)), router_(std::make_unique<Router>()) {
   register_routes();
+  ConnectionLimits limits;
+  limits.max_connections = options_.max_connections;
+  limits.idle_timeout = options_.keep_alive;
+  limits.header_timeout = options_.request_timeout;
+  limits.body_grace = options_.request_timeout;
+  limits.max_body = options_.max_body_bytes;
+  // Room for every inference worker and queued image to hold a full body, and a few more.
+  limits.body_budget =
+      std::max<std::size_t>(256u << 20, options_.max_body_bytes * (options_.threads + 8));
+  RequestHandlers handlers;
+  handlers.check_head = [this](const RequestHead& head) { return check_head(head); };
+  handlers.serve = [this](const RequestHead& head, std::string request, const Peer& peer, bool last,
+                          ResponseWriter& out) {
+    const bool close = last || draining_;
+    const std::string content_type = head.header("Content-Type").value_or("");
+    if (content_type.rfind("multipart/form-data", 0) == 0) {
+      const std::size_t body = request.find("\r\n\r\n") + 4;
+      if (auto refusal = check_multipart(content_type, std::string_view(request).substr(body))) {
+        return out.write(render_refusal(*refusal, &head, close)) && !close;
+      }
+    }
+    RequestStream stream(request, peer, out);
+    bool closed = false;
+    router_->process_request(stream, close, closed, nullptr);
+    return stream.flush() && !close && !closed && !draining_;
+  };
+  handlers.render = [this](const Refusal& refusal, const RequestHead* head) {
+    return render_refusal(refusal, head, true);
+  };
+  // httplib holds a thread for each request in progress, and a recognition holds its thread
+  // while it waits for an inference worker: more threads than workers plus queue, so that every
+  // recognition that could be queued reaches the queue (and is answered 503 past it) while cheap
+  // requests still find a thread. Idle and slow connections hold none.
+  const std::size_t threads = options_.threads + options_.queue + 16;
+  loop_ = std::make_unique<ConnectionLoop>(limits, threads, std::move(handlers));
 }
 
 HttpServer::~HttpServer() = default;
@@ -190,6 +343,52 @@ void HttpServer::set_readiness(Readiness readiness, std::string detail) {
 std::pair<Readiness, std::string> HttpServer::readiness() const {
   std::lock_guard<std::mutex> lock(readiness_mutex_);
   return {readiness_, readiness_detail_};
+}
+
+std::optional<Refusal> HttpServer::check_head(const RequestHead& head) const {
+  const std::string path = httplib::detail::decode_url(head.path, false);
+  const Route* route = route_for(head.method, path);
+  if (!route) return std::nullopt;
+  try {
+    authorize(route->access, options_, path, head.header("Authorization").value_or(""));
+  } catch (const Error& e) {
+    return Refusal{401, ErrorCode::kUnauthorized, e.what(), 0};
+  }
+  return std::nullopt;
+}
+
+std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead* head,
+                                       bool close) {
+  const std::string path = head ? httplib::detail::decode_url(head->path, false) : "";
+  const std::string body = is_oip_path(path)
+                               ? oip_error_body(refusal.message)
+                               : error_body(refusal.code, refusal.message, refusal.status);
+  const std::string id = new_request_id();
+  std::string out =
+      "HTTP/1.1 " + std::to_string(refusal.status) + " " + reason_phrase(refusal.status) +
+      "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+      "\r\nX-Request-Id: " + id + "\r\n";
+  if (close) out += "Connection: close\r\n";
+  if (refusal.status == 401) out += "WWW-Authenticate: " + challenge(path) + "\r\n";
+  if (refusal.status == 503) {
+    out += "Retry-After: " + std::to_string(std::max(1, refusal.retry_after_seconds)) + "\r\n";
+  }
+  const std::string origin = head ? head->header("Origin").value_or("") : "";
+  if (origin_allowed(options_.cors_origins, origin)) {
+    out += "Access-Control-Allow-Origin: " + origin +
+           "\r\nVary: Origin\r\nAccess-Control-Expose-Headers: ETag, X-Request-Id, Retry-After\r\n";
+  }
+  out += "\r\n" + body;
+  const std::string method = head ? head->method : "-";
+  metrics_.record_request(method, "unrouted", refusal.status, 0.0);
+  log_event(refusal.status >= 500 ? "error" : "info", "request",
+            {{"id", id},
+             {"method", method},
+             {"path", path},
+             {"status", std::to_string(refusal.status), true},
+             {"ms", "0.0", true},
+             {"error", refusal.message}});
+  return out;
 }
 
 void HttpServer::register_routes() {
@@ -207,21 +406,18 @@ void HttpServer::register_routes() {
         Metrics& metrics;
         ~Finished() { metrics.request_finished(); }
       } finished{metrics_};
-      authorize(r.access, options_, request);
-      if (request.files.size() > kMaxMultipartParts) {
-        throw Error(ErrorCode::kTooLarge, "the form has " + std::to_string(request.files.size()) +
-                                              " parts; at most " +
-                                              std::to_string(kMaxMultipartParts) + " are read");
-      }
+      // The connection loop checked the key before reading the body; checked again here, where
+      // the route is the one httplib chose.
+      authorize(r.access, options_, request.path, request.get_header_value("Authorization"));
       r.handler(*context_, request, response);
     };
     const std::string method = r.method;
-    if (method == "GET") server_->Get(r.pattern, handler);
-    if (method == "POST") server_->Post(r.pattern, handler);
-    if (method == "PUT") server_->Put(r.pattern, handler);
-    if (method == "DELETE") server_->Delete(r.pattern, handler);
+    if (method == "GET") router_->Get(r.pattern, handler);
+    if (method == "POST") router_->Post(r.pattern, handler);
+    if (method == "PUT") router_->Put(r.pattern, handler);
+    if (method == "DELETE") router_->Delete(r.pattern, handler);
   }
-  server_->set_exception_handler([](const httplib::Request& request, httplib::Response& response,
+  router_->set_exception_handler([](const httplib::Request& request, httplib::Response& response,
                                     std::exception_ptr exception) {
     try {
       std::rethrow_exception(exception);
@@ -235,9 +431,12 @@ void HttpServer::register_routes() {
       send_error(response, ErrorCode::kTooLarge, "the request needs more memory than we have",
                  request);
     } catch (const std::exception& e) {
-      send_error(response, ErrorCode::kInternal, e.what(), request);
+      // A library's own words are for the log, not for the client.
+      log_event("error", "unexpected exception", {{"path", request.path}, {"what", e.what()}});
+      send_error(response, ErrorCode::kInternal,
+                 "an unexpected error; the server log has its details", request);
     } catch (...) {
-      send_error(response, ErrorCode::kInternal, "unknown error", request);
+      send_error(response, ErrorCode::kInternal, "an unexpected error", request);
     }
   });
   // Only fills in statuses that httplib set without a body; never rewrites one already written.
@@ -250,8 +449,8 @@ void HttpServer::register_routes() {
     response.status = status;
     return httplib::Server::HandlerResponse::Handled;
   };
-  server_->set_error_handler(fill_in_error);
-  server_->set_pre_routing_handler(
+  router_->set_error_handler(fill_in_error);
+  router_->set_pre_routing_handler(
       [this](const httplib::Request& request, httplib::Response& response) {
         trace = {nullptr, std::chrono::steady_clock::now(), 0.0, {}};
         const std::string client_id = request.get_header_value("X-Request-Id");
@@ -276,14 +475,13 @@ void HttpServer::register_routes() {
           trace.route = "draining";
           send_error(response, ErrorCode::kUnavailable,
                      "the server is shutting down; retry on another instance", request);
-          response.set_header("Connection", "close");
           return httplib::Server::HandlerResponse::Handled;
         }
         return httplib::Server::HandlerResponse::Unhandled;
       });
   // Runs once the status and body are final and before they are sent, so a client that has its
   // answer also sees it counted.
-  server_->set_post_routing_handler([this](const httplib::Request& request,
+  router_->set_post_routing_handler([this](const httplib::Request& request,
                                            httplib::Response& response) {
     // Requests httplib answered before routing (a malformed line, a body over the limit).
     if (!response.has_header("X-Request-Id")) response.set_header("X-Request-Id", new_request_id());
@@ -298,7 +496,7 @@ void HttpServer::register_routes() {
     trace.start = {};
     trace.seconds = seconds;
   });
-  server_->set_logger([](const httplib::Request& request, const httplib::Response& response) {
+  router_->set_logger([](const httplib::Request& request, const httplib::Response& response) {
     char ms[32];
     std::snprintf(ms, sizeof ms, "%.1f", trace.seconds * 1000.0);
     std::vector<LogField> fields = {{"id", response.get_header_value("X-Request-Id")},
@@ -311,24 +509,15 @@ void HttpServer::register_routes() {
     trace.seconds = 0.0;
     trace.error.clear();
   });
-  server_->set_payload_max_length(options_.max_body_bytes);
-  server_->set_tcp_nodelay(true);
-  server_->set_read_timeout(30);
-  server_->set_write_timeout(30);
-  // httplib holds a thread for each open keep-alive connection, and a browser opens six. The
-  // inference workers bound the networks; the HTTP pool is larger than workers plus queue, so
-  // every recognition that could be queued reaches the queue (and is answered 503 past it)
-  // while cheap requests still find a thread. Idle connections are let go after two seconds.
-  const std::size_t workers = options_.threads + options_.queue + 16;
-  server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
-  server_->set_keep_alive_timeout(2);
-  // httplib closes a keep-alive connection after 5 requests by default, so a robot or a
-  // labelling tool reconnected every fifth request.
-  server_->set_keep_alive_max_count(10000);
+  // The connection loop bounds bodies before they reach httplib; this is a second fence.
+  router_->set_payload_max_length(options_.max_body_bytes);
+  // What httplib's Keep-Alive header tells clients: the loop's limits.
+  router_->set_keep_alive_timeout(options_.keep_alive.count());
+  router_->set_keep_alive_max_count(10000);
   // Our own file handler, not set_mount_point (whose stat() follows symlinks out of the
   // folder): every path is realpath()ed and must stay under the folder. Registered last, so
   // every route above wins; what it cannot serve is the usual 404.
-  server_->Get("/(.*)", [this](const httplib::Request& request, httplib::Response& response) {
+  router_->Get("/(.*)", [this](const httplib::Request& request, httplib::Response& response) {
     trace.route = "static";
     const std::optional<std::string> file =
         options_.static_dir.empty() ? std::nullopt
@@ -346,25 +535,26 @@ void HttpServer::register_routes() {
 }
 
 int HttpServer::bind(const std::string& host, int port) {
-  const bool bound =
-      port == 0 ? (port = server_->bind_to_any_port(host)) > 0 : server_->bind_to_port(host, port);
-  if (!bound) {
-    throw Error(ErrorCode::kUnavailable, "cannot listen on " + host + ":" + std::to_string(port) +
-                                             " (in use, or not an address of this machine)");
-  }
-  return port;
+  const int bound = loop_->bind(host, port);
+  router_->set_serving(loop_->listening_socket());
+  return bound;
 }
 
-void HttpServer::listen() { server_->listen_after_bind(); }
-void HttpServer::stop() { server_->stop(); }
+void HttpServer::listen() { loop_->run(); }
+
+void HttpServer::stop() {
+  router_->set_serving(INVALID_SOCKET);
+  loop_->stop();
+}
 
 void HttpServer::drain(std::chrono::milliseconds timeout) {
   draining_ = true;
+  loop_->close_idle();
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (metrics_.in_flight() > 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  server_->stop();
+  stop();
 }
 
 Metrics::Gauges HttpServer::gauges() const {
@@ -376,6 +566,7 @@ Metrics::Gauges HttpServer::gauges() const {
   out.workers = services_.recognition.worker_stats();
   return out;
 }
-bool HttpServer::is_running() const { return server_->is_running(); }
+
+bool HttpServer::is_running() const { return loop_->running(); }
 
 }  // namespace grasp::api

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "affordance_service.h"
@@ -14,13 +16,13 @@
 #include "recognition_service.h"
 #include "training_service.h"
 
-namespace httplib {
-class Server;
-}
-
 namespace grasp::api {
 
 struct Context;
+class ConnectionLoop;
+class Router;
+struct RequestHead;
+struct Refusal;
 
 // The Label Studio ML backend under /ls (label_studio_handlers.cpp).
 struct LabelStudioOptions {
@@ -40,6 +42,9 @@ struct ServerOptions {
   std::size_t queue = 32;    // images that may wait for them
   bool keep_images = false;  // store annotated images, not only their hashes
   LabelStudioOptions label_studio;
+  std::size_t max_connections = 1024;
+  std::chrono::seconds keep_alive{15};       // a connection's idle time between requests
+  std::chrono::seconds request_timeout{10};  // for the headers; the body gets more by its size
 };
 
 // The services the API calls; each outlives the server.
@@ -57,6 +62,11 @@ struct RouteInfo {
   std::string pattern;
   bool needs_key = false;
 };
+
+// Whether the (percent-decoded) `path` matches a route pattern of the table, whose segments are
+// literal, "([^/]+)" (any one segment) or "(\\d+)" (digits). Without std::regex, which recurses
+// once per character: this runs on the connection's thread, before the request is accepted.
+bool matches_route_pattern(std::string_view pattern, std::string_view path);
 
 // Every route the server registers, in table order (the static files mounted at / excluded).
 std::vector<RouteInfo> registered_routes();
@@ -76,12 +86,13 @@ class HttpServer {
 
   // Binds to host:port (port 0 picks a free one) and returns the port; unavailable on failure.
   int bind(const std::string& host, int port);
-  // Serves until stop(); call after bind().
+  // Serves until stop(); call after bind(). A stop() before it makes it return at once.
   void listen();
   void stop();
   bool is_running() const;
   // Graceful stop: new requests get 503 while those in flight finish (up to `timeout`), then
-  // stop(). /health answers 503 meanwhile, so a load balancer takes the server out.
+  // stop(). /health answers 503 meanwhile, so a load balancer takes the server out. Connections
+  // with no request in progress are closed at once: a slow client never holds the drain up.
   void drain(std::chrono::milliseconds timeout);
   bool draining() const { return draining_; }
 
@@ -91,6 +102,8 @@ class HttpServer {
  private:
   void register_routes();
   Metrics::Gauges gauges() const;
+  std::optional<Refusal> check_head(const RequestHead& head) const;
+  std::string render_refusal(const Refusal& refusal, const RequestHead* head, bool close);
 
   Services services_;
   ServerOptions options_;
@@ -101,7 +114,8 @@ class HttpServer {
   std::atomic<bool> draining_{false};
   std::atomic<double> model_load_seconds_{0.0};
   std::unique_ptr<Context> context_;
-  std::unique_ptr<httplib::Server> server_;
+  std::unique_ptr<Router> router_;        // routes and handlers (cpp-httplib)
+  std::unique_ptr<ConnectionLoop> loop_;  // sockets, framing, deadlines
 };
 
 }  // namespace grasp::api

@@ -241,7 +241,7 @@ Json schemas() {
              {{"type", "string"},
               {"enum",
                {"invalid_input", "unauthorized", "not_found", "conflict", "precondition_failed",
-                "too_large", "unsupported_media", "unavailable", "internal"}}}},
+                "too_large", "unsupported_media_type", "timeout", "unavailable", "internal"}}}},
             {"message", {{"type", "string"}}},
             {"status", {{"type", "integer"}}}}}}}}}};
   out["OipError"] = {{"type", "object"},

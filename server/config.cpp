@@ -72,6 +72,12 @@ bool set_option(Config& c, const std::string& name, const std::string& value) {
     c.cors_origins.push_back(value);
   } else if (name == "drain-seconds") {
     c.drain_seconds = to_count(flag, value, 0, 3600);
+  } else if (name == "max-connections") {
+    c.max_connections = to_count(flag, value, 8, 1'000'000);
+  } else if (name == "keep-alive-seconds") {
+    c.keep_alive_seconds = to_count(flag, value, 1, 3600);
+  } else if (name == "request-timeout-seconds") {
+    c.request_timeout_seconds = to_count(flag, value, 1, 3600);
   } else if (name == "label-studio-url") {
     c.label_studio_url = value;
   } else if (name == "label-studio-token") {
@@ -117,7 +123,10 @@ const char* const kEnvironmentFlags[] = {"host",
                                          "label-studio-basic-auth",
                                          "read-key",
                                          "cors-origin",
-                                         "drain-seconds"};
+                                         "drain-seconds",
+                                         "max-connections",
+                                         "keep-alive-seconds",
+                                         "request-timeout-seconds"};
 
 std::string env_name(const std::string& flag) {
   std::string name = "GRASP_";
@@ -231,6 +240,14 @@ flags (each also read from the environment variable shown):
                                                   comma list; "*" for any); CORS is off without
   --drain-seconds N       GRASP_DRAIN_SECONDS     on SIGTERM, how long in-flight requests may
                                                   finish while new ones get 503 [10]
+  --max-connections N     GRASP_MAX_CONNECTIONS   connections open at once; past it the longest
+                                                  idle one is closed, or the new one gets 503
+                                                  [1024]
+  --keep-alive-seconds N  GRASP_KEEP_ALIVE_SECONDS  how long an idle connection stays open [15]
+  --request-timeout-seconds N
+                          GRASP_REQUEST_TIMEOUT_SECONDS  a request's headers must arrive within
+                                                  it, its body within it plus 1 s per 16 KiB
+                                                  (else 408) [10]
   --wordnet DIR           GRASP_WORDNET           WordNet 3.0 database for unknown object names
                                                   [/usr/share/wordnet]
   --label-studio-url URL   GRASP_LABEL_STUDIO_URL   Label Studio, for relative task image URLs

@@ -1,6 +1,7 @@
 // The composition root: the one place that knows every concrete type.
 #include <malloc.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -119,6 +120,22 @@ void bound_malloc_arenas() {
   mallopt(M_ARENA_MAX, static_cast<int>(std::max(2u, std::thread::hardware_concurrency())));
 }
 
+// Each connection is a descriptor: lift the soft limit (often 1024) toward the hard one, so that
+// --max-connections is reachable. Past the hard limit the loop pauses accepting instead.
+void raise_open_file_limit(std::size_t connections) {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
+  const rlim_t want = static_cast<rlim_t>(connections + 256);
+  if (limit.rlim_cur >= want) return;
+  limit.rlim_cur = limit.rlim_max == RLIM_INFINITY ? want : std::min(want, limit.rlim_max);
+  setrlimit(RLIMIT_NOFILE, &limit);
+  if (limit.rlim_cur < want) {
+    log_event("warning", "the open-file limit is below --max-connections",
+              {{"limit", std::to_string(limit.rlim_cur), true},
+               {"max_connections", std::to_string(connections), true}});
+  }
+}
+
 int serve(const Config& config) {
   bound_malloc_arenas();
   // Block the stop signals in every thread; one thread waits for them below.
@@ -140,6 +157,10 @@ int serve(const Config& config) {
   options.keep_images = config.keep_images;
   options.label_studio = {config.label_studio_url, config.label_studio_token,
                           config.label_studio_object_field, config.label_studio_basic_auth};
+  options.max_connections = config.max_connections;
+  options.keep_alive = std::chrono::seconds(config.keep_alive_seconds);
+  options.request_timeout = std::chrono::seconds(config.request_timeout_seconds);
+  raise_open_file_limit(config.max_connections);
   InferenceQueue workers(config.threads, config.queue);
   components.recognition.set_workers(&workers);
   api::HttpServer server({components.recognition, components.affordances, components.annotations,

@@ -18,6 +18,8 @@ const char* error_code_name(ErrorCode code) {
       return "too_large";
     case ErrorCode::kUnsupportedMedia:
       return "unsupported_media_type";
+    case ErrorCode::kTimeout:
+      return "timeout";
     case ErrorCode::kUnavailable:
       return "unavailable";
     case ErrorCode::kInternal:

@@ -15,6 +15,7 @@ enum class ErrorCode {
   kPreconditionFailed,  // 412: If-Match named a stale revision
   kTooLarge,            // 413: body, image or pixel count over a configured limit
   kUnsupportedMedia,    // 415: a content type or image format we do not read
+  kTimeout,             // 408: the request did not arrive in time
   kUnavailable,         // 503: not ready yet, or overloaded
   kInternal,            // 500
 };

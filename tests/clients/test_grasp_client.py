@@ -51,7 +51,8 @@ class GraspClientAgainstTheServer(unittest.TestCase):
         cls.server = subprocess.Popen(
             [SERVER, "--host", "127.0.0.1", "--port", str(cls.port), "--db",
              os.path.join(cls.work, "affordances.db"), "--models", MODEL, "--static",
-             os.path.join(cls.work, "no-static"), "--threads", "2"],
+             os.path.join(cls.work, "no-static"), "--threads", "2",
+             "--keep-alive-seconds", "1"],
             stdout=cls.log, stderr=subprocess.STDOUT)
         cls.base = "http://127.0.0.1:%d" % cls.port
         with GraspClient(cls.base, timeout=2, retries=0) as client:
@@ -109,7 +110,7 @@ class GraspClientAgainstTheServer(unittest.TestCase):
 
     def test_a_connection_the_server_closed_is_reopened(self):
         self.client.health()
-        time.sleep(2.5)  # the server lets idle keep-alive connections go after 2 s
+        time.sleep(1.5)  # the server lets idle keep-alive connections go after 1 s (its flag)
         self.assertEqual(self.client.health()["status"], "ok")
         self.assertEqual(self.client.connections_opened, 2)
 

@@ -1,0 +1,72 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "error.h"
+
+namespace grasp::api {
+
+// What the connection layer accepts of a request's head before a handler sees it.
+struct HeadLimits {
+  std::size_t max_request_line = 8192;  // longer: 414
+  std::size_t max_head = 32768;         // request line and headers; longer: 431
+  std::size_t max_headers = 100;        // more: 431
+};
+
+// How the body after a head is delimited (RFC 9112 section 6).
+enum class BodyFraming { kNone, kLength, kChunked };
+
+// A request line and its headers, validated. The body framing is unambiguous by construction:
+// a head that could be read two ways (two lengths, a length and a transfer coding, a coding other
+// than chunked) never becomes a RequestHead.
+struct RequestHead {
+  std::string method;
+  std::string target;     // as sent (origin form; an absolute-form target is reduced to it)
+  std::string path;       // the target up to '?', still percent-encoded
+  int minor_version = 1;  // HTTP/1.x
+  std::vector<std::pair<std::string, std::string>> headers;  // in order; values trimmed
+  BodyFraming framing = BodyFraming::kNone;
+  std::uint64_t content_length = 0;  // with kLength
+  bool expect_continue = false;      // "Expect: 100-continue"
+  bool keep_alive = true;            // the client lets the connection carry another request
+
+  // The first value of the header named `name` (case-insensitive); nullopt when absent.
+  std::optional<std::string> header(std::string_view name) const;
+};
+
+// An answer the connection layer gives by itself, before any handler: status, code and why.
+struct Refusal {
+  int status = 400;
+  ErrorCode code = ErrorCode::kInvalidInput;
+  std::string message;
+  int retry_after_seconds = 0;  // with 503
+};
+
+// The length of the head at the start of `buffer` (through its blank line), or nullopt while
+// the blank line has not arrived.
+std::optional<std::size_t> find_head_end(std::string_view buffer);
+
+// Parses a complete head (as find_head_end delimits it). A Refusal for anything malformed or
+// ambiguous: lines not ended by CRLF, a bad request line or version, obsolete line folding,
+// whitespace before a header's colon, control characters in a value, a missing or repeated Host
+// (HTTP/1.1), Content-Length that is not one decimal number (or several that disagree),
+// Transfer-Encoding other than exactly "chunked" or together with Content-Length, an Expect other
+// than 100-continue; 414 and 431 past `limits`.
+std::variant<RequestHead, Refusal> parse_request_head(std::string_view head,
+                                                      const HeadLimits& limits);
+
+// The head as the handlers' HTTP library reads it: the request line and headers as sent, less
+// Transfer-Encoding and Expect, with one Content-Length of `body_length` where a body may be.
+std::string normalized_head(const RequestHead& head, std::size_t body_length);
+
+// Case-insensitive ASCII comparison, as header names compare.
+bool same_token(std::string_view a, std::string_view b);
+
+}  // namespace grasp::api
