@@ -73,7 +73,7 @@ sanitize: models asan-configure
 # to /tmp/grasp-fuzz-artifacts.
 FUZZ_SECONDS ?= 60
 FUZZ_RUNS ?=
-FUZZERS = multipart_fuzz json_fuzz csv_fuzz image_fuzz
+FUZZERS = multipart_fuzz json_fuzz csv_fuzz image_fuzz framing_fuzz
 
 fuzz-build: asan-configure
 	cmake --build $(ASAN_BUILD) -j$(JOBS) --target $(FUZZERS)

@@ -39,6 +39,7 @@ constexpr std::size_t kResumeOutput = 1u << 20;
 constexpr std::size_t kWorkerStack = 64u << 20;
 constexpr auto kSweepInterval = std::chrono::milliseconds(50);
 constexpr auto kAcceptPause = std::chrono::milliseconds(100);
+constexpr std::size_t kMaxLingerBytes = 4u << 20;  // read and dropped before a refusal's close
 
 // Threads with large stacks (std::thread cannot set one) that run posted jobs in order.
 class WorkerPool {
@@ -176,6 +177,7 @@ struct ConnectionLoop::Connection {
   bool close_after = false;  // once the output is sent
   bool peer_done = false;    // the client shut its side
   bool hung_up = false;      // the socket is gone both ways (or failed): out of epoll
+  std::size_t dropped = 0;   // bytes read and dropped since the last answer was decided
   std::uint32_t interest = 0;
 
   // Shared with the worker answering on this connection.
@@ -491,8 +493,14 @@ class ConnectionLoop::Impl {
         }
       } else {
         n = ::recv(c->fd, buffer, sizeof buffer, 0);
-        if (n > 0 && c->phase != Connection::Phase::kLinger &&
-            c->phase != Connection::Phase::kClosing) {
+        if (n > 0 && (c->phase == Connection::Phase::kLinger ||
+                      c->phase == Connection::Phase::kClosing)) {
+          c->dropped += static_cast<std::size_t>(n);
+          if (c->dropped > kMaxLingerBytes) {
+            close_now(c);  // a flood after its answer: no more of it is read
+            return;
+          }
+        } else if (n > 0) {
           c->in.append(buffer, static_cast<std::size_t>(n));
         }
       }

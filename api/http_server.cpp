@@ -260,25 +260,29 @@ class Router : public httplib::Server {
 };
 
 bool matches_route_pattern(std::string_view pattern, std::string_view path) {
+  static constexpr std::string_view kAny = "([^/]+)";
+  static constexpr std::string_view kDigits = "(\\d+)";
   while (!pattern.empty() || !path.empty()) {
     if (pattern.empty() || path.empty() || pattern.front() != '/' || path.front() != '/') {
       return false;
     }
     pattern.remove_prefix(1);
     path.remove_prefix(1);
-    const std::string_view want = pattern.substr(0, pattern.find('/'));
     const std::string_view have = path.substr(0, path.find('/'));
-    pattern.remove_prefix(want.size());
     path.remove_prefix(have.size());
-    if (want == "([^/]+)") {
+    if (pattern.rfind(kAny, 0) == 0) {
+      pattern.remove_prefix(kAny.size());
       if (have.empty()) return false;
-    } else if (want == "(\\d+)") {
-      if (have.empty() ||
-          !std::all_of(have.begin(), have.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    } else if (pattern.rfind(kDigits, 0) == 0) {
+      pattern.remove_prefix(kDigits.size());
+      if (have.empty() || !std::all_of(have.begin(), have.end(),
+                                       [](char c) { return c >= '0' && c <= '9'; })) {
         return false;
       }
-    } else if (want != have) {
-      return false;
+    } else {
+      const std::string_view want = pattern.substr(0, pattern.find('/'));
+      pattern.remove_prefix(want.size());
+      if (want != have) return false;
     }
   }
   return true;

@@ -85,6 +85,7 @@ grasp_test(api_tests
     api/api_objects_test.cpp
     api/api_recognize_test.cpp
     api/codec_test.cpp
+    api/request_framing_test.cpp
   LIBS grasp_api grasp_models grasp_storage)
 
 # The MediaPipe conversions against the shared reference files; skips without them.

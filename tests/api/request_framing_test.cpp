@@ -1,0 +1,252 @@
+// The connection layer's pure parts: a request head's parsing and framing rules, the chunked
+// body decoder, the multipart check, and route matching without std::regex.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <variant>
+
+#include "chunked_body.h"
+#include "http_server.h"
+#include "multipart_check.h"
+#include "request_head.h"
+
+namespace grasp::api {
+namespace {
+
+std::variant<RequestHead, Refusal> parse(const std::string& head) {
+  return parse_request_head(head, HeadLimits{});
+}
+
+RequestHead accepted(const std::string& head) {
+  auto parsed = parse(head);
+  if (auto* refusal = std::get_if<Refusal>(&parsed)) {
+    ADD_FAILURE() << "refused " << refusal->status << ": " << refusal->message;
+    return {};
+  }
+  return std::get<RequestHead>(parsed);
+}
+
+// The refusal's status; 0 when the head was accepted.
+int refused(const std::string& head) {
+  auto parsed = parse(head);
+  auto* refusal = std::get_if<Refusal>(&parsed);
+  return refusal ? refusal->status : 0;
+}
+
+const std::string kHost = "Host: x\r\n";
+
+TEST(RequestHeadTest, ReadsTheRequestLineHeadersAndFraming) {
+  const RequestHead head = accepted("PUT /v1/objects/mug?x=1 HTTP/1.1\r\n" + kHost +
+                                    "Content-Length: 12\r\nX-Thing:  spaced value \t\r\n\r\n");
+  EXPECT_EQ(head.method, "PUT");
+  EXPECT_EQ(head.target, "/v1/objects/mug?x=1");
+  EXPECT_EQ(head.path, "/v1/objects/mug");
+  EXPECT_EQ(head.framing, BodyFraming::kLength);
+  EXPECT_EQ(head.content_length, 12u);
+  EXPECT_EQ(head.header("x-thing"), "spaced value");
+  EXPECT_TRUE(head.keep_alive);
+  EXPECT_FALSE(head.header("Missing"));
+
+  const RequestHead chunked =
+      accepted("POST / HTTP/1.1\r\n" + kHost + "Transfer-Encoding: Chunked\r\n\r\n");
+  EXPECT_EQ(chunked.framing, BodyFraming::kChunked);
+  EXPECT_EQ(accepted("GET / HTTP/1.1\r\n" + kHost + "\r\n").framing, BodyFraming::kNone);
+  // Identical lengths, repeated or listed, are one length (RFC 9110 section 8.6).
+  EXPECT_EQ(
+      accepted("POST / HTTP/1.1\r\n" + kHost + "Content-Length: 5\r\nContent-Length: 5, 5\r\n\r\n")
+          .content_length,
+      5u);
+}
+
+TEST(RequestHeadTest, KeepAliveFollowsTheVersionAndConnection) {
+  EXPECT_FALSE(accepted("GET / HTTP/1.1\r\n" + kHost + "Connection: close\r\n\r\n").keep_alive);
+  EXPECT_FALSE(accepted("GET / HTTP/1.0\r\n\r\n").keep_alive);
+  EXPECT_TRUE(accepted("GET / HTTP/1.0\r\nConnection: Keep-Alive\r\n\r\n").keep_alive);
+  EXPECT_TRUE(
+      accepted("GET / HTTP/1.1\r\n" + kHost + "Connection: keep-alive, TE\r\n\r\n").keep_alive);
+}
+
+TEST(RequestHeadTest, AmbiguousFramingIsRefused) {
+  const std::string post = "POST / HTTP/1.1\r\n" + kHost;
+  for (const char* headers :
+       {"Content-Length: 5\r\nContent-Length: 6\r\n", "Content-Length: 5, 6\r\n",
+        "Content-Length: -1\r\n", "Content-Length: 12abc\r\n", "Content-Length: \r\n",
+        "Content-Length: 18446744073709551616\r\n", "Content-Length: +5\r\n",
+        "Transfer-Encoding: gzip, chunked\r\n", "Transfer-Encoding: chunked, chunked\r\n",
+        "Transfer-Encoding: identity\r\n", "Transfer-Encoding: chunked\r\nContent-Length: 3\r\n",
+        "Transfer-Encoding: chunked\r\nTransfer-Encoding: gzip\r\n"}) {
+    SCOPED_TRACE(headers);
+    EXPECT_EQ(refused(post + headers + "\r\n"), 400);
+  }
+  EXPECT_EQ(refused("POST / HTTP/1.0\r\nTransfer-Encoding: chunked\r\n\r\n"), 400);
+}
+
+TEST(RequestHeadTest, MalformedHeadsAreRefused) {
+  for (const std::string& head : {
+           std::string("GET /\r\n\r\n"),                            // no version
+           std::string("GET  / HTTP/1.1\r\n" + kHost + "\r\n"),     // two spaces
+           std::string("GET / HTTP/1.1 \r\n" + kHost + "\r\n"),     // trailing space
+           std::string("GET / HTTP/1.1\n" + kHost + "\r\n"),        // bare LF
+           std::string("GET / HTTP/1.1\r\nHost: x\rY: z\r\n\r\n"),  // bare CR
+           std::string("GET / HTTP/1.1\r\n" + kHost + " folded\r\n\r\n"),
+           std::string("GET / HTTP/1.1\r\n" + kHost + "Name : value\r\n\r\n"),
+           std::string("GET / HTTP/1.1\r\n" + kHost + "No colon\r\n\r\n"),
+           std::string("GET / HTTP/1.1\r\n" + kHost + "X: a\x01z\r\n\r\n"),
+           std::string("GET / HTTP/1.1\r\n\r\n"),                       // no Host
+           std::string("GET / HTTP/1.1\r\n" + kHost + kHost + "\r\n"),  // two Hosts
+           std::string("G(T / HTTP/1.1\r\n" + kHost + "\r\n"),          // not a token
+           std::string("GET relative HTTP/1.1\r\n" + kHost + "\r\n"),   // not a path
+           std::string("GET /a\x7f HTTP/1.1\r\n" + kHost + "\r\n"),     // control character
+           std::string("GET / FTP/1.1\r\n" + kHost + "\r\n"),
+       }) {
+    SCOPED_TRACE(head);
+    EXPECT_EQ(refused(head), 400);
+  }
+  EXPECT_EQ(refused("GET / HTTP/2.0\r\n" + kHost + "\r\n"), 505);
+  EXPECT_EQ(refused("POST / HTTP/1.1\r\n" + kHost + "Expect: something\r\n\r\n"), 417);
+  EXPECT_EQ(refused("POST / HTTP/1.1\r\n" + kHost + "Content-Encoding: gzip\r\n\r\n"), 415);
+}
+
+TEST(RequestHeadTest, LimitsGive414And431) {
+  EXPECT_EQ(refused("GET /" + std::string(9000, 'a') + " HTTP/1.1\r\n" + kHost + "\r\n"), 414);
+  std::string many = "GET / HTTP/1.1\r\n" + kHost;
+  for (int i = 0; i < 100; ++i) many += "X-" + std::to_string(i) + ": v\r\n";
+  EXPECT_EQ(refused(many + "\r\n"), 431);
+  EXPECT_EQ(refused("GET / HTTP/1.1\r\n" + kHost + "X: " + std::string(40000, 'v') + "\r\n\r\n"),
+            431);
+}
+
+TEST(RequestHeadTest, AnAbsoluteTargetIsReducedToItsPath) {
+  EXPECT_EQ(
+      accepted("GET http://example.org:8080/v1/objects?x=1 HTTP/1.1\r\n" + kHost + "\r\n").target,
+      "/v1/objects?x=1");
+  EXPECT_EQ(accepted("GET http://example.org HTTP/1.1\r\n" + kHost + "\r\n").target, "/");
+}
+
+TEST(RequestHeadTest, ExpectContinueIsNoted) {
+  EXPECT_TRUE(
+      accepted("PUT / HTTP/1.1\r\n" + kHost + "Expect: 100-Continue\r\nContent-Length: 3\r\n\r\n")
+          .expect_continue);
+}
+
+TEST(RequestHeadTest, FindHeadEndFindsTheBlankLine) {
+  EXPECT_FALSE(find_head_end("GET / HTTP/1.1\r\nHost: x\r\n"));
+  EXPECT_EQ(find_head_end("GET / HTTP/1.1\r\n\r\nBODY"), 18u);
+  // Bare LF heads are found, so that they are refused instead of waited for.
+  EXPECT_EQ(find_head_end("GET / HTTP/1.1\n\nBODY"), 16u);
+}
+
+TEST(RequestHeadTest, TheNormalizedHeadCarriesOneLengthAndNoCoding) {
+  const RequestHead head =
+      accepted("POST /x HTTP/1.1\r\n" + kHost +
+               "Transfer-Encoding: chunked\r\nExpect: 100-continue\r\nA: b\r\n\r\n");
+  EXPECT_EQ(normalized_head(head, 7),
+            "POST /x HTTP/1.1\r\nHost: x\r\nA: b\r\nContent-Length: 7\r\n\r\n");
+  // A POST without a body has an empty one (RFC 9112 section 6.3), said explicitly.
+  EXPECT_EQ(normalized_head(accepted("DELETE /x HTTP/1.1\r\n" + kHost + "\r\n"), 0),
+            "DELETE /x HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n");
+  EXPECT_EQ(normalized_head(accepted("GET /x HTTP/1.1\r\n" + kHost + "\r\n"), 0),
+            "GET /x HTTP/1.1\r\nHost: x\r\n\r\n");
+}
+
+// Feeds `input` to a decoder in pieces of `step` bytes.
+struct Decoded {
+  ChunkedBody::State state;
+  std::string body;
+  std::size_t consumed = 0;
+};
+
+Decoded decode(const std::string& input, std::size_t step, std::size_t max_body = 1000) {
+  ChunkedBody decoder(max_body);
+  Decoded out{ChunkedBody::State::kMore, {}, 0};
+  while (out.consumed < input.size() && decoder.state() == ChunkedBody::State::kMore) {
+    const std::size_t n = std::min(step, input.size() - out.consumed);
+    const std::size_t used =
+        decoder.feed(std::string_view(input).substr(out.consumed, n), out.body);
+    out.consumed += used;
+    if (used < n) break;
+  }
+  out.state = decoder.state();
+  return out;
+}
+
+TEST(ChunkedBodyTest, DecodesInAnyPiecesAndStopsAtTheEnd) {
+  const std::string body = "5\r\nhello\r\n6;ext=1\r\n world\r\n0\r\nTrailer: t\r\n\r\n";
+  for (std::size_t step : {1u, 2u, 7u, 1000u}) {
+    SCOPED_TRACE(step);
+    const Decoded d = decode(body + "GET / HTTP/1.1", step);
+    EXPECT_EQ(d.state, ChunkedBody::State::kDone);
+    EXPECT_EQ(d.body, "hello world");
+    EXPECT_EQ(d.consumed, body.size());  // the pipelined request after it stays unread
+  }
+  EXPECT_EQ(decode("A\r\n0123456789\r\n0\r\n\r\n", 3).body, "0123456789");
+}
+
+TEST(ChunkedBodyTest, RefusesMalformedChunksAndTooMuch) {
+  for (const char* bad :
+       {"x\r\n", "\r\n", "5\nhello\r\n0\r\n\r\n", "5\r\nhelloX\r\n", "5\r\nhello\n0\r\n\r\n",
+        "5;\n", "1234567890abcdef0\r\n", "0\r\nTrailer\n\r\n", "-1\r\n"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_EQ(decode(bad, 1).state, ChunkedBody::State::kMalformed);
+  }
+  EXPECT_EQ(decode("3e8\r\n", 1, 999).state, ChunkedBody::State::kTooLarge);
+  EXPECT_EQ(decode("1f4\r\n" + std::string(500, 'a') + "\r\n1f5\r\n", 64, 999).state,
+            ChunkedBody::State::kTooLarge);
+  EXPECT_EQ(decode("3e8\r\n" + std::string(1000, 'a') + "\r\n0\r\n\r\n", 64, 1000).state,
+            ChunkedBody::State::kDone);
+  EXPECT_EQ(decode("1\r\na\r\n0\r\n" + std::string(9000, 'T') + "\r\n\r\n", 100).state,
+            ChunkedBody::State::kMalformed);
+}
+
+std::string form(const std::string& parts) { return parts + "--b--\r\n"; }
+std::string part(const std::string& name, const std::string& data) {
+  return "--b\r\nContent-Disposition: form-data; name=\"" + name + "\"\r\n\r\n" + data + "\r\n";
+}
+
+TEST(MultipartCheckTest, AcceptsWellFormedFormsAndSaysWhatIsWrong) {
+  const std::string type = "multipart/form-data; boundary=b";
+  EXPECT_FALSE(check_multipart(type, form(part("image", "bytes") + part("object", "mug"))));
+  EXPECT_FALSE(check_multipart("multipart/form-data; boundary=\"b\"", form(part("a", ""))));
+  const auto message = [&](const std::string& content_type, const std::string& body) {
+    const auto refusal = check_multipart(content_type, body);
+    return refusal ? refusal->message : std::string("accepted");
+  };
+  EXPECT_NE(message("multipart/form-data", form(part("a", "x"))).find("no boundary"),
+            std::string::npos);
+  EXPECT_NE(message(type, "nothing").find("opens the first part"), std::string::npos);
+  EXPECT_NE(message(type, part("a", "x")).find("is not followed"), std::string::npos);
+  EXPECT_NE(message(type, part("a", "x") + "--b--").find("does not end"), std::string::npos);
+  EXPECT_NE(message(type, form("--b\r\nContent-Type: text/plain\r\n\r\nx\r\n")).find("name="),
+            std::string::npos);
+  const std::string long_name(kMaxPartHeaderLine, 'n');
+  EXPECT_NE(message(type, form(part(long_name, "x"))).find("header line over"), std::string::npos);
+}
+
+TEST(MultipartCheckTest, MoreThanTheLimitOfPartsIs413) {
+  std::string parts;
+  for (std::size_t i = 0; i < kMaxMultipartParts; ++i) parts += part("f", "x");
+  EXPECT_FALSE(check_multipart("multipart/form-data; boundary=b", form(parts)));
+  const auto refusal =
+      check_multipart("multipart/form-data; boundary=b", form(parts + part("f", "x")));
+  ASSERT_TRUE(refusal);
+  EXPECT_EQ(refusal->status, 413);
+}
+
+TEST(RoutePatternTest, MatchesSegmentsWithoutRegex) {
+  EXPECT_TRUE(matches_route_pattern("/v1/objects", "/v1/objects"));
+  EXPECT_FALSE(matches_route_pattern("/v1/objects", "/v1/objects/"));
+  EXPECT_TRUE(matches_route_pattern("/v1/objects/([^/]+)", "/v1/objects/a b"));
+  EXPECT_FALSE(matches_route_pattern("/v1/objects/([^/]+)", "/v1/objects/"));
+  EXPECT_FALSE(matches_route_pattern("/v1/objects/([^/]+)", "/v1/objects/a/b"));
+  EXPECT_TRUE(
+      matches_route_pattern("/v1/objects/([^/]+)/observations", "/v1/objects/x/observations"));
+  EXPECT_TRUE(matches_route_pattern("/v1/annotations/(\\d+)", "/v1/annotations/42"));
+  EXPECT_FALSE(matches_route_pattern("/v1/annotations/(\\d+)", "/v1/annotations/4x"));
+  EXPECT_FALSE(matches_route_pattern("/health", "/healthz"));
+  // Any length, no recursion.
+  EXPECT_TRUE(
+      matches_route_pattern("/v1/objects/([^/]+)", "/v1/objects/" + std::string(1 << 20, 'a')));
+}
+
+}  // namespace
+}  // namespace grasp::api
