@@ -493,8 +493,8 @@ class ConnectionLoop::Impl {
         }
       } else {
         n = ::recv(c->fd, buffer, sizeof buffer, 0);
-        if (n > 0 && (c->phase == Connection::Phase::kLinger ||
-                      c->phase == Connection::Phase::kClosing)) {
+        if (n > 0 &&
+            (c->phase == Connection::Phase::kLinger || c->phase == Connection::Phase::kClosing)) {
           c->dropped += static_cast<std::size_t>(n);
           if (c->dropped > kMaxLingerBytes) {
             close_now(c);  // a flood after its answer: no more of it is read

@@ -275,8 +275,8 @@ bool matches_route_pattern(std::string_view pattern, std::string_view path) {
       if (have.empty()) return false;
     } else if (pattern.rfind(kDigits, 0) == 0) {
       pattern.remove_prefix(kDigits.size());
-      if (have.empty() || !std::all_of(have.begin(), have.end(),
-                                       [](char c) { return c >= '0' && c <= '9'; })) {
+      if (have.empty() ||
+          !std::all_of(have.begin(), have.end(), [](char c) { return c >= '0' && c <= '9'; })) {
         return false;
       }
     } else {
