@@ -105,44 +105,100 @@ void bind_all(Statement& statement, const Where& where) {
   }
 }
 
+// Inside a transaction: stores the annotation and adds 1 to its object's count of its grasp.
+Annotation insert(Database& db, const Annotation& annotation, std::int64_t revision) {
+  ObjectChange change;
+  change.name = annotation.object;
+  change.add_counts[annotation.grasp] = 1.0;
+  const WriteResult written = rows::apply_change(db, change, revision);
+  const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
+  Statement insert(db,
+                   "INSERT INTO annotations (object_id, object, grasp, subject, source, "
+                   "image_sha256, created_at, feature_model, features, classifier, image) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+  insert.bind(1, object_id)
+      .bind(2, written.object.name)
+      .bind(3, annotation.grasp)
+      .bind(4, annotation.subject)
+      .bind(5, annotation.source)
+      .bind(6, annotation.image_sha256)
+      .bind(7, utc_now())
+      .bind(8, annotation.feature_model)
+      .bind_blob(9, blob_codec::encode(annotation.features))
+      .bind(10, encode_distribution(annotation.classifier));
+  if (annotation.image) {
+    insert.bind_blob(11, *annotation.image);
+  } else {
+    insert.bind_null(11);
+  }
+  insert.run();
+  const std::int64_t id = db.last_insert_rowid();
+  Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
+  read.bind(1, id);
+  read.step();
+  return read_row(read);
+}
+
+// Inside a transaction: deletes the annotations with this source, their counts taken out.
+std::size_t erase_source(Database& db, const std::string& source, std::int64_t revision) {
+  struct Row {
+    std::int64_t id;
+    std::optional<std::int64_t> object_id;
+    std::string grasp;
+  };
+  std::vector<Row> found;
+  {
+    Statement read(db, "SELECT id, object_id, grasp FROM annotations WHERE source = ?1");
+    read.bind(1, source);
+    while (read.step()) {
+      found.push_back(
+          {read.column_int(0),
+           read.column_is_null(1) ? std::nullopt : std::optional<std::int64_t>(read.column_int(1)),
+           read.column_text(2)});
+    }
+  }
+  for (const Row& row : found) {
+    if (row.object_id) {
+      rows::add_count(db, *row.object_id, row.grasp, -1.0);
+      rows::touch(db, *row.object_id, revision);
+    }
+    Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, row.id).run();
+  }
+  return found.size();
+}
+
 }  // namespace
 
 Annotation SqliteAnnotationRepository::add(const Annotation& annotation) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
-    const std::int64_t revision = rows::bump_revision(db);
-    ObjectChange change;
-    change.name = annotation.object;
-    change.add_counts[annotation.grasp] = 1.0;
-    const WriteResult written = rows::apply_change(db, change, revision);
-    const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
-    Statement insert(db,
-                     "INSERT INTO annotations (object_id, object, grasp, subject, source, "
-                     "image_sha256, created_at, feature_model, features, classifier, image) "
-                     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
-    insert.bind(1, object_id)
-        .bind(2, written.object.name)
-        .bind(3, annotation.grasp)
-        .bind(4, annotation.subject)
-        .bind(5, annotation.source)
-        .bind(6, annotation.image_sha256)
-        .bind(7, utc_now())
-        .bind(8, annotation.feature_model)
-        .bind_blob(9, blob_codec::encode(annotation.features))
-        .bind(10, encode_distribution(annotation.classifier));
-    if (annotation.image) {
-      insert.bind_blob(11, *annotation.image);
-    } else {
-      insert.bind_null(11);
-    }
-    insert.run();
-    const std::int64_t id = db.last_insert_rowid();
-    Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
-    read.bind(1, id);
-    read.step();
-    Annotation stored = read_row(read);
+    Annotation stored = insert(db, annotation, rows::bump_revision(db));
     transaction.commit();
     return stored;
+  });
+}
+
+Annotation SqliteAnnotationRepository::replace_source(const Annotation& annotation) {
+  return connection_->with([&](Database& db) {
+    sqlite::Transaction transaction(db);
+    const std::int64_t revision = rows::bump_revision(db);
+    erase_source(db, annotation.source, revision);
+    Annotation stored = insert(db, annotation, revision);
+    transaction.commit();
+    return stored;
+  });
+}
+
+std::size_t SqliteAnnotationRepository::remove_source(const std::string& source) {
+  return connection_->with([&](Database& db) {
+    sqlite::Transaction transaction(db);
+    // A revision only when something goes, so a repeated delete changes nothing.
+    Statement any(db, "SELECT 1 FROM annotations WHERE source = ?1 LIMIT 1");
+    any.bind(1, source);
+    if (!any.step()) return std::size_t{0};
+    const std::size_t removed = erase_source(db, source, rows::bump_revision(db));
+    transaction.commit();
+    return removed;
   });
 }
 

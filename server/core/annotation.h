@@ -51,6 +51,12 @@ class AnnotationRepository {
   virtual std::size_t count(const AnnotationFilter& filter) const = 0;
   // Deletes it and takes its count back out; false when there is no such annotation.
   virtual bool remove(std::int64_t id) = 0;
+  // In one transaction, deletes every annotation with annotation.source (their counts taken back
+  // out) and stores this one as add() does: all of it happens, or none.
+  virtual Annotation replace_source(const Annotation& annotation) = 0;
+  // Deletes every annotation with this source and takes their counts out, in one transaction;
+  // how many there were.
+  virtual std::size_t remove_source(const std::string& source) = 0;
   // Replaces the object's counts by the histogram of the matching annotations of that object.
   // not_found when the object does not exist.
   virtual ObjectAffordance rebuild_counts(const std::string& object,

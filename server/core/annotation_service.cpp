@@ -20,7 +20,8 @@ std::string validate_label_text(std::string_view text, std::string_view what) {
   return std::string(text);
 }
 
-AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
+std::pair<Annotation, Recognition> AnnotationService::prepare(
+    const AnnotationRequest& request) const {
   Annotation annotation;
   annotation.object = validate_object_name(request.object);
   annotation.grasp = std::string(resolve_grasp_type(request.grasp).id);
@@ -40,7 +41,21 @@ AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
     annotation.classifier[labels[i]] = recognition.classifier[i];
   }
   if (request.keep_image) annotation.image = std::string(request.image);
+  return {std::move(annotation), std::move(recognition)};
+}
+
+AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
+  auto [annotation, recognition] = prepare(request);
   return {repository_.add(annotation), std::move(recognition)};
+}
+
+AnnotationResult AnnotationService::replace_source(const AnnotationRequest& request) {
+  auto [annotation, recognition] = prepare(request);
+  return {repository_.replace_source(annotation), std::move(recognition)};
+}
+
+std::size_t AnnotationService::remove_source(const std::string& source) {
+  return repository_.remove_source(validate_label_text(source, "source"));
 }
 
 Annotation AnnotationService::get(std::int64_t id) const {

@@ -2,6 +2,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "annotation.h"
 #include "recognition_service.h"
@@ -30,6 +31,11 @@ class AnnotationService {
       : recognition_(recognition), repository_(repository) {}
 
   AnnotationResult add(const AnnotationRequest& request);
+  // Like add(), but the new annotation takes the place of every one with request.source, in one
+  // transaction; the image is recognized first, so a failure leaves them as they were.
+  AnnotationResult replace_source(const AnnotationRequest& request);
+  // Removes every annotation with this source; how many there were.
+  std::size_t remove_source(const std::string& source);
   // not_found when there is no such annotation.
   Annotation get(std::int64_t id) const;
   std::vector<Annotation> list(const AnnotationFilter& filter) const;
@@ -39,6 +45,9 @@ class AnnotationService {
   const AnnotationRepository& repository() const { return repository_; }
 
  private:
+  // The annotation add() and replace_source() store, and its recognition.
+  std::pair<Annotation, Recognition> prepare(const AnnotationRequest& request) const;
+
   const RecognitionService& recognition_;
   AnnotationRepository& repository_;
 };

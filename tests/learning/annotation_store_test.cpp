@@ -56,6 +56,64 @@ TEST_F(AnnotationStoreTest, EveryWriteBumpsTheRevision) {
   EXPECT_EQ(objects_.revision(), before + 2);
 }
 
+Annotation from(const std::string& source, const std::string& grasp) {
+  Annotation a = label("widget", grasp, "label-studio-user-7");
+  a.source = source;
+  return a;
+}
+
+// Structure, item 12: a Label Studio annotation replaced is one transaction, counts included.
+TEST_F(AnnotationStoreTest, ReplacingASourceMovesItsCountInOneRevision) {
+  annotations_.add(from("label-studio:41", "medium_wrap"));
+  annotations_.add(from("label-studio:42", "medium_wrap"));
+  const auto before = objects_.revision();
+  const Annotation replaced = annotations_.replace_source(from("label-studio:41", "tripod"));
+  EXPECT_EQ(objects_.revision(), before + 1);
+  EXPECT_EQ(objects_.find("widget")->counts,
+            (GraspDistribution{{"medium_wrap", 1.0}, {"tripod", 1.0}}));
+  AnnotationFilter filter;
+  filter.sources = {"label-studio:41"};
+  const auto listed = annotations_.list(filter);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].id, replaced.id);
+  EXPECT_EQ(listed[0].grasp, "tripod");
+  // Nothing to replace: an add.
+  annotations_.replace_source(from("label-studio:43", "tripod"));
+  EXPECT_EQ(objects_.find("widget")->counts,
+            (GraspDistribution{{"medium_wrap", 1.0}, {"tripod", 2.0}}));
+}
+
+TEST_F(AnnotationStoreTest, AReplacementThatFailsToInsertKeepsTheOldAnnotationAndCount) {
+  annotations_.add(from("label-studio:41", "medium_wrap"));
+  const auto before = objects_.revision();
+  // The insert fails after the delete ran, inside the same transaction.
+  connection_->with([](sqlite::Database& db) {
+    db.execute(
+        "CREATE TEMP TRIGGER refuse_tripod BEFORE INSERT ON annotations "
+        "WHEN NEW.grasp = 'tripod' BEGIN SELECT RAISE(ABORT, 'refused'); END");
+  });
+  EXPECT_THROW(annotations_.replace_source(from("label-studio:41", "tripod")), Error);
+  EXPECT_EQ(objects_.revision(), before);
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
+  AnnotationFilter filter;
+  filter.sources = {"label-studio:41"};
+  const auto listed = annotations_.list(filter);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].grasp, "medium_wrap");
+}
+
+TEST_F(AnnotationStoreTest, RemovingASourceTakesEachCountOutAndNothingIsNoRevision) {
+  annotations_.add(from("label-studio:41", "medium_wrap"));
+  annotations_.add(from("label-studio:41", "tripod"));
+  annotations_.add(from("label-studio:42", "tripod"));
+  const auto before = objects_.revision();
+  EXPECT_EQ(annotations_.remove_source("label-studio:41"), 2u);
+  EXPECT_EQ(objects_.revision(), before + 1);
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"tripod", 1.0}}));
+  EXPECT_EQ(annotations_.remove_source("label-studio:41"), 0u);
+  EXPECT_EQ(objects_.revision(), before + 1);
+}
+
 TEST_F(AnnotationStoreTest, WhatIsStoredComesBackWithFeaturesAndClassifier) {
   Annotation a = label("Coffee Mug", "medium_wrap", "alice");
   a.image = std::string("\x89PNG\0bytes", 10);
