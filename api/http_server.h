@@ -25,9 +25,13 @@ struct Context;
 // The Label Studio ML backend under /ls (label_studio_handlers.cpp).
 struct LabelStudioOptions {
   std::string url;    // Label Studio's base URL; relative task image URLs (/data/...) join it
-  std::string token;  // sent as "Authorization: Token <token>", to that URL only
+  std::string token;  // sent to that URL only: "Token <token>", or a personal access token's
+                      // exchanged access token as "Bearer <access>"
   std::string object_field = "object";  // the task data field naming the object
   std::string basic_auth;  // "user:pass": HTTP Basic accepted (and required) on /ls routes
+  // "HOST[:PORT]" entries task images may also come from (presigned storage, say); no other
+  // host but `url`'s is ever fetched.
+  std::vector<std::string> image_hosts;
 };
 
 struct ServerOptions {

@@ -37,6 +37,19 @@ double to_fraction(const std::string& flag, const std::string& text) {
   return value;
 }
 
+// "HOST[:PORT]": letters, digits, dots and dashes, and a port from 1 to 65535.
+std::string image_host(const std::string& flag, const std::string& entry) {
+  const auto colon = entry.rfind(':');
+  const std::string host = entry.substr(0, colon);
+  bool valid = !host.empty();
+  for (char ch : host) {
+    valid = valid && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '-');
+  }
+  if (!valid) bad(flag + " takes HOST or HOST:PORT (no scheme, no path), not '" + entry + "'");
+  if (colon != std::string::npos) to_count(flag + " port", entry.substr(colon + 1), 1, 65535);
+  return entry;
+}
+
 // Sets one option by its flag name (without dashes); false when the name is unknown.
 bool set_option(Config& c, const std::string& name, const std::string& value) {
   const std::string flag = "--" + name;
@@ -79,6 +92,13 @@ bool set_option(Config& c, const std::string& name, const std::string& value) {
   } else if (name == "label-studio-object-field") {
     if (value.empty()) bad(flag + " must name a task data field");
     c.label_studio_object_field = value;
+  } else if (name == "label-studio-image-host") {
+    std::size_t start = 0;
+    for (std::size_t comma = 0; comma != std::string::npos; start = comma + 1) {
+      comma = value.find(',', start);
+      const std::string entry = value.substr(start, comma - start);
+      if (!entry.empty()) c.label_studio_image_hosts.push_back(image_host(flag, entry));
+    }
   } else if (name == "label-studio-basic-auth") {
     if (value.find(':') == std::string::npos) bad(flag + " must be user:password");
     c.label_studio_basic_auth = value;
@@ -115,6 +135,7 @@ const char* const kEnvironmentFlags[] = {"host",
                                          "label-studio-token",
                                          "label-studio-object-field",
                                          "label-studio-basic-auth",
+                                         "label-studio-image-host",
                                          "read-key",
                                          "cors-origin",
                                          "drain-seconds"};
@@ -234,7 +255,13 @@ flags (each also read from the environment variable shown):
   --wordnet DIR           GRASP_WORDNET           WordNet 3.0 database for unknown object names
                                                   [/usr/share/wordnet]
   --label-studio-url URL   GRASP_LABEL_STUDIO_URL   Label Studio, for relative task image URLs
-  --label-studio-token T   GRASP_LABEL_STUDIO_TOKEN sent to it as "Authorization: Token T"
+  --label-studio-token T   GRASP_LABEL_STUDIO_TOKEN sent to it as "Authorization: Token T"; a
+                                                  personal access token (a JWT) is exchanged at
+                                                  its /api/token/refresh/ and sent as "Bearer"
+  --label-studio-image-host HOST[:PORT]
+                           GRASP_LABEL_STUDIO_IMAGE_HOST  another host task images may come from
+                                                  (repeatable, or a comma list); no other is
+                                                  fetched
   --label-studio-object-field F
                            GRASP_LABEL_STUDIO_OBJECT_FIELD  task data field with the object [object]
   --label-studio-basic-auth USER:PASS

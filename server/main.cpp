@@ -139,7 +139,8 @@ int serve(const Config& config) {
   options.queue = config.queue;
   options.keep_images = config.keep_images;
   options.label_studio = {config.label_studio_url, config.label_studio_token,
-                          config.label_studio_object_field, config.label_studio_basic_auth};
+                          config.label_studio_object_field, config.label_studio_basic_auth,
+                          config.label_studio_image_hosts};
   InferenceQueue workers(config.threads, config.queue);
   components.recognition.set_workers(&workers);
   api::HttpServer server({components.recognition, components.affordances, components.annotations,

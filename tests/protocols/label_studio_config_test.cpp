@@ -40,5 +40,33 @@ TEST(LabelStudioConfigTest, BasicAuthMustBeUserColonPassword) {
   EXPECT_THROW(parse({"--label-studio-object-field="}), Error);
 }
 
+// Hostile clients, item 2: which hosts task images may come from besides Label Studio itself.
+TEST(LabelStudioConfigTest, ImageHostsRepeatTakeCommaListsAndComeFromTheEnvironment) {
+  EXPECT_TRUE(parse({}).label_studio_image_hosts.empty());
+  const Config c = parse({"--label-studio-image-host", "images.example.com",
+                          "--label-studio-image-host=minio.local:9000,cdn.example.com:8443"});
+  EXPECT_EQ(
+      c.label_studio_image_hosts,
+      (std::vector<std::string>{"images.example.com", "minio.local:9000", "cdn.example.com:8443"}));
+  const Config from_env = parse({}, {{"GRASP_LABEL_STUDIO_IMAGE_HOST", "a.example,b.example:81"}});
+  EXPECT_EQ(from_env.label_studio_image_hosts,
+            (std::vector<std::string>{"a.example", "b.example:81"}));
+  // A flag adds to its variable's list, as --cors-origin does.
+  EXPECT_EQ(parse({"--label-studio-image-host", "c.example"},
+                  {{"GRASP_LABEL_STUDIO_IMAGE_HOST", "a.example"}})
+                .label_studio_image_hosts,
+            (std::vector<std::string>{"a.example", "c.example"}));
+  EXPECT_NE(usage().find("--label-studio-image-host"), std::string::npos);
+}
+
+TEST(LabelStudioConfigTest, AnImageHostIsAHostAndMaybeAPortNothingElse) {
+  for (const char* bad : {"http://images.example.com", "images.example.com/path", ":80",
+                          "images.example.com:0", "images.example.com:70000", "a b", "user@host"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THROW(parse({"--label-studio-image-host", bad}), Error);
+  }
+  EXPECT_THROW(parse({}, {{"GRASP_LABEL_STUDIO_IMAGE_HOST", "http://x"}}), Error);
+}
+
 }  // namespace
 }  // namespace grasp
