@@ -9,6 +9,9 @@ add_library(grasp_api STATIC
   http_util.cpp
   info_handlers.cpp
   json_codec.cpp
+  label_config.cpp
+  label_studio_codec.cpp
+  label_studio_fetcher.cpp
   label_studio_handlers.cpp
   metrics.cpp
   metrics_handlers.cpp
@@ -22,6 +25,7 @@ add_library(grasp_api STATIC
   static_files.cpp
 )
 target_include_directories(grasp_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_api PUBLIC grasp_core PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+target_link_libraries(grasp_api PUBLIC grasp_core PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                                PRIVATE pugixml::pugixml)
 # The version /openapi.json and GET /v2 report.
 target_compile_definitions(grasp_api PRIVATE GRASP_SERVER_VERSION="${PROJECT_VERSION}")

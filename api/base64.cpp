@@ -1,5 +1,7 @@
 #include "base64.h"
 
+#include <algorithm>
+
 #include "error.h"
 
 namespace grasp::api {
@@ -50,6 +52,24 @@ std::string decode_base64(std::string_view text) {
   }
   if (symbols % 4 == 1 || padding > 2) {
     throw Error(ErrorCode::kInvalidInput, "image is not valid base64 (bad length)");
+  }
+  return out;
+}
+
+std::string encode_base64url(std::string_view bytes) {
+  static const char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    unsigned v = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      v = (v << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    }
+    for (std::size_t k = 0; k < 4; ++k) {
+      out.push_back(k <= n ? kAlphabet[(v >> (18 - 6 * k)) & 63] : '=');
+    }
   }
   return out;
 }

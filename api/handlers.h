@@ -9,6 +9,7 @@
 #include "affordance_service.h"
 #include "annotation_service.h"
 #include "http_server.h"
+#include "label_studio_backend.h"
 #include "metrics.h"
 #include "prior_service.h"
 #include "recognition_service.h"
@@ -28,6 +29,9 @@ struct Context {
   std::function<std::pair<Readiness, std::string>()> readiness;
   Metrics& metrics;
   std::function<Metrics::Gauges()> gauges;  // read at scrape time
+  // Built from the members above, so HttpServer constructs Context with them alone (its
+  // connection layer is being rewritten; main.cpp is where this belongs once Services has it).
+  LabelStudioBackend label_studio{options, recognition, affordances, annotations, training};
 };
 
 using Handler = void (*)(Context&, const httplib::Request&, httplib::Response&);
@@ -70,5 +74,6 @@ void ls_health(Context&, const httplib::Request&, httplib::Response&);
 void ls_setup(Context&, const httplib::Request&, httplib::Response&);
 void ls_predict(Context&, const httplib::Request&, httplib::Response&);
 void ls_webhook(Context&, const httplib::Request&, httplib::Response&);
+void ls_train(Context&, const httplib::Request&, httplib::Response&);
 
 }  // namespace grasp::api

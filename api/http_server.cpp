@@ -70,9 +70,11 @@ const Route kRoutes[] = {
     {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen},
     // The Label Studio ML backend.
     {"GET", "/ls/health", ls_health, Access::kPublic},
+    {"GET", "/ls/", ls_health, Access::kPublic},
     {"POST", "/ls/setup", ls_setup, Access::kOpen},
     {"POST", "/ls/predict", ls_predict, Access::kOpen},
     {"POST", "/ls/webhook", ls_webhook, Access::kWrite},
+    {"POST", "/ls/train", ls_train, Access::kWrite},
 };
 
 #undef NAME

@@ -95,16 +95,23 @@ const Operation kOperations[] = {
      "Inference: IMAGE and OBJECT BYTES in, FUSED, CLASSIFIER and AFFORDANCE FP32 out",
      Body::kOipInfer, "OipInferenceRequest", "200", "OipInferenceResponse", "400,404,413,503", ""},
     {"GET", "/ls/health", "label studio", "Label Studio ML backend: health", Body::kNone, "", "200",
-     "Object", "401", ""},
+     "Object", "503", ""},
+    {"GET", "/ls/", "label studio", "Label Studio ML backend: health, where the SDK answers it",
+     Body::kNone, "", "200", "Object", "503", ""},
     {"POST", "/ls/setup", "label studio",
-     "Label Studio ML backend: model_version (model name and affordance revision)", Body::kJson,
-     "Object", "200", "Object", "401", ""},
+     "Label Studio ML backend: model_version, and the config's choices no grasp type matches",
+     Body::kJson, "Object", "200", "Object", "400,401,503", ""},
     {"POST", "/ls/predict", "label studio",
-     "Label Studio ML backend: one choices prediction per task, in order", Body::kJson, "Object",
-     "200", "Object", "400,401,503", ""},
+     "Label Studio ML backend: per task, in order, the best grasp the config offers (an empty "
+     "result when its image cannot be had)",
+     Body::kJson, "Object", "200", "Object", "400,401,503", ""},
     {"POST", "/ls/webhook", "label studio",
-     "Label Studio webhook: ANNOTATION_CREATED / UPDATED / DELETED become annotations", Body::kJson,
-     "Object", "200", "Object", "400,401,503", ""},
+     "Label Studio webhook: ANNOTATION(S)_CREATED / UPDATED / DELETED become annotations; "
+     "START_TRAINING trains (201)",
+     Body::kJson, "Object", "200", "Object", "400,401,409,503", ""},
+    {"POST", "/ls/train", "label studio",
+     "Label Studio ML backend train hook: starts the server's training (POST /v1/models/train)",
+     Body::kOptionalJson, "Object", "201", "Object", "401,409,503", ""},
 };
 
 std::vector<std::string> split(const char* list) {

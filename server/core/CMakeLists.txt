@@ -11,6 +11,7 @@ add_library(grasp_core STATIC
   fusion.cpp
   grasp_taxonomy.cpp
   inference_queue.cpp
+  label_studio_service.cpp
   learned_head.cpp
   log.cpp
   object_name_resolver.cpp

@@ -1,12 +1,18 @@
 # The protocols other tools speak: OpenAPI, the Open Inference Protocol v2, and our Python client.
 grasp_test(protocol_tests
   SOURCES
+    label_config_test.cpp
+    label_studio_fetcher_test.cpp
+    label_studio_service_test.cpp
     label_studio_test.cpp
     oip_api_test.cpp
     oip_codec_test.cpp
     openapi_test.cpp
   LIBS grasp_api grasp_models grasp_storage)
 target_include_directories(protocol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+# Label Studio's requests as its clients send them (fixtures/README.md).
+target_compile_definitions(protocol_tests PRIVATE
+  GRASP_PROTOCOL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
 grasp_test(protocol_config_tests
   SOURCES label_studio_config_test.cpp

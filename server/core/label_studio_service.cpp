@@ -1,0 +1,149 @@
+#include "label_studio_service.h"
+
+#include "error.h"
+#include "grasp_taxonomy.h"
+#include "log.h"
+
+namespace grasp {
+namespace {
+
+std::string source_of(std::int64_t ls_annotation) {
+  return "label-studio:" + std::to_string(ls_annotation);
+}
+
+std::string task_name(const LabelStudioTask& task) {
+  return task.id ? std::to_string(*task.id) : "(no id)";
+}
+
+}  // namespace
+
+ChoiceMap map_choices(const std::vector<std::string>& choices) {
+  ChoiceMap out;
+  for (const auto& value : choices) {
+    const GraspType* type = find_grasp_type(value);
+    if (!type) {
+      out.unknown.push_back(value);
+      continue;
+    }
+    bool taken = false;
+    for (const auto& offered : out.offered) taken = taken || offered.first == type->id;
+    if (!taken) out.offered.emplace_back(std::string(type->id), value);
+  }
+  return out;
+}
+
+std::optional<TaskPrediction> choose(const Recognition& recognition, const ChoiceMap& map) {
+  const std::vector<std::string>& labels = recognition.model->info().labels;
+  if (map.offered.empty() && map.unknown.empty()) {
+    return TaskPrediction{labels[recognition.best], recognition.fused[recognition.best]};
+  }
+  std::optional<TaskPrediction> best;
+  for (const auto& [grasp, value] : map.offered) {
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      if (labels[i] != grasp) continue;
+      if (!best || recognition.fused[i] > best->score) {
+        best = TaskPrediction{value, recognition.fused[i]};
+      }
+    }
+  }
+  return best;
+}
+
+std::string LabelStudioService::model_version() const {
+  auto model = recognition_.model();
+  if (!model) throw Error(ErrorCode::kUnavailable, "the model is still loading");
+  // The model's files and the affordances both shape a prediction: either changing asks Label
+  // Studio for fresh ones.
+  return model->info().name + "@" + model->fingerprint() + "-r" +
+         std::to_string(affordances_.revision());
+}
+
+SetupResult LabelStudioService::setup(const LabelConfig& config) const {
+  SetupResult out{model_version(), map_choices(config.choices).unknown};
+  for (const auto& choice : out.unknown_choices) {
+    log_event("warning", "label studio choice matches no grasp type",
+              {{"choice", choice}, {"choices", config.from_name}});
+  }
+  return out;
+}
+
+PredictionBatch LabelStudioService::predict(const LabelConfig& config,
+                                            const std::vector<LabelStudioTask>& tasks) {
+  PredictionBatch out{model_version(), {}};
+  const ChoiceMap map = map_choices(config.choices);
+  for (const auto& task : tasks) {
+    TaskPrediction prediction;
+    try {
+      if (task.image_url.empty()) {
+        throw Error(ErrorCode::kInvalidInput,
+                    "the task has no \"" + config.image_field + "\" image in its data");
+      }
+      const std::string image = fetcher_.fetch(task.image_url, task.id);
+      RecognitionRequest request;
+      request.image = image;
+      request.object = task.object;
+      const auto chosen = choose(recognition_.recognize(request), map);
+      if (!chosen)
+        throw Error(ErrorCode::kInvalidInput, "no choice of the config is a model label");
+      prediction = *chosen;
+    } catch (const Error& e) {
+      // One task's image must not cost the others their predictions.
+      log_event("warning", "label studio task left without a prediction",
+                {{"task", task_name(task)}, {"reason", e.what()}});
+    }
+    out.tasks.push_back(prediction);
+  }
+  return out;
+}
+
+SyncOutcome LabelStudioService::upsert(const LabelStudioAnnotation& annotation) {
+  AnnotationFilter filter;
+  filter.sources = {source_of(annotation.id)};
+  const std::vector<Annotation> existing = annotations_.list(filter);
+  if (!annotation.choice) {  // nothing chosen (any more): what we had goes
+    const std::size_t removed = annotations_.remove_source(source_of(annotation.id));
+    return {removed ? "deleted" : "unchanged", std::nullopt};
+  }
+  const std::string grasp = std::string(resolve_grasp_type(*annotation.choice).id);
+  const auto resolved = recognition_.resolve_object(annotation.task.object).first.name;
+  if (existing.size() == 1 && existing[0].grasp == grasp &&
+      existing[0].object == resolved.value_or(annotation.task.object)) {
+    return {"unchanged", existing[0].id};
+  }
+  if (annotation.task.image_url.empty()) {
+    throw Error(ErrorCode::kInvalidInput, "the annotation's task has no image in its data");
+  }
+  const std::string image = fetcher_.fetch(annotation.task.image_url, annotation.task.id);
+  AnnotationRequest request;
+  request.image = image;
+  request.object = annotation.task.object;
+  request.grasp = grasp;
+  request.subject = annotation.subject;
+  request.source = source_of(annotation.id);
+  request.keep_image = keep_images_;
+  const AnnotationResult added = annotations_.replace_source(request);
+  return {existing.empty() ? "created" : "updated", added.annotation.id};
+}
+
+EventOutcome LabelStudioService::handle(const LabelStudioEvent& event) {
+  EventOutcome out;
+  switch (event.kind) {
+    case LabelStudioEvent::Kind::kUpsert:
+      for (const auto& annotation : event.annotations) out.synced.push_back(upsert(annotation));
+      break;
+    case LabelStudioEvent::Kind::kRemove:
+      for (std::int64_t id : event.removed)
+        out.removed += annotations_.remove_source(source_of(id));
+      break;
+    case LabelStudioEvent::Kind::kTrain:
+      out.training = train();
+      break;
+    case LabelStudioEvent::Kind::kIgnored:
+      break;
+  }
+  return out;
+}
+
+TrainingStatus LabelStudioService::train() { return training_.start(TrainingRequest{}); }
+
+}  // namespace grasp

@@ -1,0 +1,168 @@
+// LabelStudioService with a fake classifier and a fake image fetcher, on SQLite :memory:.
+#include "label_studio_service.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "error.h"
+#include "fake_classifier.h"
+#include "sqlite_affordance_repository.h"
+#include "sqlite_annotation_repository.h"
+#include "sqlite_connection.h"
+#include "sqlite_model_repositories.h"
+
+namespace grasp {
+namespace {
+
+// Serves the bytes it was given per URL; anything else could not be fetched.
+class FakeFetcher : public ImageFetcher {
+ public:
+  std::string fetch(const std::string& url, std::optional<std::int64_t>) override {
+    ++fetches;
+    auto it = images.find(url);
+    if (it == images.end())
+      throw Error(ErrorCode::kUnavailable, "could not fetch the task's image");
+    return it->second;
+  }
+  std::map<std::string, std::string> images;
+  int fetches = 0;
+};
+
+class LabelStudioServiceTest : public ::testing::Test {
+ protected:
+  LabelStudioServiceTest() {
+    recognition_.set_model(std::make_shared<test::FakeClassifier>(
+        std::vector<std::string>{"medium_wrap", "power_sphere", "lateral_tripod"},
+        Probabilities{0.6, 0.3, 0.1}));
+    fetcher_.images = {{"a.png", "image a"}, {"b.png", "image b"}, {"bad.png", "bad"}};
+  }
+
+  LabelStudioAnnotation annotation(std::int64_t id, std::optional<std::string> choice,
+                                   const std::string& url = "a.png") {
+    LabelStudioAnnotation a;
+    a.id = id;
+    a.choice = std::move(choice);
+    a.subject = "label-studio-user-7";
+    a.task = {3, url, "widget"};
+    return a;
+  }
+
+  std::vector<Annotation> stored(std::int64_t id) {
+    AnnotationFilter filter;
+    filter.sources = {"label-studio:" + std::to_string(id)};
+    return annotation_store_.list(filter);
+  }
+
+  SyncOutcome upsert(const LabelStudioAnnotation& a) {
+    LabelStudioEvent event;
+    event.kind = LabelStudioEvent::Kind::kUpsert;
+    event.annotations = {a};
+    return service_.handle(event).synced.at(0);
+  }
+
+  std::shared_ptr<SqliteConnection> connection_ =
+      std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{false});
+  SqliteAffordanceRepository objects_{connection_};
+  SqliteAnnotationRepository annotation_store_{connection_};
+  SqliteLearnedHeadRepository heads_{connection_};
+  AffordanceService affordances_{objects_};
+  RecognitionService recognition_{objects_};
+  AnnotationService annotations_{recognition_, annotation_store_};
+  TrainingService training_{recognition_, annotation_store_, heads_};
+  FakeFetcher fetcher_;
+  LabelStudioService service_{recognition_, affordances_, annotations_, training_, fetcher_, false};
+};
+
+TEST(LabelStudioChoicesTest, ConfigValuesMapForgivinglyAndTheUnknownAreKept) {
+  const ChoiceMap map =
+      map_choices({"Power Sphere", "karate chop", "POWER_SPHERE", "MediumWrap", ""});
+  EXPECT_EQ(map.offered, (std::vector<std::pair<std::string, std::string>>{
+                             {"power_sphere", "Power Sphere"}, {"medium_wrap", "MediumWrap"}}));
+  EXPECT_EQ(map.unknown, (std::vector<std::string>{"karate chop", ""}));
+}
+
+TEST_F(LabelStudioServiceTest, APredictionIsTheBestTypeTheConfigOffersInItsOwnWords) {
+  LabelConfig config;
+  config.choices = {"Lateral Tripod", "Power Sphere", "Karate Chop"};
+  const PredictionBatch batch = service_.predict(config, {{1, "a.png", "widget"}});
+  ASSERT_EQ(batch.tasks.size(), 1u);
+  ASSERT_TRUE(batch.tasks[0].choice);
+  EXPECT_EQ(*batch.tasks[0].choice, "Power Sphere");  // medium_wrap is best, but not offered
+  EXPECT_GT(batch.tasks[0].score, 0.0);
+  EXPECT_EQ(batch.model_version, service_.model_version());
+
+  // Without choices, our own ids; with only unknown ones, nothing to choose.
+  EXPECT_EQ(*service_.predict(LabelConfig{}, {{1, "a.png", ""}}).tasks[0].choice, "medium_wrap");
+  LabelConfig unknown;
+  unknown.choices = {"Karate Chop"};
+  EXPECT_FALSE(service_.predict(unknown, {{1, "a.png", ""}}).tasks[0].choice);
+  EXPECT_EQ(service_.setup(unknown).unknown_choices, std::vector<std::string>{"Karate Chop"});
+}
+
+TEST_F(LabelStudioServiceTest, ATaskThatCannotBeFetchedOrReadCostsOnlyItsOwnPrediction) {
+  const PredictionBatch batch = service_.predict(
+      LabelConfig{},
+      {{1, "a.png", ""}, {2, "gone.png", ""}, {3, "bad.png", ""}, {4, "", ""}, {5, "b.png", ""}});
+  ASSERT_EQ(batch.tasks.size(), 5u);
+  EXPECT_TRUE(batch.tasks[0].choice);
+  for (int i : {1, 2, 3}) {
+    SCOPED_TRACE(i);
+    EXPECT_FALSE(batch.tasks[i].choice);
+    EXPECT_EQ(batch.tasks[i].score, 0.0);
+  }
+  EXPECT_TRUE(batch.tasks[4].choice);
+  // No model: the whole batch waits, as every recognition does.
+  recognition_.set_model(nullptr);
+  EXPECT_THROW(service_.predict(LabelConfig{}, {{1, "a.png", ""}}), Error);
+}
+
+TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNothing) {
+  EXPECT_EQ(upsert(annotation(41, "Medium Wrap")).status, "created");
+  EXPECT_EQ(upsert(annotation(41, "medium_wrap")).status, "unchanged");
+  EXPECT_EQ(fetcher_.fetches, 1);
+  ASSERT_EQ(stored(41).size(), 1u);
+  const std::int64_t first = stored(41)[0].id;
+
+  // The image cannot be fetched, or does not decode: what was there stays.
+  EXPECT_THROW(upsert(annotation(41, "Power Sphere", "gone.png")), Error);
+  EXPECT_THROW(upsert(annotation(41, "Power Sphere", "bad.png")), Error);
+  ASSERT_EQ(stored(41).size(), 1u);
+  EXPECT_EQ(stored(41)[0].id, first);
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
+
+  EXPECT_EQ(upsert(annotation(41, "Power Sphere")).status, "updated");
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"power_sphere", 1.0}}));
+  EXPECT_EQ(upsert(annotation(41, std::nullopt)).status, "deleted");  // cancelled or emptied
+  EXPECT_TRUE(stored(41).empty());
+  EXPECT_EQ(upsert(annotation(41, std::nullopt)).status, "unchanged");
+
+  EXPECT_THROW(upsert(annotation(42, "karate chop")), Error);
+  EXPECT_TRUE(stored(42).empty());
+}
+
+TEST_F(LabelStudioServiceTest, RemoveAndTrainEvents) {
+  upsert(annotation(41, "Medium Wrap"));
+  upsert(annotation(42, "Power Sphere", "b.png"));
+  LabelStudioEvent remove;
+  remove.kind = LabelStudioEvent::Kind::kRemove;
+  remove.removed = {41, 42, 43};
+  EXPECT_EQ(service_.handle(remove).removed, 2u);
+  EXPECT_EQ(service_.handle(remove).removed, 0u);
+
+  LabelStudioEvent train;
+  train.kind = LabelStudioEvent::Kind::kTrain;
+  const EventOutcome started = service_.handle(train);
+  ASSERT_TRUE(started.training);
+  EXPECT_EQ(started.training->state, TrainingStatus::State::kRunning);
+  training_.wait();
+  EXPECT_NE(training_.status().state, TrainingStatus::State::kIdle);
+
+  LabelStudioEvent other;
+  EXPECT_TRUE(service_.handle(other).synced.empty());
+}
+
+}  // namespace
+}  // namespace grasp
