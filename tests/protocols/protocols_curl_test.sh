@@ -63,5 +63,14 @@ curl -sf -u ls:secret $base/ls/predict -H 'Content-Type: application/json' \
   -o predict.json || fail "ls predict"
 [[ $(json predict.json 'j["results"][0]["result"][0]["value"]["choices"][0]') == medium_wrap ]] \
   || fail "predict: $(cat predict.json)"
+echo "== Label Studio root, webhook and train"
+[[ $(curl -s -o root.json -w '%{http_code}' $base/ls/) == 200 && $(json root.json 'j["status"]') == UP ]] \
+  || fail "ls root: $(cat root.json)"
+code=$(curl -s -o deleted.json -w '%{http_code}' -u ls:secret $base/ls/webhook \
+  -H 'Content-Type: application/json' -d '{"action": "ANNOTATIONS_DELETED", "annotations": [{"id": 41}]}')
+[[ $code == 200 && $(json deleted.json 'j["status"]') == unchanged ]] || fail "webhook: $code"
+code=$(curl -s -o train.json -w '%{http_code}' -u ls:secret -X POST $base/ls/train \
+  -H 'Content-Type: application/json' -d '{}')
+[[ $code == 201 && $(json train.json 'j["status"]') == ok ]] || fail "train: $code $(cat train.json)"
 stop_server
 echo "PASS"
