@@ -7,48 +7,37 @@
 
 namespace grasp::api {
 
-void ls_health(Context &context, const httplib::Request &,
-               httplib::Response &response) {
-  const bool ready = context.readiness().first == Readiness::kReady &&
-                     context.recognition.model();
-  send_json(
-      response, ready ? 200 : 503,
-      {{"status", ready ? "UP" : "LOADING"}, {"model_class", "grasp-server"}});
+void ls_health(Context& context, const httplib::Request&, httplib::Response& response) {
+  const bool ready = context.readiness().first == Readiness::kReady && context.recognition.model();
+  send_json(response, ready ? 200 : 503,
+            {{"status", ready ? "UP" : "LOADING"}, {"model_class", "grasp-server"}});
 }
 
-void ls_setup(Context &context, const httplib::Request &request,
-              httplib::Response &response) {
+void ls_setup(Context& context, const httplib::Request& request, httplib::Response& response) {
   const LabelConfig config = decode_ls_config(parse_json_object(request.body));
-  send_json(response, 200,
-            encode_ls_setup(context.label_studio.service().setup(config)));
+  send_json(response, 200, encode_ls_setup(context.label_studio.service().setup(config)));
 }
 
-void ls_predict(Context &context, const httplib::Request &request,
-                httplib::Response &response) {
+void ls_predict(Context& context, const httplib::Request& request, httplib::Response& response) {
   const LabelStudioPredict predict =
-      decode_ls_predict(parse_json_object(request.body),
-                        context.options.label_studio.object_field);
+      decode_ls_predict(parse_json_object(request.body), context.options.label_studio.object_field);
   const PredictionBatch batch =
       context.label_studio.service().predict(predict.config, predict.tasks);
   send_json(response, 200, encode_ls_predictions(predict.config, batch));
 }
 
-void ls_webhook(Context &context, const httplib::Request &request,
-                httplib::Response &response) {
+void ls_webhook(Context& context, const httplib::Request& request, httplib::Response& response) {
   const Json body = parse_json_object(request.body);
-  const LabelStudioEvent event =
-      decode_ls_webhook(body, context.options.label_studio.object_field);
+  const LabelStudioEvent event = decode_ls_webhook(body, context.options.label_studio.object_field);
   const EventOutcome outcome = context.label_studio.service().handle(event);
   // A training started is a job created, as label-studio-ml-backend answers it.
   send_json(response, event.kind == LabelStudioEvent::Kind::kTrain ? 201 : 200,
             encode_ls_event(body.value("action", ""), event, outcome));
 }
 
-void ls_train(Context &context, const httplib::Request &request,
-              httplib::Response &response) {
+void ls_train(Context& context, const httplib::Request& request, httplib::Response& response) {
   parse_json_object(request.body.empty() ? "{}" : request.body);
-  send_json(response, 201,
-            encode_ls_training(context.label_studio.service().train()));
+  send_json(response, 201, encode_ls_training(context.label_studio.service().train()));
 }
 
-} // namespace grasp::api
+}  // namespace grasp::api

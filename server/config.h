@@ -31,7 +31,7 @@ struct Config {
   std::string label_studio_url;
   std::string label_studio_token;
   std::string label_studio_object_field = "object";
-  std::string label_studio_basic_auth;  // user:pass
+  std::string label_studio_basic_auth;                // user:pass
   std::vector<std::string> label_studio_image_hosts;  // HOST[:PORT], besides Label Studio's own
   bool keep_images = false;
   std::string wordnet = "/usr/share/wordnet";
