@@ -156,7 +156,8 @@ int serve(const Config& config) {
   options.queue = config.queue;
   options.keep_images = config.keep_images;
   options.label_studio = {config.label_studio_url, config.label_studio_token,
-                          config.label_studio_object_field, config.label_studio_basic_auth};
+                          config.label_studio_object_field, config.label_studio_basic_auth,
+                          config.label_studio_image_hosts};
   options.max_connections = config.max_connections;
   options.keep_alive = std::chrono::seconds(config.keep_alive_seconds);
   options.request_timeout = std::chrono::seconds(config.request_timeout_seconds);
