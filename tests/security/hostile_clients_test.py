@@ -9,6 +9,7 @@ Run by ctest with GRASP_SERVER (the binary) and GRASP_TEST_MODEL (a model direct
 
 import os
 import resource
+import select
 import signal
 import socket
 import subprocess
@@ -341,22 +342,47 @@ class HostileClientsTest(unittest.TestCase):
             s.close()
         self.assertEqual(timed_out, len(slow))
 
-    # 6. 300 idle keep-alive connections made the next request wait 8-10 s.
+    # 6. 300 idle keep-alive connections made the next request wait 8-10 s: each held one of the
+    # server's threads for as long as its client kept it warm.
     def test_idle_connections_starve_no_one(self):
         idle = []
+        warm = []
+        stop = threading.Event()
+
+        def keep_warm():
+            # Each warm connection asks for /health once a second and reads what has come:
+            # idle most of the time, never idle long enough to be let go.
+            while not stop.is_set():
+                for s in warm:
+                    try:
+                        s.sendall(get("/health"))
+                    except OSError:
+                        pass
+                until = time.monotonic() + 1.0
+                while time.monotonic() < until and not stop.is_set():
+                    ready, _, _ = select.select(warm, [], [], 0.1)
+                    for s in ready:
+                        try:
+                            s.recv(65536)
+                        except OSError:
+                            pass
+
         try:
-            for _ in range(400):
+            for _ in range(200):
                 idle.append(connect(self.port))
-            for _ in range(100):  # kept alive after one request each
-                s = connect(self.port)
-                s.sendall(get("/health"))
-                read_responses(s, limit=1)
-                idle.append(s)
-            time.sleep(0.2)
-            self.assert_prompt("/health", None)
-            self.assert_prompt("/metrics")
+            for _ in range(300):
+                warm.append(connect(self.port))
+            warmer = threading.Thread(target=keep_warm)
+            warmer.start()
+            try:
+                time.sleep(0.2)
+                self.assert_prompt("/health", None)
+                self.assert_prompt("/metrics")
+            finally:
+                stop.set()
+                warmer.join()
         finally:
-            for s in idle:
+            for s in idle + warm:
                 s.close()
 
     # The header deadline holds for a client that sends half a head and stops.
