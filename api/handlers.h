@@ -9,7 +9,7 @@
 #include "affordance_service.h"
 #include "annotation_service.h"
 #include "http_server.h"
-#include "label_studio_backend.h"
+#include "label_studio_service.h"
 #include "metrics.h"
 #include "prior_service.h"
 #include "recognition_service.h"
@@ -29,9 +29,7 @@ struct Context {
   std::function<std::pair<Readiness, std::string>()> readiness;
   Metrics& metrics;
   std::function<Metrics::Gauges()> gauges;  // read at scrape time
-  // Built from the members above, so HttpServer constructs Context with them alone (its
-  // connection layer is being rewritten; main.cpp is where this belongs once Services has it).
-  LabelStudioBackend label_studio{options, recognition, affordances, annotations, training};
+  LabelStudioService& label_studio;
 };
 
 using Handler = void (*)(Context&, const httplib::Request&, httplib::Response&);

@@ -400,8 +400,8 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
 void HttpServer::register_routes() {
   context_.reset(new Context{services_.recognition, services_.affordances, services_.annotations,
                              services_.training, services_.priors, options_,
-                             [this] { return readiness(); }, metrics_,
-                             [this] { return gauges(); }});
+                             [this] { return readiness(); }, metrics_, [this] { return gauges(); },
+                             services_.label_studio});
   for (const Route& route : kRoutes) {
     const Route r = route;
     httplib::Server::Handler handler = [this, r](const httplib::Request& request,

@@ -11,6 +11,7 @@
 
 #include "affordance_service.h"
 #include "annotation_service.h"
+#include "label_studio_service.h"
 #include "metrics.h"
 #include "prior_service.h"
 #include "recognition_service.h"
@@ -58,6 +59,7 @@ struct Services {
   AnnotationService& annotations;
   TrainingService& training;
   PriorService& priors;
+  LabelStudioService& label_studio;
 };
 
 // A route of the table: method, httplib regex pattern, and whether --api-key guards it.

@@ -15,21 +15,20 @@ void ls_health(Context& context, const httplib::Request&, httplib::Response& res
 
 void ls_setup(Context& context, const httplib::Request& request, httplib::Response& response) {
   const LabelConfig config = decode_ls_config(parse_json_object(request.body));
-  send_json(response, 200, encode_ls_setup(context.label_studio.service().setup(config)));
+  send_json(response, 200, encode_ls_setup(context.label_studio.setup(config)));
 }
 
 void ls_predict(Context& context, const httplib::Request& request, httplib::Response& response) {
   const LabelStudioPredict predict =
       decode_ls_predict(parse_json_object(request.body), context.options.label_studio.object_field);
-  const PredictionBatch batch =
-      context.label_studio.service().predict(predict.config, predict.tasks);
+  const PredictionBatch batch = context.label_studio.predict(predict.config, predict.tasks);
   send_json(response, 200, encode_ls_predictions(predict.config, batch));
 }
 
 void ls_webhook(Context& context, const httplib::Request& request, httplib::Response& response) {
   const Json body = parse_json_object(request.body);
   const LabelStudioEvent event = decode_ls_webhook(body, context.options.label_studio.object_field);
-  const EventOutcome outcome = context.label_studio.service().handle(event);
+  const EventOutcome outcome = context.label_studio.handle(event);
   // A training started is a job created, as label-studio-ml-backend answers it.
   send_json(response, event.kind == LabelStudioEvent::Kind::kTrain ? 201 : 200,
             encode_ls_event(body.value("action", ""), event, outcome));
@@ -37,7 +36,7 @@ void ls_webhook(Context& context, const httplib::Request& request, httplib::Resp
 
 void ls_train(Context& context, const httplib::Request& request, httplib::Response& response) {
   parse_json_object(request.body.empty() ? "{}" : request.body);
-  send_json(response, 201, encode_ls_training(context.label_studio.service().train()));
+  send_json(response, 201, encode_ls_training(context.label_studio.train()));
 }
 
 }  // namespace grasp::api

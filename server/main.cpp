@@ -22,6 +22,8 @@
 #include "evaluation.h"
 #include "http_server.h"
 #include "json_codec.h"
+#include "label_studio_fetcher.h"
+#include "label_studio_service.h"
 #include "labelled_folder.h"
 #include "learned_head.h"
 #include "log.h"
@@ -48,6 +50,11 @@ std::string read_file(const std::string& path) {
   return out.str();
 }
 
+api::LabelStudioOptions label_studio_options(const Config& config) {
+  return {config.label_studio_url, config.label_studio_token, config.label_studio_object_field,
+          config.label_studio_basic_auth, config.label_studio_image_hosts};
+}
+
 // Everything behind the API, wired to one database file.
 struct Components {
   explicit Components(const Config& config)
@@ -60,7 +67,10 @@ struct Components {
         recognition(affordance_store),
         annotations(recognition, annotation_store),
         training(recognition, annotation_store, head_store),
-        priors(recognition, prior_store, annotation_store) {
+        priors(recognition, prior_store, annotation_store),
+        image_fetcher(label_studio_options(config), config.max_body_mb << 20),
+        label_studio(recognition, affordances, annotations, training, image_fetcher,
+                     config.keep_images) {
     recognition.set_lexicon(std::make_shared<WordNetLexicon>(config.wordnet));
     priors.load();
   }
@@ -94,6 +104,8 @@ struct Components {
   AnnotationService annotations;
   TrainingService training;
   PriorService priors;
+  api::HttpImageFetcher image_fetcher;
+  LabelStudioService label_studio;
 };
 
 // One recognition per worker before the server says it is ready, so that the first clients wait
@@ -155,9 +167,7 @@ int serve(const Config& config) {
   options.threads = config.threads;
   options.queue = config.queue;
   options.keep_images = config.keep_images;
-  options.label_studio = {config.label_studio_url, config.label_studio_token,
-                          config.label_studio_object_field, config.label_studio_basic_auth,
-                          config.label_studio_image_hosts};
+  options.label_studio = label_studio_options(config);
   options.max_connections = config.max_connections;
   options.keep_alive = std::chrono::seconds(config.keep_alive_seconds);
   options.request_timeout = std::chrono::seconds(config.request_timeout_seconds);
@@ -165,7 +175,7 @@ int serve(const Config& config) {
   InferenceQueue workers(config.threads, config.queue);
   components.recognition.set_workers(&workers);
   api::HttpServer server({components.recognition, components.affordances, components.annotations,
-                          components.training, components.priors},
+                          components.training, components.priors, components.label_studio},
                          options);
   const int port = server.bind(config.host, config.port);
   log_event("info", "listening on http://" + config.host + ":" + std::to_string(port),

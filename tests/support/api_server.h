@@ -12,6 +12,8 @@
 #include "affordance_service.h"
 #include "annotation_service.h"
 #include "http_server.h"
+#include "label_studio_fetcher.h"
+#include "label_studio_service.h"
 #include "model_loader.h"
 #include "prior_service.h"
 #include "recognition_service.h"
@@ -51,7 +53,11 @@ class ApiServer {
         annotations_(recognition_, annotation_store_),
         training_(recognition_, annotation_store_, head_store_),
         priors_(recognition_, prior_store_, annotation_store_),
-        server_({recognition_, affordances_, annotations_, training_, priors_}, setup.options) {
+        image_fetcher_(setup.options.label_studio, setup.options.max_body_bytes),
+        label_studio_(recognition_, affordances_, annotations_, training_, image_fetcher_,
+                      setup.options.keep_images),
+        server_({recognition_, affordances_, annotations_, training_, priors_, label_studio_},
+                setup.options) {
     priors_.load();
     if (setup.workers) {
       workers_ = std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue);
@@ -113,6 +119,8 @@ class ApiServer {
   AnnotationService annotations_;
   TrainingService training_;
   PriorService priors_;
+  api::HttpImageFetcher image_fetcher_;
+  LabelStudioService label_studio_;
   api::HttpServer server_;
   int port_ = 0;
   std::thread thread_;
