@@ -1,3 +1,5 @@
+#include <charconv>
+
 #include "annotation_filter.h"
 #include "error.h"
 #include "handlers.h"
@@ -10,8 +12,16 @@ std::string field(const httplib::Request& request, const char* key) {
   return request.has_file(key) ? request.get_file_value(key).content : "";
 }
 
+// The route's pattern admits digits only, but any number of them: an id past std::int64_t names
+// no annotation (ids are SQLite rowids), so it is not_found rather than a parse failure.
 std::int64_t annotation_id(const httplib::Request& request) {
-  return std::stoll(request.matches[1].str());  // the route's pattern admits digits only
+  const std::string text = request.matches[1].str();
+  std::int64_t id = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (error != std::errc() || end != text.data() + text.size()) {
+    throw Error(ErrorCode::kNotFound, "no annotation " + text);
+  }
+  return id;
 }
 
 }  // namespace

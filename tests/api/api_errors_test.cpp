@@ -65,6 +65,15 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_TRUE(is_error(client.Get("/v1/objects/ghost"), 404, "not_found", "ghost"));
 }
 
+TEST_F(ApiErrorsTest, AnAnnotationIdBeyond64BitsIsNotFound) {
+  auto client = server_->client();
+  // The route admits any run of digits; this one overflows std::int64_t.
+  const std::string path = "/v1/annotations/99999999999999999999";
+  EXPECT_TRUE(is_error(client.Get(path), 404, "not_found", "no annotation 99999999999999999999"));
+  EXPECT_TRUE(is_error(client.Delete(path), 404, "not_found", "no annotation"));
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations/9223372036854775808"), 404, "not_found"));
+}
+
 TEST_F(ApiErrorsTest, CorruptTruncatedEmptyAndNonImageUploadsNameTheProblem) {
   auto client = server_->client();
   const std::string png = encode(solid(64, 64, test::kRed), ".png");
