@@ -24,10 +24,36 @@ std::string utc_now() {
   return stamp;
 }
 
+// Control bytes escaped (\r, \n, \t, else \xNN) and backslashes doubled: a client's CR/LF in a
+// path or header cannot end the line and start a forged one.
+std::string text_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (ch == '\\') {
+      out += "\\\\";
+    } else if (ch == '\r') {
+      out += "\\r";
+    } else if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (byte < 0x20 || byte == 0x7F) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", byte);
+      out += escaped;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 std::string text_line(const std::string& time, const std::string& level, const std::string& message,
                       const std::vector<LogField>& fields) {
-  std::string line = time + " " + level + " " + message;
-  for (const LogField& f : fields) line += " " + f.key + "=" + f.value;
+  std::string line = time + " " + text_escape(level) + " " + text_escape(message);
+  for (const LogField& f : fields) line += " " + text_escape(f.key) + "=" + text_escape(f.value);
   return line;
 }
 
