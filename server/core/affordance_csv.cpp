@@ -1,5 +1,6 @@
 #include "affordance_csv.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -95,6 +96,28 @@ double parse_number(const std::string& cell, std::size_t line, std::size_t colum
   return value;
 }
 
+// A spreadsheet runs a cell that starts with one of these as a formula (OWASP, CSV injection).
+bool starts_formula(std::string_view cell) {
+  return !cell.empty() && std::string_view("=+-@\t\r").find(cell.front()) != std::string_view::npos;
+}
+
+// Whether the cell is apostrophes, at least `least` of them, then a formula character.
+bool apostrophes_then_formula(std::string_view cell, std::size_t least) {
+  const std::size_t quotes = std::min(cell.find_first_not_of('\''), cell.size());
+  return quotes >= least && starts_formula(cell.substr(quotes));
+}
+
+// One more leading apostrophe before a formula character, so "=x" exports as "'=x"; a name that
+// already starts with apostrophes before one gets one more too, so that the import's removal of
+// one gives every name back.
+std::string guard_formula(const std::string& cell) {
+  return apostrophes_then_formula(cell, 0) ? "'" + cell : cell;
+}
+
+std::string unguard_formula(const std::string& cell) {
+  return apostrophes_then_formula(cell, 1) ? cell.substr(1) : cell;
+}
+
 std::string quote_if_needed(const std::string& cell) {
   if (cell.find_first_of(",\"\r\n") == std::string::npos) return cell;
   std::string out = "\"";
@@ -124,7 +147,7 @@ std::vector<CsvColumn> parse_affordance_csv(std::string_view text) {
   std::vector<CsvColumn> columns;
   std::set<std::string> seen_objects;
   for (std::size_t c = 1; c < header.size(); ++c) {
-    const std::string name = trim(header[c]);
+    const std::string name = unguard_formula(trim(header[c]));
     if (name_key(name).empty()) fail(1, "column " + std::to_string(c + 1) + " has no object name");
     if (!seen_objects.insert(name_key(name)).second) {
       fail(1, "object '" + name + "' appears twice");
@@ -170,7 +193,7 @@ std::string format_affordance_csv(const std::vector<ObjectAffordance>& objects,
     if (affordance.empty()) continue;  // nothing observed yet: a column of zeros would not import
     for (const auto& [grasp, p] : affordance) used.insert(grasp);
     affordances.push_back(std::move(affordance));
-    out += "," + quote_if_needed(object.name);
+    out += "," + quote_if_needed(guard_formula(object.name));
   }
   out += "\n";
   // Rows in taxonomy order, so exports of the same data are identical.

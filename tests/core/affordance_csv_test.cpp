@@ -135,5 +135,45 @@ TEST(FormatAffordanceCsv, RoundTripsThroughTheParser) {
   EXPECT_NEAR(value(columns[1], "lateral_tripod"), 0.3, 1e-8);
 }
 
+// OWASP's advice against CSV injection: a spreadsheet runs a cell starting with = + - @ (or tab
+// or CR) as a formula, so such a name is exported behind an apostrophe, which the import drops.
+TEST(FormatAffordanceCsv, GuardsCellsASpreadsheetWouldRunAsFormulas) {
+  const std::vector<std::string> names = {"=HYPERLINK(\"http://x.test\",\"y\")",
+                                          "+1 cup",
+                                          "-knife",
+                                          "@SUM(A1:A9)",
+                                          "\tcup",
+                                          "\rbowl",
+                                          "'=quoted already",
+                                          "''@two",
+                                          "it's",
+                                          "a=b",
+                                          "mug"};
+  std::vector<ObjectAffordance> objects;
+  for (const auto& name : names) {
+    ObjectAffordance object;
+    object.name = name;
+    object.counts = {{"tripod", 1}};
+    objects.push_back(object);
+  }
+  const std::string csv = format_affordance_csv(objects, AffordanceKind::kVaried);
+  const std::string header = csv.substr(0, csv.find("\ntripod"));
+  EXPECT_EQ(header,
+            ",\"'=HYPERLINK(\"\"http://x.test\"\",\"\"y\"\")\",'+1 cup,'-knife,'@SUM(A1:A9),'\tcup,"
+            "\"'\rbowl\",''=quoted already,'''@two,it's,a=b,mug");
+  const auto columns = parse_affordance_csv(csv);
+  ASSERT_EQ(columns.size(), names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(columns[i].object, names[i]);
+}
+
+TEST(ParseAffordanceCsv, DropsTheGuardApostropheOnlyBeforeAFormulaCharacter) {
+  const auto columns = parse_affordance_csv(",'=one,'two,''+three,'5\n tripod,1,1,1,1\n");
+  ASSERT_EQ(columns.size(), 4u);
+  EXPECT_EQ(columns[0].object, "=one");
+  EXPECT_EQ(columns[1].object, "'two");
+  EXPECT_EQ(columns[2].object, "'+three");
+  EXPECT_EQ(columns[3].object, "'5");
+}
+
 }  // namespace
 }  // namespace grasp
