@@ -24,7 +24,8 @@ struct InferenceQueue::Batch {
   std::condition_variable done;
 };
 
-InferenceQueue::InferenceQueue(std::size_t workers, std::size_t capacity) : capacity_(capacity) {
+InferenceQueue::InferenceQueue(std::size_t workers, std::size_t capacity, Clock now)
+    : capacity_(capacity), now_(std::move(now)) {
   workers = std::max<std::size_t>(1, workers);
   for (std::size_t i = 0; i < workers; ++i) workers_.emplace_back([this] { work(); });
 }
@@ -88,15 +89,14 @@ void InferenceQueue::work() {
     queue_.pop_front();
     ++running_;
     lock.unlock();
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = now_();
     std::exception_ptr error;
     try {
       job.work();
     } catch (...) {
       error = std::current_exception();
     }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds = std::chrono::duration<double>(now_() - start).count();
     lock.lock();
     --running_;
     ++completed_;

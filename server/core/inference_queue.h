@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -25,7 +26,11 @@ class InferenceQueue {
     std::uint64_t rejected = 0;  // jobs refused because the queue was full
   };
 
-  InferenceQueue(std::size_t workers, std::size_t capacity);
+  // What jobs are timed with, for the retry hint; tests pass a clock they move themselves.
+  using Clock = std::function<std::chrono::steady_clock::time_point()>;
+
+  InferenceQueue(std::size_t workers, std::size_t capacity,
+                 Clock now = std::chrono::steady_clock::now);
   // Finishes the jobs already queued, then joins the workers.
   ~InferenceQueue();
   InferenceQueue(const InferenceQueue&) = delete;
@@ -52,6 +57,7 @@ class InferenceQueue {
   int retry_after_seconds(std::size_t waiting) const;
 
   const std::size_t capacity_;
+  const Clock now_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;
   std::deque<Job> queue_;
