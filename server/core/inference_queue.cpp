@@ -15,7 +15,24 @@ namespace {
 // than waiting for a place it holds itself.
 thread_local bool on_worker = false;
 
+// Jobs whose durations make the recent pace: enough to smooth one odd image, few enough to follow
+// a change of load (or of model) within a few seconds.
+constexpr std::size_t kPaceWindow = 16;
+// A bound on the hint should the estimate run away (an image stuck for minutes); a slow queue's
+// real wait, minutes at most with --queue images of tens of seconds each, stays under it.
+constexpr double kMostRetrySeconds = 3600.0;
+
 }  // namespace
+
+double seconds_to_drain(double pace, std::size_t waiting, const std::vector<double>& running_for,
+                        std::size_t workers) {
+  if (pace <= 0.0) {
+    for (double seconds : running_for) pace = std::max(pace, seconds);
+  }
+  double work = static_cast<double>(waiting) * pace;
+  for (double seconds : running_for) work += std::max(pace - seconds, 0.0);
+  return work / static_cast<double>(std::max<std::size_t>(1, workers));
+}
 
 // The jobs of one run_all() call, ended when `pending` reaches zero.
 struct InferenceQueue::Batch {
@@ -63,7 +80,7 @@ void InferenceQueue::run_all(std::vector<std::function<void()>> jobs) {
                       " images are waiting for the " + std::to_string(workers_.size()) +
                       " inference workers (at most " + std::to_string(capacity_) +
                       " may wait, --queue); retry shortly",
-                  retry_after_seconds(waiting));
+                  retry_after_seconds());
     }
     for (std::size_t i = 0; i < jobs.size(); ++i) {
       queue_.push_back({std::move(jobs[i]), &batch, i});
@@ -88,8 +105,9 @@ void InferenceQueue::work() {
     Job job = std::move(queue_.front());
     queue_.pop_front();
     ++running_;
-    lock.unlock();
     const auto start = now_();
+    const auto since = running_since_.insert(start);
+    lock.unlock();
     std::exception_ptr error;
     try {
       job.work();
@@ -100,16 +118,27 @@ void InferenceQueue::work() {
     lock.lock();
     --running_;
     ++completed_;
-    mean_job_seconds_ = 0.9 * mean_job_seconds_ + 0.1 * seconds;
+    running_since_.erase(since);
+    recent_seconds_.push_back(seconds);
+    if (recent_seconds_.size() > kPaceWindow) recent_seconds_.pop_front();
     job.batch->errors[job.index] = error;
     if (--job.batch->pending == 0) job.batch->done.notify_all();
   }
 }
 
-int InferenceQueue::retry_after_seconds(std::size_t waiting) const {
-  const double seconds =
-      static_cast<double>(waiting) * mean_job_seconds_ / static_cast<double>(workers_.size());
-  return static_cast<int>(std::clamp(std::ceil(seconds), 1.0, 60.0));
+// The pace is the plain mean of the last jobs (no prior, so the first slow jobs count in full),
+// per job on one worker; the queue drains at workers / pace, after the running jobs end.
+int InferenceQueue::retry_after_seconds() const {
+  double pace = 0.0;
+  for (double seconds : recent_seconds_) pace += seconds;
+  if (!recent_seconds_.empty()) pace /= static_cast<double>(recent_seconds_.size());
+  const auto now = now_();
+  std::vector<double> running_for;
+  for (const auto& start : running_since_) {
+    running_for.push_back(std::chrono::duration<double>(now - start).count());
+  }
+  const double seconds = seconds_to_drain(pace, queue_.size(), running_for, workers_.size());
+  return static_cast<int>(std::clamp(std::ceil(seconds), 1.0, kMostRetrySeconds));
 }
 
 InferenceQueue::Stats InferenceQueue::stats() const {

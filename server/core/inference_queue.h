@@ -6,10 +6,17 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <vector>
 
 namespace grasp {
+
+// Seconds until `waiting` jobs and the ones running (each for running_for[i] seconds so far) are
+// done on `workers`, when a job takes `pace` seconds. A running job is taken to need at least as
+// long as it has run, and with no pace known (0) the longest of them stands for it.
+double seconds_to_drain(double pace, std::size_t waiting, const std::vector<double>& running_for,
+                        std::size_t workers);
 
 // A fixed set of inference workers behind a bounded queue. Each worker runs one job at a time,
 // so with one network copy per worker a job never waits for a network, and a client never
@@ -53,8 +60,8 @@ class InferenceQueue {
   };
 
   void work();
-  // Seconds a newcomer would wait behind `waiting` jobs, from the recent job times; at least 1.
-  int retry_after_seconds(std::size_t waiting) const;
+  // Seconds until the jobs waiting and running now are done, at the recent pace; at least 1.
+  int retry_after_seconds() const;
 
   const std::size_t capacity_;
   const Clock now_;
@@ -65,7 +72,8 @@ class InferenceQueue {
   std::size_t running_ = 0;
   std::uint64_t completed_ = 0;
   std::uint64_t rejected_ = 0;
-  double mean_job_seconds_ = 0.1;  // moving average, for the retry hint
+  std::deque<double> recent_seconds_;  // the last jobs' durations, for the retry hint
+  std::multiset<std::chrono::steady_clock::time_point> running_since_;
   std::vector<std::thread> workers_;
 };
 

@@ -11,6 +11,7 @@
 #include "error.h"
 #include "eventually.h"
 #include "expect_error.h"
+#include "fake_clock.h"
 
 namespace grasp {
 namespace {
@@ -41,6 +42,19 @@ class Gate {
 };
 
 using test::eventually;
+
+using test::FakeClock;
+
+// The Retry-After a full queue gives one more image.
+int retry_after_of_one_more(InferenceQueue& queue) {
+  try {
+    queue.run_all({[] {}});
+  } catch (const Error& e) {
+    return e.retry_after_seconds();
+  }
+  ADD_FAILURE() << "the queue was not full";
+  return -1;
+}
 
 TEST(InferenceQueueTest, RunsEveryJobOfABatchAndWaitsForAll) {
   InferenceQueue queue(2, 8);
@@ -153,6 +167,72 @@ TEST(InferenceQueueTest, AJobThatSubmitsAgainRunsItInline) {
   int inner = 0;
   queue.run_all({[&] { queue.run_all({[&] { inner = 7; }}); }});
   EXPECT_EQ(inner, 7);
+}
+
+TEST(SecondsToDrain, CountsTheJobsWaitingAndWhatTheRunningOnesHaveLeft) {
+  // 3 waiting at 2 s, one running with 1.5 s left and one already past the pace.
+  EXPECT_DOUBLE_EQ(seconds_to_drain(2.0, 3, {0.5, 5.0}, 2), (3 * 2.0 + 1.5) / 2);
+  // No job has ended yet: the one running for 4 s stands for the pace.
+  EXPECT_DOUBLE_EQ(seconds_to_drain(0.0, 2, {4.0}, 1), 8.0);
+  EXPECT_DOUBLE_EQ(seconds_to_drain(0.0, 0, {}, 2), 0.0);
+  EXPECT_DOUBLE_EQ(seconds_to_drain(1.0, 4, {}, 0), 4.0);  // no workers counts as one
+}
+
+TEST(InferenceQueueTest, RetryAfterIsTheTimeTheQueueNeedsToDrainAtTheMeasuredPace) {
+  FakeClock clock;
+  InferenceQueue queue(2, 4, clock.clock());
+  // The recent pace: four images of 4 s each, run one at a time so each is timed alone.
+  for (int i = 0; i < 4; ++i) queue.run_all({[&] { clock.advance(4); }});
+  Gate gate;
+  auto running = std::async(std::launch::async, [&] {
+    queue.run_all({[&] { gate.wait(); }, [&] { gate.wait(); }});
+  });
+  ASSERT_TRUE(eventually([&] { return gate.waiting() == 2; }));
+  auto waiting = std::async(std::launch::async,
+                            [&] { queue.run_all(std::vector<std::function<void()>>(4, [] {})); });
+  ASSERT_TRUE(eventually([&] { return queue.stats().waiting == 4; }));
+  // Both workers have 4 s to go on the images they hold, then 4 images of 4 s wait for them:
+  // (2 * 4 + 4 * 4) / 2 workers = 12 s.
+  EXPECT_EQ(retry_after_of_one_more(queue), 12);
+  // 3 s later the images running have 1 s left each: (2 * 1 + 4 * 4) / 2 = 9 s.
+  clock.advance(3);
+  EXPECT_EQ(retry_after_of_one_more(queue), 9);
+  gate.open();
+  running.get();
+  waiting.get();
+}
+
+TEST(InferenceQueueTest, BeforeAnyImageEndedThePaceIsAtLeastHowLongTheRunningOnesHaveRun) {
+  FakeClock clock;
+  InferenceQueue queue(1, 1, clock.clock());
+  Gate gate;
+  auto running = std::async(std::launch::async, [&] { queue.run_all({[&] { gate.wait(); }}); });
+  ASSERT_TRUE(eventually([&] { return gate.waiting() == 1; }));
+  auto waiting = std::async(std::launch::async, [&] { queue.run_all({[] {}}); });
+  ASSERT_TRUE(eventually([&] { return queue.stats().waiting == 1; }));
+  // Nothing has ended, but the image running has taken 10 s so far: the one waiting is taken to
+  // need as long.
+  clock.advance(10);
+  EXPECT_EQ(retry_after_of_one_more(queue), 10);
+  gate.open();
+  running.get();
+  waiting.get();
+}
+
+TEST(InferenceQueueTest, ASlowQueueIsNotCappedAtAMinute) {
+  FakeClock clock;
+  InferenceQueue queue(1, 20, clock.clock());
+  queue.run_all({[&] { clock.advance(30); }});
+  Gate gate;
+  auto running = std::async(std::launch::async, [&] { queue.run_all({[&] { gate.wait(); }}); });
+  ASSERT_TRUE(eventually([&] { return gate.waiting() == 1; }));
+  auto waiting = std::async(std::launch::async,
+                            [&] { queue.run_all(std::vector<std::function<void()>>(20, [] {})); });
+  ASSERT_TRUE(eventually([&] { return queue.stats().waiting == 20; }));
+  EXPECT_EQ(retry_after_of_one_more(queue), 21 * 30);
+  gate.open();
+  running.get();
+  waiting.get();
 }
 
 }  // namespace

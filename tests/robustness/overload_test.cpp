@@ -11,6 +11,7 @@
 #include "api_server.h"
 #include "eventually.h"
 #include "fake_classifier.h"
+#include "fake_clock.h"
 #include "metrics_text.h"
 
 namespace grasp {
@@ -35,6 +36,7 @@ class GatedClassifier : public test::FakeClassifier {
     changed_.wait(lock, [this] { return open_; });
     --held_;
     lock.unlock();
+    if (clock_) clock_->advance(seconds_per_image_);
     return FakeClassifier::classify(encoded, roi);
   }
 
@@ -42,6 +44,15 @@ class GatedClassifier : public test::FakeClassifier {
     std::lock_guard<std::mutex> lock(mutex_);
     open_ = true;
     changed_.notify_all();
+  }
+  void close() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    open_ = false;
+  }
+  // Each image, once let through, takes `seconds` of the clock: a slow model without sleeping.
+  void set_cost(test::FakeClock* clock, int seconds) {
+    clock_ = clock;
+    seconds_per_image_ = seconds;
   }
   // Waits (up to ten seconds) until `n` images are held; false if they never were.
   bool wait_until_holding(int n) const {
@@ -59,6 +70,8 @@ class GatedClassifier : public test::FakeClassifier {
   bool open_ = false;
   mutable int held_ = 0;
   mutable int most_held_ = 0;
+  test::FakeClock* clock_ = nullptr;
+  int seconds_per_image_ = 0;
 };
 
 test::ApiServer::Setup with_workers(std::shared_ptr<GatedClassifier> model, std::size_t threads,
@@ -114,6 +127,32 @@ TEST(OverloadTest, AFullQueueAnswers503WithRetryAfterAndTheQueuedOnesFinish) {
   EXPECT_EQ(sample(after, "grasp_inference_queue_depth"), 0);
   EXPECT_EQ(sample(after, "grasp_inference_completed_total"), 2);
   EXPECT_EQ(model->most_held(), 1);  // one worker: never two networks at once
+}
+
+TEST(OverloadTest, RetryAfterIsTheQueuesExpectedWaitAtTheRecentPace) {
+  test::FakeClock clock;
+  auto model = std::make_shared<GatedClassifier>();
+  model->set_cost(&clock, 5);
+  auto setup = with_workers(model, 1, 1);
+  setup.clock = clock.clock();
+  test::ApiServer server(setup);
+  auto post = [&server] {
+    return server.client().Post("/v1/recognize?object=mug", "image", "image/png");
+  };
+  // The recent pace: 5 s an image.
+  model->open();
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(post()->status, 200);
+  model->close();
+  auto running = std::async(std::launch::async, post);
+  ASSERT_TRUE(model->wait_until_holding(1));
+  auto queued = std::async(std::launch::async, post);
+  ASSERT_TRUE(eventually([&] { return server.recognition().worker_stats().waiting == 1; }));
+  // The image running has 5 s to go and the one waiting takes 5 s more, on one worker.
+  auto refused = post();
+  ASSERT_TRUE(is_error(refused, 503, "unavailable", "busy"));
+  EXPECT_EQ(refused->get_header_value("Retry-After"), "10");
+  model->open();
+  for (auto* pending : {&running, &queued}) EXPECT_EQ(pending->get()->status, 200);
 }
 
 TEST(OverloadTest, TheImagesOfABatchRunSideBySide) {

@@ -36,6 +36,8 @@ class ApiServer {
     // Networks run on options.threads workers behind a queue of options.queue, as main.cpp
     // sets up; on the HTTP threads without.
     bool workers = false;
+    // What the workers time images with (steady_clock when empty).
+    InferenceQueue::Clock clock;
     api::ServerOptions options;
   };
 
@@ -54,7 +56,10 @@ class ApiServer {
         server_({recognition_, affordances_, annotations_, training_, priors_}, setup.options) {
     priors_.load();
     if (setup.workers) {
-      workers_ = std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue);
+      workers_ = setup.clock
+                     ? std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue,
+                                                        setup.clock)
+                     : std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue);
       recognition_.set_workers(workers_.get());
     }
     if (!setup.model && setup.load_colour_model && has_model(colour_model_dir())) {
