@@ -64,6 +64,38 @@ void Database::set_user_version(int version) {
   execute("PRAGMA user_version = " + std::to_string(version));
 }
 
+std::optional<Database::Damage> Database::quick_check() {
+  sqlite3_stmt* raw = nullptr;
+  int rc = sqlite3_prepare_v2(db_.get(), "PRAGMA quick_check(5)", -1, &raw, nullptr);
+  const Prepared statement(raw);
+  Damage damage;
+  std::string& problems = damage.problems;
+  while (rc == SQLITE_OK || rc == SQLITE_ROW) {
+    rc = sqlite3_step(statement.get());
+    if (rc != SQLITE_ROW) break;
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(statement.get(), 0));
+    std::string found = text ? text : "";
+    if (found == "ok") continue;
+    // The heading SQLite puts on the first finding of each database: the file is named anyway.
+    if (found.rfind("*** in database", 0) == 0) found.erase(0, found.find('\n') + 1);
+    if (!found.empty()) problems += (problems.empty() ? "" : "\n") + found;
+  }
+  switch (rc & 0xff) {
+    case SQLITE_DONE:
+      break;
+    case SQLITE_NOTADB:
+      damage.not_a_database = true;
+      [[fallthrough]];
+    case SQLITE_CORRUPT:
+      problems += (problems.empty() ? "" : "\n") + std::string(sqlite3_errmsg(db_.get()));
+      break;
+    default:
+      fail(db_.get(), rc, "quick_check");
+  }
+  if (problems.empty() && !damage.not_a_database) return std::nullopt;
+  return damage;
+}
+
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_.get()); }
 
 std::int64_t Database::total_changes() const { return sqlite3_total_changes64(db_.get()); }

@@ -38,6 +38,16 @@ class Database {
   std::int64_t data_version();
   sqlite3* handle() const { return db_.get(); }
 
+  // What PRAGMA quick_check found wrong with the file.
+  struct Damage {
+    bool not_a_database = false;  // SQLITE_NOTADB: no SQLite header, or an encrypted file
+    std::string problems;         // SQLite's first few findings, one a line
+  };
+  // PRAGMA quick_check: nullopt when the file is sound. Corruption that stops the check itself
+  // (SQLITE_CORRUPT, SQLITE_NOTADB) is damage too, not an exception. It reads every page, so it
+  // costs about one read of the file.
+  std::optional<Damage> quick_check();
+
  private:
   friend class Statement;
   using Prepared = std::unique_ptr<sqlite3_stmt, StatementFinalizer>;

@@ -37,9 +37,33 @@ void migrate(sqlite::Database& db, bool seed_new) {
   transaction.commit();
 }
 
+// Refuses a damaged file before anything else reads it: opened, it passed /health while every
+// route that touched a corrupt page answered 500.
+void refuse_damaged(sqlite::Database& db, const std::string& path) {
+  const auto damage = db.quick_check();
+  if (!damage) return;
+  std::string problems = damage->problems;
+  for (auto at = problems.find('\n'); at != std::string::npos; at = problems.find('\n', at)) {
+    problems.replace(at, 1, "; ");
+  }
+  const std::string recover = "sqlite3 " + path + " \".recover\" | sqlite3 " + path + ".recovered";
+  if (damage->not_a_database) {
+    throw Error(ErrorCode::kUnavailable,
+                path + " is not a SQLite database (" + problems +
+                    "): point --db at the server's database file, or at a new path to start "
+                    "a fresh one");
+  }
+  throw Error(ErrorCode::kUnavailable,
+              path + " is corrupt (PRAGMA quick_check: " + problems +
+                  "); the server will not start on it. Stop every process using it, then "
+                  "restore a backup, or recover what SQLite can still read with: " +
+                  recover + " and start with --db " + path + ".recovered");
+}
+
 }  // namespace
 
 SqliteConnection::SqliteConnection(const std::string& path, Options options) : db_(path) {
+  if (path != ":memory:") refuse_damaged(db_, path);
   db_.execute("PRAGMA foreign_keys = ON");
   if (path != ":memory:") {
     db_.execute("PRAGMA journal_mode = WAL");

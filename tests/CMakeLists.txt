@@ -67,6 +67,7 @@ grasp_test(storage_tests
     storage/affordance_service_test.cpp
     storage/reference_csv_test.cpp
     storage/sqlite_affordance_repository_test.cpp
+    storage/sqlite_connection_test.cpp
     storage/sqlite_statement_test.cpp
   LIBS grasp_storage SQLite::SQLite3)
 
@@ -106,6 +107,10 @@ add_test(NAME e2e.json_logs
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/json_logs_test.sh $<TARGET_FILE:grasp-server>
           ${GRASP_TEST_MODELS}/colour)
 set_tests_properties(e2e.json_logs PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+add_test(NAME e2e.corrupt_db
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corrupt_db_test.sh $<TARGET_FILE:grasp-server>
+          ${GRASP_TEST_MODELS}/colour)
+set_tests_properties(e2e.corrupt_db PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hands/CMakeLists.txt)
   add_subdirectory(hands)
