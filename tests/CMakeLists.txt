@@ -75,6 +75,7 @@ grasp_test(vision_tests
   SOURCES
     vision/dnn_image_classifier_test.cpp
     vision/image_decoder_test.cpp
+    vision/opencv_errors_test.cpp
     vision/model_metadata_test.cpp
     vision/preprocessing_test.cpp
   LIBS grasp_vision grasp_models ZLIB::ZLIB)

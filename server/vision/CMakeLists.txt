@@ -4,6 +4,7 @@ add_library(grasp_vision STATIC
   image_decoder.cpp
   model_metadata.cpp
   net_pool.cpp
+  opencv_errors.cpp
   preprocessing.cpp
   warm_up_image.cpp
 )

@@ -5,6 +5,7 @@
 
 #include "error.h"
 #include "image_decoder.h"
+#include "opencv_errors.h"
 #include "stopwatch.h"
 
 namespace grasp {
@@ -108,12 +109,17 @@ DnnImageClassifier::Forward DnnImageClassifier::forward(const cv::Mat& blob) con
     }
     return out;
   } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::kInternal, std::string("the network failed: ") + e.what());
+    throw opencv_failure("the network", e);
   }
 }
 
 ClassifierOutput DnnImageClassifier::classify(std::string_view encoded,
                                               const std::optional<Roi>& roi) const {
+  return translate_opencv_errors("recognizing the image", [&] { return run(encoded, roi); });
+}
+
+ClassifierOutput DnnImageClassifier::run(std::string_view encoded,
+                                         const std::optional<Roi>& roi) const {
   ClassifierOutput out;
   Stopwatch watch;
   cv::Mat image = decode_image(encoded, max_pixels_);

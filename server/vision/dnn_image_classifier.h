@@ -24,6 +24,8 @@ class DnnImageClassifier : public GraspClassifier {
     std::vector<float> features;
   };
   Forward forward(const cv::Mat& blob) const;
+  // classify() before its cv::Exceptions are translated.
+  ClassifierOutput run(std::string_view encoded, const std::optional<Roi>& roi) const;
 
   ModelMetadata metadata_;
   ModelInfo info_;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "error.h"
+#include "opencv_errors.h"
 
 namespace grasp {
 namespace {
@@ -152,6 +153,12 @@ cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels) {
                                           " pixels, over the limit of " +
                                           std::to_string(max_pixels) + " (--max-image-pixels)");
   }
+  if (header.width > kMaxImageSide || header.height > kMaxImageSide) {
+    throw Error(ErrorCode::kTooLarge, "the image declares " + std::to_string(header.width) + "x" +
+                                          std::to_string(header.height) +
+                                          " pixels; this server reads at most " +
+                                          std::to_string(kMaxImageSide) + " pixels on a side");
+  }
   if (header.format == ImageFormat::kJpeg && !jpeg_is_complete(bytes)) truncated("JPEG");
   cv::Mat image;
   try {
@@ -159,8 +166,8 @@ cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels) {
                          const_cast<char*>(bytes.data()));
     image = cv::imdecode(buffer, cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::kInvalidInput,
-                std::string("the image could not be decoded: ") + e.what());
+    throw opencv_failure(std::string("decoding the ") + to_string(header.format) + " image", e,
+                         ErrorCode::kInvalidInput);
   }
   if (image.empty()) {
     throw Error(ErrorCode::kInvalidInput,

@@ -21,8 +21,13 @@ const char* to_string(ImageFormat format);
 // truncated headers.
 ImageHeader read_image_header(std::string_view bytes);
 
+// OpenCV's warps address pixels with 16-bit coordinates (remap() asserts on a side of SHRT_MAX),
+// so no side may reach it, whatever the pixel limit.
+constexpr long long kMaxImageSide = 32766;
+
 // Decodes to 8-bit BGR, applying EXIF orientation. Refuses images declaring more than
-// max_pixels before allocating them (too_large), and corrupt or truncated files (invalid_input).
+// max_pixels, or a side over kMaxImageSide, before allocating them (too_large), and corrupt or
+// truncated files (invalid_input).
 cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels);
 
 }  // namespace grasp

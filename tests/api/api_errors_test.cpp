@@ -157,6 +157,15 @@ TEST_F(ApiErrorsTest, ADecompressionBombIs413BeforeAllocation) {
   EXPECT_EQ(server_->client().Get("/health")->status, 200);
 }
 
+TEST_F(ApiErrorsTest, ASideOf32767PixelsIs413WithAClearMessage) {
+  // Under --max-image-pixels (65534 pixels), but OpenCV's warps refuse such a side.
+  const std::string wide = encode(solid(32767, 2, test::kRed), ".png");
+  const auto answer = server_->client().Post("/v1/recognize", form(wide));
+  EXPECT_TRUE(is_error(answer, 413, "too_large", "at most 32766 pixels on a side"));
+  ASSERT_TRUE(answer);
+  EXPECT_EQ(answer->body.find("OpenCV"), std::string::npos) << answer->body;
+}
+
 TEST_F(ApiErrorsTest, AnOverSizeBodyIs413NamingTheFlag) {
   const std::string big(2u << 20, 'x');
   auto client = server_->client();

@@ -27,6 +27,7 @@
 #include "hand_model_config.h"
 #include "model_loader.h"
 #include "shared_photos_test.h"
+#include "test_images.h"
 
 namespace grasp {
 namespace {
@@ -272,6 +273,23 @@ int runs_of(const ClassifierOutput& out, const std::string& network) {
     if (name == network) return count;
   }
   return -1;
+}
+
+// OpenCV's warps address pixels with 16-bit coordinates, so remap() asserted on this image and
+// the client got 500 with OpenCV's assertion text.
+TEST_F(HandModelTest, AnImage32767PixelsWideIsTooLargeNotAnOpenCvAssertion) {
+  const std::string wide = test::encode(test::solid(32767, 2, test::kRed), ".png");
+  try {
+    classifier_->classify(wide, std::nullopt);
+    ADD_FAILURE() << "a 32767-pixel side was classified";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kTooLarge) << e.what();
+    EXPECT_NE(std::string(e.what()).find("32767"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("OpenCV("), std::string::npos) << e.what();
+  }
+  // One pixel less is read and searched like any image.
+  const std::string narrower = test::encode(test::solid(32766, 2, test::kRed), ".png");
+  EXPECT_FALSE(classifier_->classify(narrower, std::nullopt).hand.has_value());
 }
 
 TEST_F(HandModelTest, ReportsItsStages) {

@@ -214,6 +214,18 @@ TEST(DecodeImage, TheLimitCountsPixelsOfEveryFormat) {
   }
 }
 
+TEST(DecodeImage, ASideOf32767PixelsOrMoreIsTooLargeFromTheHeader) {
+  // Under the pixel limit, but OpenCV's warps (16-bit coordinates) assert on such sides.
+  EXPECT_GRASP_ERROR(decode_image(test::png_declaring(32767, 4), kLimit), ErrorCode::kTooLarge,
+                     "32767x4");
+  EXPECT_GRASP_ERROR(decode_image(test::png_declaring(4, 40000), kLimit), ErrorCode::kTooLarge,
+                     "at most 32766 pixels on a side");
+  // The declared size is refused, not the missing data: one pixel less gets to the decoder.
+  EXPECT_GRASP_ERROR(decode_image(test::png_declaring(32766, 4), kLimit), ErrorCode::kInvalidInput,
+                     "corrupt or truncated");
+  EXPECT_EQ(decode_image(encode(solid(32766, 2, test::kRed), ".png"), kLimit).cols, 32766);
+}
+
 TEST(DecodeImage, AJpegDeclaringAHugeFrameIsTooLarge) {
   std::string jpeg = encode(solid(40, 30, test::kRed), ".jpg");
   const std::size_t sof = jpeg.find("\xFF\xC0");

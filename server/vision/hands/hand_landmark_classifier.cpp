@@ -6,6 +6,7 @@
 
 #include "error.h"
 #include "image_decoder.h"
+#include "opencv_errors.h"
 #include "preprocessing.h"
 #include "stopwatch.h"
 
@@ -121,6 +122,11 @@ TrackResult HandLandmarkClassifier::track(const cv::Mat& bgr, const std::optiona
 
 ClassifierOutput HandLandmarkClassifier::classify(std::string_view encoded,
                                                   const std::optional<Roi>& roi) const {
+  return translate_opencv_errors("recognizing the image", [&] { return run(encoded, roi); });
+}
+
+ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
+                                             const std::optional<Roi>& roi) const {
   ClassifierOutput out;
   Stopwatch watch;
   const cv::Mat image = decode_image(encoded, max_pixels_);

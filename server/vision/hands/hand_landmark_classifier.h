@@ -29,6 +29,9 @@ class HandLandmarkClassifier : public GraspClassifier {
   TrackResult track(const cv::Mat& bgr, const std::optional<Roi>& roi) const;
 
  private:
+  // classify() before its cv::Exceptions are translated.
+  ClassifierOutput run(std::string_view encoded, const std::optional<Roi>& roi) const;
+
   HandModelConfig config_;
   GraspHead head_;
   PalmDetector palms_;

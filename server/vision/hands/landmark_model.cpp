@@ -4,6 +4,7 @@
 #include <opencv2/dnn.hpp>
 
 #include "error.h"
+#include "opencv_errors.h"
 #include "palm_detector.h"
 
 namespace grasp {
@@ -54,7 +55,7 @@ CropLandmarks LandmarkModel::forward(const cv::Mat& blob) const {
       lease.net().setInput(blob);
       lease.net().forward(outs, output_names());
     } catch (const cv::Exception& e) {
-      throw Error(ErrorCode::kInternal, std::string("the landmark model failed: ") + e.what());
+      throw opencv_failure("the landmark model", e);
     }
   }
   if (outs.size() != 4 || outs[0].total() != 3 * kLandmarks || outs[1].total() != 1 ||

@@ -4,6 +4,7 @@
 #include <opencv2/dnn.hpp>
 
 #include "error.h"
+#include "opencv_errors.h"
 #include "preprocessing.h"
 
 namespace grasp {
@@ -74,7 +75,7 @@ std::vector<PalmDetection> PalmDetector::detect(const Input& input, double min_s
       // OpenCV orders unnamed outputs differently from the ONNX file, so name them.
       lease.net().forward(outs, std::vector<std::string>{"regressors", "classificators"});
     } catch (const cv::Exception& e) {
-      throw Error(ErrorCode::kInternal, std::string("the palm detector failed: ") + e.what());
+      throw opencv_failure("the palm detector", e);
     }
   }
   std::vector<PalmDetection> palms = non_max_suppression(
