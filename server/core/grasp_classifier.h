@@ -47,6 +47,12 @@ struct ClassifierOutput {
   std::vector<float> features;  // what a learned head could train on; may be empty
 };
 
+// The size an encoded image declares in its header.
+struct ImageSize {
+  long long width = 0;
+  long long height = 0;
+};
+
 // What a loaded model is, for GET /v1/models and for the fusion.
 struct ModelInfo {
   std::string name;
@@ -68,6 +74,13 @@ class GraspClassifier {
   // or too_large for images it cannot or will not decode.
   virtual ClassifierOutput classify(std::string_view encoded,
                                     const std::optional<Roi>& roi) const = 0;
+
+  // The size `encoded` declares, read from its header without decoding it; throws as classify()
+  // would for a file it cannot read. nullopt when the classifier cannot tell.
+  virtual std::optional<ImageSize> declared_size(std::string_view) const { return std::nullopt; }
+  // The most pixels it decodes for one request, over all its images (--max-image-pixels); 0 for
+  // no limit.
+  virtual std::size_t max_pixels() const { return 0; }
 
   // What identifies the exact model (16 hex digits of the SHA-256 of its directory's files), set
   // by the loader: it changes whenever the network, its metadata or its head change.

@@ -31,6 +31,10 @@ class LearnedHeadClassifier : public GraspClassifier {
 
   const ModelInfo& info() const override { return info_; }
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
+  std::optional<ImageSize> declared_size(std::string_view encoded) const override {
+    return base_->declared_size(encoded);
+  }
+  std::size_t max_pixels() const override { return base_->max_pixels(); }
 
   const std::shared_ptr<const GraspClassifier>& base() const { return base_; }
   const LearnedHead& head() const { return head_; }

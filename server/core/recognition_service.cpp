@@ -9,6 +9,36 @@
 namespace grasp {
 namespace {
 
+// --max-image-pixels bounds a request, not each image: 16 images of 6300x6300 were each under
+// 40 MP and kept both workers busy 76 s. Read from the headers, before any image is decoded or
+// queued.
+void check_pixels(const GraspClassifier& model, const std::vector<RecognitionRequest>& requests) {
+  const std::size_t limit = model.max_pixels();
+  if (limit == 0) return;
+  unsigned long long total = 0;
+  std::optional<ImageSize> first;
+  for (const RecognitionRequest& request : requests) {
+    const std::optional<ImageSize> size = model.declared_size(request.image);
+    if (!size || size->width <= 0 || size->height <= 0) continue;  // the decoder says why
+    if (!first) first = size;
+    total += static_cast<unsigned long long>(size->width) *
+             static_cast<unsigned long long>(size->height);
+  }
+  if (total <= limit) return;
+  const std::string flag = " (--max-image-pixels)";
+  if (requests.size() == 1) {
+    throw Error(ErrorCode::kTooLarge, "the image declares " + std::to_string(first->width) + "x" +
+                                          std::to_string(first->height) +
+                                          " pixels, over the limit of " + std::to_string(limit) +
+                                          flag);
+  }
+  throw Error(ErrorCode::kTooLarge, "the " + std::to_string(requests.size()) + " images declare " +
+                                        std::to_string(total) +
+                                        " pixels in all, over the limit of " +
+                                        std::to_string(limit) + " pixels per request" + flag +
+                                        ": send fewer or smaller images");
+}
+
 std::vector<KnownObject> known_objects(const AffordanceRepository& affordances) {
   std::vector<KnownObject> known;
   for (auto& object : affordances.list()) known.push_back({object.name, object.aliases});
@@ -120,6 +150,7 @@ std::vector<Recognition> RecognitionService::recognize_all(
   }
   std::shared_ptr<const GraspClassifier> current = model();
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");
+  check_pixels(*current, requests);
   const Stopwatch total;
   std::vector<ClassifierOutput> outputs(requests.size());
   std::vector<double> queued_ms(requests.size(), 0.0);

@@ -118,6 +118,11 @@ ClassifierOutput DnnImageClassifier::classify(std::string_view encoded,
   return translate_opencv_errors("recognizing the image", [&] { return run(encoded, roi); });
 }
 
+std::optional<ImageSize> DnnImageClassifier::declared_size(std::string_view encoded) const {
+  const ImageHeader header = read_image_header(encoded);
+  return ImageSize{header.width, header.height};
+}
+
 ClassifierOutput DnnImageClassifier::run(std::string_view encoded,
                                          const std::optional<Roi>& roi) const {
   ClassifierOutput out;

@@ -17,6 +17,8 @@ class DnnImageClassifier : public GraspClassifier {
 
   const ModelInfo& info() const override { return info_; }
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
+  std::optional<ImageSize> declared_size(std::string_view encoded) const override;
+  std::size_t max_pixels() const override { return max_pixels_; }
 
  private:
   struct Forward {

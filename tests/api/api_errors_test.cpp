@@ -157,6 +157,37 @@ TEST_F(ApiErrorsTest, ADecompressionBombIs413BeforeAllocation) {
   EXPECT_EQ(server_->client().Get("/health")->status, 200);
 }
 
+// 16 images of 6300x6300 are each under --max-image-pixels (40 MP) but 635 MP together: they
+// kept both workers busy 76 s. The limit bounds the request, read from the headers alone.
+TEST_F(ApiErrorsTest, ABatchOverThePixelLimitInAllIs413BeforeAnyDecoding) {
+  httplib::MultipartFormDataItems batch;
+  for (int i = 0; i < 16; ++i) {
+    batch.push_back({"image", test::png_declaring(6300, 6300), "big.png", "image/png"});
+  }
+  batch.push_back({"object", "mug", "", ""});
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(is_error(server_->client().Post("/v1/recognize", batch), 413, "too_large",
+                       "16 images declare 635040000 pixels in all, over the limit of 40000000 "
+                       "pixels per request (--max-image-pixels)"));
+  // The JSON form of a batch counts the same.
+  std::string images;
+  for (int i = 0; i < 2; ++i) {
+    images +=
+        std::string(i ? "," : "") + "\"" + test::base64(test::png_declaring(5000, 5000)) + "\"";
+  }
+  EXPECT_TRUE(is_error(post_json("/v1/recognize", R"({"images": [)" + images + "]}"), 413,
+                       "too_large", "2 images declare 50000000 pixels in all"));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+  // At the limit in all is allowed: 4 images of 10 MP reach the decoder (and fail on their
+  // missing data, so it is the declared size alone that was refused above).
+  httplib::MultipartFormDataItems at_limit;
+  for (int i = 0; i < 4; ++i) {
+    at_limit.push_back({"image", test::png_declaring(5000, 2000), "big.png", "image/png"});
+  }
+  EXPECT_TRUE(is_error(server_->client().Post("/v1/recognize", at_limit), 400, "invalid_input",
+                       "corrupt or truncated"));
+}
+
 TEST_F(ApiErrorsTest, ASideOf32767PixelsIs413WithAClearMessage) {
   // Under --max-image-pixels (65534 pixels), but OpenCV's warps refuse such a side.
   const std::string wide = encode(solid(32767, 2, test::kRed), ".png");

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "error.h"
+#include "expect_error.h"
 #include "fake_classifier.h"
 #include "memory_repository.h"
 
@@ -189,6 +190,27 @@ TEST_F(RecognitionServiceTest, PassesTheRoiAndPropagatesClassifierErrors) {
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
   }
+}
+
+TEST_F(RecognitionServiceTest, ThePixelLimitBoundsAWholeRequestReadFromTheHeaders) {
+  auto model = std::make_shared<FakeClassifier>(kLabels, kClassifier);
+  model->set_max_pixels(40'000'000);
+  service_.set_model(model);
+  const auto requests = [](std::size_t n, const char* size) {
+    std::vector<RecognitionRequest> out(n);
+    for (auto& request : out) request.image = size;
+    return out;
+  };
+  EXPECT_GRASP_ERROR(service_.recognize_all(requests(16, "6300x6300")), ErrorCode::kTooLarge,
+                     "the 16 images declare 635040000 pixels in all, over the limit of 40000000");
+  EXPECT_EQ(model->calls(), 0);  // nothing was decoded
+  EXPECT_GRASP_ERROR(service_.recognize_all(requests(1, "6400x6400")), ErrorCode::kTooLarge,
+                     "the image declares 6400x6400 pixels, over the limit of 40000000");
+  EXPECT_EQ(model->calls(), 0);
+  // At the limit in all, and images that declare nothing, are recognized.
+  EXPECT_EQ(service_.recognize_all(requests(4, "5000x2000")).size(), 4u);
+  EXPECT_EQ(service_.recognize_all(requests(3, "no header")).size(), 3u);
+  EXPECT_EQ(model->calls(), 7);
 }
 
 TEST_F(RecognitionServiceTest, ReportsStageTimings) {

@@ -292,6 +292,14 @@ TEST_F(HandModelTest, AnImage32767PixelsWideIsTooLargeNotAnOpenCvAssertion) {
   EXPECT_FALSE(classifier_->classify(narrower, std::nullopt).hand.has_value());
 }
 
+TEST_F(HandModelTest, DeclaresAnImagesSizeFromItsHeaderForTheRequestsPixelLimit) {
+  const auto size = classifier_->declared_size(test::png_declaring(6300, 4000));
+  ASSERT_TRUE(size.has_value());
+  EXPECT_EQ(size->width, 6300);
+  EXPECT_EQ(size->height, 4000);
+  EXPECT_EQ(classifier_->max_pixels(), ModelLoadOptions{}.max_pixels);
+}
+
 TEST_F(HandModelTest, ReportsItsStages) {
   const std::string bytes = photo("apple_grasp.jpg");
   const auto started = std::chrono::steady_clock::now();

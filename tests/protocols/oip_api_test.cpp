@@ -270,6 +270,29 @@ TEST_F(OipApiTest, JsonBatchAnswersEveryOutputOneRowPerImage) {
   }
 }
 
+TEST(OipPixelLimitTest, ABatchOverThePixelLimitInAllIs413InTheProtocolsShape) {
+  auto model = std::make_shared<test::FakeClassifier>(kLabels, Probabilities{0.2, 0.5, 0.3});
+  model->set_max_pixels(40'000'000);
+  test::ApiServer::Setup setup;
+  setup.model = model;
+  test::ApiServer server(setup);
+  // Four images of 20 MP ("5000x4000" in base64), each under the limit.
+  json request = {{"inputs",
+                   {{{"name", "IMAGE"},
+                     {"shape", {4}},
+                     {"datatype", "BYTES"},
+                     {"data", std::vector<std::string>(4, "NTAwMHg0MDAw")}}}}};
+  EXPECT_TRUE(is_oip_error(
+      server.client().Post("/v2/models/fake/infer", request.dump(), "application/json"), 413,
+      "the 4 images declare 80000000 pixels in all, over the limit of 40000000"));
+  EXPECT_EQ(model->calls(), 0);
+  request["inputs"][0]["shape"] = {2};
+  request["inputs"][0]["data"] = std::vector<std::string>(2, "NTAwMHg0MDAw");
+  EXPECT_EQ(
+      server.client().Post("/v2/models/fake/infer", request.dump(), "application/json")->status,
+      200);
+}
+
 TEST_F(OipApiTest, ErrorsUseTheProtocolShapeAndV1KeepsItsOwn) {
   auto client = server_->client();
   const auto infer = [&](const std::string& body, const httplib::Headers& headers = {}) {

@@ -39,12 +39,27 @@ class FakeClassifier : public GraspClassifier {
     return out;
   }
 
+  // An image written "WxH" ("6300x6300") declares that size; others declare none.
+  std::optional<ImageSize> declared_size(std::string_view encoded) const override {
+    const auto x = encoded.find('x');
+    if (x == std::string_view::npos) return std::nullopt;
+    try {
+      return ImageSize{std::stoll(std::string(encoded.substr(0, x))),
+                       std::stoll(std::string(encoded.substr(x + 1)))};
+    } catch (const std::logic_error&) {
+      return std::nullopt;
+    }
+  }
+  std::size_t max_pixels() const override { return max_pixels_; }
+  void set_max_pixels(std::size_t limit) { max_pixels_ = limit; }
+
   int calls() const { return calls_; }
   std::optional<Roi> last_roi() const { return last_roi_; }
 
  private:
   ModelInfo info_;
   Probabilities probabilities_;
+  std::size_t max_pixels_ = 0;
   mutable std::atomic<int> calls_{0};
   mutable std::optional<Roi> last_roi_;
 };

@@ -125,6 +125,11 @@ ClassifierOutput HandLandmarkClassifier::classify(std::string_view encoded,
   return translate_opencv_errors("recognizing the image", [&] { return run(encoded, roi); });
 }
 
+std::optional<ImageSize> HandLandmarkClassifier::declared_size(std::string_view encoded) const {
+  const ImageHeader header = read_image_header(encoded);
+  return ImageSize{header.width, header.height};
+}
+
 ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
                                              const std::optional<Roi>& roi) const {
   ClassifierOutput out;

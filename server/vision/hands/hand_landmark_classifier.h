@@ -24,6 +24,8 @@ class HandLandmarkClassifier : public GraspClassifier {
 
   const ModelInfo& info() const override { return info_; }
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
+  std::optional<ImageSize> declared_size(std::string_view encoded) const override;
+  std::size_t max_pixels() const override { return max_pixels_; }
 
   // The search alone, on a decoded image, for measuring it.
   TrackResult track(const cv::Mat& bgr, const std::optional<Roi>& roi) const;
