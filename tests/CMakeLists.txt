@@ -78,7 +78,7 @@ grasp_test(vision_tests
     vision/opencv_errors_test.cpp
     vision/model_metadata_test.cpp
     vision/preprocessing_test.cpp
-  LIBS grasp_vision grasp_models ZLIB::ZLIB)
+  LIBS grasp_vision grasp_models ZLIB::ZLIB JPEG::JPEG)
 
 grasp_test(api_tests
   SOURCES

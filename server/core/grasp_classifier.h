@@ -42,6 +42,8 @@ struct ClassifierOutput {
   std::optional<HandObservation> hand;
   // Set when the classifier could not look at a hand and answered with its prior instead.
   std::optional<std::string> note;
+  // Set when the image decoded despite damaged data: the answer rests on wrong pixels.
+  std::optional<std::string> image_note;
   StageTimings timings;
   NetworkRuns network_runs;
   std::vector<float> features;  // what a learned head could train on; may be empty

@@ -191,6 +191,7 @@ Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> mode
   result.features = std::move(output.features);
   result.timings = std::move(output.timings);
   result.network_runs = std::move(output.network_runs);
+  if (output.image_note) result.notes.push_back(*output.image_note);
   if (output.note) result.notes.push_back(*output.note);
   result.prior = prior_of(*result.model);
 

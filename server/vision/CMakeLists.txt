@@ -2,6 +2,7 @@
 add_library(grasp_vision STATIC
   dnn_image_classifier.cpp
   image_decoder.cpp
+  jpeg_decoder.cpp
   model_metadata.cpp
   net_pool.cpp
   opencv_errors.cpp
@@ -9,7 +10,8 @@ add_library(grasp_vision STATIC
   warm_up_image.cpp
 )
 target_include_directories(grasp_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_vision PUBLIC grasp_core ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(grasp_vision PUBLIC grasp_core ${OpenCV_LIBS}
+                                   PRIVATE nlohmann_json::nlohmann_json JPEG::JPEG)
 target_include_directories(grasp_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_subdirectory(grasp_head)

@@ -127,7 +127,7 @@ ClassifierOutput DnnImageClassifier::run(std::string_view encoded,
                                          const std::optional<Roi>& roi) const {
   ClassifierOutput out;
   Stopwatch watch;
-  cv::Mat image = decode_image(encoded, max_pixels_);
+  cv::Mat image = decode_image(encoded, max_pixels_, &out.image_note);
   out.timings.emplace_back("decode", watch.lap_ms());
   if (roi) image = image(clamp_roi(*roi, image.size()));
   const cv::Mat blob = to_blob(image, metadata_.input);

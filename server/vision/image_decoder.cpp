@@ -5,6 +5,7 @@
 #include <string>
 
 #include "error.h"
+#include "jpeg_decoder.h"
 #include "opencv_errors.h"
 
 namespace grasp {
@@ -140,7 +141,8 @@ ImageHeader read_image_header(std::string_view b) {
               "not an image this server reads: send JPEG, PNG, BMP or WebP");
 }
 
-cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels) {
+cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels,
+                     std::optional<std::string>* damage) {
   const ImageHeader header = read_image_header(bytes);
   if (header.width <= 0 || header.height <= 0) {
     throw Error(ErrorCode::kInvalidInput, "the image declares a zero size");
@@ -159,7 +161,18 @@ cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels) {
                                           " pixels; this server reads at most " +
                                           std::to_string(kMaxImageSide) + " pixels on a side");
   }
-  if (header.format == ImageFormat::kJpeg && !jpeg_is_complete(bytes)) truncated("JPEG");
+  if (header.format == ImageFormat::kJpeg) {
+    if (!jpeg_is_complete(bytes)) truncated("JPEG");
+    // Ourselves, not with imdecode: it decodes damaged entropy-coded data to grey or smeared
+    // blocks without a word, and libjpeg's warnings are the only sign.
+    JpegImage jpeg = decode_jpeg(bytes);
+    if (jpeg.warnings > 0 && damage) {
+      *damage = "the JPEG decoded with " + std::to_string(jpeg.warnings) + " error" +
+                (jpeg.warnings == 1 ? "" : "s") + " in its data (libjpeg: " + jpeg.first_warning +
+                "): parts of the picture may be wrong, and so may this answer";
+    }
+    return std::move(jpeg.bgr);
+  }
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,

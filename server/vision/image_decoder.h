@@ -2,6 +2,8 @@
 
 #include <cstddef>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace grasp {
@@ -26,8 +28,13 @@ ImageHeader read_image_header(std::string_view bytes);
 constexpr long long kMaxImageSide = 32766;
 
 // Decodes to 8-bit BGR, applying EXIF orientation. Refuses images declaring more than
-// max_pixels, or a side over kMaxImageSide, before allocating them (too_large), and corrupt or
-// truncated files (invalid_input).
-cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels);
+// max_pixels, or a side over kMaxImageSide, before allocating them (too_large), and truncated
+// or structurally broken files (invalid_input). A file that decodes despite damaged data (a
+// JPEG that libjpeg warns about) is returned, and `damage`, when given, says what was wrong.
+cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels,
+                     std::optional<std::string>* damage);
+inline cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels) {
+  return decode_image(bytes, max_pixels, nullptr);
+}
 
 }  // namespace grasp

@@ -188,6 +188,29 @@ TEST_F(ApiErrorsTest, ABatchOverThePixelLimitInAllIs413BeforeAnyDecoding) {
                        "corrupt or truncated"));
 }
 
+// imdecode decoded a JPEG with damaged scan data to smeared blocks and said nothing, so the
+// answer was a confident grasp with no note. libjpeg's warnings now reach the client.
+TEST_F(ApiErrorsTest, ACorruptJpegIsAnsweredWithANoteThatItDecodedWithErrors) {
+  cv::Mat image(96, 128, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  std::string jpeg = encode(image, ".jpg");
+  const std::size_t middle = jpeg.rfind("\xFF\xDA") + (jpeg.size() - jpeg.rfind("\xFF\xDA")) / 2;
+  for (std::size_t i = middle; i < middle + 64; ++i) jpeg[i] = static_cast<char>(0x5A ^ (i & 0x7F));
+  const auto answer = server_->client().Post("/v1/recognize", form(jpeg));
+  ASSERT_TRUE(answer);
+  ASSERT_EQ(answer->status, 200) << answer->body;
+  const json notes = json_of(answer)["notes"];
+  ASSERT_TRUE(notes.is_array()) << answer->body;
+  ASSERT_FALSE(notes.empty()) << answer->body;
+  const std::string first = notes[0].get<std::string>();
+  EXPECT_EQ(first.rfind("the JPEG decoded with ", 0), 0u) << answer->body;
+  EXPECT_NE(first.find("Corrupt JPEG data"), std::string::npos) << answer->body;
+  // The same file undamaged has no such note.
+  const std::string clean = encode(image, ".jpg");
+  EXPECT_EQ(server_->client().Post("/v1/recognize", form(clean))->body.find("decoded with"),
+            std::string::npos);
+}
+
 TEST_F(ApiErrorsTest, ASideOf32767PixelsIs413WithAClearMessage) {
   // Under --max-image-pixels (65534 pixels), but OpenCV's warps refuse such a side.
   const std::string wide = encode(solid(32767, 2, test::kRed), ".png");

@@ -3,7 +3,14 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+// jpeglib.h needs FILE and size_t declared before it.
+#include <cstdio>
+// clang-format off
+#include <jpeglib.h>
+// clang-format on
+
 #include <chrono>
+#include <opencv2/imgproc.hpp>
 
 #include "expect_error.h"
 #include "test_images.h"
@@ -224,6 +231,133 @@ TEST(DecodeImage, ASideOf32767PixelsOrMoreIsTooLargeFromTheHeader) {
   EXPECT_GRASP_ERROR(decode_image(test::png_declaring(32766, 4), kLimit), ErrorCode::kInvalidInput,
                      "corrupt or truncated");
   EXPECT_EQ(decode_image(encode(solid(32766, 2, test::kRed), ".png"), kLimit).cols, 32766);
+}
+
+// A photo-like JPEG: a gradient with noise, so its entropy-coded data is dense.
+std::string textured_jpeg(int width = 160, int height = 120,
+                          const std::vector<int>& params = {cv::IMWRITE_JPEG_QUALITY, 90}) {
+  cv::Mat image(height, width, CV_8UC3);
+  cv::RNG rng(7);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      image.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(x + rng.uniform(0, 40)),
+                    static_cast<uchar>(y + rng.uniform(0, 40)), static_cast<uchar>(x ^ y));
+    }
+  }
+  return encode(image, ".jpg", params);
+}
+
+// Bytes in the middle of the scan overwritten, as a flaky upload or a disk error leaves them;
+// no 0xFF is written, so no marker is made up.
+std::string with_corrupt_scan(std::string jpeg) {
+  const std::size_t scan = jpeg.rfind("\xFF\xDA");
+  const std::size_t middle = scan + (jpeg.size() - scan) / 2;
+  for (std::size_t i = middle; i < middle + 64; ++i) jpeg[i] = static_cast<char>(0x5A ^ (i & 0x7F));
+  return jpeg;
+}
+
+TEST(DecodeImage, AJpegWithCorruptScanDataDecodesAndSaysSo) {
+  const std::string clean = textured_jpeg();
+  std::optional<std::string> damage;
+  decode_image(clean, kLimit, &damage);
+  EXPECT_FALSE(damage.has_value()) << *damage;
+
+  const std::string corrupt = with_corrupt_scan(clean);
+  // What imdecode makes of it: a picture, and no sign that anything was wrong.
+  ASSERT_FALSE(
+      cv::imdecode(std::vector<uchar>(corrupt.begin(), corrupt.end()), cv::IMREAD_COLOR).empty());
+  const cv::Mat image = decode_image(corrupt, kLimit, &damage);
+  EXPECT_EQ(image.size(), cv::Size(160, 120));
+  ASSERT_TRUE(damage.has_value());
+  EXPECT_NE(damage->find("the JPEG decoded with "), std::string::npos) << *damage;
+  EXPECT_NE(damage->find("(libjpeg: Corrupt JPEG data"), std::string::npos) << *damage;
+}
+
+TEST(DecodeImage, AStructurallyBrokenJpegIsInvalidInputNamingWhy) {
+  std::string jpeg = textured_jpeg();
+  const std::size_t sof = jpeg.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  jpeg[sof + 9] = '\x07';  // seven components: no decoder takes that
+  EXPECT_GRASP_ERROR(decode_image(jpeg, kLimit), ErrorCode::kInvalidInput, "the JPEG is corrupt");
+}
+
+// An APP1 EXIF segment holding only an Orientation tag, big-endian.
+std::string with_orientation(const std::string& jpeg, int orientation) {
+  std::string tiff = std::string("MM\0\x2a\0\0\0\x08", 8) + std::string("\0\x01", 2) +
+                     std::string("\x01\x12\0\x03\0\0\0\x01", 8) +
+                     std::string{'\0', static_cast<char>(orientation), '\0', '\0'} +
+                     std::string(4, '\0');
+  const std::string payload = std::string("Exif\0\0", 6) + tiff;
+  const std::size_t length = payload.size() + 2;
+  const std::string app1 = std::string("\xFF\xE1", 2) + static_cast<char>(length >> 8) +
+                           static_cast<char>(length & 0xFF) + payload;
+  return jpeg.substr(0, 2) + app1 + jpeg.substr(2);
+}
+
+// libjpeg as OpenCV drives it, writing CMYK (which OpenCV's encoder cannot).
+std::string cmyk_jpeg(int width, int height) {
+  jpeg_compress_struct cinfo{};
+  jpeg_error_mgr errors{};
+  cinfo.err = jpeg_std_error(&errors);
+  jpeg_create_compress(&cinfo);
+  unsigned char* out = nullptr;
+  unsigned long size = 0;
+  jpeg_mem_dest(&cinfo, &out, &size);
+  cinfo.image_width = static_cast<JDIMENSION>(width);
+  cinfo.image_height = static_cast<JDIMENSION>(height);
+  cinfo.input_components = 4;
+  cinfo.in_color_space = JCS_CMYK;
+  jpeg_set_defaults(&cinfo);
+  jpeg_start_compress(&cinfo, TRUE);
+  std::vector<unsigned char> row(4 * static_cast<std::size_t>(width));
+  while (cinfo.next_scanline < cinfo.image_height) {
+    for (int x = 0; x < width; ++x) {
+      row[4 * x] = static_cast<unsigned char>(x * 4);
+      row[4 * x + 1] = static_cast<unsigned char>(cinfo.next_scanline * 4);
+      row[4 * x + 2] = 128;
+      row[4 * x + 3] = static_cast<unsigned char>(255 - x);
+    }
+    JSAMPROW pointer = row.data();
+    jpeg_write_scanlines(&cinfo, &pointer, 1);
+  }
+  jpeg_finish_compress(&cinfo);
+  jpeg_destroy_compress(&cinfo);
+  std::string bytes(reinterpret_cast<char*>(out), size);
+  std::free(out);
+  return bytes;
+}
+
+// Decoding JPEG ourselves changes no pixel: the same as imdecode for baseline, progressive,
+// restart intervals, greyscale, CMYK and every EXIF orientation.
+TEST(DecodeImage, DecodesJpegPixelForPixelAsImdecodeDoes) {
+  cv::Mat grey;
+  cv::cvtColor(test::solid(64, 48, test::kBlue), grey, cv::COLOR_BGR2GRAY);
+  grey.at<uchar>(10, 10) = 255;
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"baseline", textured_jpeg(97, 61)},
+      {"progressive", textured_jpeg(97, 61, {cv::IMWRITE_JPEG_PROGRESSIVE, 1})},
+      {"restart intervals", textured_jpeg(97, 61, {cv::IMWRITE_JPEG_RST_INTERVAL, 2})},
+      {"greyscale", encode(grey, ".jpg")},
+      {"cmyk", cmyk_jpeg(40, 30)},
+  };
+  for (int orientation = 1; orientation <= 8; ++orientation) {
+    files.push_back({"orientation " + std::to_string(orientation),
+                     with_orientation(textured_jpeg(33, 20), orientation)});
+  }
+  for (const auto& [name, bytes] : files) {
+    SCOPED_TRACE(name);
+    const cv::Mat expected =
+        cv::imdecode(std::vector<uchar>(bytes.begin(), bytes.end()), cv::IMREAD_COLOR);
+    ASSERT_FALSE(expected.empty());
+    const cv::Mat ours = decode_image(bytes, kLimit);
+    ASSERT_EQ(ours.type(), CV_8UC3);
+    ASSERT_EQ(ours.size(), expected.size());
+    EXPECT_EQ(cv::norm(ours, expected, cv::NORM_INF), 0.0);
+  }
+  // The tag was read: orientation 6 (turned a quarter) swaps the sides.
+  EXPECT_EQ(decode_image(with_orientation(textured_jpeg(33, 20), 6), kLimit).size(),
+            cv::Size(20, 33));
 }
 
 TEST(DecodeImage, AJpegDeclaringAHugeFrameIsTooLarge) {

@@ -134,7 +134,7 @@ ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
                                              const std::optional<Roi>& roi) const {
   ClassifierOutput out;
   Stopwatch watch;
-  const cv::Mat image = decode_image(encoded, max_pixels_);
+  const cv::Mat image = decode_image(encoded, max_pixels_, &out.image_note);
   out.timings.emplace_back("decode", watch.lap_ms());
   const TrackResult found = track(image, roi);
   watch.lap_ms();
