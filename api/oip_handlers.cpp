@@ -1,3 +1,4 @@
+#include <cerrno>
 #include <cstdlib>
 #include <memory>
 
@@ -35,8 +36,10 @@ std::optional<std::size_t> header_length(const httplib::Request& request) {
   if (!request.has_header("Inference-Header-Content-Length")) return std::nullopt;
   const std::string text = request.get_header_value("Inference-Header-Content-Length");
   char* end = nullptr;
+  errno = 0;
   const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || text[0] == '-' || end != text.c_str() + text.size()) {
+  // ERANGE: strtoull clamps to its largest value, which the message would quote back.
+  if (text.empty() || text[0] == '-' || end != text.c_str() + text.size() || errno == ERANGE) {
     throw Error(ErrorCode::kInvalidInput,
                 "Inference-Header-Content-Length must be a byte count, not '" + text + "'");
   }

@@ -308,6 +308,10 @@ TEST_F(OipApiTest, ErrorsUseTheProtocolShapeAndV1KeepsItsOwn) {
   EXPECT_TRUE(
       is_oip_error(infer(kClassificationRequest, {{"Inference-Header-Content-Length", "99999"}}),
                    400, "Inference-Header-Content-Length"));
+  // Past 64 bits: not quoted back as 18446744073709551615, the value strtoull clamps it to.
+  EXPECT_TRUE(is_oip_error(
+      infer(kClassificationRequest, {{"Inference-Header-Content-Length", "99999999999999999999"}}),
+      400, "Inference-Header-Content-Length must be a byte count, not '99999999999999999999'"));
   EXPECT_TRUE(is_oip_error(
       client.Post("/v2/models/other/infer", kClassificationRequest, "application/json"), 404,
       "no model 'other'"));
