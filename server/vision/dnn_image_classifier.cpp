@@ -5,6 +5,7 @@
 
 #include "error.h"
 #include "image_decoder.h"
+#include "opencv_errors.h"
 #include "stopwatch.h"
 
 namespace grasp {
@@ -108,15 +109,25 @@ DnnImageClassifier::Forward DnnImageClassifier::forward(const cv::Mat& blob) con
     }
     return out;
   } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::kInternal, std::string("the network failed: ") + e.what());
+    throw opencv_failure("the network", e);
   }
 }
 
 ClassifierOutput DnnImageClassifier::classify(std::string_view encoded,
                                               const std::optional<Roi>& roi) const {
+  return translate_opencv_errors("recognizing the image", [&] { return run(encoded, roi); });
+}
+
+std::optional<ImageSize> DnnImageClassifier::declared_size(std::string_view encoded) const {
+  const ImageHeader header = read_image_header(encoded);
+  return ImageSize{header.width, header.height};
+}
+
+ClassifierOutput DnnImageClassifier::run(std::string_view encoded,
+                                         const std::optional<Roi>& roi) const {
   ClassifierOutput out;
   Stopwatch watch;
-  cv::Mat image = decode_image(encoded, max_pixels_);
+  cv::Mat image = decode_image(encoded, max_pixels_, &out.image_note);
   out.timings.emplace_back("decode", watch.lap_ms());
   if (roi) image = image(clamp_roi(*roi, image.size()));
   const cv::Mat blob = to_blob(image, metadata_.input);

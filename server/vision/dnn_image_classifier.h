@@ -17,6 +17,8 @@ class DnnImageClassifier : public GraspClassifier {
 
   const ModelInfo& info() const override { return info_; }
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
+  std::optional<ImageSize> declared_size(std::string_view encoded) const override;
+  std::size_t max_pixels() const override { return max_pixels_; }
 
  private:
   struct Forward {
@@ -24,6 +26,8 @@ class DnnImageClassifier : public GraspClassifier {
     std::vector<float> features;
   };
   Forward forward(const cv::Mat& blob) const;
+  // classify() before its cv::Exceptions are translated.
+  ClassifierOutput run(std::string_view encoded, const std::optional<Roi>& roi) const;
 
   ModelMetadata metadata_;
   ModelInfo info_;

@@ -65,6 +65,15 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_TRUE(is_error(client.Get("/v1/objects/ghost"), 404, "not_found", "ghost"));
 }
 
+TEST_F(ApiErrorsTest, AnAnnotationIdBeyond64BitsIsNotFound) {
+  auto client = server_->client();
+  // The route admits any run of digits; this one overflows std::int64_t.
+  const std::string path = "/v1/annotations/99999999999999999999";
+  EXPECT_TRUE(is_error(client.Get(path), 404, "not_found", "no annotation 99999999999999999999"));
+  EXPECT_TRUE(is_error(client.Delete(path), 404, "not_found", "no annotation"));
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations/9223372036854775808"), 404, "not_found"));
+}
+
 TEST_F(ApiErrorsTest, CorruptTruncatedEmptyAndNonImageUploadsNameTheProblem) {
   auto client = server_->client();
   const std::string png = encode(solid(64, 64, test::kRed), ".png");
@@ -146,6 +155,69 @@ TEST_F(ApiErrorsTest, ADecompressionBombIs413BeforeAllocation) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
   // The server is still there.
   EXPECT_EQ(server_->client().Get("/health")->status, 200);
+}
+
+// 16 images of 6300x6300 are each under --max-image-pixels (40 MP) but 635 MP together: they
+// kept both workers busy 76 s. The limit bounds the request, read from the headers alone.
+TEST_F(ApiErrorsTest, ABatchOverThePixelLimitInAllIs413BeforeAnyDecoding) {
+  httplib::MultipartFormDataItems batch;
+  for (int i = 0; i < 16; ++i) {
+    batch.push_back({"image", test::png_declaring(6300, 6300), "big.png", "image/png"});
+  }
+  batch.push_back({"object", "mug", "", ""});
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(is_error(server_->client().Post("/v1/recognize", batch), 413, "too_large",
+                       "16 images declare 635040000 pixels in all, over the limit of 40000000 "
+                       "pixels per request (--max-image-pixels)"));
+  // The JSON form of a batch counts the same.
+  std::string images;
+  for (int i = 0; i < 2; ++i) {
+    images +=
+        std::string(i ? "," : "") + "\"" + test::base64(test::png_declaring(5000, 5000)) + "\"";
+  }
+  EXPECT_TRUE(is_error(post_json("/v1/recognize", R"({"images": [)" + images + "]}"), 413,
+                       "too_large", "2 images declare 50000000 pixels in all"));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+  // At the limit in all is allowed: 4 images of 10 MP reach the decoder (and fail on their
+  // missing data, so it is the declared size alone that was refused above).
+  httplib::MultipartFormDataItems at_limit;
+  for (int i = 0; i < 4; ++i) {
+    at_limit.push_back({"image", test::png_declaring(5000, 2000), "big.png", "image/png"});
+  }
+  EXPECT_TRUE(is_error(server_->client().Post("/v1/recognize", at_limit), 400, "invalid_input",
+                       "corrupt or truncated"));
+}
+
+// imdecode decoded a JPEG with damaged scan data to smeared blocks and said nothing, so the
+// answer was a confident grasp with no note. libjpeg's warnings now reach the client.
+TEST_F(ApiErrorsTest, ACorruptJpegIsAnsweredWithANoteThatItDecodedWithErrors) {
+  cv::Mat image(96, 128, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  std::string jpeg = encode(image, ".jpg");
+  const std::size_t middle = jpeg.rfind("\xFF\xDA") + (jpeg.size() - jpeg.rfind("\xFF\xDA")) / 2;
+  for (std::size_t i = middle; i < middle + 64; ++i) jpeg[i] = static_cast<char>(0x5A ^ (i & 0x7F));
+  const auto answer = server_->client().Post("/v1/recognize", form(jpeg));
+  ASSERT_TRUE(answer);
+  ASSERT_EQ(answer->status, 200) << answer->body;
+  const json notes = json_of(answer)["notes"];
+  ASSERT_TRUE(notes.is_array()) << answer->body;
+  ASSERT_FALSE(notes.empty()) << answer->body;
+  const std::string first = notes[0].get<std::string>();
+  EXPECT_EQ(first.rfind("the JPEG decoded with ", 0), 0u) << answer->body;
+  EXPECT_NE(first.find("Corrupt JPEG data"), std::string::npos) << answer->body;
+  // The same file undamaged has no such note.
+  const std::string clean = encode(image, ".jpg");
+  EXPECT_EQ(server_->client().Post("/v1/recognize", form(clean))->body.find("decoded with"),
+            std::string::npos);
+}
+
+TEST_F(ApiErrorsTest, ASideOf32767PixelsIs413WithAClearMessage) {
+  // Under --max-image-pixels (65534 pixels), but OpenCV's warps refuse such a side.
+  const std::string wide = encode(solid(32767, 2, test::kRed), ".png");
+  const auto answer = server_->client().Post("/v1/recognize", form(wide));
+  EXPECT_TRUE(is_error(answer, 413, "too_large", "at most 32766 pixels on a side"));
+  ASSERT_TRUE(answer);
+  EXPECT_EQ(answer->body.find("OpenCV"), std::string::npos) << answer->body;
 }
 
 TEST_F(ApiErrorsTest, AnOverSizeBodyIs413NamingTheFlag) {

@@ -6,6 +6,7 @@
 
 #include "error.h"
 #include "image_decoder.h"
+#include "opencv_errors.h"
 #include "preprocessing.h"
 #include "stopwatch.h"
 
@@ -121,9 +122,19 @@ TrackResult HandLandmarkClassifier::track(const cv::Mat& bgr, const std::optiona
 
 ClassifierOutput HandLandmarkClassifier::classify(std::string_view encoded,
                                                   const std::optional<Roi>& roi) const {
+  return translate_opencv_errors("recognizing the image", [&] { return run(encoded, roi); });
+}
+
+std::optional<ImageSize> HandLandmarkClassifier::declared_size(std::string_view encoded) const {
+  const ImageHeader header = read_image_header(encoded);
+  return ImageSize{header.width, header.height};
+}
+
+ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
+                                             const std::optional<Roi>& roi) const {
   ClassifierOutput out;
   Stopwatch watch;
-  const cv::Mat image = decode_image(encoded, max_pixels_);
+  const cv::Mat image = decode_image(encoded, max_pixels_, &out.image_note);
   out.timings.emplace_back("decode", watch.lap_ms());
   const TrackResult found = track(image, roi);
   watch.lap_ms();
