@@ -59,7 +59,7 @@ const Operation kOperations[] = {
      "200", "Object", "400,401", "replace"},
     {"POST", "/v1/objects/{name}/rebuild", "annotations",
      "Replace an object's counts by its annotations' histogram", Body::kOptionalJson, "Object",
-     "200", "AffordanceObject", "401,404", ""},
+     "200", "AffordanceObject", "401,404,409", ""},
     {"POST", "/v1/annotations", "annotations", "Label an image with the grasp seen",
      Body::kRecognize, "", "201", "Object", "400,401,413,415", "object,grasp,subject,source"},
     {"GET", "/v1/annotations", "annotations", "Annotations, newest first", Body::kNone, "", "200",

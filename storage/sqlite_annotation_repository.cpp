@@ -225,6 +225,11 @@ ObjectAffordance SqliteAnnotationRepository::rebuild_counts(const std::string& o
     while (histogram.step()) {
       (*change.counts)[histogram.column_text(0)] = static_cast<double>(histogram.column_int(1));
     }
+    // Nothing to rebuild from (a filter that matches no label, often a typo): emptying the counts
+    // and dropping the distribution would leave an object with no affordance at all.
+    if (change.counts->empty()) {
+      throw Error(ErrorCode::kConflict, "no annotations match; the object is left as it was");
+    }
     // The rebuilt counts are the affordance now, so an explicit distribution no longer applies.
     change.distribution.emplace();
     change.create_if_missing = false;

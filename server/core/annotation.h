@@ -51,8 +51,9 @@ class AnnotationRepository {
   virtual std::size_t count(const AnnotationFilter& filter) const = 0;
   // Deletes it and takes its count back out; false when there is no such annotation.
   virtual bool remove(std::int64_t id) = 0;
-  // Replaces the object's counts by the histogram of the matching annotations of that object.
-  // not_found when the object does not exist.
+  // Replaces the object's counts by the histogram of the matching annotations of that object and
+  // clears its explicit distribution. not_found when the object does not exist; conflict, with
+  // nothing changed, when no annotation matches.
   virtual ObjectAffordance rebuild_counts(const std::string& object,
                                           const AnnotationFilter& filter) = 0;
 };

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "error.h"
+#include "expect_error.h"
 #include "sqlite_affordance_repository.h"
 #include "sqlite_annotation_repository.h"
 #include "sqlite_connection.h"
@@ -125,6 +126,25 @@ TEST_F(AnnotationStoreTest, RebuildKeepsOnlyTheChosenSubjectsLabels) {
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kNotFound);
   }
+}
+
+TEST_F(AnnotationStoreTest, ARebuildThatMatchesNoAnnotationLeavesTheObjectAsItWas) {
+  annotations_.add(label("widget", "medium_wrap", "alice"));
+  ObjectChange explicit_distribution;
+  explicit_distribution.name = "widget";
+  explicit_distribution.distribution = GraspDistribution{{"power_sphere", 1.0}};
+  objects_.apply(explicit_distribution);
+  const ObjectAffordance before = *objects_.find("widget");
+  const std::int64_t revision = objects_.revision();
+
+  AnnotationFilter nobody;
+  nobody.subjects = {"nobody"};
+  EXPECT_GRASP_ERROR(annotations_.rebuild_counts("widget", nobody), ErrorCode::kConflict,
+                     "no annotations match; the object is left as it was");
+  const ObjectAffordance after = *objects_.find("widget");
+  EXPECT_EQ(after.counts, before.counts);
+  EXPECT_EQ(after.distribution, before.distribution);
+  EXPECT_EQ(objects_.revision(), revision);
 }
 
 TEST_F(AnnotationStoreTest, DeletingTheObjectKeepsItsAnnotations) {

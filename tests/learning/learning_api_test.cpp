@@ -106,6 +106,24 @@ TEST_F(LearningApiTest, RebuildFromOtherSubjectsKeepsTestLabelsOutOfTheAffordanc
   EXPECT_EQ(rebuilt["counts"], (json{{"tripod", 1.0}}));
 }
 
+TEST_F(LearningApiTest, ARebuildThatMatchesNoAnnotationIsRefusedAndChangesNothing) {
+  ApiServer server;
+  auto client = server.client();
+  annotate(client, test::kRed, "widget", "medium_wrap", "alice");
+  // An imported distribution, as a CSV import leaves it: the object's affordance until rebuilt.
+  ASSERT_EQ(client.Put("/v1/affordances.csv", ",widget\ntripod,1\n", "text/csv")->status, 200);
+  const json before = json_of(client.Get("/v1/objects/widget"));
+  const std::string csv = client.Get("/v1/affordances.csv")->body;
+
+  // A typo in the filter matches no label: emptying the counts and dropping the distribution
+  // would leave an all-zero object that the CSV export omits and a replace import then deletes.
+  EXPECT_TRUE(test::is_error(
+      client.Post("/v1/objects/widget/rebuild", R"({"subjects": ["alcie"]})", "application/json"),
+      409, "conflict", "no annotations match"));
+  EXPECT_EQ(json_of(client.Get("/v1/objects/widget")), before);
+  EXPECT_EQ(client.Get("/v1/affordances.csv")->body, csv);
+}
+
 TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndIsSwappedIn) {
   ApiServer server;
   auto client = server.client();
