@@ -48,6 +48,34 @@ std::optional<std::int64_t> owner_of(Database& db, const std::string& key) {
   return statement.column_int(0);
 }
 
+std::optional<std::int64_t> written_object(Database& db, const std::string& name,
+                                           WriteMatch match) {
+  Statement statement(db,
+                      "SELECT id, name, NULL FROM objects WHERE key = ?1 "
+                      "UNION ALL SELECT objects.id, objects.name, aliases.alias FROM aliases "
+                      "JOIN objects ON objects.id = aliases.object_id WHERE aliases.key = ?1 "
+                      "LIMIT 1");
+  statement.bind(1, name_key(name));
+  if (!statement.step()) return std::nullopt;
+  const std::string object = statement.column_text(1);
+  const bool by_alias = !statement.column_is_null(2);
+  std::string why;
+  if (by_alias && match != WriteMatch::kNameOrAlias) {
+    const std::string alias = statement.column_text(2);
+    why = "'" + name + (alias == name ? "' is" : "' matches '" + alias + "',") + " an alias of '" +
+          object + "'";
+  } else if (!by_alias && match == WriteMatch::kExactName && object != name) {
+    why = "'" + name + "' is another spelling of '" + object + "'";
+  } else {
+    return statement.column_int(0);
+  }
+  // A CSV import (kSameSpelling) is fixed in the file; every other write in the URL.
+  throw Error(ErrorCode::kConflict,
+              why + (match == WriteMatch::kSameSpelling
+                         ? "; name the column '" + object + "': nothing was imported"
+                         : "; write to /v1/objects/" + object));
+}
+
 ObjectAffordance load(Database& db, std::int64_t id) {
   ObjectAffordance object;
   Statement row(db, "SELECT name, revision FROM objects WHERE id = ?1");
@@ -102,7 +130,7 @@ void check_precondition(Database& db, const Precondition& precondition,
 }
 
 WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t revision) {
-  std::optional<std::int64_t> id = owner_of(db, name_key(change.name));
+  std::optional<std::int64_t> id = written_object(db, change.name, change.match);
   check_precondition(db, change.precondition, id, change.name);
   WriteResult result;
   if (!id) {

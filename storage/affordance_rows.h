@@ -13,6 +13,10 @@ namespace grasp::affordance_rows {
 
 // The object whose name or alias folds to `key`.
 std::optional<std::int64_t> owner_of(sqlite::Database& db, const std::string& key);
+// The object a write of `name` changes: nullopt when no name or alias folds to its key; conflict,
+// naming the object, when one does but `match` does not allow it (an alias, another spelling).
+std::optional<std::int64_t> written_object(sqlite::Database& db, const std::string& name,
+                                           WriteMatch match);
 ObjectAffordance load(sqlite::Database& db, std::int64_t id);
 std::int64_t current_revision(sqlite::Database& db);
 std::int64_t bump_revision(sqlite::Database& db);

@@ -80,7 +80,7 @@ void SqliteAffordanceRepository::remove(std::string_view name, const Preconditio
   connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
     const std::string text(name);
-    auto id = rows::owner_of(db, name_key(name));
+    auto id = rows::written_object(db, text, WriteMatch::kExactName);
     rows::check_precondition(db, precondition, id, text);
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + text + "'");
     rows::bump_revision(db);

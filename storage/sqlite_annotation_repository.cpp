@@ -113,6 +113,7 @@ Annotation SqliteAnnotationRepository::add(const Annotation& annotation) {
     const std::int64_t revision = rows::bump_revision(db);
     ObjectChange change;
     change.name = annotation.object;
+    change.match = WriteMatch::kNameOrAlias;  // a label for "cup" counts toward the mug
     change.add_counts[annotation.grasp] = 1.0;
     const WriteResult written = rows::apply_change(db, change, revision);
     const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
@@ -211,7 +212,7 @@ ObjectAffordance SqliteAnnotationRepository::rebuild_counts(const std::string& o
                                                             const AnnotationFilter& filter) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
-    auto id = rows::owner_of(db, name_key(object));
+    auto id = rows::written_object(db, object, WriteMatch::kExactName);
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + object + "'");
     AnnotationFilter scoped = filter;
     scoped.object = object;

@@ -17,9 +17,21 @@ struct Precondition {
   std::int64_t revision = 0;  // for kRevision
 };
 
+// How the name of a write must match the object it changes. Reads match any name or alias by
+// name_key(); a write that matched that way could change an object it does not name (a DELETE of
+// "cup" deleting the mug), so writes say how much forgiveness they take. When the name matches an
+// object by more than the write allows, the write is a conflict that names the object, and nothing
+// is written.
+enum class WriteMatch {
+  kExactName,     // the object's name byte for byte: every write a client addresses by name
+  kSameSpelling,  // the object's name up to name_key(), not an alias: CSV columns ("Mug", "mug")
+  kNameOrAlias,   // any name or alias, as reads do: an annotation counts toward what it names
+};
+
 // One validated change to one object. Fields left unset are kept as they are.
 struct ObjectChange {
   std::string name;                                 // the object to change, or to create
+  WriteMatch match = WriteMatch::kExactName;        // how `name` must match an existing object
   std::optional<std::string> rename_to;             // a new name for an existing object
   std::optional<std::vector<std::string>> aliases;  // replaces all aliases
   std::optional<GraspDistribution> counts;          // replaces all counts
@@ -48,12 +60,14 @@ class AffordanceRepository {
   virtual std::int64_t revision() const = 0;
 
   // Applies the change, or nothing: not_found when the object is missing and may not be created,
-  // precondition_failed when the precondition does not hold, conflict when a new name or alias
-  // is taken by another object.
+  // precondition_failed when the precondition does not hold, conflict when the name matches an
+  // object only more forgivingly than change.match allows, or a new name or alias is taken by
+  // another object.
   virtual WriteResult apply(const ObjectChange& change) = 0;
   // Applies all changes in one transaction; with replace_all, objects not named are deleted.
   virtual void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) = 0;
-  // Deletes the object; not_found / precondition_failed as for apply.
+  // Deletes the object whose name is exactly `name` (kExactName); not_found, conflict and
+  // precondition_failed as for apply.
   virtual void remove(std::string_view name, const Precondition& precondition) = 0;
 };
 

@@ -146,6 +146,9 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
   for (const auto& column : columns) {
     ObjectChange change;
     change.name = validate_object_name(column.object);
+    // The paper's files say "Mug" where the seed says "mug", and import as they are; a column
+    // that is another object's alias would overwrite that object, and is refused.
+    change.match = WriteMatch::kSameSpelling;
     change.distribution = validate_grasp_values(column.values, "column '" + column.object + "'");
     changes.push_back(std::move(change));
   }

@@ -40,17 +40,23 @@ class AffordanceService {
 
   std::vector<ObjectAffordance> list() const { return repository_.list(); }
   std::int64_t revision() const { return repository_.revision(); }
-  // not_found when neither a name nor an alias matches.
+  // Any name or alias, compared by name_key(); not_found when neither matches.
   ObjectAffordance get(std::string_view name) const;
 
+  // put, add_observations and remove name the object exactly: byte for byte its name, once the
+  // name is trimmed as every name is. A name that is not, but matches an object forgivingly (an
+  // alias, another case or spacing), is a conflict naming that object, and nothing is written; a
+  // name that matches nothing is a new object.
   WriteResult put(const ObjectEdit& edit, const Precondition& precondition);
   // Adds counts, creating the object when it is new: the paper's way of building an affordance.
   WriteResult add_observations(std::string_view name, const std::vector<Observation>& observations,
                                const Precondition& precondition);
   void remove(std::string_view name, const Precondition& precondition);
 
-  // Each CSV column becomes the object's explicit distribution. Without replace_all the other
-  // objects are kept; with it they are deleted.
+  // Each CSV column becomes the object's explicit distribution. A column may spell an object's
+  // name differently ("Mug" for "mug"), as the reference implementation's files do, but a column
+  // that is an alias is a conflict. Without replace_all the other objects are kept; with it they
+  // are deleted.
   ImportSummary import_csv(std::string_view csv, bool replace_all);
   std::string export_csv(AffordanceKind kind) const;
 

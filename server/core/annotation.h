@@ -43,7 +43,7 @@ class AnnotationRepository {
  public:
   virtual ~AnnotationRepository() = default;
   // Stores it (id and created_at assigned), creating the object if new, and adds 1 to its count
-  // of `grasp`.
+  // of `grasp`. `object` is matched as reads match it, through aliases (WriteMatch::kNameOrAlias).
   virtual Annotation add(const Annotation& annotation) = 0;
   virtual std::optional<Annotation> get(std::int64_t id) const = 0;
   // Newest first.
@@ -52,8 +52,9 @@ class AnnotationRepository {
   // Deletes it and takes its count back out; false when there is no such annotation.
   virtual bool remove(std::int64_t id) = 0;
   // Replaces the object's counts by the histogram of the matching annotations of that object and
-  // clears its explicit distribution. not_found when the object does not exist; conflict, with
-  // nothing changed, when no annotation matches.
+  // clears its explicit distribution. `object` is its exact name (WriteMatch::kExactName).
+  // not_found when the object does not exist; conflict, with nothing changed, when the name is only
+  // an alias or another spelling, or when no annotation matches.
   virtual ObjectAffordance rebuild_counts(const std::string& object,
                                           const AnnotationFilter& filter) = 0;
 };

@@ -130,7 +130,7 @@ TEST_F(ObjectsApiTest, PutCreatesThenReplacesWithEtagsAndIfMatch) {
 
   // A write with the current ETag succeeds; the old one is then stale and changes nothing.
   const auto updated =
-      put("/v1/objects/sprayer", {{"counts", {{"lateral", 2}}}}, {{"If-Match", etag}});
+      put("/v1/objects/Spray%20Gun", {{"counts", {{"lateral", 2}}}}, {{"If-Match", etag}});
   ASSERT_EQ(updated->status, 200) << updated->body;
   EXPECT_EQ(json_of(updated)["counts"], (json{{"lateral", 2}}));
   EXPECT_NE(updated->get_header_value("ETag"), etag);
@@ -142,12 +142,12 @@ TEST_F(ObjectsApiTest, PutCreatesThenReplacesWithEtagsAndIfMatch) {
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects/spray%20gun"))["counts"],
             (json{{"lateral", 2}}));
   // Weak and * forms are understood too.
-  EXPECT_EQ(put("/v1/objects/sprayer", {{"aliases", json::array()}},
+  EXPECT_EQ(put("/v1/objects/Spray%20Gun", {{"aliases", json::array()}},
                 {{"If-Match", "W/" + updated->get_header_value("ETag")}})
                 ->status,
             200);
   EXPECT_EQ(
-      put("/v1/objects/spray gun", {{"counts", {{"tripod", 1}}}}, {{"If-Match", "*"}})->status,
+      put("/v1/objects/Spray%20Gun", {{"counts", {{"tripod", 1}}}}, {{"If-Match", "*"}})->status,
       200);
   EXPECT_TRUE(
       is_error(put("/v1/objects/teapot", {{"counts", {{"tripod", 1}}}}, {{"If-Match", "*"}}), 412,
@@ -184,6 +184,44 @@ TEST_F(ObjectsApiTest, DeleteRemovesTheObjectAndHonoursIfMatch) {
   EXPECT_TRUE(is_error(client.Get("/v1/objects/pen"), 404, "not_found", "pen"));
   EXPECT_TRUE(is_error(client.Get("/v1/objects/ballpoint%20pen"), 404, "not_found"));
   EXPECT_TRUE(is_error(client.Delete("/v1/objects/pen"), 404, "not_found"));
+}
+
+// Reads match forgivingly; a write must name the object exactly, or it could hit another one
+// (DELETE /v1/objects/cup used to delete the mug).
+TEST_F(ObjectsApiTest, AWriteToAnAliasOrAnotherSpellingIsAConflictAndChangesNothing) {
+  auto client = server_.client();
+  const std::string before = client.Get("/v1/objects")->body;
+  const json counts = {{"counts", {{"tripod", 1}}}};
+
+  EXPECT_TRUE(is_error(client.Delete("/v1/objects/cup"), 409, "conflict",
+                       "'cup' is an alias of 'mug'; write to /v1/objects/mug"));
+  EXPECT_TRUE(is_error(put("/v1/objects/cup", counts), 409, "conflict", "alias of 'mug'"));
+  EXPECT_TRUE(is_error(put("/v1/objects/cup", counts, {{"If-None-Match", "*"}}), 409, "conflict",
+                       "alias of 'mug'"));
+  EXPECT_TRUE(
+      is_error(put("/v1/objects/cup", {{"name", "teacup"}}), 409, "conflict", "alias of 'mug'"));
+  EXPECT_TRUE(is_error(put("/v1/objects/MUG", counts), 409, "conflict",
+                       "'MUG' is another spelling of 'mug'; write to /v1/objects/mug"));
+  EXPECT_TRUE(is_error(client.Delete("/v1/objects/Mug"), 409, "conflict", "spelling of 'mug'"));
+  EXPECT_TRUE(
+      is_error(observe("Coffee%20Mug", {{"grasp", "tripod"}}), 409, "conflict", "alias of 'mug'"));
+  EXPECT_TRUE(is_error(client.Post("/v1/objects/cup/rebuild", "{}", "application/json"), 409,
+                       "conflict", "alias of 'mug'"));
+  EXPECT_EQ(client.Get("/v1/objects")->body, before) << "nothing changed, not even the revision";
+
+  // By its own name the write goes through, and a name nothing matches is a new object.
+  EXPECT_EQ(put("/v1/objects/mug", counts)->status, 200);
+  EXPECT_EQ(put("/v1/objects/saucer", counts)->status, 201);
+  EXPECT_EQ(json_of(client.Get("/v1/objects/cup"))["name"], "mug") << "reads stay forgiving";
+}
+
+TEST_F(ObjectsApiTest, ACsvColumnNamingAnAliasIsAConflictAndImportsNothing) {
+  auto client = server_.client();
+  const std::string before = client.Get("/v1/objects")->body;
+  EXPECT_TRUE(is_error(client.Put("/v1/affordances.csv", ",Pen,Cup\ntripod,1,1\n", "text/csv"), 409,
+                       "conflict",
+                       "'Cup' matches 'cup', an alias of 'mug'; name the column 'mug'"));
+  EXPECT_EQ(client.Get("/v1/objects")->body, before);
 }
 
 TEST_F(ObjectsApiTest, ObservationsCreateAndAccumulate) {

@@ -117,7 +117,7 @@ TEST_F(AffordanceServiceTest, AnExplicitAffordanceIsSetAndCleared) {
 
 TEST_F(AffordanceServiceTest, ObservationsBuildTheAffordance) {
   service_.add_observations("Spoon", {{"tripod", 3}}, {});
-  const auto spoon = service_.add_observations("spoon", {{"Tripod", 1}, {"lateral", 4}}, {}).object;
+  const auto spoon = service_.add_observations("Spoon", {{"Tripod", 1}, {"lateral", 4}}, {}).object;
   EXPECT_EQ(spoon.counts, (GraspDistribution{{"lateral", 4}, {"tripod", 4}}));
   EXPECT_EQ(service_.revision(), 2);
   const std::string before = snapshot();
@@ -174,7 +174,7 @@ TEST_F(AffordanceServiceTest, AFailingImportChangesNothing) {
                      ErrorCode::kInvalidInput, "CSV line 2");
   EXPECT_GRASP_ERROR(service_.import_csv(",Pen\ntripod,1e10\n", true), ErrorCode::kInvalidInput,
                      "over 1e9");
-  // "Cup" is the mug's alias: two columns for one object.
+  // "Cup" is the mug's alias: a column may not write to an object through it.
   EXPECT_GRASP_ERROR(service_.import_csv(",Pen,Mug,Cup\ntripod,1,1,1\n", true),
                      ErrorCode::kConflict, "nothing was imported");
   EXPECT_GRASP_ERROR(

@@ -122,7 +122,7 @@ TEST(SqliteRepositoryFile, EditsPersistAcrossReopen) {
     change.aliases = std::vector<std::string>{"kettle"};
     repository.apply(change);
     ObjectChange distribution;
-    distribution.name = "teapot";
+    distribution.name = "Teapot";
     distribution.distribution = GraspDistribution{{"tripod", 1.0}};
     distribution.create_if_missing = false;
     repository.apply(distribution);
@@ -193,7 +193,7 @@ TEST(SqliteRepository, EveryWriteBumpsTheRevisionOnce) {
   EXPECT_TRUE(created.created);
   EXPECT_EQ(created.object.revision, 1);
   EXPECT_EQ(repository.revision(), 1);
-  const WriteResult updated = repository.apply(counts_change("MUG", {{"tripod", 2}}));
+  const WriteResult updated = repository.apply(counts_change("mug", {{"tripod", 2}}));
   EXPECT_FALSE(updated.created);
   EXPECT_EQ(updated.object.name, "mug");
   EXPECT_EQ(updated.object.revision, 2);
@@ -252,10 +252,47 @@ TEST(SqliteRepository, FindsByAliasAndRefusesTakenNames) {
   EXPECT_TRUE(repository.find("glass")->aliases.empty()) << "nothing of the failed write stays";
   EXPECT_FALSE(repository.find("tumbler"));
 
-  // An alias that is a name: creating "cup" as a new object updates the mug instead.
-  const WriteResult write = repository.apply(counts_change("cup", {{"tripod", 1}}));
-  EXPECT_FALSE(write.created);
-  EXPECT_EQ(write.object.name, "mug");
+  // An alias is not a new name: a write to "cup" is a conflict naming the mug.
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("cup", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'cup' is an alias of 'mug'");
+  EXPECT_EQ(repository.revision(), before);
+}
+
+TEST(SqliteRepository, AWriteTakesOnlyAsMuchForgivenessAsItsMatchAllows) {
+  Repository repository = empty_memory();
+  ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
+  mug.aliases = std::vector<std::string>{"cup"};
+  repository.apply(mug);
+  const std::int64_t before = repository.revision();
+
+  // kExactName, every write by name: the name byte for byte.
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("cup", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'cup' is an alias of 'mug'; write to /v1/objects/mug");
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("Cup", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'Cup' matches 'cup', an alias of 'mug'");
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("MUG", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'MUG' is another spelling of 'mug'; write to /v1/objects/mug");
+  EXPECT_GRASP_ERROR(repository.remove("cup", {}), ErrorCode::kConflict, "alias of 'mug'");
+  EXPECT_GRASP_ERROR(repository.remove("Mug", {}), ErrorCode::kConflict, "spelling of 'mug'");
+  EXPECT_EQ(repository.revision(), before);
+  EXPECT_EQ(repository.find("mug")->counts, (GraspDistribution{{"medium_wrap", 1}}));
+
+  // kSameSpelling, CSV columns: another spelling of the name, never an alias.
+  ObjectChange column = counts_change("MUG", {{"tripod", 1}});
+  column.match = WriteMatch::kSameSpelling;
+  EXPECT_EQ(repository.apply(column).object.name, "mug");
+  column.name = "cup";
+  EXPECT_GRASP_ERROR(repository.apply(column), ErrorCode::kConflict,
+                     "name the column 'mug': nothing was imported");
+
+  // kNameOrAlias, annotations: as reads match.
+  ObjectChange label;
+  label.name = "Cup";
+  label.match = WriteMatch::kNameOrAlias;
+  label.add_counts = {{"lateral", 1}};
+  EXPECT_EQ(repository.apply(label).object.counts,
+            (GraspDistribution{{"tripod", 1}, {"lateral", 1}}));
+  EXPECT_EQ(repository.list().size(), 1u);
 }
 
 TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {
@@ -285,6 +322,8 @@ TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {
   const std::int64_t before = repository.revision();
   rename.name = "cup";
   rename.rename_to = "Glass";
+  EXPECT_GRASP_ERROR(repository.apply(rename), ErrorCode::kConflict, "another spelling of 'Cup'");
+  rename.name = "Cup";
   EXPECT_GRASP_ERROR(repository.apply(rename), ErrorCode::kConflict,
                      "already names another object");
   EXPECT_EQ(repository.revision(), before);
@@ -328,8 +367,9 @@ TEST(SqliteRepository, AFailingBatchChangesNothing) {
   repository.apply(mug);
   const std::int64_t before = repository.revision();
 
-  // The third change names the mug again through its alias: the whole batch is refused.
-  ObjectChange mug_again = counts_change("cup", {{"lateral", 1}});
+  // The third change names the mug again in another spelling: the whole batch is refused.
+  ObjectChange mug_again = counts_change("MUG", {{"lateral", 1}});
+  mug_again.match = WriteMatch::kSameSpelling;
   EXPECT_GRASP_ERROR(repository.apply_all({counts_change("pen", {{"tripod", 1}}),
                                            counts_change("mug", {{"tripod", 1}}), mug_again},
                                           true),
