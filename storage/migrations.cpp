@@ -77,6 +77,17 @@ const std::vector<std::string>& schema_migrations() {
           PRIMARY KEY (model, grasp)
         );
       )sql",
+      // 3: every stored key recomputed by name_key() (the SQL function SqliteConnection defines),
+      // which now keeps non-ASCII letters and symbols: "über" was stored under "ber", "🍎apple"
+      // under "apple". The new keys tell names apart at least as finely as the old (name_key.h), so
+      // no two rows collide afterwards and none passes through a key another row still holds
+      // (an old key is all ASCII letters and digits, and a new key of that form is the old key).
+      // Names that the old keys merged and the new ones tell apart were never both stored: the
+      // second was refused, or dropped as a duplicate alias, when it was written.
+      R"sql(
+        UPDATE objects SET key = name_key(name);
+        UPDATE aliases SET key = name_key(alias);
+      )sql",
   };
   return kMigrations;
 }

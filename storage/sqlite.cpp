@@ -74,6 +74,29 @@ std::int64_t Database::data_version() {
   return statement.column_int(0);
 }
 
+void Database::define_function(const char* name, std::string (*function)(std::string_view)) {
+  using Function = std::string (*)(std::string_view);
+  const auto call = [](sqlite3_context* context, int, sqlite3_value** arguments) {
+    if (sqlite3_value_type(arguments[0]) == SQLITE_NULL) return sqlite3_result_null(context);
+    const auto* text = reinterpret_cast<const char*>(sqlite3_value_text(arguments[0]));
+    const std::string_view argument(text,
+                                    static_cast<std::size_t>(sqlite3_value_bytes(arguments[0])));
+    // No exception may cross SQLite's C frames: a failure becomes the statement's error.
+    try {
+      const std::string result = (*static_cast<Function*>(sqlite3_user_data(context)))(argument);
+      sqlite3_result_text(context, result.data(), static_cast<int>(result.size()),
+                          SQLITE_TRANSIENT);
+    } catch (const std::exception& e) {
+      sqlite3_result_error(context, e.what(), -1);
+    }
+  };
+  const auto destroy = [](void* data) { delete static_cast<Function*>(data); };
+  check(db_.get(),
+        sqlite3_create_function_v2(db_.get(), name, 1, SQLITE_UTF8 | SQLITE_DETERMINISTIC,
+                                   new Function(function), call, nullptr, nullptr, destroy),
+        "define SQL function");
+}
+
 std::pair<Database::Prepared, Database::Idle*> Database::take(std::string_view sql) {
   // Enough for the statements a call nests (a query inside another's loop), and for the SQL texts
   // the code writes (a filter's IN lists vary in length, so texts are not strictly a fixed set);

@@ -36,6 +36,10 @@ class Database {
   std::int64_t total_changes() const;
   // Changes when another connection (or process) has committed since the last call.
   std::int64_t data_version();
+  // Makes `function` callable from this connection's SQL as name(text) -> text, deterministic
+  // (migrations recompute stored name_key()s with it). NULL gives NULL; a throw fails the
+  // statement.
+  void define_function(const char* name, std::string (*function)(std::string_view));
   sqlite3* handle() const { return db_.get(); }
 
  private:

@@ -3,6 +3,7 @@
 #include "affordance_rows.h"
 #include "error.h"
 #include "migrations.h"
+#include "name_key.h"
 #include "seed_affordances.h"
 
 namespace grasp {
@@ -40,6 +41,7 @@ void migrate(sqlite::Database& db, bool seed_new) {
 }  // namespace
 
 SqliteConnection::SqliteConnection(const std::string& path, Options options) : db_(path) {
+  db_.define_function("name_key", &name_key);
   db_.execute("PRAGMA foreign_keys = ON");
   if (path != ":memory:") {
     db_.execute("PRAGMA journal_mode = WAL");

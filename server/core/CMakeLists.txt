@@ -13,6 +13,7 @@ add_library(grasp_core STATIC
   inference_queue.cpp
   learned_head.cpp
   log.cpp
+  name_key.cpp
   object_name_resolver.cpp
   prior_service.cpp
   recognition_service.cpp

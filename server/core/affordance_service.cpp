@@ -48,7 +48,7 @@ std::string validate_object_name(std::string_view name) {
   }
   if (name_key(trimmed).empty()) {
     throw Error(ErrorCode::kInvalidInput,
-                "object name '" + trimmed + "' needs at least one letter or digit");
+                "object name '" + trimmed + "' is only spaces and punctuation");
   }
   return trimmed;
 }

@@ -64,8 +64,8 @@ class AffordanceService {
   AffordanceRepository& repository_;
 };
 
-// The trimmed name; invalid_input when it is empty, too long, has control characters or no
-// letter or digit.
+// The trimmed name; invalid_input when it is empty, too long, has control characters or is only
+// spaces and punctuation (its name_key() is empty).
 std::string validate_object_name(std::string_view name);
 
 // Resolves grasp names to ids and checks values: finite, non-negative, not all zero, each grasp

@@ -113,19 +113,6 @@ const char* to_string(ThumbPosition thumb) {
 
 const std::vector<GraspType>& grasp_taxonomy() { return kTaxonomy; }
 
-std::string name_key(std::string_view name) {
-  std::string key;
-  key.reserve(name.size());
-  for (char c : name) {
-    if (c >= 'A' && c <= 'Z') {
-      key.push_back(static_cast<char>(c - 'A' + 'a'));
-    } else if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9')) {
-      key.push_back(c);
-    }
-  }
-  return key;
-}
-
 const GraspType* find_grasp_type(std::string_view name) {
   const auto& index = name_index();
   auto it = index.find(name_key(name));

@@ -5,6 +5,8 @@
 #include <string_view>
 #include <vector>
 
+#include "name_key.h"  // grasp-type names are compared by name_key
+
 namespace grasp {
 
 // The attributes Feix et al. ("The GRASP Taxonomy of Human Grasp Types", 2016) publish per type.
@@ -27,10 +29,6 @@ const char* to_string(ThumbPosition thumb);
 
 // All 33 types, ordered by Feix number.
 const std::vector<GraspType>& grasp_taxonomy();
-
-// Folds a name for forgiving comparison: ASCII letters lowercased, everything but letters and
-// digits dropped ("Prismatic_2-finger" -> "prismatic2finger").
-std::string name_key(std::string_view name);
 
 // Resolves an id, display name or a known alias from other datasets ("MediumWrap",
 // "Thumb-2 finger"); nullptr when nothing matches.

@@ -224,6 +224,27 @@ TEST_F(ObjectsApiTest, ACsvColumnNamingAnAliasIsAConflictAndImportsNothing) {
   EXPECT_EQ(client.Get("/v1/objects")->body, before);
 }
 
+// name_key once dropped every non-ASCII byte: PUT /v1/objects/ber overwrote "über", and
+// "🍎apple" edited, then deleted, the apple.
+TEST_F(ObjectsApiTest, ANonAsciiLetterOrAnEmojiMakesADifferentName) {
+  auto client = server_.client();
+  const json counts = {{"counts", {{"tripod", 1}}}};
+  ASSERT_EQ(put("/v1/objects/%C3%BCber", {{"counts", {{"lateral", 2}}}})->status, 201);
+  const auto ber = put("/v1/objects/ber", counts);
+  ASSERT_TRUE(ber);
+  EXPECT_EQ(ber->status, 201) << ber->body;
+  EXPECT_EQ(json_of(client.Get("/v1/objects/%C3%9Cber"))["name"], "über") << "case still folds";
+  EXPECT_EQ(json_of(client.Get("/v1/objects/%C3%BCber"))["counts"], (json{{"lateral", 2}}));
+
+  const std::string apple = client.Get("/v1/objects/apple")->body;
+  const auto emoji = put("/v1/objects/%F0%9F%8D%8Eapple", counts);
+  ASSERT_TRUE(emoji);
+  EXPECT_EQ(emoji->status, 201) << emoji->body;
+  EXPECT_EQ(json_of(emoji)["name"], "🍎apple");
+  EXPECT_EQ(client.Delete("/v1/objects/%F0%9F%8D%8Eapple")->status, 204);
+  EXPECT_EQ(client.Get("/v1/objects/apple")->body, apple);
+}
+
 TEST_F(ObjectsApiTest, ObservationsCreateAndAccumulate) {
   const auto first = observe("whisk", {{"grasp", "Medium Wrap"}, {"count", 3}});
   ASSERT_TRUE(first);

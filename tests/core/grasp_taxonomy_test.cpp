@@ -71,6 +71,58 @@ TEST(NameKey, FoldsCaseAndDropsSeparators) {
   EXPECT_EQ(name_key("-_ "), "");
 }
 
+// Non-ASCII letters are letters: dropping them let "ber" overwrite "über" and "🍎apple" edit
+// "apple".
+TEST(NameKey, KeepsNonAsciiLettersAndSymbolsAndFoldsTheirCase) {
+  EXPECT_NE(name_key("über"), name_key("ber"));
+  EXPECT_EQ(name_key("Über"), name_key("über"));
+  EXPECT_EQ(name_key("ÜBER"), "über");
+  EXPECT_NE(name_key("🍎apple"), name_key("apple"));
+  EXPECT_EQ(name_key("🍎 Apple"), "🍎apple");
+  EXPECT_EQ(name_key("Ёлка"), name_key("ёлка"));
+  EXPECT_EQ(name_key("ΟΔΟΣ"), name_key("οδος")) << "final sigma folds with sigma";
+  EXPECT_EQ(name_key("Straße"), name_key("STRAẞE"));
+  EXPECT_NE(name_key("咖啡杯"), name_key("杯"));
+  EXPECT_EQ(name_key("ｍｕｇ"), name_key("ＭＵＧ")) << "fullwidth letters fold among themselves";
+  EXPECT_NE(name_key("ｍｕｇ"), name_key("mug"));
+}
+
+TEST(NameKey, DropsUnicodeSpacesAndPunctuationButKeepsOtherSymbols) {
+  for (const char* spelling :
+       {"coffee\u00a0mug", "coffee\u2014mug", "«coffee mug»", "coffee\u3000mug", "coffee\u200bmug",
+        "¡coffee mug!", "coffee\u2010mug", "\ufeffcoffee mug"}) {
+    EXPECT_EQ(name_key(spelling), "coffeemug") << spelling;
+  }
+  EXPECT_EQ(name_key("C++"), "c++") << "a symbol is not punctuation";
+  EXPECT_EQ(name_key("5€"), "5€");
+  EXPECT_EQ(name_key("¿—…»"), "");
+}
+
+TEST(NameKey, KeepsInvalidUtf8BytesAsTheyAre) {
+  EXPECT_EQ(name_key("\xffMug"), "\xffmug");
+  EXPECT_EQ(name_key("Mug\xc3"), "mug\xc3") << "a truncated sequence";
+  EXPECT_EQ(name_key("\xc0\xaf"
+                     "A"),
+            "\xc0\xaf"
+            "a")
+      << "an overlong '/' is not a '/'";
+  EXPECT_EQ(name_key("\xed\xa0\x80"), "\xed\xa0\x80") << "an encoded surrogate";
+  EXPECT_EQ(name_key("\xe2\x80"
+                     "A"),
+            "\xe2\x80"
+            "a")
+      << "a sequence cut short by ASCII";
+}
+
+// Keys are stored; a key that folds a non-ASCII letter onto an ASCII one could make two stored
+// objects collide when the keys are recomputed, so those letters keep their own key.
+TEST(NameKey, NoNonAsciiLetterFoldsOntoAnAsciiOne) {
+  EXPECT_EQ(name_key("\u212a"), "\u212a");  // KELVIN SIGN, whose lowercase is 'k'
+  EXPECT_EQ(name_key("\u0130"), "\u0130");  // İ, whose lowercase is 'i'
+  EXPECT_EQ(name_key("\u0131"), "\u0131");  // ı, whose uppercase is 'I'
+  EXPECT_EQ(name_key("\u017f"), "\u017f");  // ſ, whose uppercase is 'S'
+}
+
 TEST(FindGraspType, MatchesForgivingly) {
   for (const char* name : {"medium_wrap", "Medium Wrap", "MEDIUM-WRAP", "medium wrap",
                            " mediumWrap ", "Medium_Wrap", "medium__wrap"}) {

@@ -76,7 +76,7 @@ TEST_F(AffordanceServiceTest, BadNamesAreRefused) {
   EXPECT_GRASP_ERROR(service_.put(counts_edit("mu\ng", {{"tripod", 1}}), {}),
                      ErrorCode::kInvalidInput, "control character");
   EXPECT_GRASP_ERROR(service_.put(counts_edit("-_-", {{"tripod", 1}}), {}),
-                     ErrorCode::kInvalidInput, "letter or digit");
+                     ErrorCode::kInvalidInput, "only spaces and punctuation");
   EXPECT_EQ(service_.revision(), 0);
 }
 

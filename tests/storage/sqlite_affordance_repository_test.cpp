@@ -172,6 +172,42 @@ TEST(SqliteRepositoryFile, AnOlderSchemaIsMigratedKeepingItsDataAndNotSeeded) {
   EXPECT_GT(std::stoi(query_file(path, kTables)), v1_tables);
 }
 
+// Keys are name_key()s stored beside the names; when name_key changes, a migration recomputes
+// them. Version 2 stored keys that had lost every non-ASCII letter and every symbol.
+TEST(SqliteRepositoryFile, StoredKeysAreRecomputedWithTheCurrentNameKey) {
+  test::TempDir dir;
+  const std::string path = dir.file("v2.db");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    const std::string sql =
+        schema_migrations()[0] + schema_migrations()[1] +
+        "INSERT INTO objects (id, key, name, revision) VALUES (1, 'ber', 'über', 1), "
+        "(2, 'c', 'C++', 1), (3, 'apple', 'apple', 1);"
+        "INSERT INTO aliases (key, alias, object_id) VALUES ('pfel', 'Äpfel', 1);"
+        "INSERT INTO counts (object_id, grasp, count) VALUES (1, 'tripod', 2), (2, 'lateral', 1),"
+        " (3, 'power_sphere', 1);"
+        "UPDATE meta SET value = 1 WHERE key = 'revision';"
+        "PRAGMA user_version = 2;";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+        << sqlite3_errmsg(db);
+    sqlite3_close(db);
+  }
+  Repository repository(path);
+  EXPECT_EQ(repository.find("Über")->name, "über");
+  EXPECT_EQ(repository.find("ÄPFEL")->name, "über");
+  EXPECT_EQ(repository.find("c++")->name, "C++");
+  EXPECT_FALSE(repository.find("ber")) << "the old key no longer answers";
+  EXPECT_FALSE(repository.find("pfel"));
+  EXPECT_FALSE(repository.find("c"));
+  EXPECT_EQ(repository.find("🍎apple"), std::nullopt);
+  // A write of the old key is a new object, not the one whose letters it lost.
+  EXPECT_TRUE(repository.apply(counts_change("ber", {{"medium_wrap", 1}})).created);
+  EXPECT_EQ(repository.find("über")->counts, (GraspDistribution{{"tripod", 2}}));
+  EXPECT_EQ(repository.list().size(), 4u);
+  EXPECT_EQ(repository.integrity_check(), "ok");
+}
+
 TEST(SqliteRepositoryFile, ANewerSchemaIsRefusedNotDowngraded) {
   test::TempDir dir;
   const std::string path = dir.file("future.db");
