@@ -5,11 +5,11 @@
 
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "name_key.h"
 
 namespace grasp {
 namespace {
 
-constexpr std::size_t kMaxNameLength = 100;
 constexpr std::size_t kMaxAliases = 50;
 // Counts past this are a typo or an attack, and would swamp every other observation.
 constexpr double kMaxValue = 1e9;
@@ -23,7 +23,7 @@ std::vector<std::string> validate_aliases(const std::vector<std::string>& aliase
   std::vector<std::string> out;
   std::set<std::string> keys = {name_key(name)};
   for (const auto& alias : aliases) {
-    std::string valid = validate_object_name(alias);
+    std::string valid = validate_object_name(alias, "alias");
     if (keys.insert(name_key(valid)).second) out.push_back(std::move(valid));
   }
   return out;
@@ -31,24 +31,22 @@ std::vector<std::string> validate_aliases(const std::vector<std::string>& aliase
 
 }  // namespace
 
-std::string validate_object_name(std::string_view name) {
+std::string validate_object_name(std::string_view name, std::string_view what) {
   const auto first = name.find_first_not_of(" \t");
   const auto last = name.find_last_not_of(" \t");
   const std::string trimmed =
       first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
-  if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, "object name is empty");
-  if (trimmed.size() > kMaxNameLength) {
-    throw Error(ErrorCode::kInvalidInput,
-                "object name is longer than " + std::to_string(kMaxNameLength) + " bytes");
-  }
+  const std::string field(what);
+  if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, field + " is empty");
+  check_name_length(trimmed, field);
   for (unsigned char c : trimmed) {
     if (c < 0x20 || c == 0x7f) {
-      throw Error(ErrorCode::kInvalidInput, "object name has a control character");
+      throw Error(ErrorCode::kInvalidInput, field + " has a control character");
     }
   }
   if (name_key(trimmed).empty()) {
     throw Error(ErrorCode::kInvalidInput,
-                "object name '" + trimmed + "' is only spaces and punctuation");
+                field + " '" + trimmed + "' is only spaces and punctuation");
   }
   return trimmed;
 }

@@ -64,9 +64,10 @@ class AffordanceService {
   AffordanceRepository& repository_;
 };
 
-// The trimmed name; invalid_input when it is empty, too long, has control characters or is only
-// spaces and punctuation (its name_key() is empty).
-std::string validate_object_name(std::string_view name);
+// The trimmed name; invalid_input, naming the field `what`, when it is empty, longer than
+// kMaxNameBytes, has control characters or is only spaces and punctuation (its name_key() is
+// empty).
+std::string validate_object_name(std::string_view name, std::string_view what = "object name");
 
 // Resolves grasp names to ids and checks values: finite, non-negative, not all zero, each grasp
 // once. `what` names the field in error messages ("counts", "affordance").

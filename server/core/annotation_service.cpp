@@ -4,14 +4,13 @@
 #include "error.h"
 #include "grasp_taxonomy.h"
 #include "learned_head.h"
+#include "name_key.h"
 #include "sha256.h"
 
 namespace grasp {
 
 std::string validate_label_text(std::string_view text, std::string_view what) {
-  if (text.size() > 100) {
-    throw Error(ErrorCode::kInvalidInput, std::string(what) + " is longer than 100 bytes");
-  }
+  check_name_length(text, what);
   for (unsigned char c : text) {
     if (c < 0x20 || c == 0x7f) {
       throw Error(ErrorCode::kInvalidInput, std::string(what) + " has a control character");
@@ -22,7 +21,7 @@ std::string validate_label_text(std::string_view text, std::string_view what) {
 
 AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
   Annotation annotation;
-  annotation.object = validate_object_name(request.object);
+  annotation.object = validate_object_name(request.object, "object");
   annotation.grasp = std::string(resolve_grasp_type(request.grasp).id);
   annotation.subject = validate_label_text(request.subject, "subject");
   annotation.source = validate_label_text(request.source, "source");

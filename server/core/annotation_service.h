@@ -43,7 +43,8 @@ class AnnotationService {
   AnnotationRepository& repository_;
 };
 
-// A subject or source label: at most 100 bytes, no control characters; invalid_input otherwise.
+// A subject or source label: at most kMaxNameBytes, no control characters; invalid_input
+// otherwise.
 std::string validate_label_text(std::string_view text, std::string_view what);
 
 }  // namespace grasp

@@ -120,6 +120,7 @@ const GraspType* find_grasp_type(std::string_view name) {
 }
 
 const GraspType& resolve_grasp_type(std::string_view name) {
+  check_name_length(name, "grasp type");  // the message below echoes the name
   if (const GraspType* type = find_grasp_type(name)) return *type;
   throw Error(ErrorCode::kInvalidInput,
               "unknown grasp type '" + std::string(name) + "' (GET /v1/grasp-types lists them)");

@@ -34,7 +34,8 @@ const std::vector<GraspType>& grasp_taxonomy();
 // "Thumb-2 finger"); nullptr when nothing matches.
 const GraspType* find_grasp_type(std::string_view name);
 
-// Like find_grasp_type, but an unknown name is an invalid_input error that names it.
+// Like find_grasp_type, but an unknown name is an invalid_input error that names it, and so is
+// one longer than kMaxNameBytes.
 const GraspType& resolve_grasp_type(std::string_view name);
 
 // The aliases that resolve to this type besides its id and display name.

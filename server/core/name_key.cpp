@@ -162,4 +162,11 @@ std::string name_key(std::string_view name) {
   return key;
 }
 
+void check_name_length(std::string_view text, std::string_view field) {
+  if (text.size() <= kMaxNameBytes) return;
+  throw Error(ErrorCode::kInvalidInput, std::string(field) + " is longer than " +
+                                            std::to_string(kMaxNameBytes) + " bytes (" +
+                                            std::to_string(text.size()) + ")");
+}
+
 }  // namespace grasp

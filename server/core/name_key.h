@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -15,5 +16,14 @@ namespace grasp {
 // finely as the ASCII-only keys stored before them. Case folding needs glibc's C.UTF-8 locale
 // (Debian's libc-bin ships it); without it a name with a non-ASCII character is an internal error.
 std::string name_key(std::string_view name);
+
+// The longest name the server takes, in bytes of UTF-8: object names and aliases, and the object,
+// subject and source of a recognition or an annotation. Far above WordNet's longest lemma (about
+// 70), and it bounds what one request costs in lookups and in the echo of the name in its answer.
+constexpr std::size_t kMaxNameBytes = 100;
+
+// invalid_input naming `field` and the limit ("object is longer than 100 bytes (101)") when `text`
+// is longer than kMaxNameBytes.
+void check_name_length(std::string_view text, std::string_view field);
 
 }  // namespace grasp

@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "name_key.h"
 #include "stopwatch.h"
 
 namespace grasp {
@@ -65,6 +66,7 @@ Probabilities RecognitionService::prior_of(const GraspClassifier& model) const {
 
 std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService::resolve_object(
     const std::string& query) const {
+  check_name_length(query, "object");
   ObjectResolution resolution;
   resolution.query = query;
   std::optional<ObjectAffordance> object;
@@ -117,6 +119,7 @@ std::vector<Recognition> RecognitionService::recognize_all(
     if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
       throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
     }
+    check_name_length(request.object, "object");  // before any network runs
   }
   std::shared_ptr<const GraspClassifier> current = model();
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");

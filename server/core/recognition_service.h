@@ -81,7 +81,7 @@ class RecognitionService {
   }
 
   // unavailable while no model is loaded, or when the workers' queue is full; invalid_input for
-  // a bad smoothing or image.
+  // a bad smoothing or image, or an object longer than kMaxNameBytes (before any network runs).
   Recognition recognize(const RecognitionRequest& request) const;
   // The images of a batch run side by side on the workers, all admitted or none.
   std::vector<Recognition> recognize_all(const std::vector<RecognitionRequest>& requests) const;
@@ -92,7 +92,8 @@ class RecognitionService {
                    const RecognitionRequest& request) const;
 
   // The object a name resolves to: by name or alias, else through the lexicon. Not an error when
-  // it resolves to nothing: the resolution says so.
+  // it resolves to nothing: the resolution says so. invalid_input when it is longer than
+  // kMaxNameBytes.
   std::pair<ObjectResolution, std::optional<ObjectAffordance>> resolve_object(
       const std::string& query) const;
 

@@ -180,6 +180,7 @@ TEST_F(ApiErrorsTest, BadObjectWritesAre400AndChangeNothing) {
       {R"({"aliases": "cup"})", "list of strings"},
       {R"({"aliases": [7]})", "must be a string"},
       {R"({"name": ""})", "object name is empty"},
+      {R"({"aliases": [")" + std::string(101, 'a') + R"("]})", "alias is longer than 100 bytes"},
       {R"({"counts": {"tripod": 1, "Tripod": 2}})", "given twice"},
   };
   for (const auto& [body, text] : cases) {

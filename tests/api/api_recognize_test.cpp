@@ -253,6 +253,30 @@ TEST_F(RecognizeApiTest, JsonWithABase64Image) {
   EXPECT_EQ(json_of(many)["results"][1]["grasp"], "lateral_tripod");
 }
 
+// An "object" of 30 MiB once cost 15.6 s of lookups and a 92 MB answer that echoed it.
+TEST_F(RecognizeApiTest, AnObjectOverTheNameLimitIs400NamingTheFieldAndTheLimit) {
+  const std::string over(101, 'a');
+  const std::string huge(1 << 20, 'a');
+  for (const std::string* object : {&over, &huge}) {
+    const auto form = post_form(
+        {{"image", png(test::kRed), "red.png", "image/png"}, {"object", *object, "", ""}});
+    EXPECT_TRUE(is_error(form, 400, "invalid_input", "object is longer than 100 bytes"));
+    EXPECT_LT(form->body.size(), 1000u) << "the answer does not echo the name";
+    const json body = {{"image", "data:image/png;base64," + base64(png(test::kRed))},
+                       {"object", *object}};
+    EXPECT_TRUE(is_error(server_->client().Post("/v1/recognize", body.dump(), "application/json"),
+                         400, "invalid_input", "object is longer than 100 bytes"));
+  }
+  EXPECT_TRUE(is_error(server_->client().Post(("/v1/recognize?object=" + over).c_str(),
+                                              png(test::kRed), "image/png"),
+                       400, "invalid_input", "object is longer than 100 bytes"));
+  // At the limit a name is still a name: it resolves to nothing and says so.
+  const auto at_limit = post_form({{"image", png(test::kRed), "red.png", "image/png"},
+                                   {"object", std::string(100, 'a'), "", ""}});
+  ASSERT_EQ(at_limit->status, 200) << at_limit->body;
+  EXPECT_EQ(json_of(at_limit)["object"]["known"], false);
+}
+
 TEST(RecognizeApiConflict, AnAffordanceZeroWhereTheClassifierIsNotIsFlaggedNotNaN) {
   test::ApiServer::Setup setup;
   setup.model = std::make_shared<test::FakeClassifier>(kLabels, Probabilities{0.7, 0.0, 0.3, 0.0});

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "error.h"
+#include "expect_error.h"
 
 namespace grasp {
 namespace {
@@ -175,6 +176,16 @@ TEST(FindGraspType, UnknownNamesAreNull) {
   EXPECT_EQ(find_grasp_type("---"), nullptr);
   EXPECT_EQ(find_grasp_type("medium"), nullptr);
   EXPECT_EQ(find_grasp_type("mediumwrapx"), nullptr);
+}
+
+TEST(ResolveGraspType, AnUnknownNameIsNamedAndAnOverLongOneIsNotEchoed) {
+  EXPECT_GRASP_ERROR(resolve_grasp_type("spock grip"), ErrorCode::kInvalidInput, "'spock grip'");
+  try {
+    resolve_grasp_type(std::string(1 << 20, 'x'));
+    FAIL() << "a megabyte resolved to a grasp type";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "grasp type is longer than 100 bytes (1048576)");
+  }
 }
 
 TEST(ResolveGraspType, UnknownIsInvalidInputNamingIt) {

@@ -152,6 +152,25 @@ TEST_F(RecognitionServiceTest, SmoothingOutsideZeroToOneIsRefused) {
   EXPECT_EQ(model_->calls(), 0);  // refused before the classifier ran
 }
 
+TEST_F(RecognitionServiceTest, AnObjectOverTheNameLimitIsRefusedBeforeTheNetworkRuns) {
+  const std::string over(101, 'm');
+  try {
+    recognize(over);
+    FAIL() << "an over-long object was recognized";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+    EXPECT_EQ(std::string(e.what()), "object is longer than 100 bytes (101)");
+  }
+  EXPECT_EQ(model_->calls(), 0);
+  try {
+    service_.resolve_object(over);
+    FAIL() << "an over-long object was resolved";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+  }
+  EXPECT_TRUE(recognize(std::string(100, 'm')).notes.size() > 0) << "at the limit";
+}
+
 TEST_F(RecognitionServiceTest, ZeroWhereverTheClassifierIsNotIsDefinedAndFlagged) {
   service_.set_model(std::make_shared<FakeClassifier>(kLabels, Probabilities{0.7, 0.0, 0.3, 0.0}));
   const Recognition r = recognize("ball");  // only power_sphere, which the classifier rules out

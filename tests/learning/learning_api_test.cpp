@@ -96,6 +96,17 @@ TEST_F(LearningApiTest, BadAnnotationsAreRefusedAndChangeNothing) {
   EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 0);
 }
 
+TEST_F(LearningApiTest, AnnotationNamesOverTheLimitAre400NamingTheField) {
+  ApiServer server;
+  auto client = server.client();
+  const std::string over(101, 'x');
+  EXPECT_TRUE(test::is_error(annotate(client, test::kRed, over, "tripod", "alice"), 400,
+                             "invalid_input", "object is longer than 100 bytes"));
+  EXPECT_TRUE(test::is_error(annotate(client, test::kRed, "widget", "tripod", over), 400,
+                             "invalid_input", "subject is longer than 100 bytes"));
+  EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 0);
+}
+
 TEST_F(LearningApiTest, RebuildFromOtherSubjectsKeepsTestLabelsOutOfTheAffordance) {
   ApiServer server;
   auto client = server.client();
