@@ -48,32 +48,42 @@ std::optional<std::int64_t> owner_of(Database& db, const std::string& key) {
   return statement.column_int(0);
 }
 
-std::optional<std::int64_t> written_object(Database& db, const std::string& name,
-                                           WriteMatch match) {
-  Statement statement(db,
-                      "SELECT id, name, NULL FROM objects WHERE key = ?1 "
-                      "UNION ALL SELECT objects.id, objects.name, aliases.alias FROM aliases "
-                      "JOIN objects ON objects.id = aliases.object_id WHERE aliases.key = ?1 "
-                      "LIMIT 1");
+// Both keys are indexed (objects.key UNIQUE, aliases.key PRIMARY KEY): no table is scanned.
+const char kKeyOwnerSql[] =
+    "SELECT id, name, NULL FROM objects WHERE key = ?1 "
+    "UNION ALL SELECT objects.id, objects.name, aliases.alias FROM aliases "
+    "JOIN objects ON objects.id = aliases.object_id WHERE aliases.key = ?1 "
+    "LIMIT 1";
+
+std::optional<KeyOwner> key_owner(Database& db, std::string_view name) {
+  Statement statement(db, kKeyOwnerSql);
   statement.bind(1, name_key(name));
   if (!statement.step()) return std::nullopt;
-  const std::string object = statement.column_text(1);
-  const bool by_alias = !statement.column_is_null(2);
+  KeyOwner owner;
+  owner.id = statement.column_int(0);
+  owner.name = statement.column_text(1);
+  if (!statement.column_is_null(2)) owner.alias = statement.column_text(2);
+  return owner;
+}
+
+std::optional<std::int64_t> written_object(Database& db, const std::string& name,
+                                           WriteMatch match) {
+  const std::optional<KeyOwner> owner = key_owner(db, name);
+  if (!owner) return std::nullopt;
   std::string why;
-  if (by_alias && match != WriteMatch::kNameOrAlias) {
-    const std::string alias = statement.column_text(2);
-    why = "'" + name + (alias == name ? "' is" : "' matches '" + alias + "',") + " an alias of '" +
-          object + "'";
-  } else if (!by_alias && match == WriteMatch::kExactName && object != name) {
-    why = "'" + name + "' is another spelling of '" + object + "'";
+  if (owner->alias && match != WriteMatch::kNameOrAlias) {
+    why = "'" + name + (*owner->alias == name ? "' is" : "' matches '" + *owner->alias + "',") +
+          " an alias of '" + owner->name + "'";
+  } else if (!owner->alias && match == WriteMatch::kExactName && owner->name != name) {
+    why = "'" + name + "' is another spelling of '" + owner->name + "'";
   } else {
-    return statement.column_int(0);
+    return owner->id;
   }
   // A CSV import (kSameSpelling) is fixed in the file; every other write in the URL.
   throw Error(ErrorCode::kConflict,
               why + (match == WriteMatch::kSameSpelling
-                         ? "; name the column '" + object + "': nothing was imported"
-                         : "; write to /v1/objects/" + object));
+                         ? "; name the column '" + owner->name + "': nothing was imported"
+                         : "; write to /v1/objects/" + owner->name));
 }
 
 ObjectAffordance load(Database& db, std::int64_t id) {

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "affordance_repository.h"
 #include "sqlite.h"
@@ -13,6 +14,16 @@ namespace grasp::affordance_rows {
 
 // The object whose name or alias folds to `key`.
 std::optional<std::int64_t> owner_of(sqlite::Database& db, const std::string& key);
+// The object with a name or alias that folds to name_key(name), its name, and the alias that
+// matched (nullopt when the name did); one indexed lookup.
+struct KeyOwner {
+  std::int64_t id = 0;
+  std::string name;
+  std::optional<std::string> alias;
+};
+std::optional<KeyOwner> key_owner(sqlite::Database& db, std::string_view name);
+// key_owner's query, its one parameter the key (its plan is tested to search, never scan).
+extern const char kKeyOwnerSql[];
 // The object a write of `name` changes: nullopt when no name or alias folds to its key; conflict,
 // naming the object, when one does but `match` does not allow it (an alias, another spelling).
 std::optional<std::int64_t> written_object(sqlite::Database& db, const std::string& name,

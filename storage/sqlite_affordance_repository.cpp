@@ -25,6 +25,15 @@ std::optional<ObjectAffordance> SqliteAffordanceRepository::find(std::string_vie
   });
 }
 
+std::optional<NameMatch> SqliteAffordanceRepository::find_name(std::string_view name) const {
+  return connection_->with([&](Database& db) -> std::optional<NameMatch> {
+    auto owner = rows::key_owner(db, name);
+    if (!owner) return std::nullopt;
+    std::string matched = owner->alias.value_or(owner->name);
+    return NameMatch{std::move(owner->name), std::move(matched)};
+  });
+}
+
 std::vector<ObjectAffordance> SqliteAffordanceRepository::list() const {
   return connection_->with([](Database& db) {
     std::vector<ObjectAffordance> objects;

@@ -23,6 +23,7 @@ class SqliteAffordanceRepository : public AffordanceRepository {
       : SqliteAffordanceRepository(path, Options{}) {}
 
   std::optional<ObjectAffordance> find(std::string_view name) const override;
+  std::optional<NameMatch> find_name(std::string_view name) const override;
   std::vector<ObjectAffordance> list() const override;
   std::int64_t revision() const override;
   WriteResult apply(const ObjectChange& change) override;

@@ -41,6 +41,12 @@ struct ObjectChange {
   Precondition precondition;
 };
 
+// A name or alias and the object it belongs to.
+struct NameMatch {
+  std::string object;   // the object's name
+  std::string matched;  // the object's name or the alias that matched, as stored
+};
+
 struct WriteResult {
   ObjectAffordance object;
   bool created = false;
@@ -54,6 +60,9 @@ class AffordanceRepository {
 
   // The object whose name or alias has the same name_key() as `name`; nullopt if none.
   virtual std::optional<ObjectAffordance> find(std::string_view name) const = 0;
+  // Like find, but only the object's name and the name or alias that matched, as stored: one
+  // indexed lookup, for name resolution, which asks it of every word it tries.
+  virtual std::optional<NameMatch> find_name(std::string_view name) const = 0;
   // Every object, ordered by name.
   virtual std::vector<ObjectAffordance> list() const = 0;
   // The database revision: increases with every write.

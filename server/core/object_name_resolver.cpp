@@ -14,26 +14,31 @@ namespace {
 
 constexpr std::size_t kMaxAncestors = 1000;
 
-struct KnownName {
-  const std::string* object;
-  const std::string* name;
-};
-
 // name_key -> the object and the name or alias that has it; the first writer of a key wins.
-std::unordered_map<std::string, KnownName> index_known(const std::vector<KnownObject>& known) {
-  std::unordered_map<std::string, KnownName> index;
-  for (const auto& object : known) {
-    if (auto key = name_key(object.name); !key.empty()) {
-      index.emplace(std::move(key), KnownName{&object.name, &object.name});
-    }
-    for (const auto& alias : object.aliases) {
-      if (auto key = name_key(alias); !key.empty()) {
-        index.emplace(std::move(key), KnownName{&object.name, &alias});
+class IndexedNames : public KnownNames {
+ public:
+  explicit IndexedNames(const std::vector<KnownObject>& known) {
+    for (const auto& object : known) {
+      if (auto key = name_key(object.name); !key.empty()) {
+        index_.emplace(std::move(key), KnownName{object.name, object.name});
+      }
+      for (const auto& alias : object.aliases) {
+        if (auto key = name_key(alias); !key.empty()) {
+          index_.emplace(std::move(key), KnownName{object.name, alias});
+        }
       }
     }
   }
-  return index;
-}
+
+  std::optional<KnownName> find(std::string_view word) const override {
+    auto it = index_.find(name_key(word));
+    if (it == index_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  std::unordered_map<std::string, KnownName> index_;
+};
 
 // A sense reached by the upward walk; `parent` indexes the node it was reached from.
 struct Node {
@@ -155,14 +160,18 @@ const char* to_string(NameResolutionMethod method) {
 
 NameResolution resolve_object_name(std::string_view query, const std::vector<KnownObject>& known,
                                    const Lexicon& lexicon, const NameResolverOptions& options) {
-  const auto index = index_known(known);
+  return resolve_object_name(query, IndexedNames(known), lexicon, options);
+}
+
+NameResolution resolve_object_name(std::string_view query, const KnownNames& known,
+                                   const Lexicon& lexicon, const NameResolverOptions& options) {
   if (name_key(query).empty()) return nothing(query, "the name has no letters or digits");
-  if (auto it = index.find(name_key(query)); it != index.end()) {
+  if (auto found = known.find(query)) {
     NameResolution result;
     result.query = std::string(query);
     result.method = NameResolutionMethod::kKnown;
-    result.match = ResolvedObject{*it->second.object, *it->second.name, {}, 0};
-    result.reason = quoted(query) + " is a known name of " + quoted(*it->second.object);
+    result.reason = quoted(query) + " is a known name of " + quoted(found->object);
+    result.match = ResolvedObject{std::move(found->object), std::move(found->name), {}, 0};
     return result;
   }
   if (auto why = lexicon.unavailable_reason()) return nothing(query, *why);
@@ -190,11 +199,11 @@ NameResolution resolve_object_name(std::string_view query, const std::vector<Kno
     for (int n : level) {
       const LexicalSense& sense = nodes[static_cast<std::size_t>(n)].sense;
       for (const auto& lemma : sense.lemmas) {
-        auto it = index.find(name_key(lemma));
-        if (it == index.end() || objects.count(*it->second.object) > 0) continue;
+        auto found = known.find(lemma);
+        if (!found || objects.count(found->object) > 0) continue;
         if (!in_scope.holds(sense)) break;
-        objects.insert(*it->second.object);
-        candidates.push_back(Candidate{n, lemma, it->second});
+        objects.insert(found->object);
+        candidates.push_back(Candidate{n, lemma, std::move(*found)});
       }
     }
     if (!candidates.empty() || depth == options.max_distance) break;
@@ -226,7 +235,7 @@ NameResolution resolve_object_name(std::string_view query, const std::vector<Kno
                      const int ra = nodes[static_cast<std::size_t>(a.node)].root;
                      const int rb = nodes[static_cast<std::size_t>(b.node)].root;
                      if (ra != rb) return ra < rb;
-                     return *a.known.object < *b.known.object;
+                     return a.known.object < b.known.object;
                    });
 
   NameResolution result;
@@ -234,7 +243,7 @@ NameResolution resolve_object_name(std::string_view query, const std::vector<Kno
   result.method =
       depth == 0 ? NameResolutionMethod::kWordNetSynonym : NameResolutionMethod::kWordNetHypernym;
   for (const auto& candidate : candidates) {
-    ResolvedObject resolved{*candidate.known.object, *candidate.known.name,
+    ResolvedObject resolved{candidate.known.object, candidate.known.name,
                             path_to(nodes, candidate, entry->lemma), depth};
     if (!result.match) {
       result.match = std::move(resolved);

@@ -49,6 +49,22 @@ struct KnownObject {
   std::vector<std::string> aliases;
 };
 
+// A name or alias the database knows, and the object it names.
+struct KnownName {
+  std::string object;  // the object's name ("mug")
+  std::string name;    // the name or alias that matched, as stored ("cup")
+};
+
+// The known names, asked one word at a time, so that a resolution costs one lookup per word it
+// tries (the query, then each lemma on the way up), not a read of every object. Implementations
+// are thread-safe.
+class KnownNames {
+ public:
+  virtual ~KnownNames() = default;
+  // The object with a name or alias whose name_key() is name_key(word); nullopt if none.
+  virtual std::optional<KnownName> find(std::string_view word) const = 0;
+};
+
 enum class NameResolutionMethod {
   kKnown,            // the query is itself a known name or alias (by name_key)
   kWordNetSynonym,   // a lemma of one of the query's own senses is a known name (distance 0)
@@ -97,7 +113,11 @@ struct NameResolverOptions {
 // (also a person) the plate alias "dish". Known names are matched as words, not senses: a
 // homonym still matches ("saloon" -> bar -> the handle), which the path's glosses show. Ties at the
 // nearest distance are broken by the query's sense order (most frequent first), then object name;
-// the others are returned as alternatives. Pure: all I/O is behind the Lexicon.
+// the others are returned as alternatives. Pure: all I/O is behind the Lexicon and KnownNames.
+NameResolution resolve_object_name(std::string_view query, const KnownNames& known,
+                                   const Lexicon& lexicon, const NameResolverOptions& options = {});
+
+// The same over a list, indexed once per call; where two entries share a key the first wins.
 NameResolution resolve_object_name(std::string_view query, const std::vector<KnownObject>& known,
                                    const Lexicon& lexicon, const NameResolverOptions& options = {});
 

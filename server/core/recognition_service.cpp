@@ -10,11 +10,20 @@
 namespace grasp {
 namespace {
 
-std::vector<KnownObject> known_objects(const AffordanceRepository& affordances) {
-  std::vector<KnownObject> known;
-  for (auto& object : affordances.list()) known.push_back({object.name, object.aliases});
-  return known;
-}
+// The database's names, each word one indexed lookup.
+class RepositoryNames : public KnownNames {
+ public:
+  explicit RepositoryNames(const AffordanceRepository& affordances) : affordances_(affordances) {}
+
+  std::optional<KnownName> find(std::string_view word) const override {
+    auto match = affordances_.find_name(word);
+    if (!match) return std::nullopt;
+    return KnownName{std::move(match->object), std::move(match->matched)};
+  }
+
+ private:
+  const AffordanceRepository& affordances_;
+};
 
 }  // namespace
 
@@ -89,7 +98,8 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService:
       resolution.reason = "unknown object '" + query + "' (no lexicon to look it up in)";
       return {resolution, object};
     }
-    const NameResolution found = resolve_object_name(query, known_objects(affordances_), *lexicon);
+    const NameResolution found =
+        resolve_object_name(query, RepositoryNames(affordances_), *lexicon);
     resolution.method = to_string(found.method);
     resolution.reason = found.reason;
     if (found.match) {

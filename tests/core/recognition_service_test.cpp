@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "../lexicon/fake_lexicon.h"
 #include "error.h"
 #include "fake_classifier.h"
 #include "memory_repository.h"
@@ -104,6 +105,24 @@ TEST_F(RecognitionServiceTest, UnknownObjectGivesTheClassifierAndSaysSo) {
   expect_near_all(r.affordance, r.prior);
   expect_near_all(r.fused, kClassifier);
   EXPECT_TRUE(has_note_containing(r, "unknown object 'teapot'"));
+}
+
+// With 10k objects every unknown name cost 507 ms: the resolver was handed a list of every object
+// and indexed it per call. Each WordNet lemma is now one indexed lookup, and nothing lists.
+TEST_F(RecognitionServiceTest, AnUnknownNameIsLookedUpWordByWordWithoutListingEveryObject) {
+  auto lexicon = std::make_shared<test::FakeLexicon>();
+  lexicon->add({"coffee cup", "cup"}, {}).add({"teacup"}, {"coffee cup"});
+  service_.set_lexicon(lexicon);
+
+  const Recognition teacup = recognize("teacup");
+  EXPECT_EQ(teacup.object.name, "mug");
+  EXPECT_EQ(teacup.object.method, "wordnet_hypernym");
+  EXPECT_EQ(teacup.object.path, (std::vector<std::string>{"teacup", "coffee cup"}));
+  EXPECT_TRUE(teacup.affordance_used);
+  EXPECT_EQ(recognize("blorft").object.method, "none");
+  EXPECT_EQ(recognize("mug").object.method, "name");
+  EXPECT_EQ(repository_.list_calls(), 0) << "a resolution read every object";
+  EXPECT_GT(repository_.find_name_calls(), 0) << "the lexicon's words were looked up";
 }
 
 TEST_F(RecognitionServiceTest, NoObjectGivesTheClassifierAndSaysSo) {

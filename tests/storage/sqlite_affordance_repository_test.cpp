@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "affordance_rows.h"
 #include "expect_error.h"
 #include "grasp_taxonomy.h"
 #include "migrations.h"
@@ -329,6 +330,37 @@ TEST(SqliteRepository, AWriteTakesOnlyAsMuchForgivenessAsItsMatchAllows) {
   EXPECT_EQ(repository.apply(label).object.counts,
             (GraspDistribution{{"tripod", 1}, {"lateral", 1}}));
   EXPECT_EQ(repository.list().size(), 1u);
+}
+
+TEST(SqliteRepository, FindNameAnswersTheObjectAndTheNameThatMatched) {
+  Repository repository = empty_memory();
+  ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
+  mug.aliases = std::vector<std::string>{"coffee mug"};
+  repository.apply(mug);
+  const auto by_alias = repository.find_name("Coffee-Mug");
+  ASSERT_TRUE(by_alias);
+  EXPECT_EQ(by_alias->object, "mug");
+  EXPECT_EQ(by_alias->matched, "coffee mug");
+  EXPECT_EQ(repository.find_name("MUG")->matched, "mug");
+  EXPECT_FALSE(repository.find_name("teacup"));
+  EXPECT_FALSE(repository.find_name("--"));
+}
+
+// Name resolution asks a lookup of every word it tries; each must search the key indexes. A
+// plan, not a timing: a scan of 10k objects per word was what made an unknown name cost 507 ms.
+TEST(SqliteRepository, ANameLookupSearchesTheKeyIndexesAndScansNoTable) {
+  Repository repository = empty_memory();
+  repository.connection()->with([](sqlite::Database& db) {
+    sqlite::Statement plan(db, std::string("EXPLAIN QUERY PLAN ") + affordance_rows::kKeyOwnerSql);
+    plan.bind(1, std::string_view("mug"));
+    int searches = 0;
+    while (plan.step()) {
+      const std::string detail = plan.column_text(3);
+      EXPECT_EQ(detail.rfind("SCAN", 0), std::string::npos) << detail;
+      if (detail.rfind("SEARCH", 0) == 0) ++searches;
+    }
+    EXPECT_GE(searches, 2) << "objects by key, aliases by key";
+  });
 }
 
 TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {

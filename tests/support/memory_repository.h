@@ -28,12 +28,27 @@ class MemoryRepository : public AffordanceRepository {
     }
     return std::nullopt;
   }
+  std::optional<NameMatch> find_name(std::string_view name) const override {
+    ++find_name_calls_;
+    const std::string key = name_key(name);
+    for (const auto& [object_key, object] : objects_) {
+      if (object_key == key) return NameMatch{object.name, object.name};
+      for (const auto& alias : object.aliases) {
+        if (name_key(alias) == key) return NameMatch{object.name, alias};
+      }
+    }
+    return std::nullopt;
+  }
   std::vector<ObjectAffordance> list() const override {
+    ++list_calls_;
     std::vector<ObjectAffordance> out;
     for (const auto& [key, object] : objects_) out.push_back(object);
     return out;
   }
   std::int64_t revision() const override { return 0; }
+  // How often list() ran: a resolution that reads every object is a full scan in SQLite.
+  int list_calls() const { return list_calls_; }
+  int find_name_calls() const { return find_name_calls_; }
   WriteResult apply(const ObjectChange&) override { throw unsupported(); }
   void apply_all(const std::vector<ObjectChange>&, bool) override { throw unsupported(); }
   void remove(std::string_view, const Precondition&) override { throw unsupported(); }
@@ -41,6 +56,8 @@ class MemoryRepository : public AffordanceRepository {
  private:
   static Error unsupported() { return Error(ErrorCode::kInternal, "read-only test repository"); }
   std::map<std::string, ObjectAffordance> objects_;
+  mutable int list_calls_ = 0;
+  mutable int find_name_calls_ = 0;
 };
 
 }  // namespace grasp::test
