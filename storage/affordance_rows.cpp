@@ -48,6 +48,44 @@ std::optional<std::int64_t> owner_of(Database& db, const std::string& key) {
   return statement.column_int(0);
 }
 
+// Both keys are indexed (objects.key UNIQUE, aliases.key PRIMARY KEY): no table is scanned.
+const char kKeyOwnerSql[] =
+    "SELECT id, name, NULL FROM objects WHERE key = ?1 "
+    "UNION ALL SELECT objects.id, objects.name, aliases.alias FROM aliases "
+    "JOIN objects ON objects.id = aliases.object_id WHERE aliases.key = ?1 "
+    "LIMIT 1";
+
+std::optional<KeyOwner> key_owner(Database& db, std::string_view name) {
+  Statement statement(db, kKeyOwnerSql);
+  statement.bind(1, name_key(name));
+  if (!statement.step()) return std::nullopt;
+  KeyOwner owner;
+  owner.id = statement.column_int(0);
+  owner.name = statement.column_text(1);
+  if (!statement.column_is_null(2)) owner.alias = statement.column_text(2);
+  return owner;
+}
+
+std::optional<std::int64_t> written_object(Database& db, const std::string& name,
+                                           WriteMatch match) {
+  const std::optional<KeyOwner> owner = key_owner(db, name);
+  if (!owner) return std::nullopt;
+  std::string why;
+  if (owner->alias && match != WriteMatch::kNameOrAlias) {
+    why = "'" + name + (*owner->alias == name ? "' is" : "' matches '" + *owner->alias + "',") +
+          " an alias of '" + owner->name + "'";
+  } else if (!owner->alias && match == WriteMatch::kExactName && owner->name != name) {
+    why = "'" + name + "' is another spelling of '" + owner->name + "'";
+  } else {
+    return owner->id;
+  }
+  // A CSV import (kSameSpelling) is fixed in the file; every other write in the URL.
+  throw Error(ErrorCode::kConflict,
+              why + (match == WriteMatch::kSameSpelling
+                         ? "; name the column '" + owner->name + "': nothing was imported"
+                         : "; write to /v1/objects/" + owner->name));
+}
+
 ObjectAffordance load(Database& db, std::int64_t id) {
   ObjectAffordance object;
   Statement row(db, "SELECT name, revision FROM objects WHERE id = ?1");
@@ -102,7 +140,7 @@ void check_precondition(Database& db, const Precondition& precondition,
 }
 
 WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t revision) {
-  std::optional<std::int64_t> id = owner_of(db, name_key(change.name));
+  std::optional<std::int64_t> id = written_object(db, change.name, change.match);
   check_precondition(db, change.precondition, id, change.name);
   WriteResult result;
   if (!id) {

@@ -25,6 +25,15 @@ std::optional<ObjectAffordance> SqliteAffordanceRepository::find(std::string_vie
   });
 }
 
+std::optional<NameMatch> SqliteAffordanceRepository::find_name(std::string_view name) const {
+  return connection_->with([&](Database& db) -> std::optional<NameMatch> {
+    auto owner = rows::key_owner(db, name);
+    if (!owner) return std::nullopt;
+    std::string matched = owner->alias.value_or(owner->name);
+    return NameMatch{std::move(owner->name), std::move(matched)};
+  });
+}
+
 std::vector<ObjectAffordance> SqliteAffordanceRepository::list() const {
   return connection_->with([](Database& db) {
     std::vector<ObjectAffordance> objects;
@@ -80,7 +89,7 @@ void SqliteAffordanceRepository::remove(std::string_view name, const Preconditio
   connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
     const std::string text(name);
-    auto id = rows::owner_of(db, name_key(name));
+    auto id = rows::written_object(db, text, WriteMatch::kExactName);
     rows::check_precondition(db, precondition, id, text);
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + text + "'");
     rows::bump_revision(db);

@@ -109,6 +109,7 @@ void bind_all(Statement& statement, const Where& where) {
 Annotation insert(Database& db, const Annotation& annotation, std::int64_t revision) {
   ObjectChange change;
   change.name = annotation.object;
+  change.match = WriteMatch::kNameOrAlias;  // a label for "cup" counts toward the mug
   change.add_counts[annotation.grasp] = 1.0;
   const WriteResult written = rows::apply_change(db, change, revision);
   const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
@@ -267,7 +268,7 @@ ObjectAffordance SqliteAnnotationRepository::rebuild_counts(const std::string& o
                                                             const AnnotationFilter& filter) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
-    auto id = rows::owner_of(db, name_key(object));
+    auto id = rows::written_object(db, object, WriteMatch::kExactName);
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + object + "'");
     AnnotationFilter scoped = filter;
     scoped.object = object;
@@ -280,6 +281,11 @@ ObjectAffordance SqliteAnnotationRepository::rebuild_counts(const std::string& o
     change.counts.emplace();
     while (histogram.step()) {
       (*change.counts)[histogram.column_text(0)] = static_cast<double>(histogram.column_int(1));
+    }
+    // Nothing to rebuild from (a filter that matches no label, often a typo): emptying the counts
+    // and dropping the distribution would leave an object with no affordance at all.
+    if (change.counts->empty()) {
+      throw Error(ErrorCode::kConflict, "no annotations match; the object is left as it was");
     }
     // The rebuilt counts are the affordance now, so an explicit distribution no longer applies.
     change.distribution.emplace();

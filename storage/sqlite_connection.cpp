@@ -3,6 +3,7 @@
 #include "affordance_rows.h"
 #include "error.h"
 #include "migrations.h"
+#include "name_key.h"
 #include "seed_affordances.h"
 
 namespace grasp {
@@ -63,6 +64,7 @@ void refuse_damaged(sqlite::Database& db, const std::string& path) {
 }  // namespace
 
 SqliteConnection::SqliteConnection(const std::string& path, Options options) : db_(path) {
+  db_.define_function("name_key", &name_key);
   if (path != ":memory:") refuse_damaged(db_, path);
   db_.execute("PRAGMA foreign_keys = ON");
   if (path != ":memory:") {

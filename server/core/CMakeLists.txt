@@ -14,6 +14,7 @@ add_library(grasp_core STATIC
   label_studio_service.cpp
   learned_head.cpp
   log.cpp
+  name_key.cpp
   object_name_resolver.cpp
   prior_service.cpp
   recognition_service.cpp

@@ -17,9 +17,21 @@ struct Precondition {
   std::int64_t revision = 0;  // for kRevision
 };
 
+// How the name of a write must match the object it changes. Reads match any name or alias by
+// name_key(); a write that matched that way could change an object it does not name (a DELETE of
+// "cup" deleting the mug), so writes say how much forgiveness they take. When the name matches an
+// object by more than the write allows, the write is a conflict that names the object, and nothing
+// is written.
+enum class WriteMatch {
+  kExactName,     // the object's name byte for byte: every write a client addresses by name
+  kSameSpelling,  // the object's name up to name_key(), not an alias: CSV columns ("Mug", "mug")
+  kNameOrAlias,   // any name or alias, as reads do: an annotation counts toward what it names
+};
+
 // One validated change to one object. Fields left unset are kept as they are.
 struct ObjectChange {
   std::string name;                                 // the object to change, or to create
+  WriteMatch match = WriteMatch::kExactName;        // how `name` must match an existing object
   std::optional<std::string> rename_to;             // a new name for an existing object
   std::optional<std::vector<std::string>> aliases;  // replaces all aliases
   std::optional<GraspDistribution> counts;          // replaces all counts
@@ -27,6 +39,12 @@ struct ObjectChange {
   GraspDistribution add_counts;  // observations added after the replacements above
   bool create_if_missing = true;
   Precondition precondition;
+};
+
+// A name or alias and the object it belongs to.
+struct NameMatch {
+  std::string object;   // the object's name
+  std::string matched;  // the object's name or the alias that matched, as stored
 };
 
 struct WriteResult {
@@ -42,18 +60,23 @@ class AffordanceRepository {
 
   // The object whose name or alias has the same name_key() as `name`; nullopt if none.
   virtual std::optional<ObjectAffordance> find(std::string_view name) const = 0;
+  // Like find, but only the object's name and the name or alias that matched, as stored: one
+  // indexed lookup, for name resolution, which asks it of every word it tries.
+  virtual std::optional<NameMatch> find_name(std::string_view name) const = 0;
   // Every object, ordered by name.
   virtual std::vector<ObjectAffordance> list() const = 0;
   // The database revision: increases with every write.
   virtual std::int64_t revision() const = 0;
 
   // Applies the change, or nothing: not_found when the object is missing and may not be created,
-  // precondition_failed when the precondition does not hold, conflict when a new name or alias
-  // is taken by another object.
+  // precondition_failed when the precondition does not hold, conflict when the name matches an
+  // object only more forgivingly than change.match allows, or a new name or alias is taken by
+  // another object.
   virtual WriteResult apply(const ObjectChange& change) = 0;
   // Applies all changes in one transaction; with replace_all, objects not named are deleted.
   virtual void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) = 0;
-  // Deletes the object; not_found / precondition_failed as for apply.
+  // Deletes the object whose name is exactly `name` (kExactName); not_found, conflict and
+  // precondition_failed as for apply.
   virtual void remove(std::string_view name, const Precondition& precondition) = 0;
 };
 

@@ -43,7 +43,7 @@ class AnnotationRepository {
  public:
   virtual ~AnnotationRepository() = default;
   // Stores it (id and created_at assigned), creating the object if new, and adds 1 to its count
-  // of `grasp`.
+  // of `grasp`. `object` is matched as reads match it, through aliases (WriteMatch::kNameOrAlias).
   virtual Annotation add(const Annotation& annotation) = 0;
   virtual std::optional<Annotation> get(std::int64_t id) const = 0;
   // Newest first.
@@ -57,8 +57,10 @@ class AnnotationRepository {
   // Deletes every annotation with this source and takes their counts out, in one transaction;
   // how many there were.
   virtual std::size_t remove_source(const std::string& source) = 0;
-  // Replaces the object's counts by the histogram of the matching annotations of that object.
-  // not_found when the object does not exist.
+  // Replaces the object's counts by the histogram of the matching annotations of that object and
+  // clears its explicit distribution. `object` is its exact name (WriteMatch::kExactName).
+  // not_found when the object does not exist; conflict, with nothing changed, when the name is only
+  // an alias or another spelling, or when no annotation matches.
   virtual ObjectAffordance rebuild_counts(const std::string& object,
                                           const AnnotationFilter& filter) = 0;
 };

@@ -5,6 +5,8 @@
 #include <string_view>
 #include <vector>
 
+#include "name_key.h"  // grasp-type names are compared by name_key
+
 namespace grasp {
 
 // The attributes Feix et al. ("The GRASP Taxonomy of Human Grasp Types", 2016) publish per type.
@@ -28,15 +30,12 @@ const char* to_string(ThumbPosition thumb);
 // All 33 types, ordered by Feix number.
 const std::vector<GraspType>& grasp_taxonomy();
 
-// Folds a name for forgiving comparison: ASCII letters lowercased, everything but letters and
-// digits dropped ("Prismatic_2-finger" -> "prismatic2finger").
-std::string name_key(std::string_view name);
-
 // Resolves an id, display name or a known alias from other datasets ("MediumWrap",
 // "Thumb-2 finger"); nullptr when nothing matches.
 const GraspType* find_grasp_type(std::string_view name);
 
-// Like find_grasp_type, but an unknown name is an invalid_input error that names it.
+// Like find_grasp_type, but an unknown name is an invalid_input error that names it, and so is
+// one longer than kMaxNameBytes.
 const GraspType& resolve_grasp_type(std::string_view name);
 
 // The aliases that resolve to this type besides its id and display name.

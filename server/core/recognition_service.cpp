@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "name_key.h"
 #include "stopwatch.h"
 
 namespace grasp {
@@ -39,11 +40,20 @@ void check_pixels(const GraspClassifier& model, const std::vector<RecognitionReq
                                         ": send fewer or smaller images");
 }
 
-std::vector<KnownObject> known_objects(const AffordanceRepository& affordances) {
-  std::vector<KnownObject> known;
-  for (auto& object : affordances.list()) known.push_back({object.name, object.aliases});
-  return known;
-}
+// The database's names, each word one indexed lookup.
+class RepositoryNames : public KnownNames {
+ public:
+  explicit RepositoryNames(const AffordanceRepository& affordances) : affordances_(affordances) {}
+
+  std::optional<KnownName> find(std::string_view word) const override {
+    auto match = affordances_.find_name(word);
+    if (!match) return std::nullopt;
+    return KnownName{std::move(match->object), std::move(match->matched)};
+  }
+
+ private:
+  const AffordanceRepository& affordances_;
+};
 
 }  // namespace
 
@@ -95,6 +105,7 @@ Probabilities RecognitionService::prior_of(const GraspClassifier& model) const {
 
 std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService::resolve_object(
     const std::string& query) const {
+  check_name_length(query, "object");
   ObjectResolution resolution;
   resolution.query = query;
   std::optional<ObjectAffordance> object;
@@ -117,7 +128,8 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService:
       resolution.reason = "unknown object '" + query + "' (no lexicon to look it up in)";
       return {resolution, object};
     }
-    const NameResolution found = resolve_object_name(query, known_objects(affordances_), *lexicon);
+    const NameResolution found =
+        resolve_object_name(query, RepositoryNames(affordances_), *lexicon);
     resolution.method = to_string(found.method);
     resolution.reason = found.reason;
     if (found.match) {
@@ -147,6 +159,7 @@ std::vector<Recognition> RecognitionService::recognize_all(
     if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
       throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
     }
+    check_name_length(request.object, "object");  // before any network runs
   }
   std::shared_ptr<const GraspClassifier> current = model();
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");

@@ -96,6 +96,17 @@ TEST_F(LearningApiTest, BadAnnotationsAreRefusedAndChangeNothing) {
   EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 0);
 }
 
+TEST_F(LearningApiTest, AnnotationNamesOverTheLimitAre400NamingTheField) {
+  ApiServer server;
+  auto client = server.client();
+  const std::string over(101, 'x');
+  EXPECT_TRUE(test::is_error(annotate(client, test::kRed, over, "tripod", "alice"), 400,
+                             "invalid_input", "object is longer than 100 bytes"));
+  EXPECT_TRUE(test::is_error(annotate(client, test::kRed, "widget", "tripod", over), 400,
+                             "invalid_input", "subject is longer than 100 bytes"));
+  EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 0);
+}
+
 TEST_F(LearningApiTest, RebuildFromOtherSubjectsKeepsTestLabelsOutOfTheAffordance) {
   ApiServer server;
   auto client = server.client();
@@ -104,6 +115,24 @@ TEST_F(LearningApiTest, RebuildFromOtherSubjectsKeepsTestLabelsOutOfTheAffordanc
   const json rebuilt = json_of(client.Post(
       "/v1/objects/widget/rebuild", R"({"exclude_subjects": ["alice"]})", "application/json"));
   EXPECT_EQ(rebuilt["counts"], (json{{"tripod", 1.0}}));
+}
+
+TEST_F(LearningApiTest, ARebuildThatMatchesNoAnnotationIsRefusedAndChangesNothing) {
+  ApiServer server;
+  auto client = server.client();
+  annotate(client, test::kRed, "widget", "medium_wrap", "alice");
+  // An imported distribution, as a CSV import leaves it: the object's affordance until rebuilt.
+  ASSERT_EQ(client.Put("/v1/affordances.csv", ",widget\ntripod,1\n", "text/csv")->status, 200);
+  const json before = json_of(client.Get("/v1/objects/widget"));
+  const std::string csv = client.Get("/v1/affordances.csv")->body;
+
+  // A typo in the filter matches no label: emptying the counts and dropping the distribution
+  // would leave an all-zero object that the CSV export omits and a replace import then deletes.
+  EXPECT_TRUE(test::is_error(
+      client.Post("/v1/objects/widget/rebuild", R"({"subjects": ["alcie"]})", "application/json"),
+      409, "conflict", "no annotations match"));
+  EXPECT_EQ(json_of(client.Get("/v1/objects/widget")), before);
+  EXPECT_EQ(client.Get("/v1/affordances.csv")->body, csv);
 }
 
 TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndIsSwappedIn) {

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "affordance_rows.h"
 #include "expect_error.h"
 #include "grasp_taxonomy.h"
 #include "migrations.h"
@@ -122,7 +123,7 @@ TEST(SqliteRepositoryFile, EditsPersistAcrossReopen) {
     change.aliases = std::vector<std::string>{"kettle"};
     repository.apply(change);
     ObjectChange distribution;
-    distribution.name = "teapot";
+    distribution.name = "Teapot";
     distribution.distribution = GraspDistribution{{"tripod", 1.0}};
     distribution.create_if_missing = false;
     repository.apply(distribution);
@@ -172,6 +173,42 @@ TEST(SqliteRepositoryFile, AnOlderSchemaIsMigratedKeepingItsDataAndNotSeeded) {
   EXPECT_GT(std::stoi(query_file(path, kTables)), v1_tables);
 }
 
+// Keys are name_key()s stored beside the names; when name_key changes, a migration recomputes
+// them. Version 2 stored keys that had lost every non-ASCII letter and every symbol.
+TEST(SqliteRepositoryFile, StoredKeysAreRecomputedWithTheCurrentNameKey) {
+  test::TempDir dir;
+  const std::string path = dir.file("v2.db");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    const std::string sql =
+        schema_migrations()[0] + schema_migrations()[1] +
+        "INSERT INTO objects (id, key, name, revision) VALUES (1, 'ber', 'über', 1), "
+        "(2, 'c', 'C++', 1), (3, 'apple', 'apple', 1);"
+        "INSERT INTO aliases (key, alias, object_id) VALUES ('pfel', 'Äpfel', 1);"
+        "INSERT INTO counts (object_id, grasp, count) VALUES (1, 'tripod', 2), (2, 'lateral', 1),"
+        " (3, 'power_sphere', 1);"
+        "UPDATE meta SET value = 1 WHERE key = 'revision';"
+        "PRAGMA user_version = 2;";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+        << sqlite3_errmsg(db);
+    sqlite3_close(db);
+  }
+  Repository repository(path);
+  EXPECT_EQ(repository.find("Über")->name, "über");
+  EXPECT_EQ(repository.find("ÄPFEL")->name, "über");
+  EXPECT_EQ(repository.find("c++")->name, "C++");
+  EXPECT_FALSE(repository.find("ber")) << "the old key no longer answers";
+  EXPECT_FALSE(repository.find("pfel"));
+  EXPECT_FALSE(repository.find("c"));
+  EXPECT_EQ(repository.find("🍎apple"), std::nullopt);
+  // A write of the old key is a new object, not the one whose letters it lost.
+  EXPECT_TRUE(repository.apply(counts_change("ber", {{"medium_wrap", 1}})).created);
+  EXPECT_EQ(repository.find("über")->counts, (GraspDistribution{{"tripod", 2}}));
+  EXPECT_EQ(repository.list().size(), 4u);
+  EXPECT_EQ(repository.integrity_check(), "ok");
+}
+
 TEST(SqliteRepositoryFile, ANewerSchemaIsRefusedNotDowngraded) {
   test::TempDir dir;
   const std::string path = dir.file("future.db");
@@ -193,7 +230,7 @@ TEST(SqliteRepository, EveryWriteBumpsTheRevisionOnce) {
   EXPECT_TRUE(created.created);
   EXPECT_EQ(created.object.revision, 1);
   EXPECT_EQ(repository.revision(), 1);
-  const WriteResult updated = repository.apply(counts_change("MUG", {{"tripod", 2}}));
+  const WriteResult updated = repository.apply(counts_change("mug", {{"tripod", 2}}));
   EXPECT_FALSE(updated.created);
   EXPECT_EQ(updated.object.name, "mug");
   EXPECT_EQ(updated.object.revision, 2);
@@ -252,10 +289,78 @@ TEST(SqliteRepository, FindsByAliasAndRefusesTakenNames) {
   EXPECT_TRUE(repository.find("glass")->aliases.empty()) << "nothing of the failed write stays";
   EXPECT_FALSE(repository.find("tumbler"));
 
-  // An alias that is a name: creating "cup" as a new object updates the mug instead.
-  const WriteResult write = repository.apply(counts_change("cup", {{"tripod", 1}}));
-  EXPECT_FALSE(write.created);
-  EXPECT_EQ(write.object.name, "mug");
+  // An alias is not a new name: a write to "cup" is a conflict naming the mug.
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("cup", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'cup' is an alias of 'mug'");
+  EXPECT_EQ(repository.revision(), before);
+}
+
+TEST(SqliteRepository, AWriteTakesOnlyAsMuchForgivenessAsItsMatchAllows) {
+  Repository repository = empty_memory();
+  ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
+  mug.aliases = std::vector<std::string>{"cup"};
+  repository.apply(mug);
+  const std::int64_t before = repository.revision();
+
+  // kExactName, every write by name: the name byte for byte.
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("cup", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'cup' is an alias of 'mug'; write to /v1/objects/mug");
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("Cup", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'Cup' matches 'cup', an alias of 'mug'");
+  EXPECT_GRASP_ERROR(repository.apply(counts_change("MUG", {{"tripod", 1}})), ErrorCode::kConflict,
+                     "'MUG' is another spelling of 'mug'; write to /v1/objects/mug");
+  EXPECT_GRASP_ERROR(repository.remove("cup", {}), ErrorCode::kConflict, "alias of 'mug'");
+  EXPECT_GRASP_ERROR(repository.remove("Mug", {}), ErrorCode::kConflict, "spelling of 'mug'");
+  EXPECT_EQ(repository.revision(), before);
+  EXPECT_EQ(repository.find("mug")->counts, (GraspDistribution{{"medium_wrap", 1}}));
+
+  // kSameSpelling, CSV columns: another spelling of the name, never an alias.
+  ObjectChange column = counts_change("MUG", {{"tripod", 1}});
+  column.match = WriteMatch::kSameSpelling;
+  EXPECT_EQ(repository.apply(column).object.name, "mug");
+  column.name = "cup";
+  EXPECT_GRASP_ERROR(repository.apply(column), ErrorCode::kConflict,
+                     "name the column 'mug': nothing was imported");
+
+  // kNameOrAlias, annotations: as reads match.
+  ObjectChange label;
+  label.name = "Cup";
+  label.match = WriteMatch::kNameOrAlias;
+  label.add_counts = {{"lateral", 1}};
+  EXPECT_EQ(repository.apply(label).object.counts,
+            (GraspDistribution{{"tripod", 1}, {"lateral", 1}}));
+  EXPECT_EQ(repository.list().size(), 1u);
+}
+
+TEST(SqliteRepository, FindNameAnswersTheObjectAndTheNameThatMatched) {
+  Repository repository = empty_memory();
+  ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
+  mug.aliases = std::vector<std::string>{"coffee mug"};
+  repository.apply(mug);
+  const auto by_alias = repository.find_name("Coffee-Mug");
+  ASSERT_TRUE(by_alias);
+  EXPECT_EQ(by_alias->object, "mug");
+  EXPECT_EQ(by_alias->matched, "coffee mug");
+  EXPECT_EQ(repository.find_name("MUG")->matched, "mug");
+  EXPECT_FALSE(repository.find_name("teacup"));
+  EXPECT_FALSE(repository.find_name("--"));
+}
+
+// Name resolution asks a lookup of every word it tries; each must search the key indexes. A
+// plan, not a timing: a scan of 10k objects per word was what made an unknown name cost 507 ms.
+TEST(SqliteRepository, ANameLookupSearchesTheKeyIndexesAndScansNoTable) {
+  Repository repository = empty_memory();
+  repository.connection()->with([](sqlite::Database& db) {
+    sqlite::Statement plan(db, std::string("EXPLAIN QUERY PLAN ") + affordance_rows::kKeyOwnerSql);
+    plan.bind(1, std::string_view("mug"));
+    int searches = 0;
+    while (plan.step()) {
+      const std::string detail = plan.column_text(3);
+      EXPECT_EQ(detail.rfind("SCAN", 0), std::string::npos) << detail;
+      if (detail.rfind("SEARCH", 0) == 0) ++searches;
+    }
+    EXPECT_GE(searches, 2) << "objects by key, aliases by key";
+  });
 }
 
 TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {
@@ -285,6 +390,8 @@ TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {
   const std::int64_t before = repository.revision();
   rename.name = "cup";
   rename.rename_to = "Glass";
+  EXPECT_GRASP_ERROR(repository.apply(rename), ErrorCode::kConflict, "another spelling of 'Cup'");
+  rename.name = "Cup";
   EXPECT_GRASP_ERROR(repository.apply(rename), ErrorCode::kConflict,
                      "already names another object");
   EXPECT_EQ(repository.revision(), before);
@@ -328,8 +435,9 @@ TEST(SqliteRepository, AFailingBatchChangesNothing) {
   repository.apply(mug);
   const std::int64_t before = repository.revision();
 
-  // The third change names the mug again through its alias: the whole batch is refused.
-  ObjectChange mug_again = counts_change("cup", {{"lateral", 1}});
+  // The third change names the mug again in another spelling: the whole batch is refused.
+  ObjectChange mug_again = counts_change("MUG", {{"lateral", 1}});
+  mug_again.match = WriteMatch::kSameSpelling;
   EXPECT_GRASP_ERROR(repository.apply_all({counts_change("pen", {{"tripod", 1}}),
                                            counts_change("mug", {{"tripod", 1}}), mug_again},
                                           true),

@@ -1,0 +1,29 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace grasp {
+
+// Folds a name for forgiving comparison of object names, aliases and grasp-type names. The UTF-8
+// is decoded and letters are case-folded (lowercase of uppercase: "Über" == "über", "ΟΔΟΣ" ==
+// "οδος"); Unicode punctuation, spaces, control and format characters are dropped
+// ("Prismatic_2-finger" -> "prismatic2finger", "«coffee mug»" -> "coffeemug"). Letters, digits,
+// marks and other symbols are kept: "über" != "ber", "🍎apple" != "apple", "C++" != "C". Bytes
+// that are not UTF-8 are kept as they are, never dropped. A non-ASCII letter never folds onto an
+// ASCII one (the Kelvin sign stays itself, not 'k'), so these keys tell names apart at least as
+// finely as the ASCII-only keys stored before them. Case folding needs glibc's C.UTF-8 locale
+// (Debian's libc-bin ships it); without it a name with a non-ASCII character is an internal error.
+std::string name_key(std::string_view name);
+
+// The longest name the server takes, in bytes of UTF-8: object names and aliases, and the object,
+// subject and source of a recognition or an annotation. Far above WordNet's longest lemma (about
+// 70), and it bounds what one request costs in lookups and in the echo of the name in its answer.
+constexpr std::size_t kMaxNameBytes = 100;
+
+// invalid_input naming `field` and the limit ("object is longer than 100 bytes (101)") when `text`
+// is longer than kMaxNameBytes.
+void check_name_length(std::string_view text, std::string_view field);
+
+}  // namespace grasp
