@@ -751,8 +751,10 @@ class ConnectionLoop::Impl {
   }
 
   // Answers `refusal` and closes the connection once the answer is out.
+  // `head` may be the connection's own, so the answer is rendered before that is reset.
   void refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal,
               const RequestHead* head) {
+    const std::string answer = handlers_.render(refusal, head);
     release(*c);
     c->head.reset();
     c->chunked.reset();
@@ -761,7 +763,7 @@ class ConnectionLoop::Impl {
     c->in.clear();
     c->in_pos = 0;
     c->phase = Connection::Phase::kClosing;
-    queue_output(c, handlers_.render(refusal, head));
+    queue_output(c, answer);
   }
 
   void queue_output(const std::shared_ptr<Connection>& c, const std::string& bytes) {

@@ -287,6 +287,21 @@ TEST_F(LimitsTest, ImagePixelsAreLimited) {
       "too_large"));
 }
 
+// A chunked body's refusals are answered with the request's own head in hand (rendering them
+// once read freed memory that only the sanitized build noticed).
+TEST_F(LimitsTest, AChunkedBodyOverTheLimitOrMalformedIsRefusedAndTheServerGoesOn) {
+  const std::string head =
+      "PUT /v1/objects/flood HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+      "Transfer-Encoding: chunked\r\n\r\n";
+  const auto [too_large, too_large_body] = raw_request(server_.port(), head + "7fffffff\r\n");
+  EXPECT_EQ(too_large, "HTTP/1.1 413 Payload Too Large");
+  EXPECT_EQ(nlohmann::json::parse(too_large_body)["error"]["code"], "too_large");
+  const auto [malformed, malformed_body] = raw_request(server_.port(), head + "zz\r\n");
+  EXPECT_EQ(malformed, "HTTP/1.1 400 Bad Request");
+  EXPECT_EQ(nlohmann::json::parse(malformed_body)["error"]["code"], "invalid_input");
+  EXPECT_EQ(server_.client().Get("/health")->status, 200);
+}
+
 // Every value reaches SQLite through bound parameters, so a name that is SQL text is only text.
 TEST_F(LimitsTest, HostileNamesRoundTrip) {
   auto client = server_.client();
