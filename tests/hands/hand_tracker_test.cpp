@@ -113,7 +113,7 @@ TEST(FirstLookSuffices, OnlyWhenTheLandmarksAgreeWithTheDetectorsKeypoints) {
   EXPECT_TRUE(with([](LookEvidence& e) { e.framing = 2.0; }));
 }
 
-TEST(CandidateQuality, FallsWithDriftAndPoorAnatomy) {
+TEST(CandidateQuality, FallsWithDriftAndRanksPoorAnatomyLowerWithoutVetoingIt) {
   Anatomy typical;
   typical.score = 0.6;
   Anatomy poor;
@@ -122,7 +122,11 @@ TEST(CandidateQuality, FallsWithDriftAndPoorAnatomy) {
   EXPECT_GT(steady, 0.35);  // what the photos' real hands look like: accepted
   // The wrong skeletons measured on apple_grasp.jpg: drift 0.035 and more.
   EXPECT_LT(candidate_quality(0.98, 0.05, typical), 0.2);
-  EXPECT_LT(candidate_quality(0.98, 0.01, poor), steady / 3);
+  // A steady, confident look whose world landmarks read as implausible (as flexed fingers seen
+  // from metres away do) stays a hand, over min_quality, but ranks well below a plausible one.
+  const double implausible = candidate_quality(0.98, 0.01, poor);
+  EXPECT_LT(implausible, steady / 2);
+  EXPECT_GT(implausible, HandTrackerOptions{}.min_quality);
   EXPECT_LT(candidate_quality(0.2, 0.01, typical), 0.2);
 }
 

@@ -19,6 +19,13 @@ constexpr double kTurnsDegrees[] = {0.0, 180.0, 90.0, 270.0};
 constexpr double kDriftScale = 0.03;
 // Anatomy scores of the right skeletons measured 0.46 and up; below this the factor falls.
 constexpr double kTypicalAnatomy = 0.3;
+// ... but never below this: anatomy breaks ties between looks, it does not veto a hand. On real
+// photos of grasps seen from a few metres (hands of 40-100 px, fingers flexed round an object),
+// the right skeleton's world landmarks often read as implausible (anatomy 0.00-0.05) while two
+// looks agree within 0.01 of a crop side at hand_flag 0.99; with no floor, 147 of aist-hand's
+// 896 photos had their only hand rejected that way. 0.3 keeps such a hand (quality ~0.25, over
+// min_quality) and still ranks an implausible candidate far below a plausible one.
+constexpr double kAnatomyFloor = 0.3;
 
 // The thresholds below were measured by bench/hand_look_survey on the shared photos, hand crops
 // cut from them at 1.2 to 2 times the hand's box, and the 8 turned and mirrored copies of each.
@@ -160,8 +167,9 @@ bool first_look_suffices(const LookEvidence& e) {
 }
 
 double candidate_quality(double presence, double disagreement, const Anatomy& anatomy) {
+  const double plausible = std::min(1.0, anatomy.score / kTypicalAnatomy);
   return presence * std::exp(-disagreement / kDriftScale) *
-         std::min(1.0, anatomy.score / kTypicalAnatomy);
+         (kAnatomyFloor + (1.0 - kAnatomyFloor) * plausible);
 }
 
 std::vector<std::pair<std::string, cv::Rect>> fallback_areas(const cv::Rect& area,

@@ -62,8 +62,9 @@ struct TrackResult {
 // at twice, the second time through the crop its own landmarks frame (as MediaPipe tracks from
 // frame to frame); a real hand gives the same skeleton both times, a skeleton forced onto the
 // wrong part of the image drifts. quality = hand_flag of the first look x exp(-drift / 0.03) x
-// an anatomy factor; the first candidate reaching accept_quality wins, otherwise the best one
-// reaching min_quality, and its second look is the answer.
+// an anatomy factor in [0.3, 1] (a tie-breaker, never a veto); the first candidate reaching
+// accept_quality wins, otherwise the best one reaching min_quality, and its second look is the
+// answer.
 //
 // Two shortcuts spare network runs where the measured evidence makes them redundant. The crop
 // look: before any palm detection, the whole region (grown by 15%, unturned) is shown to the
