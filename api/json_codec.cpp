@@ -120,6 +120,16 @@ Json encode_recognition(const Recognition& r) {
   out["affordance_conflict"] = r.affordance_conflict;
   out["notes"] = r.notes;
   out["hand"] = r.hand ? encode_hand(*r.hand) : Json(nullptr);
+  Json others = Json::array();
+  for (const OtherHandRecognition& other : r.other_hands) {
+    Json hand = encode_hand(other.hand);
+    hand["grasp"] = info.labels[other.best];
+    hand["probability"] = other.fused[other.best];
+    hand["classifier"] = distribution(info.labels, other.classifier);
+    hand["fused"] = distribution(info.labels, other.fused);
+    others.push_back(std::move(hand));
+  }
+  out["other_hands"] = std::move(others);
   out["model"] = {{"name", info.name}, {"kind", info.kind}, {"version", info.version}};
   out["timings_ms"] = timings(r.timings);
   Json runs = Json::object();

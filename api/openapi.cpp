@@ -277,6 +277,13 @@ Json schemas() {
                           {"affordance", distribution},
                           {"prior", distribution},
                           {"object", object},
+                          {"hand", {{"type", "object"}, {"nullable", true}}},
+                          {"other_hands",
+                           {{"type", "array"},
+                            {"description",
+                             "every other hand found, likeliest first, each with its own box, "
+                             "landmarks, classifier, fused, grasp and probability"},
+                            {"items", object}}},
                           {"model", object},
                           {"timings_ms", object},
                           {"network_runs", object}}}};

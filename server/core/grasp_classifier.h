@@ -37,9 +37,17 @@ struct HandObservation {
   std::string selection;  // why this hand was the one classified
 };
 
+// A hand found besides the one the answer is about, classified the same way.
+struct OtherHand {
+  HandObservation hand;
+  Probabilities probabilities;  // p(g|i) from this hand alone
+  std::vector<float> features;
+};
+
 struct ClassifierOutput {
   Probabilities probabilities;  // p(g|i), one per label of the model
   std::optional<HandObservation> hand;
+  std::vector<OtherHand> other_hands;  // the other hands found, likeliest first
   // Set when the classifier could not look at a hand and answered with its prior instead.
   std::optional<std::string> note;
   // Set when the image decoded despite damaged data: the answer rests on wrong pixels.

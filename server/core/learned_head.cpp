@@ -48,6 +48,11 @@ ClassifierOutput LearnedHeadClassifier::classify(std::string_view encoded,
     out.probabilities = head_.prior;
     if (!out.note) out.note = "the base model gave no features: p(g|i) is the learned head's prior";
   }
+  for (OtherHand& other : out.other_hands) {
+    other.probabilities = other.features.size() == head_.model.dimensions
+                              ? head_.model.predict(other.features)
+                              : head_.prior;
+  }
   out.timings.emplace_back("learned_head", watch.lap_ms());
   return out;
 }

@@ -247,6 +247,14 @@ Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> mode
         "p(g|i)/p(g), normalized (the limit of smoothing the affordance toward uniform)");
   }
   result.best = argmax(result.fused);
+  for (OtherHand& other : output.other_hands) {
+    OtherHandRecognition hand;
+    hand.hand = std::move(other.hand);
+    hand.classifier = std::move(other.probabilities);
+    hand.fused = fuse_posterior(hand.classifier, result.affordance, result.prior).posterior;
+    hand.best = argmax(hand.fused);
+    result.other_hands.push_back(std::move(hand));
+  }
   result.timings.emplace_back("fuse", fusing.lap_ms());
   return result;
 }

@@ -36,6 +36,14 @@ struct ObjectResolution {
   std::string reason;
 };
 
+// Another hand in the image, fused with the same affordance as the answer's.
+struct OtherHandRecognition {
+  HandObservation hand;
+  Probabilities classifier;  // p(g|i) from this hand
+  Probabilities fused;       // p(g|i,o)
+  std::size_t best = 0;      // argmax of fused
+};
+
 struct Recognition {
   std::shared_ptr<const GraspClassifier> model;  // the model that answered
   Probabilities classifier;                      // p(g|i)
@@ -48,6 +56,7 @@ struct Recognition {
   bool affordance_conflict = false;
   std::vector<std::string> notes;  // plain-language remarks on what happened
   std::optional<HandObservation> hand;
+  std::vector<OtherHandRecognition> other_hands;  // likeliest first; the answer is not among them
   std::vector<float> features;
   StageTimings timings;
   NetworkRuns network_runs;

@@ -276,5 +276,27 @@ TEST(RecognizeApiConflict, AnAffordanceZeroWhereTheClassifierIsNotIsFlaggedNotNa
   EXPECT_EQ(body["fused"].dump().find("null"), std::string::npos) << "NaN is written as null";
 }
 
+TEST(RecognizeApiHands, EveryOtherHandComesWithItsOwnDistributionsAndAnswer) {
+  auto model = std::make_shared<test::FakeClassifier>(kLabels, Probabilities{0.7, 0.1, 0.1, 0.1});
+  model->set_other_hands({{0.1, 0.1, 0.7, 0.1}});
+  test::ApiServer::Setup setup;
+  setup.model = model;
+  test::ApiServer server(setup);
+  const auto result = server.client().Post(
+      "/v1/recognize",
+      httplib::MultipartFormDataItems{{"image", "any bytes", "x.png", "image/png"}});
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const json body = json_of(result);
+  EXPECT_EQ(body["grasp"], "medium_wrap");
+  ASSERT_EQ(body["other_hands"].size(), 1u);
+  const json& other = body["other_hands"][0];
+  EXPECT_EQ(other["grasp"], kLabels[2]);
+  EXPECT_NEAR(other["probability"].get<double>(), 0.7, 1e-9);
+  expect_near_all(over_labels(other["classifier"]), {0.1, 0.1, 0.7, 0.1});
+  expect_near_all(over_labels(other["fused"]), {0.1, 0.1, 0.7, 0.1});
+  EXPECT_TRUE(other.contains("box"));
+}
+
 }  // namespace
 }  // namespace grasp

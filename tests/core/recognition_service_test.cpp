@@ -142,6 +142,18 @@ TEST_F(RecognitionServiceTest, UnknownObjectUnderANonUniformPriorStillGivesTheCl
   expect_near_all(r.fused, kClassifier);
 }
 
+TEST_F(RecognitionServiceTest, EveryOtherHandIsFusedWithTheSameAffordance) {
+  model_->set_other_hands({{0.1, 0.1, 0.1, 0.7}});
+  const Recognition r = recognize("mug");
+  ASSERT_EQ(r.other_hands.size(), 1u);
+  const OtherHandRecognition& other = r.other_hands[0];
+  expect_near_all(other.classifier, {0.1, 0.1, 0.1, 0.7});
+  // 0.1·0.75 = 0.075 and 0.7·0.25 = 0.175, over 0.25; the answer's own hand is unchanged.
+  expect_near_all(other.fused, {0.3, 0.0, 0.0, 0.7});
+  EXPECT_EQ(other.best, 3u);
+  EXPECT_EQ(r.best, 0u);
+}
+
 TEST_F(RecognitionServiceTest, AffordanceOutsideTheModelsLabelsIsTakenAsThePrior) {
   const Recognition r = recognize("key");
   EXPECT_TRUE(r.object.known);

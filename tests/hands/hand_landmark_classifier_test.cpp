@@ -222,7 +222,7 @@ TEST_F(HandModelTest, RoiNarrowsTheSearch) {
   EXPECT_NE(elsewhere.note->find("roi"), std::string::npos) << *elsewhere.note;
 }
 
-TEST_F(HandModelTest, OfTwoHandsClassifiesTheLargest) {
+TEST_F(HandModelTest, OfTwoHandsClassifiesTheLikeliestAndReportsTheOther) {
   // Daria's hand (large, left half) beside Natalie's (small, right half), each photo at 512x512.
   cv::Mat halves[2];
   const char* names[2] = {"pexels-daria-shevtsova-1578238.jpg", "pexels-natalie-3759656.jpg"};
@@ -241,8 +241,14 @@ TEST_F(HandModelTest, OfTwoHandsClassifiesTheLargest) {
       classifier_->classify(std::string(jpeg.begin(), jpeg.end()), std::nullopt);
   ASSERT_TRUE(out.hand.has_value()) << out.note.value_or("");
   EXPECT_EQ(out.hand->hands_found, 2);
-  EXPECT_EQ(out.hand->selection.rfind("the largest of 2 hands", 0), 0u) << out.hand->selection;
+  EXPECT_EQ(out.hand->selection.rfind("the likeliest of 2 hands", 0), 0u) << out.hand->selection;
   EXPECT_LT(out.hand->box.x + out.hand->box.width, 512) << "classified the smaller hand";
+  // The other hand is there too, classified on its own.
+  ASSERT_EQ(out.other_hands.size(), 1u);
+  EXPECT_GT(out.other_hands[0].hand.box.x, 512);
+  EXPECT_EQ(out.other_hands[0].probabilities.size(), out.probabilities.size());
+  EXPECT_FALSE(out.other_hands[0].features.empty());
+  EXPECT_EQ(out.other_hands[0].hand.selection.rfind("not chosen: ranked 2 of 2", 0), 0u);
 }
 
 TEST_F(HandModelTest, ConcurrentRequestsGetTheSameAnswer) {

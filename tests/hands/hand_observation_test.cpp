@@ -43,8 +43,20 @@ TEST(Observe, SaysWhyThisHandWasChosen) {
   TrackedHand turned = tracked(0.9);
   turned.turn_degrees = 180;
   const std::string selection = observe(turned, 2).selection;
-  EXPECT_EQ(selection.rfind("the largest of 2 hands", 0), 0u) << selection;
+  EXPECT_EQ(selection.rfind("the likeliest of 2 hands", 0), 0u) << selection;
   EXPECT_NE(selection.find("turned 180 degrees"), std::string::npos) << selection;
+}
+
+TEST(RankHands, TheSurestAndNearestHandComesFirst) {
+  std::vector<TrackedHand> hands(3);
+  hands[0].quality = 0.9;  // sure, but far: 0.9 x 60
+  hands[0].crop.side = 60;
+  hands[1].quality = 0.5;  // near, unsure: 0.5 x 200
+  hands[1].crop.side = 200;
+  hands[2].quality = 0.8;  // sure and near: 0.8 x 150
+  hands[2].crop.side = 150;
+  EXPECT_EQ(rank_hands(hands), (std::vector<std::size_t>{2, 1, 0}));
+  EXPECT_TRUE(rank_hands({}).empty());
 }
 
 TEST(Observe, SaysWhenNoDetectorRanOrOneLookSufficed) {

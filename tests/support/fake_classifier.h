@@ -36,8 +36,12 @@ class FakeClassifier : public GraspClassifier {
     ClassifierOutput out;
     out.probabilities = probabilities_;
     out.timings.emplace_back("classify", 0.0);
+    for (const Probabilities& other : other_hands_) out.other_hands.push_back({{}, other, {}});
     return out;
   }
+
+  // Each call also reports one other hand per entry, with these probabilities.
+  void set_other_hands(std::vector<Probabilities> hands) { other_hands_ = std::move(hands); }
 
   // An image written "WxH" ("6300x6300") declares that size; others declare none.
   std::optional<ImageSize> declared_size(std::string_view encoded) const override {
@@ -58,6 +62,7 @@ class FakeClassifier : public GraspClassifier {
 
  private:
   ModelInfo info_;
+  std::vector<Probabilities> other_hands_;
   Probabilities probabilities_;
   std::size_t max_pixels_ = 0;
   mutable std::atomic<int> calls_{0};

@@ -97,11 +97,25 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
     how += ", the detector's orientation turned " + format("%.0f", hand.turn_degrees) + " degrees";
   }
   if (!crop_look && hand.looks == 1) how += ", one look agreeing with the detector's keypoints";
-  how += ", quality " + format("%.2f", hand.quality);
+  how += ", quality " + format("%.2f", hand.quality) + ", " + format("%.0f", hand.crop.side) +
+         " px crop";
   o.selection = hands_found <= 1 ? "the only hand (" + how + ")"
-                                 : "the largest of " + std::to_string(hands_found) +
-                                       " hands, as the one nearest the camera (" + how + ")";
+                                 : "the likeliest of " + std::to_string(hands_found) +
+                                       " hands: the one the search is surest of, weighted by its "
+                                       "size (" +
+                                       how + ")";
   return o;
+}
+
+std::vector<std::size_t> rank_hands(const std::vector<TrackedHand>& hands) {
+  std::vector<std::size_t> order(hands.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  // The grasping hand is the one the search sees best and nearest: a second person further
+  // back, or a hand resting out of the action, is smaller, and partly hidden or blurred.
+  const auto weight = [&hands](std::size_t i) { return hands[i].quality * hands[i].crop.side; };
+  std::stable_sort(order.begin(), order.end(),
+                   [&weight](std::size_t a, std::size_t b) { return weight(a) > weight(b); });
+  return order;
 }
 
 HandLandmarkClassifier::HandLandmarkClassifier(HandModelConfig config, std::size_t instances,
@@ -149,9 +163,19 @@ ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
     out.timings.emplace_back("head", 0.0);
     return out;
   }
-  out.hand = observe(found.hands.front(), found.hands.size());
+  const std::vector<std::size_t> order = rank_hands(found.hands);
+  out.hand = observe(found.hands[order.front()], found.hands.size());
   out.features = head_.features(*out.hand);
   out.probabilities = head_.predict(*out.hand);
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    OtherHand other;
+    other.hand = observe(found.hands[order[k]], found.hands.size());
+    other.hand.selection = "not chosen: ranked " + std::to_string(k + 1) + " of " +
+                           std::to_string(found.hands.size()) + " (" + other.hand.selection + ")";
+    other.features = head_.features(other.hand);
+    other.probabilities = head_.predict(other.hand);
+    out.other_hands.push_back(std::move(other));
+  }
   out.timings.emplace_back("head", watch.lap_ms());
   return out;
 }

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "grasp_classifier.h"
 #include "grasp_head.h"
@@ -45,6 +46,10 @@ class HandLandmarkClassifier : public GraspClassifier {
 
 // The hand as the service reports it: landmarks in image pixels, why it was the one chosen.
 HandObservation observe(const TrackedHand& hand, std::size_t hands_found);
+
+// The order in which hands are taken for the one a grasp is about: by the tracker's quality times
+// the crop's side, so the hand seen surest and nearest comes first.
+std::vector<std::size_t> rank_hands(const std::vector<TrackedHand>& hands);
 
 // Loads the "mediapipe_hands" model in `directory`.
 std::shared_ptr<const GraspClassifier> load_hand_landmark_classifier(const std::string& directory,
