@@ -135,6 +135,9 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robustness/CMakeLists.txt)
   add_subdirectory(robustness)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
+  add_subdirectory(eval)
+endif()
 
 # Learning from annotations: the pure pieces, the stores, and the loop over HTTP.
 grasp_test(learning_tests
