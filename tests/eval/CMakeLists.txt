@@ -1,4 +1,4 @@
-# `make eval`'s pieces (bench/eval): the split and the metrics, pure and always run.
+# `make eval`'s pieces (bench/eval): the split, the metrics and the inputs, pure and always run.
 function(eval_python_test name module)
   add_test(NAME eval.${name}
     COMMAND /usr/bin/python3 -m unittest -v ${module}
@@ -10,3 +10,4 @@ endfunction()
 
 eval_python_test(split test_grasp_split)
 eval_python_test(metrics test_grasp_metrics)
+eval_python_test(inputs test_eval_inputs)
