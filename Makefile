@@ -6,8 +6,8 @@ PORT ?= 8080
 DB ?= data/affordances.db
 MODELS ?= $(BUILD)/models/default
 
-.PHONY: run test test-deps build deps models configure bench bench-deps clean format fuzz \
-  fuzz-build sanitize asan-configure
+.PHONY: run test test-deps build deps models configure bench bench-deps eval eval-deps clean \
+  format fuzz fuzz-build sanitize asan-configure
 
 run: build models
 	@echo "Serving $(MODELS) on http://$(HOST):$(PORT) (database $(DB)); Ctrl-C stops it."
@@ -43,6 +43,19 @@ bench: build models bench-deps
 
 bench-deps:
 	@tools/install_deps.sh tools/debian-packages-bench.txt
+
+# The paper's Table I on a folder of labelled photos, through the built server's endpoints, with
+# the default model and with a head learned from each fold's training part (README, "Right on
+# real photos"). Writes $(EVAL_OUT)/report.md, report.json and reliability.png.
+EVAL_DATA ?= ../shared/data/grasps/aist-hand
+EVAL_OUT ?= $(BUILD)/eval
+EVAL_FOLDS ?= 3
+eval: build models eval-deps
+	/usr/bin/python3 bench/eval/run_eval.py --data $(EVAL_DATA) --out $(EVAL_OUT) \
+	  --folds $(EVAL_FOLDS) --server $(BUILD)/grasp-server --models $(MODELS)
+
+eval-deps:
+	@tools/install_deps.sh tools/debian-packages-eval.txt
 
 # One sanitized build, by clang with ASan and UBSan: the suite (reading $(BUILD)'s converted
 # models) and the four libFuzzer targets, whose short runs from fuzz/corpus are its fuzz.* tests.
