@@ -218,6 +218,7 @@ def record(answer, types):
             "affordance": gm.restrict(answer["affordance"], types),
             "fused": gm.restrict(answer["fused"], types),
             "hand": answer.get("hand") is not None,
+            "affordance_used": bool(answer.get("affordance_used")),
             "object_known": bool(answer.get("object", {}).get("known")),
             "object_method": answer.get("object", {}).get("method"),
             "object_name": answer.get("object", {}).get("name"),
@@ -372,7 +373,8 @@ def source_metrics(photos, types, preds, source):
     unknown = sorted(i for i in named if i not in known)
     truths = [photos[i].grasp for i in known]
     out = {"named": len(named), "known": len(known), "unknown": len(unknown),
-           "unknown_objects": {}, "methods": {}}
+           "unknown_objects": {}, "methods": {},
+           "affordance_not_used": sum(1 for i in known if not rows[i]["affordance_used"])}
     for i in unknown:
         o = photos[i].object
         out["unknown_objects"][o] = out["unknown_objects"].get(o, 0) + 1
@@ -391,6 +393,9 @@ def model_metrics(photos, types, preds, bins):
     truths = [photos[i].grasp for i in everyone]
     classifier = [rows[i]["classifier"] for i in everyone]
     image_only = method_metrics(truths, [rows[i] for i in everyone], types, "classifier")
+    with_hand = [i for i in everyone if rows[i]["hand"]]
+    image_only_hand = method_metrics([photos[i].grasp for i in with_hand],
+                                     [rows[i] for i in with_hand], types, "classifier")
     true_p = [c[types.index(t)] for c, t in zip(classifier, truths)]
     confidences = [max(c) for c in classifier]
     correct = [types[c.index(max(c))] == t for c, t in zip(classifier, truths)]
@@ -402,7 +407,8 @@ def model_metrics(photos, types, preds, bins):
         "ece": gm.expected_calibration_error(confidences, correct, bins),
         "reliability": gm.calibration_bins(confidences, correct, bins)}
     no_hand = [photos[i].name for i in everyone if not rows[i]["hand"]]
-    out = {"image_only_all": image_only, "calibration": calibration,
+    out = {"image_only_all": image_only, "image_only_hand_found": image_only_hand,
+           "calibration": calibration,
            "hand_found": {"found": len(everyone) - len(no_hand), "photos": len(everyone),
                           "rate": (len(everyone) - len(no_hand)) / len(everyone) if everyone else
                           gm.NAN, "not_found": no_hand},
@@ -484,6 +490,11 @@ def table_one(report, types, source_result, title):
     rows.append(["ties broken (first type wins)"] + [str(methods[m]["ties"]) for m, _ in METHODS])
     rows.append(["no mass on the dataset's types"] + [str(methods[m]["none"]) for m, _ in METHODS])
     report.table(header, rows, title)
+    if source_result["affordance_not_used"]:
+        report.para("On %d of these photos the server took the prior for the affordance (the "
+                    "object's row has no mass on the model's labels), so there fused = image "
+                    "only and affordance only is the prior's argmax."
+                    % source_result["affordance_not_used"])
 
 
 def confusions(report, types, source_result):
@@ -554,7 +565,9 @@ def build_report(result, args, phases, plot_note):
         hand = m["hand_found"]
         report.para("Hand found on %d of %d photos (%s)." % (hand["found"], hand["photos"],
                                                              number(hand["rate"])) +
-                    (" No hand in, e.g.: %s." % ", ".join(hand["not_found"][:8])
+                    (" No hand in, e.g.: %s. Without a hand, p(g|i) is the model's prior, so "
+                     "any tie among the types goes to the first listed (%s)." % (
+                         ", ".join(hand["not_found"][:8]), types[0])
                      if hand["not_found"] else ""))
         image_only = m["image_only_all"]
         base = result["majority"]
@@ -568,6 +581,9 @@ def build_report(result, args, phases, plot_note):
             rows.append(["%s recall (%d)" % (t, stats["support"]), number(stats["recall"]),
                          number(baseline["recall"])])
         rows.append(["ties broken (first type wins)", str(image_only["ties"]), ""])
+        with_hand = m["image_only_hand_found"]
+        rows.append(["accuracy where a hand was found (%d)" % hand["found"],
+                     number(with_hand["accuracy"]), ""])
         report.table(["", "image only (argmax p(g|i))", "majority class of the training part"],
                      rows, "image only, all %d photos" % hand["photos"])
         confusion_rows = [[t] + [str(v) for v in row]
@@ -749,9 +765,10 @@ def varied_text(result, types, unmatched):
     never = [t for t in types if not any(table[d].get(t, 0) > 0 for d in matches)]
     return ("Reference varied table %s (other people's grasps of YCB objects), its names "
             "matched to the dataset's: %s. Not in it: %s. %s An object whose row has no mass on "
-            "the dataset's types predicts '%s' (counted wrong) by affordance only, and by fused "
-            "unless the server falls back to p(g|i)/p(g) (it does when the classifier gives "
-            "those types all its mass, as a learned head does)." % (
+            "the dataset's types predicts '%s' (counted wrong) by affordance only and by fused "
+            "when the model has other labels its row weighs (the default model's 33); a model "
+            "whose labels are the dataset's types (a learned head) gets the prior for it from "
+            "the server instead." % (
                 result["varied_note"], "; ".join(rows), ", ".join(unmatched) or "none",
                 ("It gives no matched object any mass on %s: affordance only and fused cannot "
                  "predict %s for them." % (" or ".join(never), "it" if len(never) == 1 else

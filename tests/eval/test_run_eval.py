@@ -152,8 +152,11 @@ class DriverOnTwelvePhotos(unittest.TestCase):
         self.assertEqual(varied["unmatched"], ["coffee_can"])
         source = self.report["models"]["default"]["sources"]["varied"]
         self.assertEqual(source["known"], 2)
-        # BleachCleanser's row holds medium wrap and sphere 4 finger only: no mass here
+        # BleachCleanser's row holds medium wrap and sphere 4 finger only: no mass here, but
+        # some on the default model's labels, so the server uses it and fused has none either
         self.assertEqual(source["methods"]["affordance"]["none"], 2)
+        self.assertEqual(source["methods"]["fused"]["none"], 2)
+        self.assertEqual(source["affordance_not_used"], 0)
         self.assertIn("parallel_extension", self.stdout)
 
     def test_calibration_hands_and_targets_are_reported(self):
