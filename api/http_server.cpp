@@ -314,6 +314,11 @@ HttpServer::HttpServer(Services services, ServerOptions options)
   handlers.check_head = [this](const RequestHead& head) { return check_head(head); };
   handlers.serve = [this](const RequestHead& head, std::string request, const Peer& peer, bool last,
                           ResponseWriter& out) {
+    ++answering_;
+    struct Answered {
+      std::atomic<int>& count;
+      ~Answered() { --count; }
+    } answered{answering_};
     const bool close = last || draining_;
     const std::string content_type = head.header("Content-Type").value_or("");
     if (content_type.rfind("multipart/form-data", 0) == 0) {
@@ -557,7 +562,8 @@ void HttpServer::drain(std::chrono::milliseconds timeout) {
   draining_ = true;
   loop_->close_idle();
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (metrics_.in_flight() > 0 && std::chrono::steady_clock::now() < deadline) {
+  while ((answering_ > 0 || metrics_.in_flight() > 0) &&
+         std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   stop();

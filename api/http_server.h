@@ -118,6 +118,9 @@ class HttpServer {
   std::string readiness_detail_;
   Metrics metrics_;
   std::atomic<bool> draining_{false};
+  // Requests between their body's arrival and their response's last byte handed to the socket:
+  // what a drain waits for (the handler's own in-flight count ends before the response is sent).
+  std::atomic<int> answering_{0};
   std::atomic<double> model_load_seconds_{0.0};
   std::unique_ptr<Context> context_;
   std::unique_ptr<Router> router_;        // routes and handlers (cpp-httplib)
