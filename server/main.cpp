@@ -81,7 +81,15 @@ struct Components {
     std::shared_ptr<const GraspClassifier> model =
         grasp::load_model(config.models, {config.threads, config.max_image_pixels});
     if (auto head = head_store.latest(model->info().name)) {
-      model = std::make_shared<LearnedHeadClassifier>(model, std::move(*head));
+      const std::size_t dimensions = model->info().feature_dimensions;
+      if (dimensions != 0 && head->model.dimensions != dimensions) {
+        log_event("warning", "learned head v" + std::to_string(head->version) + " reads " +
+                                 std::to_string(head->model.dimensions) + " features and " +
+                                 model->info().name + " now gives " + std::to_string(dimensions) +
+                                 "; serving the model without it until a head is trained again");
+      } else {
+        model = std::make_shared<LearnedHeadClassifier>(model, std::move(*head));
+      }
     }
     recognition.set_model(std::move(model));
   }

@@ -73,6 +73,8 @@ struct ModelInfo {
   std::vector<std::string> labels;  // grasp ids, in output order
   Probabilities prior;              // p(g) the model was trained under, one per label, > 0
   std::vector<std::pair<std::string, std::string>> details;  // files, input size, ...
+  // Entries of ClassifierOutput::features when a hand is found; 0 when not fixed in advance.
+  std::size_t feature_dimensions = 0;
 };
 
 // An image classifier giving p(g|i). Implementations are safe to call from many threads at once.

@@ -43,10 +43,15 @@ ClassifierOutput LearnedHeadClassifier::classify(std::string_view encoded,
   Stopwatch watch;
   if (out.features.size() == head_.model.dimensions) {
     out.probabilities = head_.model.predict(out.features);
-  } else {
+  } else if (out.features.empty()) {
     // No features (no hand found): the honest answer is the head's prior.
     out.probabilities = head_.prior;
     if (!out.note) out.note = "the base model gave no features: p(g|i) is the learned head's prior";
+  } else {
+    out.probabilities = head_.prior;
+    out.note = "the learned head reads " + std::to_string(head_.model.dimensions) +
+               " features and the base model gives " + std::to_string(out.features.size()) +
+               ": p(g|i) is the head's prior until a head is trained on the new features";
   }
   for (OtherHand& other : out.other_hands) {
     other.probabilities = other.features.size() == head_.model.dimensions

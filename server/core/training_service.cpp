@@ -124,14 +124,29 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   filter.feature_model = base->info().name;
   filter.limit = 0;
   std::vector<Annotation> annotations = annotations_.list(filter);
+  // Features of another layout (stored by an older version of the base model) cannot be mixed.
+  const std::size_t dimensions = base->info().feature_dimensions;
+  std::size_t older_layout = 0;
   annotations.erase(std::remove_if(annotations.begin(), annotations.end(),
-                                   [](const Annotation& a) { return a.features.empty(); }),
+                                   [&](const Annotation& a) {
+                                     if (a.features.empty()) return true;
+                                     if (dimensions == 0 || a.features.size() == dimensions) {
+                                       return false;
+                                     }
+                                     ++older_layout;
+                                     return true;
+                                   }),
                     annotations.end());
   if (annotations.size() < kMinExamples) {
-    throw Error(ErrorCode::kInvalidInput,
-                "training needs at least " + std::to_string(kMinExamples) +
-                    " annotations with features from " + base->info().name + "; there are " +
-                    std::to_string(annotations.size()));
+    std::string message = "training needs at least " + std::to_string(kMinExamples) +
+                          " annotations with features from " + base->info().name + "; there are " +
+                          std::to_string(annotations.size());
+    if (older_layout > 0) {
+      message += " (" + std::to_string(older_layout) + " more hold " +
+                 "features of an older layout than its " + std::to_string(dimensions) +
+                 "; annotate those photos again)";
+    }
+    throw Error(ErrorCode::kInvalidInput, message);
   }
 
   // Labels in taxonomy order, so heads trained on the same data list them the same way.

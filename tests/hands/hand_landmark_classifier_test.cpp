@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -131,7 +132,15 @@ TEST_F(HandModelTest, AppleGraspLandmarksLieOnTheFingers) {
   // The thumb down the apple's left side.
   EXPECT_TRUE(landmark_in(out, 4, {0, 200, 80, 310}));
   EXPECT_EQ(out.hand->handedness, "right");  // the back of a right hand, thumb on the left
-  EXPECT_FALSE(out.features.empty());
+  // A learned head's features: the grasp head's, the 63 world coordinates, and the landmark
+  // model's 1152 pooled features of the final crop, read from the same run.
+  EXPECT_EQ(classifier_->info().feature_dimensions, 39u + 63u + 1152u);
+  ASSERT_EQ(out.features.size(), classifier_->info().feature_dimensions);
+  const auto world = out.features.begin() + 39;
+  EXPECT_FLOAT_EQ(world[3 * 8 + 1], static_cast<float>(out.hand->world_landmarks[8].y));
+  const auto embedding = world + 63;
+  EXPECT_TRUE(std::any_of(embedding, out.features.end(), [](float v) { return v > 0.0f; }));
+  EXPECT_TRUE(std::all_of(embedding, out.features.end(), [](float v) { return std::isfinite(v); }));
 }
 
 TEST_F(HandModelTest, MirroredAppleGraspIsFoundThroughTheTurnedCrop) {

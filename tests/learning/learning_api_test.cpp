@@ -7,6 +7,7 @@
 #include <map>
 
 #include "api_server.h"
+#include "fake_classifier.h"
 #include "test_images.h"
 #include "test_paths.h"
 
@@ -185,6 +186,36 @@ TEST_F(LearningApiTest, TrainingWithTooFewLabelsFailsAndSaysWhy) {
   const json status = wait_for_training(client);
   EXPECT_EQ(status["state"], "failed");
   EXPECT_NE(status["error"].get<std::string>().find("at least 10"), std::string::npos);
+}
+
+// Annotations whose features an older version of the model computed, in another layout, are
+// left out of training, and the refusal says how many and what to do.
+TEST(TrainingLayoutTest, FeaturesOfAnOlderLayoutAreLeftOutAndTheRefusalSaysSo) {
+  auto model = std::make_shared<test::FakeClassifier>(std::vector<std::string>{"a", "b"},
+                                                      Probabilities{0.5, 0.5});
+  model->set_feature_dimensions(4);
+  test::ApiServer::Setup setup;
+  setup.model = model;
+  setup.load_colour_model = false;
+  ApiServer server(setup);
+  for (int i = 0; i < 12; ++i) {
+    Annotation a;
+    a.object = "widget";
+    a.grasp = i % 2 ? "medium_wrap" : "tripod";
+    a.feature_model = "fake";
+    a.features = {0.1f * static_cast<float>(i), 1.0f, 2.0f};  // three, not four
+    server.annotation_store().add(a);
+  }
+  try {
+    server.training().train(TrainingRequest{});
+    ADD_FAILURE() << "training ran on features of the wrong size";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+    EXPECT_NE(std::string(e.what()).find("there are 0 (12 more hold features of an older layout "
+                                         "than its 4; annotate those photos again)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST_F(LearningApiTest, EvaluateOverStoredAnnotationsMatchesACountByHand) {

@@ -40,6 +40,9 @@ class FakeClassifier : public GraspClassifier {
     return out;
   }
 
+  // The features a learned head over it would read (ModelInfo::feature_dimensions).
+  void set_feature_dimensions(std::size_t n) { info_.feature_dimensions = n; }
+
   // Each call also reports one other hand per entry, with these probabilities.
   void set_other_hands(std::vector<Probabilities> hands) { other_hands_ = std::move(hands); }
 

@@ -24,6 +24,7 @@ class GraspHead {
 
   // The features the head computes from a hand (also what a learned head can train on).
   std::vector<float> features(const HandObservation& hand) const;
+  std::size_t feature_count() const { return feature_mean_.size(); }
   // p(g|i), one per label.
   Probabilities predict(const HandObservation& hand) const;
 

@@ -19,7 +19,8 @@ std::string format(const char* pattern, double value) {
   return text;
 }
 
-ModelInfo describe(const HandModelConfig& c, const GraspHead& head, std::size_t instances) {
+ModelInfo describe(const HandModelConfig& c, const GraspHead& head, const LandmarkModel& landmarks,
+                   std::size_t instances) {
   ModelInfo info;
   info.name = c.name;
   info.kind = "mediapipe_hands";
@@ -29,6 +30,8 @@ ModelInfo describe(const HandModelConfig& c, const GraspHead& head, std::size_t 
   info.licence = "Apache-2.0 (MediaPipe Hands models)";
   info.labels = head.labels();
   info.prior = head.prior();
+  info.feature_dimensions =
+      head.feature_count() + 3 * LandmarkModel::kLandmarks + landmarks.embedding_size();
   const HandTrackerOptions& t = c.tracker;
   info.details = {
       {"directory", c.directory},
@@ -67,6 +70,18 @@ std::string no_hand_note(const TrackResult& found, bool in_roi) {
 }
 
 }  // namespace
+
+std::vector<float> learned_head_features(const GraspHead& head, const HandObservation& observed,
+                                         const TrackedHand& hand) {
+  std::vector<float> out = head.features(observed);
+  for (const Point3& p : observed.world_landmarks) {
+    out.insert(out.end(),
+               {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
+  }
+  const std::vector<float>& embedding = hand.landmarks.embedding;
+  out.insert(out.end(), embedding.begin(), embedding.end());
+  return out;
+}
 
 HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
   HandObservation o;
@@ -125,7 +140,7 @@ HandLandmarkClassifier::HandLandmarkClassifier(HandModelConfig config, std::size
       palms_(config_.directory + "/" + config_.palm_detector, instances),
       landmarks_(config_.directory + "/" + config_.landmark_model, instances),
       tracker_(palms_, landmarks_, config_.tracker),
-      info_(describe(config_, head_, std::max<std::size_t>(1, instances))),
+      info_(describe(config_, head_, landmarks_, std::max<std::size_t>(1, instances))),
       max_pixels_(max_pixels) {}
 
 TrackResult HandLandmarkClassifier::track(const cv::Mat& bgr, const std::optional<Roi>& roi) const {
@@ -165,14 +180,14 @@ ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
   }
   const std::vector<std::size_t> order = rank_hands(found.hands);
   out.hand = observe(found.hands[order.front()], found.hands.size());
-  out.features = head_.features(*out.hand);
+  out.features = learned_head_features(head_, *out.hand, found.hands[order.front()]);
   out.probabilities = head_.predict(*out.hand);
   for (std::size_t k = 1; k < order.size(); ++k) {
     OtherHand other;
     other.hand = observe(found.hands[order[k]], found.hands.size());
     other.hand.selection = "not chosen: ranked " + std::to_string(k + 1) + " of " +
                            std::to_string(found.hands.size()) + " (" + other.hand.selection + ")";
-    other.features = head_.features(other.hand);
+    other.features = learned_head_features(head_, other.hand, found.hands[order[k]]);
     other.probabilities = head_.predict(other.hand);
     out.other_hands.push_back(std::move(other));
   }

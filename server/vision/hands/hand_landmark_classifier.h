@@ -47,6 +47,14 @@ class HandLandmarkClassifier : public GraspClassifier {
 // The hand as the service reports it: landmarks in image pixels, why it was the one chosen.
 HandObservation observe(const TrackedHand& hand, std::size_t hands_found);
 
+// What a learned head trains on and reads, ClassifierOutput::features: the grasp head's features,
+// the 21 world landmarks (x, y, z in metres, hand-centred) and the landmark model's embedding of
+// the final crop. On the real photos of aist-hand, with subjects and neighbouring frames kept on
+// one side of the split, a softmax regression over these reached 0.78 against 0.73 over the grasp
+// head's features alone (README, "Right on real photos").
+std::vector<float> learned_head_features(const GraspHead& head, const HandObservation& observed,
+                                         const TrackedHand& hand);
+
 // The order in which hands are taken for the one a grasp is about: by the tracker's quality times
 // the crop's side, so the hand seen surest and nearest comes first.
 std::vector<std::size_t> rank_hands(const std::vector<TrackedHand>& hands);

@@ -10,29 +10,36 @@
 namespace grasp {
 namespace {
 
-const std::vector<std::string>& output_names() {
-  // OpenCV orders unnamed outputs differently from the ONNX file, so name them.
-  static const std::vector<std::string> names = {"landmarks", "hand_flag", "handedness",
-                                                 "world_landmarks"};
-  return names;
-}
+// OpenCV orders unnamed outputs differently from the ONNX file, so name them.
+const std::vector<std::string> kOutputs = {"landmarks", "hand_flag", "handedness",
+                                           "world_landmarks"};
+// The global average pooling before the model's heads, as tools/tflite2onnx.py names the node
+// (after the TFLite tensor) and OpenCV then names its layer. Reading it costs no extra run.
+const std::string kEmbeddingLayer = "onnx_node!model_1/model/global_average_pooling2d/Mean";
 
 }  // namespace
 
 LandmarkModel::LandmarkModel(const std::string& path, std::size_t instances)
-    : nets_(std::max<std::size_t>(1, instances), [&path] { return read_onnx_network(path); }) {
+    : nets_(std::max<std::size_t>(1, instances), [&path] { return read_onnx_network(path); }),
+      outputs_(kOutputs) {
+  bool has_embedding = false;
+  nets_.for_each([&has_embedding](cv::dnn::Net& net) {
+    has_embedding = net.getLayerId(kEmbeddingLayer) >= 0;
+  });
+  if (has_embedding) outputs_.push_back(kEmbeddingLayer);
   // Fail at start-up, not on the first request, when the file is some other network.
   try {
-    forward(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f));
+    embedding_size_ = forward(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f))
+                          .embedding.size();
   } catch (const Error& e) {
     throw Error(ErrorCode::kInvalidInput,
                 path + " is not a 224x224 hand landmark model: " + e.what());
   }
   // The other copies run once too, so the first requests do not allocate their buffers.
-  nets_.for_each([](cv::dnn::Net& net) {
+  nets_.for_each([this](cv::dnn::Net& net) {
     std::vector<cv::Mat> outs;
     net.setInput(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f));
-    net.forward(outs, output_names());
+    net.forward(outs, outputs_);
   });
 }
 
@@ -53,12 +60,12 @@ CropLandmarks LandmarkModel::forward(const cv::Mat& blob) const {
     auto lease = nets_.borrow();
     try {
       lease.net().setInput(blob);
-      lease.net().forward(outs, output_names());
+      lease.net().forward(outs, outputs_);
     } catch (const cv::Exception& e) {
       throw opencv_failure("the landmark model", e);
     }
   }
-  if (outs.size() != 4 || outs[0].total() != 3 * kLandmarks || outs[1].total() != 1 ||
+  if (outs.size() != outputs_.size() || outs[0].total() != 3 * kLandmarks || outs[1].total() != 1 ||
       outs[2].total() != 1 || outs[3].total() != 3 * kLandmarks) {
     throw Error(ErrorCode::kInternal,
                 "expected landmarks 1x63, hand_flag 1x1, handedness 1x1, world_landmarks 1x63");
@@ -72,6 +79,11 @@ CropLandmarks LandmarkModel::forward(const cv::Mat& blob) const {
   }
   result.presence = outs[1].ptr<float>()[0];
   result.right_score = outs[2].ptr<float>()[0];
+  if (outs.size() > kOutputs.size()) {
+    const cv::Mat& pooled = outs[kOutputs.size()];
+    const float* values = pooled.ptr<float>();
+    result.embedding.assign(values, values + pooled.total());
+  }
   return result;
 }
 

@@ -17,6 +17,9 @@ struct CropLandmarks {
   std::vector<Point3> world;        // 21, metres, hand-centred
   double presence = 0.0;            // hand_flag: p(a hand fills the crop)
   double right_score = 0.0;         // handedness output: p(right) on unmirrored photos
+  // The network's pooled penultimate features (1152 in MediaPipe's full and lite models): what
+  // the crop looks like to it, for a learned head. Empty when the file has no such layer.
+  std::vector<float> embedding;
 };
 
 // The MediaPipe hand landmark model. Safe to call from many threads; each call borrows one of
@@ -33,9 +36,13 @@ class LandmarkModel {
   CropLandmarks run(const cv::Mat& crop) const;
   // run() after its preprocessing: `blob` is to_rgb_unit_blob of such a crop.
   CropLandmarks forward(const cv::Mat& blob) const;
+  // Entries of CropLandmarks::embedding: 0 when the network has no pooled features layer.
+  std::size_t embedding_size() const { return embedding_size_; }
 
  private:
   mutable NetPool nets_;
+  std::vector<std::string> outputs_;  // the four named outputs, then the embedding's layer
+  std::size_t embedding_size_ = 0;
 };
 
 }  // namespace grasp
