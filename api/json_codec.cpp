@@ -222,6 +222,8 @@ Json encode_training_status(const TrainingStatus& status) {
                      {"held_out", r.held_out},
                      {"l2", r.l2},
                      {"cv_accuracy", r.cv_accuracy},
+                     {"cv_log_loss", r.cv_log_loss},
+                     {"temperature", r.temperature},
                      {"held_out_accuracy", r.held_out_accuracy},
                      {"current_accuracy", r.current_accuracy}};
   } else {

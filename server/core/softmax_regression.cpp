@@ -152,6 +152,8 @@ CrossValidation cross_validate(const std::vector<TrainingExample>& examples, std
       const Probabilities p = model.predict(examples[i].features);
       if (argmax(p) == examples[i].label) result.accuracy += 1.0;
       result.log_loss -= std::log(std::max(p[examples[i].label], 1e-12));
+      result.out_of_fold.push_back(p);
+      result.labels.push_back(examples[i].label);
       ++scored;
     }
     if (progress) progress(fold + 1, folds);
@@ -161,6 +163,57 @@ CrossValidation cross_validate(const std::vector<TrainingExample>& examples, std
     result.log_loss /= static_cast<double>(scored);
   }
   return result;
+}
+
+namespace {
+
+double tempered_log_loss(const std::vector<Probabilities>& predictions,
+                         const std::vector<std::size_t>& labels, double temperature) {
+  double loss = 0.0;
+  for (std::size_t i = 0; i < predictions.size(); ++i) {
+    std::vector<double> logits(predictions[i].size());
+    for (std::size_t k = 0; k < logits.size(); ++k) {
+      logits[k] = std::log(std::max(predictions[i][k], 1e-300)) / temperature;
+    }
+    softmax_in_place(logits);
+    loss -= std::log(std::max(logits[labels[i]], 1e-300));
+  }
+  return loss / static_cast<double>(std::max<std::size_t>(1, predictions.size()));
+}
+
+}  // namespace
+
+double fit_temperature(const std::vector<Probabilities>& predictions,
+                       const std::vector<std::size_t>& labels) {
+  if (predictions.empty()) return 1.0;
+  // Golden-section search; the log-loss is unimodal in log T for a fixed set of predictions.
+  const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;
+  double low = std::log(1.0 / 20.0), high = std::log(20.0);
+  const auto loss = [&](double log_t) {
+    return tempered_log_loss(predictions, labels, std::exp(log_t));
+  };
+  double a = high - ratio * (high - low), b = low + ratio * (high - low);
+  double fa = loss(a), fb = loss(b);
+  while (high - low > 1e-4) {
+    if (fa < fb) {
+      high = b;
+      b = a;
+      fb = fa;
+      a = high - ratio * (high - low);
+      fa = loss(a);
+    } else {
+      low = a;
+      a = b;
+      fa = fb;
+      b = low + ratio * (high - low);
+      fb = loss(b);
+    }
+  }
+  return std::exp((low + high) / 2.0);
+}
+
+void apply_temperature(SoftmaxModel& model, double temperature) {
+  for (double& w : model.weights) w /= temperature;
 }
 
 }  // namespace grasp

@@ -41,6 +41,10 @@ SoftmaxModel fit_softmax(const std::vector<TrainingExample>& examples, std::size
 struct CrossValidation {
   double accuracy = 0.0;
   double log_loss = 0.0;
+  // Each example's p(g) from the fold that did not train on it, and its label: what a
+  // temperature is fitted on.
+  std::vector<Probabilities> out_of_fold;
+  std::vector<std::size_t> labels;
 };
 
 // k-fold cross-validation, stratified by label, folds assigned by a fixed shuffle of `seed`.
@@ -49,6 +53,15 @@ CrossValidation cross_validate(const std::vector<TrainingExample>& examples, std
                                const TrainingOptions& options, std::size_t folds,
                                std::uint64_t seed,
                                const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+// The temperature T for which softmax(log p / T) has the least mean log-loss on `predictions`
+// (1 when there are none): T > 1 softens an overconfident model, T < 1 sharpens a timid one.
+// Searched over [1/20, 20] in log T, to a relative precision of 1e-4.
+double fit_temperature(const std::vector<Probabilities>& predictions,
+                       const std::vector<std::size_t>& labels);
+
+// Divides the model's logits by `temperature`, so predict() answers the calibrated p(g).
+void apply_temperature(SoftmaxModel& model, double temperature);
 
 // Splits indices into (train, held-out), stratified by label, held-out about `fraction` of each
 // label with at least one example kept for training.

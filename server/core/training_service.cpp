@@ -182,6 +182,7 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   // Choose the penalty by cross-validated log-loss: the calibration matters for fusion.
   const std::size_t folds = std::max<std::size_t>(2, std::min(request.folds, train.size()));
   double best_loss = 0.0;
+  CrossValidation best_cv;
   const std::size_t total_steps = std::size(kPenalties) * folds;
   std::size_t step = 0;
   for (double l2 : kPenalties) {
@@ -195,6 +196,7 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
       best_loss = cv.log_loss;
       result.l2 = l2;
       result.cv_accuracy = cv.accuracy;
+      best_cv = cv;
     }
   }
   report("fitting", static_cast<double>(total_steps) / (total_steps + 1));
@@ -202,6 +204,11 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   options.l2 = result.l2;
   LearnedHead head;
   head.model = fit_softmax(train, classes, options);
+  // Calibrated by construction: the temperature that best fits the cross-validation's
+  // out-of-fold predictions, folded into the weights (fusion assumes p(g|i) is a posterior).
+  result.temperature = fit_temperature(best_cv.out_of_fold, best_cv.labels);
+  result.cv_log_loss = best_cv.log_loss;
+  apply_temperature(head.model, result.temperature);
   head.base_model = base->info().name;
   head.labels = result.labels;
   head.prior.assign(classes, 1.0);  // Laplace: no label the head knows has zero prior

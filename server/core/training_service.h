@@ -29,6 +29,8 @@ struct TrainingResult {
   std::size_t held_out = 0;
   double l2 = 0.0;
   double cv_accuracy = 0.0;
+  double cv_log_loss = 0.0;        // before the temperature
+  double temperature = 1.0;        // fitted on the cross-validation's out-of-fold predictions
   double held_out_accuracy = 0.0;  // the new head
   double current_accuracy = 0.0;   // the model serving now, on the same held-out annotations
 };

@@ -148,6 +148,10 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(result["current_accuracy"], 0.0);  // the untrained network is wrong on every one
   EXPECT_GT(result["held_out_accuracy"].get<double>(), 0.9);
   EXPECT_EQ(result["held_out"], 6);  // a quarter of each label, stratified
+  // Fitted on the cross-validation's out-of-fold predictions, within the searched range.
+  EXPECT_GT(result["temperature"].get<double>(), 0.05);
+  EXPECT_LT(result["temperature"].get<double>(), 20.0);
+  EXPECT_GT(result["cv_log_loss"].get<double>(), 0.0);
   EXPECT_EQ(result["labels"], (json{"power_sphere", "tripod"}));
 
   const json models = json_of(client.Get("/v1/models"));

@@ -62,6 +62,33 @@ TEST(SoftmaxRegression, CrossValidationScoresHeldOutFolds) {
   EXPECT_EQ(calls, 4u);
 }
 
+// Predictions made overconfident by squaring their logits' scale are brought back: the fitted
+// temperature recovers the factor, and applying it to a model scales its logits.
+TEST(SoftmaxRegression, TheTemperatureUndoesOverconfidenceOnOutOfFoldPredictions) {
+  const auto cv = cross_validate(clusters(40, 1.5, 4), 3, {}, 5, 7);
+  ASSERT_EQ(cv.out_of_fold.size(), 120u);
+  ASSERT_EQ(cv.labels.size(), 120u);
+  const double calibrated = fit_temperature(cv.out_of_fold, cv.labels);
+  std::vector<Probabilities> sharpened;
+  for (const Probabilities& p : cv.out_of_fold) {
+    Probabilities q(p.size());
+    double sum = 0.0;
+    for (std::size_t k = 0; k < p.size(); ++k) sum += q[k] = std::pow(p[k], 3.0);
+    for (double& v : q) v /= sum;
+    sharpened.push_back(q);
+  }
+  EXPECT_NEAR(fit_temperature(sharpened, cv.labels) / calibrated, 3.0, 0.01);
+  EXPECT_EQ(fit_temperature({}, {}), 1.0);
+
+  SoftmaxModel model = fit_softmax(clusters(20, 0.3, 5), 3, {});
+  const std::vector<float> x = {1.0f, 1.0f};
+  const Probabilities before = model.predict(x);
+  apply_temperature(model, 2.0);
+  const Probabilities after = model.predict(x);
+  // softmax(z / 2): each ratio of probabilities is the square root of the original's.
+  EXPECT_NEAR(after[1] / after[0], std::sqrt(before[1] / before[0]), 1e-9);
+}
+
 TEST(SoftmaxRegression, TheSplitIsStratifiedAndKeepsOneOfEachForTraining) {
   std::vector<TrainingExample> examples = clusters(8, 0.3, 4);
   examples.push_back({{9, 9}, 3});  // a label seen once stays in training
