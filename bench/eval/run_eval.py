@@ -222,7 +222,10 @@ def record(answer, types):
             "object_known": bool(answer.get("object", {}).get("known")),
             "object_method": answer.get("object", {}).get("method"),
             "object_name": answer.get("object", {}).get("name"),
-            "grasp": answer.get("grasp")}
+            "grasp": answer.get("grasp"),
+            "hands": (answer.get("hand") or {}).get("hands_found", 0),
+            "network_runs": dict(answer.get("network_runs") or {}),
+            "total_ms": (answer.get("timings_ms") or {}).get("total")}
 
 
 def run_folds(args, photos_raw, phases):
@@ -407,13 +410,27 @@ def model_metrics(photos, types, preds, bins):
         "ece": gm.expected_calibration_error(confidences, correct, bins),
         "reliability": gm.calibration_bins(confidences, correct, bins)}
     no_hand = [photos[i].name for i in everyone if not rows[i]["hand"]]
-    out = {"image_only_all": image_only, "image_only_hand_found": image_only_hand,
+    out = {"cost": request_cost([rows[i] for i in everyone]),
+           "image_only_all": image_only, "image_only_hand_found": image_only_hand,
            "calibration": calibration,
            "hand_found": {"found": len(everyone) - len(no_hand), "photos": len(everyone),
                           "rate": (len(everyone) - len(no_hand)) / len(everyone) if everyone else
                           gm.NAN, "not_found": no_hand},
            "sources": {s: source_metrics(photos, types, preds, s) for s in SOURCES}}
     return out
+
+
+def request_cost(rows):
+    """What recognizing a photo cost: forward passes per network (mean and most), the server's
+    own total time (median; noisy, the machine is shared), and how many photos showed 2+ hands."""
+    networks = sorted({n for r in rows for n in r.get("network_runs", {})})
+    runs = {n: [r.get("network_runs", {}).get(n, 0) for r in rows] for n in networks}
+    totals = sorted(r["total_ms"] for r in rows if r.get("total_ms") is not None)
+    return {"photos": len(rows),
+            "runs_mean": {n: sum(v) / len(v) for n, v in runs.items() if v},
+            "runs_max": {n: max(v) for n, v in runs.items() if v},
+            "total_ms_median": totals[len(totals) // 2] if totals else gm.NAN,
+            "two_or_more_hands": sum(1 for r in rows if r.get("hands", 0) >= 2)}
 
 
 def majority_baseline(photos, types, fold_of, folds, known_sets):
@@ -569,6 +586,15 @@ def build_report(result, args, phases, plot_note):
                      "any tie among the types goes to the first listed (%s)." % (
                          ", ".join(hand["not_found"][:8]), types[0])
                      if hand["not_found"] else ""))
+        cost = m.get("cost")
+        if cost and cost["runs_mean"]:
+            report.para("Cost per photo: %s; median total %s ms on this machine. %d of %d photos "
+                        "showed two or more hands (the others are in each answer's other_hands)."
+                        % (", ".join("%s %.2f runs on average (at most %d)" % (
+                            n, cost["runs_mean"][n], cost["runs_max"][n])
+                            for n in sorted(cost["runs_mean"])),
+                           number(cost["total_ms_median"]), cost["two_or_more_hands"],
+                           cost["photos"]))
         image_only = m["image_only_all"]
         base = result["majority"]
         rows = [["accuracy", number(image_only["accuracy"]), number(base["all"])],

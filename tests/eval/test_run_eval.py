@@ -54,9 +54,19 @@ def run(data, out):
         return done.stdout, json.load(f)
 
 
+def without_times(value):
+    """`value` with every "total_ms" and "total_ms_median" (server times) left out."""
+    if isinstance(value, dict):
+        return {k: without_times(v) for k, v in value.items()
+                if k not in ("total_ms", "total_ms_median")}
+    if isinstance(value, list):
+        return [without_times(v) for v in value]
+    return value
+
+
 def numbers(document):
     """Everything but the run's own facts (times, paths)."""
-    kept = {k: v for k, v in document.items() if k not in ("run", "data")}
+    kept = without_times({k: v for k, v in document.items() if k not in ("run", "data")})
     for row in kept["photos"]:
         row["name"] = os.path.basename(row["name"])
     kept["photos"] = sorted(kept["photos"], key=lambda r: r["name"])
@@ -182,6 +192,17 @@ class DriverOnTwelvePhotos(unittest.TestCase):
         if os.path.exists(png):
             with open(png, "rb") as f:
                 self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+
+    def test_the_cost_of_each_photo_is_counted_in_network_runs(self):
+        for name, model in self.report["models"].items():
+            cost = model["cost"]
+            self.assertEqual(cost["photos"], len(PHOTOS), name)
+            # every photo runs the landmark model at least once (the crop look, or a palm's)
+            self.assertGreaterEqual(cost["runs_mean"]["landmark_model"], 1.0, name)
+            self.assertGreaterEqual(cost["runs_max"]["palm_detector"], 0, name)
+            self.assertGreater(cost["total_ms_median"], 0.0, name)
+            self.assertLessEqual(cost["two_or_more_hands"], len(PHOTOS), name)
+        self.assertIn("Cost per photo: landmark_model", self.stdout)
 
     def test_both_layouts_give_the_same_numbers(self):
         self.assertEqual(numbers(self.report), numbers(self.tree_report))
