@@ -589,7 +589,7 @@ def build_report(result, args, phases, plot_note):
         cost = m.get("cost")
         if cost and cost["runs_mean"]:
             report.para("Cost per photo: %s; median total %s ms on this machine. %d of %d photos "
-                        "showed two or more hands (the others are in each answer's other_hands)."
+                        "showed two or more hands (an answer lists those beyond the first in other_hands)."
                         % (", ".join("%s %.2f runs on average (at most %d)" % (
                             n, cost["runs_mean"][n], cost["runs_max"][n])
                             for n in sorted(cost["runs_mean"])),
