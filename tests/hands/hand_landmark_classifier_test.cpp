@@ -143,6 +143,24 @@ TEST_F(HandModelTest, AppleGraspLandmarksLieOnTheFingers) {
   EXPECT_TRUE(std::all_of(embedding, out.features.end(), [](float v) { return std::isfinite(v); }));
 }
 
+// Frames of aist-hand seen from a few metres (the hand 50-120 px): each gave no hand while a
+// palm found wanting in one search area was skipped in every later one. Looked at again, zoomed
+// in or framed otherwise, the detector's box gives a crop that shows the hand.
+TEST_F(HandModelTest, APalmFoundWantingOnceIsLookedAtAgainWhereItIsFoundAgain) {
+  const fs::path aist = images_.parent_path() / "grasps" / "aist-hand" / "images";
+  if (!fs::exists(aist / "large_diameter__334.jpg")) {
+    GTEST_SKIP() << "skipped: needs " << aist << " (../shared's aist-hand photos)";
+  }
+  for (const char* name : {"large_diameter__334.jpg", "parallel_extension__210.jpg",
+                           "precision_sphere__81.jpg"}) {
+    SCOPED_TRACE(name);
+    const ClassifierOutput out = classifier_->classify(read_file(aist / name), std::nullopt);
+    ASSERT_TRUE(out.hand.has_value()) << out.note.value_or("");
+    EXPECT_GT(out.hand->box.width, 40.0);
+    EXPECT_LT(out.hand->box.width, 140.0);
+  }
+}
+
 TEST_F(HandModelTest, MirroredAppleGraspIsFoundThroughTheTurnedCrop) {
   // Mirrored, the detector's crop gets hand_flag 0.60 (the original's 0.49 is under the bar), so
   // the drift between its two looks and its anatomy (either suffices) must reject it. The palm

@@ -246,7 +246,7 @@ std::optional<TrackedHand> HandTracker::examine_palm(const cv::Mat& bgr, const P
 }
 
 void HandTracker::search(const cv::Mat& bgr, const cv::Rect& area, const std::string& name,
-                         std::vector<HandCrop>& rejected, TrackResult& result) const {
+                         TrackResult& result) const {
   Stopwatch watch;
   const PalmDetector::Input input = PalmDetector::prepare(bgr(area));
   result.preprocess_ms += watch.lap_ms();
@@ -264,18 +264,14 @@ void HandTracker::search(const cv::Mat& bgr, const cv::Rect& area, const std::st
   const std::size_t max_palms = static_cast<std::size_t>(options_.max_hands) + 1;
   for (std::size_t i = 0; i < palms.size() && i < max_palms; ++i) {
     if (result.hands.size() >= static_cast<std::size_t>(options_.max_hands)) break;
-    // Overlapping search areas find the same palms again; each is examined once.
+    // Overlapping search areas find the same palms again; a hand already found is not looked
+    // at twice (one found wanting is: see search() in the header).
     const HandCrop guess = hand_crop_from_palm(palms[i]);
-    const auto near_guess = [&](const HandCrop& crop) { return same_hand(crop, guess); };
-    const bool seen = std::any_of(result.hands.begin(), result.hands.end(),
-                                  [&](const TrackedHand& h) { return near_guess(h.crop); }) ||
-                      std::any_of(rejected.begin(), rejected.end(), near_guess);
-    if (seen) continue;
+    const bool found = std::any_of(result.hands.begin(), result.hands.end(),
+                                   [&](const TrackedHand& h) { return same_hand(h.crop, guess); });
+    if (found) continue;
     std::optional<TrackedHand> hand = examine_palm(bgr, palms[i], result);
-    if (!hand) {
-      rejected.push_back(guess);
-      continue;
-    }
+    if (!hand) continue;
     const bool duplicate =
         std::any_of(result.hands.begin(), result.hands.end(),
                     [&](const TrackedHand& h) { return same_hand(h.crop, hand->crop); });
@@ -313,7 +309,6 @@ std::optional<TrackedHand> HandTracker::look_as_crop(const cv::Mat& bgr, const c
 
 TrackResult HandTracker::track(const cv::Mat& bgr, std::optional<cv::Rect> region) const {
   TrackResult result;
-  std::vector<HandCrop> rejected;
   const cv::Rect area = region.value_or(cv::Rect(0, 0, bgr.cols, bgr.rows));
   const std::string prefix = region ? "roi" : "frame";
   if (options_.crop_first) {
@@ -324,10 +319,10 @@ TrackResult HandTracker::track(const cv::Mat& bgr, std::optional<cv::Rect> regio
       return result;
     }
   }
-  search(bgr, area, prefix, rejected, result);
+  search(bgr, area, prefix, result);
   if (result.hands.empty() && options_.fallback_search) {
     for (const auto& [name, part] : fallback_areas(area, PalmDetector::kInputSize)) {
-      search(bgr, part, region ? "roi " + name : name, rejected, result);
+      search(bgr, part, region ? "roi " + name : name, result);
       if (!result.hands.empty()) break;
     }
   }

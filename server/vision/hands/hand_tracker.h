@@ -93,9 +93,12 @@ class HandTracker {
                                           TrackResult& stats) const;
   std::optional<TrackedHand> examine_palm(const cv::Mat& bgr, const PalmDetection& palm,
                                           TrackResult& stats) const;
-  // Adds the hands in `area` to `result`; `rejected` holds the palms already found wanting.
+  // Adds the hands in `area` to `result`. A palm found wanting in an earlier area is looked at
+  // again: zoomed in or framed otherwise, the detector places a small hand's box and keypoints
+  // differently, and the crop they give can show the hand the first one missed (on aist-hand's
+  // frames, 22 of the 35 photos that gave no hand when each palm was looked at once).
   void search(const cv::Mat& bgr, const cv::Rect& area, const std::string& name,
-              std::vector<HandCrop>& rejected, TrackResult& result) const;
+              TrackResult& result) const;
 
   const PalmDetector& palms_;
   const LandmarkModel& landmarks_;
