@@ -27,8 +27,8 @@ struct Config {
   std::string read_key;  // when set, reads need it or the api_key (/health stays open)
   std::vector<std::string> cors_origins;  // --cors-origin, repeatable, each maybe a comma list
   std::size_t drain_seconds = 10;         // SIGTERM: how long in-flight requests may take to finish
-  std::size_t max_connections = 1024;      // open at once; past it idle ones are closed, or 503
-  std::size_t keep_alive_seconds = 15;     // a connection's idle time between requests
+  std::size_t max_connections = 1024;     // open at once; past it idle ones are closed, or 503
+  std::size_t keep_alive_seconds = 15;    // a connection's idle time between requests
   std::size_t request_timeout_seconds = 10;  // for a request's headers (its body: more by size)
   // The Label Studio ML backend under /ls.
   std::string label_studio_url;

@@ -151,8 +151,8 @@ TEST_F(HandModelTest, APalmFoundWantingOnceIsLookedAtAgainWhereItIsFoundAgain) {
   if (!fs::exists(aist / "large_diameter__334.jpg")) {
     GTEST_SKIP() << "skipped: needs " << aist << " (../shared's aist-hand photos)";
   }
-  for (const char* name : {"large_diameter__334.jpg", "parallel_extension__210.jpg",
-                           "precision_sphere__81.jpg"}) {
+  for (const char* name :
+       {"large_diameter__334.jpg", "parallel_extension__210.jpg", "precision_sphere__81.jpg"}) {
     SCOPED_TRACE(name);
     const ClassifierOutput out = classifier_->classify(read_file(aist / name), std::nullopt);
     ASSERT_TRUE(out.hand.has_value()) << out.note.value_or("");
