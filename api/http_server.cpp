@@ -562,8 +562,7 @@ void HttpServer::drain(std::chrono::milliseconds timeout) {
   draining_ = true;
   loop_->close_idle();
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while ((answering_ > 0 || metrics_.in_flight() > 0) &&
-         std::chrono::steady_clock::now() < deadline) {
+  while (answering_ > 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   stop();

@@ -119,7 +119,8 @@ class HttpServer {
   Metrics metrics_;
   std::atomic<bool> draining_{false};
   // Requests between their body's arrival and their response's last byte handed to the socket:
-  // what a drain waits for (the handler's own in-flight count ends before the response is sent).
+  // what a drain waits for. It covers the metrics' in-flight count, which ends when the handler
+  // returns, before the response is sent.
   std::atomic<int> answering_{0};
   std::atomic<double> model_load_seconds_{0.0};
   std::unique_ptr<Context> context_;

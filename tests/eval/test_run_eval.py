@@ -199,7 +199,8 @@ class DriverOnTwelvePhotos(unittest.TestCase):
             self.assertEqual(cost["photos"], len(PHOTOS), name)
             # every photo runs the landmark model at least once (the crop look, or a palm's)
             self.assertGreaterEqual(cost["runs_mean"]["landmark_model"], 1.0, name)
-            self.assertGreaterEqual(cost["runs_max"]["palm_detector"], 0, name)
+            for network, mean in cost["runs_mean"].items():
+                self.assertGreaterEqual(cost["runs_max"][network], mean, name)
             self.assertGreater(cost["total_ms_median"], 0.0, name)
             self.assertLessEqual(cost["two_or_more_hands"], len(PHOTOS), name)
         self.assertIn("Cost per photo: landmark_model", self.stdout)
