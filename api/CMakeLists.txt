@@ -3,6 +3,7 @@ add_library(grasp_api STATIC
   access_control.cpp
   annotation_filter.cpp
   annotation_handlers.cpp
+  annotation_request.cpp
   base64.cpp
   chunked_body.cpp
   connection_loop.cpp

@@ -1,16 +1,13 @@
 #include <charconv>
 
 #include "annotation_filter.h"
+#include "annotation_request.h"
 #include "error.h"
 #include "handlers.h"
 #include "http_util.h"
 
 namespace grasp::api {
 namespace {
-
-std::string field(const httplib::Request& request, const char* key) {
-  return request.has_file(key) ? request.get_file_value(key).content : "";
-}
 
 // The route's pattern admits digits only, but any number of them: an id past std::int64_t names
 // no annotation (ids are SQLite rowids), so it is not_found rather than a parse failure.
@@ -28,19 +25,8 @@ std::int64_t annotation_id(const httplib::Request& request) {
 
 void post_annotation(Context& context, const httplib::Request& request,
                      httplib::Response& response) {
-  if (!request.is_multipart_form_data()) {
-    throw Error(ErrorCode::kUnsupportedMedia,
-                "send multipart/form-data with image, object, grasp and optional subject, source");
-  }
-  if (!request.has_file("image")) throw Error(ErrorCode::kInvalidInput, "no \"image\" file part");
-  if (!request.has_file("grasp")) throw Error(ErrorCode::kInvalidInput, "no \"grasp\" field");
-  AnnotationRequest annotation;
-  const std::string image = request.get_file_value("image").content;
-  annotation.image = image;
-  annotation.object = field(request, "object");
-  annotation.grasp = field(request, "grasp");
-  annotation.subject = field(request, "subject");
-  annotation.source = field(request, "source");
+  std::string decoded;
+  AnnotationRequest annotation = decode_annotation(request, decoded);
   annotation.keep_image = context.options.keep_images;
   const AnnotationResult result = context.annotations.add(annotation);
   Json body = encode_annotation(result.annotation);

@@ -69,10 +69,7 @@ std::string error_body(ErrorCode code, const std::string& message, int status) {
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-bool is_oip_path(const std::string& path) {
-  return path == "/v2" || path == "/v2/" || path.rfind("/v2/health/", 0) == 0 ||
-         path.rfind("/v2/models/", 0) == 0;
-}
+bool is_oip_path(const std::string& path) { return path == "/v2" || path.rfind("/v2/", 0) == 0; }
 
 std::string oip_error_body(const std::string& message) {
   const nlohmann::json body = {{"error", message}};

@@ -14,8 +14,8 @@ std::string error_body(ErrorCode code, const std::string& message);
 // The same shape for a status the code does not map to by itself (414 and 431 are too_large).
 std::string error_body(ErrorCode code, const std::string& message, int status);
 
-// The Open Inference Protocol's paths (/v2, /v2/health/..., /v2/models/...) answer errors in
-// that protocol's shape instead: {"error": "message"}.
+// The Open Inference Protocol's paths (/v2 and everything under /v2/) answer errors in that
+// protocol's shape instead: {"error": "message"}.
 bool is_oip_path(const std::string& path);
 std::string oip_error_body(const std::string& message);
 

@@ -67,11 +67,16 @@ const Route kRoutes[] = {
     {"GET", "/openapi.json", get_openapi, Access::kOpen},
     // The Open Inference Protocol v2 (KServe / Triton REST); errors there are {"error": "..."}.
     {"GET", "/v2", oip_server_metadata, Access::kOpen},
+    {"GET", "/v2/", oip_server_metadata, Access::kOpen},
     {"GET", "/v2/health/live", oip_live, Access::kPublic},
     {"GET", "/v2/health/ready", oip_ready, Access::kPublic},
     {"GET", "/v2/models/" NAME, oip_model_metadata, Access::kOpen},
     {"GET", "/v2/models/" NAME "/ready", oip_model_ready, Access::kOpen},
     {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen},
+    // A version is digits, as Triton numbers them; only the serving one answers.
+    {"GET", "/v2/models/" NAME "/versions/(\\d+)", oip_model_metadata, Access::kOpen},
+    {"GET", "/v2/models/" NAME "/versions/(\\d+)/ready", oip_model_ready, Access::kOpen},
+    {"POST", "/v2/models/" NAME "/versions/(\\d+)/infer", oip_infer, Access::kOpen},
     // The Label Studio ML backend.
     {"GET", "/ls/health", ls_health, Access::kPublic},
     {"GET", "/ls/", ls_health, Access::kPublic},
@@ -293,7 +298,8 @@ bool matches_route_pattern(std::string_view pattern, std::string_view path) {
 std::vector<RouteInfo> registered_routes() {
   std::vector<RouteInfo> out;
   for (const Route& route : kRoutes) {
-    out.push_back({route.method, route.pattern, route.access == Access::kWrite});
+    out.push_back({route.method, route.pattern, route.access == Access::kWrite,
+                   route.access == Access::kPublic});
   }
   return out;
 }

@@ -62,11 +62,13 @@ struct Services {
   LabelStudioService& label_studio;
 };
 
-// A route of the table: method, httplib regex pattern, and whether --api-key guards it.
+// A route of the table: method, httplib regex pattern, whether --api-key guards it (a write),
+// and whether it is public (never needs a key); the others are reads, keyed by --read-key.
 struct RouteInfo {
   std::string method;
   std::string pattern;
   bool needs_key = false;
+  bool is_public = false;
 };
 
 // Whether the (percent-decoded) `path` matches a route pattern of the table, whose segments are

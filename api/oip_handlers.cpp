@@ -23,6 +23,22 @@ std::shared_ptr<const GraspClassifier> model_named(const Context& context,
   return model;
 }
 
+// The serving model when the route names it and, on a /versions/{v} route, its version: the
+// server serves one version at a time, the one its metadata lists (a trained head counts up).
+std::shared_ptr<const GraspClassifier> model_addressed(const Context& context,
+                                                       const httplib::Request& request) {
+  auto model = model_named(context, request.matches[1]);
+  if (request.matches.size() > 2) {
+    const std::string version = request.matches[2];
+    if (version != model->info().version) {
+      throw Error(ErrorCode::kNotFound, "model '" + model->info().name + "' has no version " +
+                                            version + "; it serves version " +
+                                            model->info().version);
+    }
+  }
+  return model;
+}
+
 bool ready(const Context& context) {
   return context.readiness().first == Readiness::kReady && context.recognition.model();
 }
@@ -65,19 +81,18 @@ void oip_ready(Context& context, const httplib::Request&, httplib::Response& res
 
 void oip_model_metadata(Context& context, const httplib::Request& request,
                         httplib::Response& response) {
-  send_json(response, 200,
-            encode_oip_model_metadata(model_named(context, request.matches[1])->info()));
+  send_json(response, 200, encode_oip_model_metadata(model_addressed(context, request)->info()));
 }
 
 void oip_model_ready(Context& context, const httplib::Request& request,
                      httplib::Response& response) {
-  auto model = context.recognition.model();
-  if (model && model->info().name != request.matches[1]) model_named(context, request.matches[1]);
+  // While loading there is no model to name: the answer is not ready, whatever the name.
+  if (context.recognition.model()) model_addressed(context, request);
   send_flag(response, "ready", ready(context));
 }
 
 void oip_infer(Context& context, const httplib::Request& request, httplib::Response& response) {
-  const auto model = model_named(context, request.matches[1]);
+  const auto model = model_addressed(context, request);
   const OipInferRequest decoded = decode_oip_infer(request.body, header_length(request), kMaxBatch);
   std::vector<RecognitionRequest> requests(decoded.images.size());
   for (std::size_t i = 0; i < decoded.images.size(); ++i) {

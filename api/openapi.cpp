@@ -1,7 +1,7 @@
 #include "openapi.h"
 
+#include <algorithm>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -12,11 +12,14 @@ namespace grasp::api {
 namespace {
 
 // What an operation takes in its body.
-enum class Body { kNone, kJson, kOptionalJson, kRecognize, kCsv, kOipInfer };
+enum class Body { kNone, kJson, kOptionalJson, kRecognize, kAnnotate, kCsv, kOipInfer };
 
 // One operation of the document. `json_in` and `json_out` name schemas under components;
-// `errors` and `query` are comma-separated lists.
+// `errors` and `query` are comma-separated lists; `others` lists further non-error answers as
+// "status:Schema" ("304:" for one without a body). Who may call it (the security, and 401) comes
+// from the route table, so the two cannot disagree.
 struct Operation {
+  const char* id;  // operationId
   const char* method;
   const char* path;
   const char* tag;
@@ -25,93 +28,123 @@ struct Operation {
   const char* json_in;   // schema of a JSON body, when there is one
   const char* ok;        // the success status
   const char* json_out;  // schema of the success body; "csv" for text/csv, "" for none
-  const char* errors;    // statuses this operation documents besides the defaults
+  const char* errors;    // error statuses, in the error shape of the path
   const char* query;     // query parameters
+  const char* others = "";
 };
 
+constexpr const char* kOip = "open inference protocol";
+constexpr const char* kLs = "label studio";
+
 const Operation kOperations[] = {
-    {"GET", "/health", "operations", "503 until the model is loaded, then 200", Body::kNone, "",
-     "200", "Health", "503", ""},
-    {"GET", "/metrics", "operations", "Prometheus metrics (text exposition format)", Body::kNone,
-     "", "200", "text", "401", ""},
-    {"GET", "/openapi.json", "operations", "This document", Body::kNone, "", "200", "Object", "",
-     ""},
-    {"GET", "/v1/grasp-types", "taxonomy", "The 33 grasp types of the Feix taxonomy", Body::kNone,
-     "", "200", "Object", "", ""},
-    {"GET", "/v1/models", "models", "The loaded model", Body::kNone, "", "200", "Object", "", ""},
-    {"POST", "/v1/recognize", "recognition",
-     "p(g|i,o): the image classified, the object's affordance fused in", Body::kRecognize, "",
-     "200", "Recognition", "400,413,415,503", "object,roi,affordance,smoothing"},
-    {"GET", "/v1/objects", "affordances", "Every object with its affordance", Body::kNone, "",
-     "200", "Object", "", ""},
-    {"GET", "/v1/objects/{name}", "affordances", "One object (with an ETag)", Body::kNone, "",
-     "200", "AffordanceObject", "404", ""},
-    {"PUT", "/v1/objects/{name}", "affordances", "Create or edit an object (If-Match honoured)",
-     Body::kJson, "ObjectEdit", "200", "AffordanceObject", "400,401,409,412", ""},
-    {"DELETE", "/v1/objects/{name}", "affordances", "Delete an object", Body::kNone, "", "204", "",
-     "401,404,409,412", ""},
-    {"POST", "/v1/objects/{name}/observations", "affordances",
-     "Add observed grasps to an object's counts", Body::kJson, "Observations", "200",
-     "AffordanceObject", "400,401,409", ""},
-    {"GET", "/v1/affordances.csv", "affordances", "Export in the reference CSV layout", Body::kNone,
-     "", "200", "csv", "", "affordance"},
-    {"PUT", "/v1/affordances.csv", "affordances", "Import the reference CSV layout", Body::kCsv, "",
-     "200", "Object", "400,401,409", "replace"},
-    {"POST", "/v1/objects/{name}/rebuild", "annotations",
+    {"getHealth", "GET", "/health", "operations", "503 until the model is loaded, then 200",
+     Body::kNone, "", "200", "Health", "", "", "503:HealthOrError"},
+    {"getMetrics", "GET", "/metrics", "operations", "Prometheus metrics (text exposition format)",
+     Body::kNone, "", "200", "text", "", ""},
+    {"getOpenapi", "GET", "/openapi.json", "operations", "This document", Body::kNone, "", "200",
+     "Object", "", ""},
+    {"listGraspTypes", "GET", "/v1/grasp-types", "taxonomy",
+     "The 33 grasp types of the Feix taxonomy", Body::kNone, "", "200", "GraspTypes", "", ""},
+    {"listModels", "GET", "/v1/models", "models", "The loaded model", Body::kNone, "", "200",
+     "Models", "", ""},
+    {"recognize", "POST", "/v1/recognize", "recognition",
+     "p(g|i,o): the image classified, the object's affordance fused in (several images: "
+     "{\"results\": [...]})",
+     Body::kRecognize, "", "200", "RecognitionAnswer", "400,413,415,503",
+     "object,roi,affordance,smoothing"},
+    {"listObjects", "GET", "/v1/objects", "affordances", "Every object with its affordance",
+     Body::kNone, "", "200", "ObjectList", "", ""},
+    {"getObject", "GET", "/v1/objects/{name}", "affordances",
+     "One object (with an ETag; 304 for a matching If-None-Match)", Body::kNone, "", "200",
+     "AffordanceObject", "404", "affordance", "304:"},
+    {"putObject", "PUT", "/v1/objects/{name}", "affordances",
+     "Edit an object (200) or create it (201); If-Match honoured; a \"name\" renames it",
+     Body::kJson, "ObjectEdit", "200", "AffordanceObject", "400,404,409,412,415", "",
+     "201:AffordanceObject"},
+    {"deleteObject", "DELETE", "/v1/objects/{name}", "affordances", "Delete an object", Body::kNone,
+     "", "204", "", "404,409,412", ""},
+    {"addObservations", "POST", "/v1/objects/{name}/observations", "affordances",
+     "Add observed grasps to an object's counts (201 when that creates the object)", Body::kJson,
+     "Observations", "200", "AffordanceObject", "400,409,412,415", "", "201:AffordanceObject"},
+    {"exportAffordances", "GET", "/v1/affordances.csv", "affordances",
+     "Export in the reference CSV layout", Body::kNone, "", "200", "csv", "400", "affordance"},
+    {"importAffordances", "PUT", "/v1/affordances.csv", "affordances",
+     "Import the reference CSV layout", Body::kCsv, "", "200", "CsvImport", "400,409,413",
+     "replace"},
+    {"rebuildObject", "POST", "/v1/objects/{name}/rebuild", "annotations",
      "Replace an object's counts by its annotations' histogram", Body::kOptionalJson, "Object",
-     "200", "AffordanceObject", "401,404,409", ""},
-    {"POST", "/v1/annotations", "annotations", "Label an image with the grasp seen",
-     Body::kRecognize, "", "201", "Object", "400,401,413,415", "object,grasp,subject,source"},
-    {"GET", "/v1/annotations", "annotations", "Annotations, newest first", Body::kNone, "", "200",
-     "Object", "", "object,subject,source,limit,offset"},
-    {"GET", "/v1/annotations/{id}", "annotations", "One annotation", Body::kNone, "", "200",
-     "Object", "404", ""},
-    {"DELETE", "/v1/annotations/{id}", "annotations", "Delete an annotation", Body::kNone, "",
-     "200", "", "401,404", ""},
-    {"GET", "/v1/models/prior", "models", "p(g) used in the fusion", Body::kNone, "", "200",
-     "Object", "", ""},
-    {"PUT", "/v1/models/prior", "models", "Set p(g) explicitly or from annotations", Body::kJson,
-     "Object", "200", "Object", "400,401", ""},
-    {"DELETE", "/v1/models/prior", "models", "Back to the model's own p(g)", Body::kNone, "", "200",
-     "Object", "401", ""},
-    {"POST", "/v1/models/train", "models", "Train a learned head on the annotations",
-     Body::kOptionalJson, "Object", "202", "Object", "400,401,409", ""},
-    {"GET", "/v1/models/train", "models", "The training job's state", Body::kNone, "", "200",
-     "Object", "", ""},
-    {"POST", "/v1/evaluate", "models", "The paper's Table I on the annotations",
-     Body::kOptionalJson, "Object", "200", "Object", "400", "format"},
-    {"GET", "/v2", "open inference protocol", "Server metadata", Body::kNone, "", "200",
+     "200", "AffordanceObject", "400,404,409", ""},
+    {"addAnnotation", "POST", "/v1/annotations", "annotations",
+     "Label an image with the grasp seen: multipart, JSON (base64 image) or the image itself "
+     "with the fields in the query",
+     Body::kAnnotate, "", "201", "AnnotationCreated", "400,413,415,503",
+     "object,grasp,subject,source"},
+    {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
+     Body::kNone, "", "200", "AnnotationList", "400", "object,subject,source,limit,offset"},
+    {"getAnnotation", "GET", "/v1/annotations/{id}", "annotations", "One annotation", Body::kNone,
+     "", "200", "Annotation", "404", ""},
+    {"deleteAnnotation", "DELETE", "/v1/annotations/{id}", "annotations",
+     "Delete an annotation (and its count)", Body::kNone, "", "204", "", "404", ""},
+    {"getPrior", "GET", "/v1/models/prior", "models", "p(g) used in the fusion", Body::kNone, "",
+     "200", "Prior", "503", ""},
+    {"putPrior", "PUT", "/v1/models/prior", "models", "Set p(g) explicitly or from annotations",
+     Body::kJson, "Object", "200", "Prior", "400,415,503", ""},
+    {"deletePrior", "DELETE", "/v1/models/prior", "models", "Back to the model's own p(g)",
+     Body::kNone, "", "200", "Prior", "503", ""},
+    {"startTraining", "POST", "/v1/models/train", "models",
+     "Train a learned head on the annotations", Body::kOptionalJson, "Object", "202", "Training",
+     "400,409,415,503", ""},
+    {"getTraining", "GET", "/v1/models/train", "models", "The training job's state", Body::kNone,
+     "", "200", "Training", "", ""},
+    {"evaluate", "POST", "/v1/evaluate", "models", "The paper's Table I on the annotations",
+     Body::kOptionalJson, "Object", "200", "Evaluation", "400,415,503", "format", "200:text"},
+    {"oipServerMetadata", "GET", "/v2", kOip, "Server metadata", Body::kNone, "", "200",
      "OipServerMetadata", "", ""},
-    {"GET", "/v2/health/live", "open inference protocol", "200 while the server runs", Body::kNone,
-     "", "200", "Object", "", ""},
-    {"GET", "/v2/health/ready", "open inference protocol", "200 when a model is loaded, else 400",
-     Body::kNone, "", "200", "Object", "400", ""},
-    {"GET", "/v2/models/{name}", "open inference protocol",
+    {"oipServerMetadataSlash", "GET", "/v2/", kOip, "Server metadata, as at /v2", Body::kNone, "",
+     "200", "OipServerMetadata", "", ""},
+    {"oipLive", "GET", "/v2/health/live", kOip, "200 while the server runs", Body::kNone, "", "200",
+     "OipLive", "", ""},
+    {"oipReady", "GET", "/v2/health/ready", kOip,
+     "200 {\"ready\": true} once the model is loaded; 400 {\"ready\": false} before", Body::kNone,
+     "", "200", "OipReady", "", "", "400:OipReady"},
+    {"oipModelMetadata", "GET", "/v2/models/{name}", kOip,
      "Model metadata: inputs, outputs and the label order", Body::kNone, "", "200",
      "OipModelMetadata", "404,503", ""},
-    {"GET", "/v2/models/{name}/ready", "open inference protocol", "200 when the model is ready",
-     Body::kNone, "", "200", "Object", "400,404", ""},
-    {"POST", "/v2/models/{name}/infer", "open inference protocol",
+    {"oipModelReady", "GET", "/v2/models/{name}/ready", kOip,
+     "200 {\"ready\": true} when the model is ready; 400 {\"ready\": false} while it loads",
+     Body::kNone, "", "200", "OipReady", "404", "", "400:OipReady"},
+    {"oipInfer", "POST", "/v2/models/{name}/infer", kOip,
      "Inference: IMAGE and OBJECT BYTES in, FUSED, CLASSIFIER and AFFORDANCE FP32 out",
      Body::kOipInfer, "OipInferenceRequest", "200", "OipInferenceResponse", "400,404,413,503", ""},
-    {"GET", "/ls/health", "label studio", "Label Studio ML backend: health", Body::kNone, "", "200",
-     "Object", "503", ""},
-    {"GET", "/ls/", "label studio", "Label Studio ML backend: health, where the SDK answers it",
-     Body::kNone, "", "200", "Object", "503", ""},
-    {"POST", "/ls/setup", "label studio",
+    {"oipModelVersionMetadata", "GET", "/v2/models/{name}/versions/{version}", kOip,
+     "Model metadata of the one version served (the metadata's versions)", Body::kNone, "", "200",
+     "OipModelMetadata", "404,503", ""},
+    {"oipModelVersionReady", "GET", "/v2/models/{name}/versions/{version}/ready", kOip,
+     "Readiness of the version served", Body::kNone, "", "200", "OipReady", "404", "",
+     "400:OipReady"},
+    {"oipModelVersionInfer", "POST", "/v2/models/{name}/versions/{version}/infer", kOip,
+     "Inference by the version served", Body::kOipInfer, "OipInferenceRequest", "200",
+     "OipInferenceResponse", "400,404,413,503", ""},
+    {"lsHealth", "GET", "/ls/health", kLs,
+     "Label Studio ML backend: health ({\"status\": \"LOADING\"} and 503 until the model is "
+     "loaded)",
+     Body::kNone, "", "200", "LsHealth", "", "", "503:LsHealth"},
+    {"lsRoot", "GET", "/ls/", kLs, "Label Studio ML backend: health, where the SDK answers it",
+     Body::kNone, "", "200", "LsHealth", "", "", "503:LsHealth"},
+    {"lsSetup", "POST", "/ls/setup", kLs,
      "Label Studio ML backend: model_version, and the config's choices no grasp type matches",
-     Body::kJson, "Object", "200", "Object", "400,401,503", ""},
-    {"POST", "/ls/predict", "label studio",
+     Body::kJson, "Object", "200", "LsSetup", "400,415,503", ""},
+    {"lsPredict", "POST", "/ls/predict", kLs,
      "Label Studio ML backend: per task, in order, the best grasp the config offers (an empty "
      "result when its image cannot be had)",
-     Body::kJson, "Object", "200", "Object", "400,401,503", ""},
-    {"POST", "/ls/webhook", "label studio",
+     Body::kJson, "Object", "200", "LsPredictions", "400,413,415,503", ""},
+    {"lsWebhook", "POST", "/ls/webhook", kLs,
      "Label Studio webhook: ANNOTATION(S)_CREATED / UPDATED / DELETED become annotations; "
      "START_TRAINING trains (201)",
-     Body::kJson, "Object", "200", "Object", "400,401,409,503", ""},
-    {"POST", "/ls/train", "label studio",
+     Body::kJson, "Object", "200", "LsEvent", "400,409,415,503", "", "201:LsTraining"},
+    {"lsTrain", "POST", "/ls/train", kLs,
      "Label Studio ML backend train hook: starts the server's training (POST /v1/models/train)",
-     Body::kOptionalJson, "Object", "201", "Object", "401,409,503", ""},
+     Body::kOptionalJson, "Object", "201", "LsTraining", "400,409,415,503", ""},
 };
 
 std::vector<std::string> split(const char* list) {
@@ -131,6 +164,22 @@ Json json_content(const std::string& schema) {
 
 bool is_oip(const Operation& op) { return std::string(op.path).rfind("/v2", 0) == 0; }
 
+Json multipart_form(bool annotation) {
+  const Json binary = {{"type", "string"}, {"format", "binary"}};
+  Json properties = {{"image", binary}, {"object", {{"type", "string"}}}};
+  if (annotation) {
+    properties["grasp"] = {{"type", "string"}};
+    properties["subject"] = {{"type", "string"}};
+    properties["source"] = {{"type", "string"}};
+  } else {
+    properties["roi"] = {{"type", "string"}, {"description", "x,y,w,h in pixels"}};
+    properties["affordance"] = {{"type", "string"}, {"enum", {"varied", "uniform"}}};
+    properties["smoothing"] = {{"type", "string"}};
+  }
+  Json required = annotation ? Json{"image", "grasp"} : Json{"image"};
+  return {{"type", "object"}, {"required", required}, {"properties", properties}};
+}
+
 Json request_body(const Operation& op) {
   const Json binary = {{"type", "string"}, {"format", "binary"}};
   switch (op.body) {
@@ -141,20 +190,19 @@ Json request_body(const Operation& op) {
       return {{"required", op.body == Body::kJson}, {"content", json_content(op.json_in)}};
     case Body::kCsv:
       return {{"required", true}, {"content", {{"text/csv", {{"schema", {{"type", "string"}}}}}}}};
-    case Body::kRecognize: {
-      Json form = {{"type", "object"},
-                   {"required", {"image"}},
-                   {"properties",
-                    {{"image", binary},
-                     {"object", {{"type", "string"}}},
-                     {"roi", {{"type", "string"}, {"description", "x,y,w,h in pixels"}}},
-                     {"affordance", {{"type", "string"}, {"enum", {"varied", "uniform"}}}},
-                     {"grasp", {{"type", "string"}}}}}};
-      return {{"required", true},
-              {"content",
-               {{"multipart/form-data", {{"schema", form}}},
-                {"application/json", {{"schema", ref("ImageJson")}}},
-                {"image/*", {{"schema", binary}}}}}};
+    case Body::kRecognize:
+    case Body::kAnnotate: {
+      const bool annotation = op.body == Body::kAnnotate;
+      return {
+          {"required", true},
+          {"description",
+           annotation ? "the fields in the form, the JSON, or (with a raw image) the query"
+                      : "the options in the form, the JSON, or (with a raw image) the query"},
+          {"content",
+           {{"multipart/form-data", {{"schema", multipart_form(annotation)}}},
+            {"application/json", {{"schema", ref(annotation ? "AnnotationJson" : "ImageJson")}}},
+            {"image/*", {{"schema", binary}}},
+            {"application/octet-stream", {{"schema", binary}}}}}};
     }
     case Body::kOipInfer:
       return {{"required", true},
@@ -168,9 +216,9 @@ Json request_body(const Operation& op) {
   return nullptr;
 }
 
-Json success(const Operation& op) {
-  const std::string out = op.json_out;
-  Json response = {{"description", "success"}};
+// The content of an answer with the body `out`: a schema's name, "csv", "text", or "" for none.
+Json answer(const std::string& out, const std::string& description) {
+  Json response = {{"description", description}};
   if (out == "csv" || out == "text") {
     const char* type = out == "csv" ? "text/csv" : "text/plain";
     response["content"] = {{type, {{"schema", {{"type", "string"}}}}}};
@@ -180,13 +228,32 @@ Json success(const Operation& op) {
   return response;
 }
 
-Json operation(const Operation& op) {
-  Json out = {{"tags", {op.tag}}, {"summary", op.summary}};
+// Who may call the operation, from the route table: nobody needs a key for a public route; a
+// read needs one only when the server has --read-key; a write needs --api-key's when set. The
+// Label Studio routes also take HTTP Basic (--label-studio-basic-auth) and "Token <key>".
+Json security(const Operation& op, const std::vector<RouteInfo>& routes) {
+  for (const RouteInfo& route : routes) {
+    if (route.method != op.method || path_template(route.pattern) != op.path) continue;
+    if (route.is_public) return Json::array();
+    Json schemes = Json::array({{{"bearer", Json::array()}}});
+    if (std::string(op.path).rfind("/ls/", 0) == 0) {
+      schemes.push_back({{"basic", Json::array()}});
+      schemes.push_back({{"token", Json::array()}});
+    }
+    if (!route.needs_key) schemes.push_back(Json::object());  // open unless --read-key is set
+    return schemes;
+  }
+  return Json::array();
+}
+
+Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
+  Json out = {{"operationId", op.id}, {"tags", {op.tag}}, {"summary", op.summary}};
   Json parameters = Json::array();
   const std::string path = op.path;
-  for (const char* name : {"name", "id"}) {
+  for (const char* name : {"name", "id", "version"}) {
     if (path.find(std::string("{") + name + "}") == std::string::npos) continue;
-    Json schema = std::string(name) == "id" ? Json{{"type", "integer"}} : Json{{"type", "string"}};
+    Json schema = std::string(name) == "name" ? Json{{"type", "string"}}
+                                              : Json{{"type", "string"}, {"pattern", "^[0-9]+$"}};
     parameters.push_back({{"name", name}, {"in", "path"}, {"required", true}, {"schema", schema}});
   }
   for (const auto& name : split(op.query)) {
@@ -204,17 +271,43 @@ Json operation(const Operation& op) {
   Json body = request_body(op);
   if (!body.is_null()) out["requestBody"] = body;
   Json responses = Json::object();
-  responses[op.ok] = success(op);
+  responses[op.ok] = answer(op.json_out, "success");
+  if (op.body == Body::kOipInfer) {
+    responses[op.ok]["content"]["application/octet-stream"] = {
+        {"schema", {{"type", "string"}, {"format", "binary"}}}};
+    responses[op.ok]["description"] =
+        "JSON, or with binary outputs: the JSON header (Inference-Header-Content-Length bytes) "
+        "and the binary tensors";
+  }
+  for (const auto& other : split(op.others)) {
+    const std::string status = other.substr(0, other.find(':'));
+    const std::string schema = other.substr(other.find(':') + 1);
+    const Json more = answer(schema, status == "304" ? "not modified" : "see the summary");
+    if (responses.contains(status) && more.contains("content")) {
+      responses[status]["content"].update(more["content"]);  // another media type
+    } else {
+      responses[status] = more;
+    }
+  }
   const std::string error =
       is_oip(op) ? "#/components/responses/OipError" : "#/components/responses/Error";
-  for (const auto& status : split(op.errors)) responses[status] = {{"$ref", error}};
+  const Json who = security(op, routes);
+  out["security"] = who;
+  std::vector<std::string> errors = split(op.errors);
+  if (!who.empty()) errors.push_back("401");
+  // Every body may be malformed or over --max-body-mb (or the JSON field limit).
+  for (const char* status : {"400", "413"}) {
+    if (op.body != Body::kNone && std::find(errors.begin(), errors.end(), status) == errors.end()) {
+      errors.push_back(status);
+    }
+  }
+  // Every route: a draining server refuses new requests, the model may still be loading.
+  if (std::find(errors.begin(), errors.end(), "503") == errors.end() && !responses.count("503")) {
+    errors.push_back("503");
+  }
+  for (const auto& status : errors) responses[status] = {{"$ref", error}};
   responses["default"] = {{"$ref", error}};
   out["responses"] = responses;
-  if (path.rfind("/ls/", 0) == 0) {
-    out["security"] = Json::array({{{"basic", Json::array()}}, Json::object()});
-  } else if (std::string(op.method) != "GET" && !is_oip(op) && op.body != Body::kRecognize) {
-    out["security"] = Json::array({{{"bearer", Json::array()}}, Json::object()});
-  }
   return out;
 }
 
@@ -229,130 +322,293 @@ Json tensor_schema() {
             {"data", {{"type", "array"}, {"items", Json::object()}}}}}};
 }
 
+// An object schema: `properties` by name, the ones in `required` always present.
+Json object_of(Json properties, Json required = Json::array()) {
+  Json out = {{"type", "object"}, {"properties", std::move(properties)}};
+  if (!required.empty()) out["required"] = std::move(required);
+  return out;
+}
+
+Json array_of(Json items) { return {{"type", "array"}, {"items", std::move(items)}}; }
+
+Json nullable(Json schema) {
+  schema["nullable"] = true;
+  return schema;
+}
+
 Json schemas() {
   const Json object = {{"type", "object"}};
+  const Json string = {{"type", "string"}};
+  const Json number = {{"type", "number"}};
+  const Json integer = {{"type", "integer"}};
+  const Json boolean = {{"type", "boolean"}};
+  const Json strings = array_of(string);
+  const Json probability = {{"type", "number"}, {"minimum", 0}, {"maximum", 1}};
   const Json distribution = {{"type", "object"},
-                             {"additionalProperties", {{"type", "number"}}},
+                             {"additionalProperties", probability},
                              {"description", "grasp id to probability"}};
+  const Json counts = {{"type", "object"},
+                       {"additionalProperties", {{"type", "number"}, {"minimum", 0}}},
+                       {"description", "grasp id to count"}};
   Json out;
   out["Object"] = object;
-  out["Error"] = {
-      {"type", "object"},
-      {"required", {"error"}},
-      {"properties",
-       {{"error",
-         {{"type", "object"},
-          {"required", {"code", "message", "status"}},
-          {"properties",
-           {{"code",
-             {{"type", "string"},
-              {"enum",
-               {"invalid_input", "unauthorized", "not_found", "conflict", "precondition_failed",
-                "too_large", "unsupported_media_type", "timeout", "unavailable", "internal"}}}},
-            {"message", {{"type", "string"}}},
-            {"status", {{"type", "integer"}}}}}}}}}};
-  out["OipError"] = {{"type", "object"},
-                     {"required", {"error"}},
-                     {"properties", {{"error", {{"type", "string"}}}}}};
-  out["Health"] = {{"type", "object"},
-                   {"properties",
-                    {{"status", {{"type", "string"}, {"enum", {"ok", "loading", "failed"}}}},
-                     {"detail", {{"type", "string"}}},
-                     {"model", {{"type", "string"}}}}}};
-  out["ImageJson"] = {{"type", "object"},
-                      {"properties",
-                       {{"image", {{"type", "string"}, {"format", "byte"}}},
-                        {"images", {{"type", "array"}, {"items", {{"type", "string"}}}}},
-                        {"object", {{"type", "string"}}},
-                        {"roi", object},
-                        {"affordance", {{"type", "string"}}},
-                        {"smoothing", {{"type", "number"}}}}}};
-  out["Recognition"] = {{"type", "object"},
-                        {"required", {"grasp", "fused", "classifier", "affordance", "prior"}},
-                        {"properties",
-                         {{"grasp", {{"type", "string"}}},
-                          {"probability", {{"type", "number"}}},
-                          {"fused", distribution},
-                          {"classifier", distribution},
-                          {"affordance", distribution},
-                          {"prior", distribution},
-                          {"object", object},
-                          {"hand", {{"type", "object"}, {"nullable", true}}},
-                          {"other_hands",
-                           {{"type", "array"},
-                            {"description",
-                             "every other hand found, likeliest first, each with its own box, "
-                             "landmarks, classifier, fused, grasp and probability"},
-                            {"items", object}}},
-                          {"model", object},
-                          {"timings_ms", object},
-                          {"network_runs", object}}}};
-  out["AffordanceObject"] = {{"type", "object"},
-                             {"properties",
-                              {{"name", {{"type", "string"}}},
-                               {"aliases", {{"type", "array"}, {"items", {{"type", "string"}}}}},
-                               {"affordance", distribution},
-                               {"counts", distribution},
-                               {"revision", {{"type", "integer"}}}}}};
-  out["ObjectEdit"] = {{"type", "object"},
-                       {"properties",
-                        {{"counts", distribution},
-                         {"affordance", distribution},
-                         {"aliases", {{"type", "array"}, {"items", {{"type", "string"}}}}},
-                         {"name", {{"type", "string"}}}}}};
-  out["Observations"] = {{"type", "object"},
-                         {"properties",
-                          {{"grasp", {{"type", "string"}}},
-                           {"count", {{"type", "number"}}},
-                           {"observations", {{"type", "array"}, {"items", object}}}}}};
+  out["ErrorDetail"] = object_of(
+      {{"code",
+        {{"type", "string"},
+         {"enum",
+          {"invalid_input", "unauthorized", "not_found", "conflict", "precondition_failed",
+           "too_large", "unsupported_media_type", "timeout", "unavailable", "internal"}}}},
+       {"message", string},
+       {"status", integer}},
+      {"code", "message", "status"});
+  out["ErrorDetail"]["additionalProperties"] = false;
+  out["Error"] = object_of({{"error", ref("ErrorDetail")}}, {"error"});
+  out["Error"]["additionalProperties"] = false;
+  out["OipError"] = object_of({{"error", string}}, {"error"});
+  out["HealthOrError"] = {{"oneOf", {ref("Health"), ref("Error")}},
+                          {"description", "loading or failed; or, while draining, the error"}};
+  out["Health"] =
+      object_of({{"status", {{"type", "string"}, {"enum", {"ok", "loading", "failed"}}}},
+                 {"detail", string},
+                 {"model", string},
+                 {"error", ref("ErrorDetail")}},
+                {"status", "detail"});
+  out["GraspTypes"] =
+      object_of({{"count", integer},
+                 {"grasp_types", array_of(object_of({{"id", string},
+                                                     {"name", string},
+                                                     {"feix_number", integer},
+                                                     {"power", string},
+                                                     {"opposition", string},
+                                                     {"thumb", string},
+                                                     {"aliases", strings}},
+                                                    {"id", "name", "feix_number", "aliases"}))}},
+                {"count", "grasp_types"});
+  out["Model"] = object_of({{"name", string},
+                            {"kind", string},
+                            {"version", string},
+                            {"description", string},
+                            {"licence", string},
+                            {"labels", strings},
+                            {"prior", distribution},
+                            {"details", object},
+                            {"fingerprint", string}},
+                           {"name", "kind", "version", "labels", "prior"});
+  out["Models"] = object_of({{"active", nullable(string)}, {"models", array_of(ref("Model"))}},
+                            {"active", "models"});
+  out["ImageJson"] = object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
+                                {"images", strings},
+                                {"object", string},
+                                {"roi", object},
+                                {"affordance", string},
+                                {"smoothing", number}});
+  out["AnnotationJson"] = object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
+                                     {"object", string},
+                                     {"grasp", string},
+                                     {"subject", string},
+                                     {"source", string}},
+                                    {"image", "grasp"});
+  const Json hand = object_of({{"box", object},
+                               {"score", number},
+                               {"handedness", string},
+                               {"landmarks", {{"type", "array"}}},
+                               {"world_landmarks", {{"type", "array"}}},
+                               {"grasp", string},
+                               {"probability", probability},
+                               {"classifier", distribution},
+                               {"fused", distribution}},
+                              {"box"});
+  // OpenAPI 3.0 ignores a $ref's siblings, so the nullable hand is written out in place.
+  out["Hand"] = hand;
+  out["Recognition"] = object_of(
+      {{"grasp", string},
+       {"grasp_name", string},
+       {"probability", probability},
+       {"fused", distribution},
+       {"classifier", distribution},
+       {"affordance", distribution},
+       {"prior", distribution},
+       {"object",
+        object_of(
+            {{"query", string}, {"name", nullable(string)}, {"known", boolean}, {"method", string}},
+            {"known"})},
+       {"affordance_used", boolean},
+       {"affordance_conflict", boolean},
+       {"notes", strings},
+       {"hand", nullable(hand)},
+       {"other_hands",
+        {{"type", "array"},
+         {"description",
+          "every other hand found, likeliest first, each with its own box, landmarks, "
+          "classifier, fused, grasp and probability"},
+         {"items", ref("Hand")}}},
+       {"model", object_of({{"name", string}, {"kind", string}, {"version", string}})},
+       {"timings_ms", object},
+       {"network_runs", {{"type", "object"}, {"additionalProperties", integer}}}},
+      {"grasp", "probability", "fused", "classifier", "affordance", "prior", "object", "hand",
+       "model"});
+  out["RecognitionAnswer"] = {
+      {"oneOf",
+       {ref("Recognition"), object_of({{"results", array_of(ref("Recognition"))}}, {"results"})}},
+      {"description", "one image: its recognition; several: {\"results\": [...]} in order"}};
+  out["ObjectSummary"] = object_of({{"name", string},
+                                    {"aliases", strings},
+                                    {"affordance", distribution},
+                                    {"source", string},
+                                    {"revision", integer}},
+                                   {"name", "aliases", "affordance", "revision"});
+  out["ObjectList"] = object_of(
+      {{"revision", integer}, {"count", integer}, {"objects", array_of(ref("ObjectSummary"))}},
+      {"revision", "count", "objects"});
+  out["AffordanceObject"] = object_of({{"name", string},
+                                       {"aliases", strings},
+                                       {"affordance", distribution},
+                                       {"uniform", distribution},
+                                       {"source", string},
+                                       {"counts", counts},
+                                       {"observations", number},
+                                       {"distribution", nullable(distribution)},
+                                       {"revision", integer}},
+                                      {"name", "aliases", "affordance", "counts", "revision"});
+  out["ObjectEdit"] = object_of(
+      {{"counts", counts}, {"affordance", distribution}, {"aliases", strings}, {"name", string}});
+  out["Observations"] =
+      object_of({{"grasp", string}, {"count", number}, {"observations", array_of(object)}});
+  out["Annotation"] = object_of({{"id", integer},
+                                 {"object", string},
+                                 {"grasp", string},
+                                 {"subject", string},
+                                 {"source", string},
+                                 {"image_stored", boolean},
+                                 {"created_at", string},
+                                 {"feature_model", string},
+                                 {"features", integer},
+                                 {"classifier", distribution}},
+                                {"id", "object", "grasp", "created_at"});
+  out["AnnotationCreated"] = out["Annotation"];
+  out["AnnotationCreated"]["properties"]["recognition"] = ref("Recognition");
+  out["AnnotationList"] = object_of({{"count", integer},
+                                     {"limit", integer},
+                                     {"offset", integer},
+                                     {"annotations", array_of(ref("Annotation"))}},
+                                    {"count", "annotations"});
+  out["Prior"] = object_of({{"model", string},
+                            {"source", string},
+                            {"annotations", integer},
+                            {"prior", distribution},
+                            {"model_prior", distribution}},
+                           {"model", "source", "prior", "model_prior"});
+  out["Training"] =
+      object_of({{"state", {{"type", "string"}, {"enum", {"idle", "running", "done", "failed"}}}},
+                 {"stage", string},
+                 {"progress", number},
+                 {"started_at", string},
+                 {"error", nullable(string)},
+                 {"result", nullable(object_of({{"accepted", boolean},
+                                                {"reason", string},
+                                                {"version", nullable(integer)},
+                                                {"labels", strings},
+                                                {"examples", integer}},
+                                               {"accepted"}))}},
+                {"state", "result"});
+  const Json method = object_of({{"accuracy", nullable(number)},
+                                 {"per_grasp", array_of(object)},
+                                 {"confusion", array_of(array_of(number))}},
+                                {"accuracy"});
+  out["Evaluation"] = object_of({{"samples", integer},
+                                 {"without_affordance", integer},
+                                 {"labels", strings},
+                                 {"classifier", method},
+                                 {"affordance", method},
+                                 {"fused", method},
+                                 {"table", string}},
+                                {"samples", "classifier", "affordance", "fused"});
+  out["CsvImport"] = object_of({{"imported_objects", integer},
+                                {"grasp_types", integer},
+                                {"replaced", boolean},
+                                {"revision", integer}},
+                               {"imported_objects", "revision"});
   out["OipTensor"] = tensor_schema();
-  out["OipServerMetadata"] = {
-      {"type", "object"},
-      {"properties",
-       {{"name", {{"type", "string"}}},
-        {"version", {{"type", "string"}}},
-        {"extensions", {{"type", "array"}, {"items", {{"type", "string"}}}}}}}};
-  out["OipModelMetadata"] = {
-      {"type", "object"},
-      {"properties",
-       {{"name", {{"type", "string"}}},
-        {"versions", {{"type", "array"}, {"items", {{"type", "string"}}}}},
-        {"platform", {{"type", "string"}}},
-        {"inputs", {{"type", "array"}, {"items", object}}},
-        {"outputs", {{"type", "array"}, {"items", object}}},
-        {"parameters",
-         {{"type", "object"},
-          {"properties", {{"labels", {{"type", "array"}, {"items", {{"type", "string"}}}}}}}}}}}};
-  out["OipInferenceRequest"] = {{"type", "object"},
-                                {"required", {"inputs"}},
-                                {"properties",
-                                 {{"id", {{"type", "string"}}},
-                                  {"parameters", object},
-                                  {"inputs", {{"type", "array"}, {"items", ref("OipTensor")}}},
-                                  {"outputs", {{"type", "array"}, {"items", object}}}}}};
-  out["OipInferenceResponse"] = {{"type", "object"},
-                                 {"properties",
-                                  {{"model_name", {{"type", "string"}}},
-                                   {"model_version", {{"type", "string"}}},
-                                   {"id", {{"type", "string"}}},
-                                   {"outputs", {{"type", "array"}, {"items", ref("OipTensor")}}}}}};
+  out["OipLive"] = object_of({{"live", boolean}}, {"live"});
+  out["OipReady"] = object_of({{"ready", boolean}}, {"ready"});
+  out["OipServerMetadata"] =
+      object_of({{"name", string}, {"version", string}, {"extensions", strings}},
+                {"name", "version", "extensions"});
+  out["OipModelMetadata"] = object_of({{"name", string},
+                                       {"versions", strings},
+                                       {"platform", string},
+                                       {"inputs", array_of(object)},
+                                       {"outputs", array_of(object)},
+                                       {"parameters", object_of({{"labels", strings}})}},
+                                      {"name", "platform", "inputs", "outputs"});
+  out["OipInferenceRequest"] = object_of({{"id", string},
+                                          {"parameters", object},
+                                          {"inputs", array_of(ref("OipTensor"))},
+                                          {"outputs", array_of(object)}},
+                                         {"inputs"});
+  out["OipInferenceResponse"] = object_of({{"model_name", string},
+                                           {"model_version", string},
+                                           {"id", string},
+                                           {"outputs", array_of(ref("OipTensor"))}},
+                                          {"model_name", "outputs"});
+  out["LsHealth"] = object_of(
+      {{"status", {{"type", "string"}, {"enum", {"UP", "LOADING"}}}}, {"model_class", string}},
+      {"status"});
+  out["LsSetup"] =
+      object_of({{"model_version", string}, {"unknown_choices", strings}}, {"model_version"});
+  out["LsPredictions"] = object_of(
+      {{"model_version", string},
+       {"results", array_of(object_of(
+                       {{"model_version", string},
+                        {"score", number},
+                        {"result", array_of(object_of({{"from_name", string},
+                                                       {"to_name", string},
+                                                       {"type", string},
+                                                       {"value", object},
+                                                       {"score", number}},
+                                                      {"from_name", "to_name", "type", "value"}))}},
+                       {"result"}))}},
+      {"results"});
+  out["LsTraining"] = object_of(
+      {{"status", string}, {"job", string}, {"training", ref("Training")}}, {"status", "job"});
+  out["LsEvent"] = object_of(
+      {{"action", string}, {"status", string}, {"results", array_of(object)}}, {"status"});
   return out;
 }
 
 }  // namespace
 
 std::string path_template(const std::string& pattern) {
-  static const std::regex kName(R"(\(\[\^/\]\+\))");
-  static const std::regex kId(R"(\(\\d\+\))");
-  return std::regex_replace(std::regex_replace(pattern, kName, "{name}"), kId, "{id}");
+  // Segment by segment: a group is {id} when it is digits, {version} after "versions", else
+  // {name}; literal segments stay as they are.
+  std::string out;
+  std::string previous;
+  std::size_t start = 1;
+  while (start <= pattern.size()) {
+    // A group's "[^/]" holds a slash: a group segment ends at its closing parenthesis.
+    std::size_t end =
+        pattern.compare(start, 1, "(") == 0 ? pattern.find(')', start) : std::string::npos;
+    end = pattern.find('/', end == std::string::npos ? start : end);
+    if (end == std::string::npos) end = pattern.size();
+    std::string segment = pattern.substr(start, end - start);
+    if (segment == "([^/]+)" || segment == "(\\d+)") {
+      const bool digits = segment == "(\\d+)";
+      segment = previous == "versions" ? "{version}" : digits ? "{id}" : "{name}";
+    }
+    out += "/" + segment;
+    previous = segment;
+    start = end + 1;
+  }
+  return out.empty() ? pattern : out;
 }
 
 Json openapi_document(const std::string& version) {
+  const std::vector<RouteInfo> routes = registered_routes();
   Json paths = Json::object();
   for (const Operation& op : kOperations) {
     std::string method = op.method;
     for (auto& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    paths[op.path][method] = operation(op);
+    paths[op.path][method] = operation(op, routes);
   }
   const Json error_response = {{"description", "an error, in the one error shape"},
                                {"content", json_content("Error")}};
@@ -365,13 +621,27 @@ Json openapi_document(const std::string& version) {
             {"description",
              "Grasp-type recognition leveraging object affordance: p(g|i,o) ∝ "
              "p(g|i)·p(g|o)/p(g)."}}},
+          {"servers", {{{"url", "/"}, {"description", "the server that served this document"}}}},
           {"paths", paths},
           {"components",
            {{"schemas", schemas()},
             {"responses", {{"Error", error_response}, {"OipError", oip_error_response}}},
             {"securitySchemes",
-             {{"bearer", {{"type", "http"}, {"scheme", "bearer"}}},
-              {"basic", {{"type", "http"}, {"scheme", "basic"}}}}}}}};
+             {{"bearer",
+               {{"type", "http"},
+                {"scheme", "bearer"},
+                {"description", "--api-key (writes and reads) or --read-key (reads)"}}},
+              {"basic",
+               {{"type", "http"},
+                {"scheme", "basic"},
+                {"description", "the Label Studio routes: --label-studio-basic-auth"}}},
+              {"token",
+               {{"type", "apiKey"},
+                {"in", "header"},
+                {"name", "Authorization"},
+                {"description",
+                 "the Label Studio routes: \"Token <key>\", as Label Studio sends its "
+                 "token"}}}}}}}};
 }
 
 void get_openapi(Context&, const httplib::Request&, httplib::Response& response) {

@@ -60,7 +60,7 @@ class ApiErrorsTest : public ::testing::Test {
 
 TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   auto client = server_->client();
-  EXPECT_TRUE(is_error(client.Get("/v2/nothing"), 404, "not_found", "no route GET /v2/nothing"));
+  EXPECT_TRUE(is_error(client.Get("/v3/nothing"), 404, "not_found", "no route GET /v3/nothing"));
   EXPECT_TRUE(is_error(client.Delete("/v1/grasp-types"), 404, "not_found"));
   EXPECT_TRUE(is_error(client.Get("/v1/objects/ghost"), 404, "not_found", "ghost"));
 }

@@ -97,6 +97,47 @@ TEST_F(LearningApiTest, BadAnnotationsAreRefusedAndChangeNothing) {
   EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 0);
 }
 
+// The three forms /v1/recognize takes, as /openapi.json documents them for annotations too.
+TEST_F(LearningApiTest, AnAnnotationComesAsAFormAsJsonOrAsTheImageWithTheFieldsInTheQuery) {
+  ApiServer server;
+  auto client = server.client();
+  const std::string png = test::encode(test::solid(24, 24, test::kRed), ".png");
+  const json body = {{"image", test::base64(png)},
+                     {"object", "widget"},
+                     {"grasp", "Power Sphere"},
+                     {"subject", "alice"}};
+  auto from_json = client.Post("/v1/annotations", body.dump(), "application/json");
+  ASSERT_TRUE(from_json);
+  EXPECT_EQ(from_json->status, 201) << from_json->body;
+  EXPECT_EQ(json_of(from_json)["grasp"], "power_sphere");
+  EXPECT_EQ(json_of(from_json)["subject"], "alice");
+  auto raw =
+      client.Post("/v1/annotations?object=widget&grasp=tripod&source=camera-2", png, "image/png");
+  ASSERT_TRUE(raw);
+  EXPECT_EQ(raw->status, 201) << raw->body;
+  EXPECT_EQ(json_of(raw)["grasp"], "tripod");
+  EXPECT_EQ(json_of(raw)["source"], "camera-2");
+  EXPECT_EQ(json_of(client.Get("/v1/objects/widget"))["counts"],
+            json({{"power_sphere", 1.0}, {"tripod", 1.0}}));
+
+  // Each form refuses what is missing or mistyped, and nothing is stored.
+  EXPECT_TRUE(test::is_error(client.Post("/v1/annotations?object=widget", png, "image/png"), 400,
+                             "invalid_input", "grasp"));
+  EXPECT_TRUE(
+      test::is_error(client.Post("/v1/annotations", R"({"object": "widget", "grasp": "tripod"})",
+                                 "application/json"),
+                     400, "invalid_input", "\"image\""));
+  EXPECT_TRUE(test::is_error(
+      client.Post("/v1/annotations", json{{"image", test::base64(png)}, {"grasp", 3}}.dump(),
+                  "application/json"),
+      400, "invalid_input", "\"grasp\" must be a string"));
+  EXPECT_TRUE(test::is_error(client.Post("/v1/annotations?grasp=tripod", "", "image/png"), 400,
+                             "invalid_input", "empty"));
+  EXPECT_TRUE(test::is_error(client.Post("/v1/annotations?grasp=tripod", png, "text/plain"), 415,
+                             "unsupported_media_type"));
+  EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 2);
+}
+
 TEST_F(LearningApiTest, AnnotationNamesOverTheLimitAre400NamingTheField) {
   ApiServer server;
   auto client = server.client();

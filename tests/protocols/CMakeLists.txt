@@ -7,6 +7,7 @@ grasp_test(protocol_tests
     label_studio_test.cpp
     oip_api_test.cpp
     oip_codec_test.cpp
+    openapi_conformance_test.cpp
     openapi_test.cpp
   LIBS grasp_api grasp_models grasp_storage)
 target_include_directories(protocol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)

@@ -196,6 +196,50 @@ TEST_F(OipApiTest, ModelMetadataListsTheLabelOrderOfTheOutputs) {
   EXPECT_TRUE(is_oip_error(server_->client().Get("/v2/models/other"), 404, "no model 'other'"));
 }
 
+// tritonclient.http with model_version="1" (the version the metadata lists) builds these paths:
+// get_model_metadata -> v2/models/{m}/versions/1, is_model_ready -> .../versions/1/ready,
+// infer -> POST .../versions/1/infer.
+TEST_F(OipApiTest, TheListedVersionIsServedWhereTritonClientsAskForIt) {
+  auto client = server_->client();
+  const auto metadata = client.Get("/v2/models/fake/versions/1");
+  ASSERT_TRUE(metadata);
+  EXPECT_EQ(metadata->status, 200);
+  EXPECT_EQ(test::json_of(metadata), test::json_of(client.Get("/v2/models/fake")));
+  EXPECT_EQ(test::json_of(metadata)["versions"], json({"1"}));
+  const auto ready = client.Get("/v2/models/fake/versions/1/ready");
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 200);
+  EXPECT_EQ(test::json_of(ready), json({{"ready", true}}));
+  const auto infer =
+      client.Post("/v2/models/fake/versions/1/infer", kClassificationRequest, "application/json");
+  ASSERT_TRUE(infer);
+  EXPECT_EQ(infer->status, 200) << infer->body;
+  // The version that answered, as Triton names it.
+  EXPECT_EQ(test::json_of(infer)["model_version"], "1");
+  EXPECT_EQ(test::json_of(infer)["outputs"],
+            test::json_of(client.Post("/v2/models/fake/infer", kClassificationRequest,
+                                      "application/json"))["outputs"]);
+  for (const char* path : {"/v2/models/fake/versions/2", "/v2/models/fake/versions/2/ready"}) {
+    EXPECT_TRUE(is_oip_error(client.Get(path), 404, "has no version 2; it serves version 1"))
+        << path;
+  }
+  EXPECT_TRUE(is_oip_error(
+      client.Post("/v2/models/fake/versions/2/infer", kClassificationRequest, "application/json"),
+      404, "has no version 2"));
+  EXPECT_TRUE(is_oip_error(client.Get("/v2/models/other/versions/1"), 404, "no model 'other'"));
+}
+
+TEST_F(OipApiTest, TheRootWithASlashIsServerMetadataAndUnknownPathsAnswerInTheProtocolsShape) {
+  auto client = server_->client();
+  const auto slash = client.Get("/v2/");
+  ASSERT_TRUE(slash);
+  EXPECT_EQ(slash->status, 200);
+  EXPECT_EQ(test::json_of(slash), test::json_of(client.Get("/v2")));
+  EXPECT_TRUE(is_oip_error(client.Get("/v2/nothing"), 404, "no route GET /v2/nothing"));
+  EXPECT_TRUE(is_oip_error(client.Get("/v2/repository/index"), 404));
+  EXPECT_TRUE(is_oip_error(client.Delete("/v2/models/fake"), 404));
+}
+
 TEST_F(OipApiTest, BinaryDataExtensionRequestFromTheSpecification) {
   const std::string header = kBinaryRequestHeader;
   const std::string binary = "\x0c\x00\x00\x00"s + kImage +

@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <utility>
 
 #include "api_server.h"
+#include "error.h"
 #include "http_server.h"
 
 namespace grasp {
@@ -47,7 +49,10 @@ TEST(OpenApiTest, PathTemplateMapsTheRegexGroups) {
             "/v1/objects/{name}/observations");
   EXPECT_EQ(api::path_template("/v1/annotations/(\\d+)"), "/v1/annotations/{id}");
   EXPECT_EQ(api::path_template("/v2/models/([^/]+)/infer"), "/v2/models/{name}/infer");
+  EXPECT_EQ(api::path_template("/v2/models/([^/]+)/versions/(\\d+)/ready"),
+            "/v2/models/{name}/versions/{version}/ready");
   EXPECT_EQ(api::path_template("/health"), "/health");
+  EXPECT_EQ(api::path_template("/ls/"), "/ls/");
 }
 
 TEST(OpenApiTest, DocumentPathsAreExactlyTheRegisteredRoutes) {
@@ -73,8 +78,8 @@ TEST(OpenApiTest, EveryOperationDeclaresItsPathParametersAndItsErrorShape) {
   EXPECT_EQ(document["openapi"], "3.0.3");
   const auto& schemas = document["components"]["schemas"];
   ASSERT_TRUE(schemas.contains("Error"));
-  EXPECT_EQ(schemas["Error"]["properties"]["error"]["required"],
-            nlohmann::json({"code", "message", "status"}));
+  EXPECT_EQ(schemas["Error"]["properties"]["error"]["$ref"], "#/components/schemas/ErrorDetail");
+  EXPECT_EQ(schemas["ErrorDetail"]["required"], nlohmann::json({"code", "message", "status"}));
   EXPECT_EQ(schemas["OipError"]["properties"]["error"]["type"], "string");
   for (const auto& [path, operations] : document["paths"].items()) {
     for (const auto& [method, op] : operations.items()) {
@@ -84,7 +89,7 @@ TEST(OpenApiTest, EveryOperationDeclaresItsPathParametersAndItsErrorShape) {
         if (p["in"] == "path") declared.insert(p["name"].get<std::string>());
       }
       std::set<std::string> in_path;
-      for (const char* name : {"name", "id"}) {
+      for (const char* name : {"name", "id", "version"}) {
         if (path.find(std::string("{") + name + "}") != std::string::npos) in_path.insert(name);
       }
       EXPECT_EQ(declared, in_path);
@@ -98,6 +103,73 @@ TEST(OpenApiTest, EveryOperationDeclaresItsPathParametersAndItsErrorShape) {
         }
       }
     }
+  }
+}
+
+TEST(OpenApiTest, OperationsHaveUniqueIdsAndTheServerIsNamed) {
+  const nlohmann::json document = nlohmann::json::parse(api::dump(api::openapi_document("1")));
+  ASSERT_TRUE(document["servers"].is_array());
+  EXPECT_EQ(document["servers"][0]["url"], "/");
+  std::set<std::string> ids;
+  for (const auto& [path, operations] : document["paths"].items()) {
+    for (const auto& [method, op] : operations.items()) {
+      ASSERT_TRUE(op.contains("operationId")) << method << " " << path;
+      EXPECT_TRUE(ids.insert(op["operationId"].get<std::string>()).second)
+          << "operationId " << op["operationId"] << " twice";
+    }
+  }
+}
+
+// The security comes from the route table: a write names the key and admits no anonymous
+// caller, a read admits one (unless --read-key), a public route needs nothing; only keyed
+// operations list 401.
+TEST(OpenApiTest, SecurityAnd401FollowTheRouteTable) {
+  const nlohmann::json document = nlohmann::json::parse(api::dump(api::openapi_document("1")));
+  const nlohmann::json anonymous = nlohmann::json::object();
+  for (const auto& route : api::registered_routes()) {
+    std::string method = route.method;
+    for (auto& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const auto& op = document["paths"][api::path_template(route.pattern)][method];
+    SCOPED_TRACE(route.method + " " + route.pattern);
+    const auto& security = op["security"];
+    if (route.is_public) {
+      EXPECT_EQ(security, nlohmann::json::array());
+      EXPECT_FALSE(op["responses"].contains("401"));
+      continue;
+    }
+    EXPECT_EQ(security[0], nlohmann::json({{"bearer", nlohmann::json::array()}}));
+    const bool admits_anonymous =
+        std::find(security.begin(), security.end(), anonymous) != security.end();
+    EXPECT_EQ(admits_anonymous, !route.needs_key);
+    EXPECT_TRUE(op["responses"].contains("401"));
+  }
+  const auto& annotate = document["paths"]["/v1/annotations"]["post"];
+  EXPECT_EQ(annotate["security"], nlohmann::json::array({{{"bearer", nlohmann::json::array()}}}));
+  for (const char* media : {"multipart/form-data", "application/json", "image/*"}) {
+    EXPECT_TRUE(annotate["requestBody"]["content"].contains(media)) << media;
+  }
+}
+
+TEST(OpenApiTest, TheStatusesTheServerAnswersAreTheOnesDocumented) {
+  const nlohmann::json document = nlohmann::json::parse(api::dump(api::openapi_document("1")));
+  const auto& paths = document["paths"];
+  EXPECT_TRUE(paths["/v1/objects/{name}"]["put"]["responses"].contains("201"));
+  EXPECT_TRUE(paths["/v1/annotations/{id}"]["delete"]["responses"].contains("204"));
+  EXPECT_FALSE(paths["/v1/annotations/{id}"]["delete"]["responses"].contains("200"));
+  EXPECT_EQ(paths["/v2/health/ready"]["get"]["responses"]["400"]["content"]["application/json"]
+                 ["schema"]["$ref"],
+            "#/components/schemas/OipReady");
+  EXPECT_EQ(paths["/ls/health"]["get"]["responses"]["503"]["content"]["application/json"]["schema"]
+                 ["$ref"],
+            "#/components/schemas/LsHealth");
+  const auto& codes = document["components"]["schemas"]["ErrorDetail"]["properties"]["code"];
+  for (ErrorCode code : {ErrorCode::kInvalidInput, ErrorCode::kUnauthorized, ErrorCode::kNotFound,
+                         ErrorCode::kConflict, ErrorCode::kPreconditionFailed, ErrorCode::kTooLarge,
+                         ErrorCode::kUnsupportedMedia, ErrorCode::kTimeout, ErrorCode::kUnavailable,
+                         ErrorCode::kInternal}) {
+    const std::string name = error_code_name(code);
+    EXPECT_NE(std::find(codes["enum"].begin(), codes["enum"].end(), name), codes["enum"].end())
+        << name;
   }
 }
 

@@ -15,6 +15,7 @@
 #include "label_studio_fetcher.h"
 #include "label_studio_service.h"
 #include "model_loader.h"
+#include "openapi_conformance.h"
 #include "prior_service.h"
 #include "recognition_service.h"
 #include "sqlite_affordance_repository.h"
@@ -97,8 +98,10 @@ class ApiServer {
 
   bool running() const { return server_.is_running(); }
   int port() const { return port_; }
+  // A client whose every response is checked against /openapi.json (openapi_conformance.h).
   httplib::Client client() const {
     httplib::Client client("127.0.0.1", port_);
+    check_responses_against_openapi(client);
     client.set_connection_timeout(5);
     client.set_read_timeout(20);
     client.set_write_timeout(20);

@@ -1,0 +1,82 @@
+#include "annotation_request.h"
+
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "base64.h"
+#include "error.h"
+#include "json_codec.h"
+
+namespace grasp::api {
+namespace {
+
+[[noreturn]] void bad(const std::string& message) {
+  throw Error(ErrorCode::kInvalidInput, message);
+}
+
+std::optional<std::string> query(const httplib::Request& request, const char* key) {
+  if (!request.has_param(key)) return std::nullopt;
+  return request.get_param_value(key);
+}
+
+// The text fields, each from `get` (the body's form) or else the query.
+template <typename Get>
+void fields(const httplib::Request& request, const Get& get, AnnotationRequest& out) {
+  const auto field = [&](const char* key) {
+    if (auto value = get(key)) return *value;
+    return query(request, key).value_or("");
+  };
+  out.object = field("object");
+  out.grasp = field("grasp");
+  out.subject = field("subject");
+  out.source = field("source");
+  if (out.grasp.empty()) bad("no \"grasp\": name the grasp type the image shows");
+}
+
+}  // namespace
+
+AnnotationRequest decode_annotation(const httplib::Request& request, std::string& decoded) {
+  AnnotationRequest out;
+  const std::string type = request.get_header_value("Content-Type");
+  if (request.is_multipart_form_data()) {
+    // The part itself, not get_file_value()'s copy, which would be gone when this returns.
+    const auto image = request.files.find("image");
+    if (image == request.files.end()) bad("no \"image\" file part");
+    out.image = image->second.content;
+    fields(
+        request,
+        [&](const char* key) -> std::optional<std::string> {
+          if (!request.has_file(key)) return std::nullopt;
+          return request.get_file_value(key).content;
+        },
+        out);
+  } else if (type.rfind("application/json", 0) == 0) {
+    const nlohmann::json body = parse_json_object(request.body);
+    if (!body.contains("image") || !body["image"].is_string()) {
+      bad("the JSON body needs \"image\": a base64-encoded JPEG or PNG");
+    }
+    decoded = decode_base64(body["image"].get<std::string>());
+    out.image = decoded;
+    fields(
+        request,
+        [&](const char* key) -> std::optional<std::string> {
+          if (!body.contains(key)) return std::nullopt;
+          if (!body[key].is_string()) bad(std::string("\"") + key + "\" must be a string");
+          return body[key].get<std::string>();
+        },
+        out);
+  } else if (type.rfind("image/", 0) == 0 || type.rfind("application/octet-stream", 0) == 0) {
+    out.image = request.body;
+    fields(
+        request, [](const char*) -> std::optional<std::string> { return std::nullopt; }, out);
+  } else {
+    throw Error(ErrorCode::kUnsupportedMedia,
+                "Content-Type '" + type +
+                    "' is not accepted: send multipart/form-data, application/json, or the "
+                    "image (image/*) with object and grasp in the query");
+  }
+  if (out.image.empty()) bad("the image is empty");
+  return out;
+}
+
+}  // namespace grasp::api
