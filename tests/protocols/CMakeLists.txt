@@ -33,3 +33,12 @@ add_test(NAME e2e.protocols_curl
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/protocols_curl_test.sh $<TARGET_FILE:grasp-server>
           ${GRASP_TEST_MODELS}/colour)
 set_tests_properties(e2e.protocols_curl PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# /openapi.json of the built binary, validated by an independent OpenAPI validator from npm.
+find_program(GRASP_NODE NAMES node nodejs)
+if(GRASP_NODE)
+  add_test(NAME e2e.openapi_document_valid
+    COMMAND ${GRASP_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/openapi_document/validate.mjs
+            --server $<TARGET_FILE:grasp-server> --model ${GRASP_TEST_MODELS}/colour)
+  set_tests_properties(e2e.openapi_document_valid PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+endif()

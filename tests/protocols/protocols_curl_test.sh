@@ -52,6 +52,14 @@ code=$(curl -s -o bad.json -w '%{http_code}' $M/infer -H 'Content-Type: applicat
 [[ $code == 400 && $(json bad.json 'type(j["error"]).__name__') == str ]] || fail "bad header: $code"
 code=$(curl -s -o other.json -w '%{http_code}' $base/v2/models/other)
 [[ $code == 404 ]] || fail "unknown model answered $code"
+echo "== OIP by version, as tritonclient asks with model_version=\"1\""
+[[ $(curl -s -o /dev/null -w '%{http_code}' $M/versions/1/ready) == 200 ]] || fail "version 1 ready"
+curl -sf $M/versions/1/infer -H 'Content-Type: application/json' -d '{"inputs": [
+  {"name": "IMAGE", "shape": [1], "datatype": "BYTES", "data": ["'"$(base64 -w0 $img)"'"]}]}' \
+  -o versioned.json || fail "infer by version"
+[[ $(json versioned.json 'j["model_version"]') == 1 ]] || fail "versioned: $(cat versioned.json)"
+code=$(curl -s -o v2.json -w '%{http_code}' $M/versions/2)
+[[ $code == 404 && $(json v2.json 'j["error"]') == *"serves version 1"* ]] || fail "version 2: $code"
 
 echo "== Label Studio setup and predict (data: URL)"
 curl -sf -u ls:secret -X POST $base/ls/setup -H 'Content-Type: application/json' -d '{}' -o setup.json \
