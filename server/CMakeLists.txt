@@ -7,3 +7,4 @@ add_executable(grasp-server main.cpp)
 target_link_libraries(grasp-server PRIVATE grasp_config grasp_api grasp_models grasp_storage
                                            grasp_lexicon)
 set_target_properties(grasp-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(grasp-server PRIVATE GRASP_SERVER_VERSION="${PROJECT_VERSION}")

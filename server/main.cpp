@@ -40,7 +40,8 @@
 namespace grasp {
 namespace {
 
-constexpr const char* kVersion = "0.1.0";
+// CMake's project version, as /openapi.json and GET /v2 report it.
+constexpr const char* kVersion = GRASP_SERVER_VERSION;
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -24,6 +24,12 @@ echo "== GET /openapi.json"
 curl -sf "$base/openapi.json" -o "$work/openapi.json" || fail "openapi.json"
 [[ $(json "$work/openapi.json" '"/v2/models/{name}/infer" in j["paths"] and j["openapi"]') == 3.0.3 ]] \
   || fail "openapi.json lacks the infer path"
+echo "== one version everywhere: the CLI, /openapi.json and GET /v2"
+version=$("$server_bin" version | awk '{print $2}')
+[[ -n $version && $(json "$work/openapi.json" 'j["info"]["version"]') == "$version" ]] \
+  || fail "openapi.json's version is not $version"
+curl -sf "$base/v2" -o "$work/v2.json" || fail "GET /v2"
+[[ $(json "$work/v2.json" 'j["version"]') == "$version" ]] || fail "GET /v2's version is not $version"
 
 cd "$work"
 img=photo.png
