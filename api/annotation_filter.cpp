@@ -48,6 +48,18 @@ std::vector<std::string> strings(const nlohmann::json& body, const char* key) {
   return out;
 }
 
+std::vector<AnnotationPurpose> purposes(const std::vector<std::string>& names) {
+  std::vector<AnnotationPurpose> out;
+  for (const auto& name : names) {
+    const auto purpose = parse_annotation_purpose(name);
+    if (!purpose) {
+      bad("a purpose is \"affordance\", \"training\" or \"evaluation\", not '" + name + "'");
+    }
+    out.push_back(*purpose);
+  }
+  return out;
+}
+
 }  // namespace
 
 AnnotationFilter filter_from_query(const httplib::Request& request) {
@@ -56,6 +68,7 @@ AnnotationFilter filter_from_query(const httplib::Request& request) {
   filter.subjects = values(request, "subject");
   filter.exclude_subjects = values(request, "exclude_subject");
   filter.sources = values(request, "source");
+  filter.purposes = purposes(values(request, "purpose"));
   filter.limit = count_param(request, "limit", 100, 10000);
   filter.offset = count_param(request, "offset", 0, 1u << 30);
   return filter;
@@ -70,6 +83,7 @@ AnnotationFilter filter_from_json(const nlohmann::json& body) {
   filter.subjects = strings(body, "subjects");
   filter.exclude_subjects = strings(body, "exclude_subjects");
   filter.sources = strings(body, "sources");
+  filter.purposes = purposes(strings(body, "purposes"));
   return filter;
 }
 

@@ -31,6 +31,16 @@ void fields(const httplib::Request& request, const Get& get, AnnotationRequest& 
   out.subject = field("subject");
   out.source = field("source");
   if (out.grasp.empty()) bad("no \"grasp\": name the grasp type the image shows");
+  const std::string purpose = field("purpose");
+  if (!purpose.empty()) {
+    const auto parsed = parse_annotation_purpose(purpose);
+    if (!parsed) {
+      bad("purpose must be \"affordance\" (counts toward the object's affordance and trains), "
+          "\"training\" (trains only) or \"evaluation\" (held out), not '" +
+          purpose + "'");
+    }
+    out.purpose = *parsed;
+  }
 }
 
 }  // namespace

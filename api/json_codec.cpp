@@ -198,6 +198,7 @@ Json encode_annotation(const Annotation& a) {
           {"grasp", a.grasp},
           {"subject", a.subject},
           {"source", a.source},
+          {"purpose", to_string(a.purpose)},
           {"image_sha256", a.image_sha256},
           {"image_stored", a.image.has_value()},
           {"created_at", a.created_at},
@@ -258,7 +259,8 @@ Json encode_evaluation(const EvaluationReport& report) {
           {"classifier", encode_method(report.classifier)},
           {"affordance", encode_method(report.affordance)},
           {"fused", encode_method(report.fused)},
-          {"table", format_report(report)}};
+          {"table", format_report(report)},
+          {"notes", report.notes}};
 }
 
 Json encode_prior(const PriorView& prior) {

@@ -78,9 +78,10 @@ const Operation kOperations[] = {
      "Label an image with the grasp seen: multipart, JSON (base64 image) or the image itself "
      "with the fields in the query",
      Body::kAnnotate, "", "201", "AnnotationCreated", "400,413,415,503",
-     "object,grasp,subject,source"},
+     "object,grasp,subject,source,purpose"},
     {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
-     Body::kNone, "", "200", "AnnotationList", "400", "object,subject,source,limit,offset"},
+     Body::kNone, "", "200", "AnnotationList", "400",
+     "object,subject,exclude_subject,source,purpose,limit,offset"},
     {"getAnnotation", "GET", "/v1/annotations/{id}", "annotations", "One annotation", Body::kNone,
      "", "200", "Annotation", "404", ""},
     {"deleteAnnotation", "DELETE", "/v1/annotations/{id}", "annotations",
@@ -164,6 +165,15 @@ Json json_content(const std::string& schema) {
 
 bool is_oip(const Operation& op) { return std::string(op.path).rfind("/v2", 0) == 0; }
 
+Json purpose_schema() {
+  return {{"type", "string"},
+          {"enum", {"affordance", "training", "evaluation"}},
+          {"description",
+           "affordance (the default): one observation of the grasp on the object, and a "
+           "training example; training: a training example only; evaluation: held out, "
+           "changes nothing and is never trained on"}};
+}
+
 Json multipart_form(bool annotation) {
   const Json binary = {{"type", "string"}, {"format", "binary"}};
   Json properties = {{"image", binary}, {"object", {{"type", "string"}}}};
@@ -171,6 +181,7 @@ Json multipart_form(bool annotation) {
     properties["grasp"] = {{"type", "string"}};
     properties["subject"] = {{"type", "string"}};
     properties["source"] = {{"type", "string"}};
+    properties["purpose"] = purpose_schema();
   } else {
     properties["roi"] = {{"type", "string"}, {"description", "x,y,w,h in pixels"}};
     properties["affordance"] = {{"type", "string"}, {"enum", {"varied", "uniform"}}};
@@ -406,7 +417,8 @@ Json schemas() {
                                      {"object", string},
                                      {"grasp", string},
                                      {"subject", string},
-                                     {"source", string}},
+                                     {"source", string},
+                                     {"purpose", purpose_schema()}},
                                     {"image", "grasp"});
   const Json hand = object_of({{"box", object},
                                {"score", number},
@@ -479,12 +491,13 @@ Json schemas() {
                                  {"grasp", string},
                                  {"subject", string},
                                  {"source", string},
+                                 {"purpose", purpose_schema()},
                                  {"image_stored", boolean},
                                  {"created_at", string},
                                  {"feature_model", string},
                                  {"features", integer},
                                  {"classifier", distribution}},
-                                {"id", "object", "grasp", "created_at"});
+                                {"id", "object", "grasp", "purpose", "created_at"});
   out["AnnotationCreated"] = out["Annotation"];
   out["AnnotationCreated"]["properties"]["recognition"] = ref("Recognition");
   out["AnnotationList"] = object_of({{"count", integer},
@@ -521,7 +534,8 @@ Json schemas() {
                                  {"classifier", method},
                                  {"affordance", method},
                                  {"fused", method},
-                                 {"table", string}},
+                                 {"table", string},
+                                 {"notes", strings}},
                                 {"samples", "classifier", "affordance", "fused"});
   out["CsvImport"] = object_of({{"imported_objects", integer},
                                 {"grasp_types", integer},

@@ -88,6 +88,13 @@ const std::vector<std::string>& schema_migrations() {
         UPDATE objects SET key = name_key(name);
         UPDATE aliases SET key = name_key(alias);
       )sql",
+      // 4: what each annotation is for (AnnotationPurpose); every earlier one counted toward its
+      // object's affordance, which is what 'affordance' means.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN purpose TEXT NOT NULL DEFAULT 'affordance'
+          CHECK (purpose IN ('affordance', 'training', 'evaluation'));
+        CREATE INDEX annotations_by_purpose ON annotations (purpose);
+      )sql",
   };
   return kMigrations;
 }

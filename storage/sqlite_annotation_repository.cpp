@@ -1,5 +1,6 @@
 #include "sqlite_annotation_repository.h"
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <sstream>
@@ -18,7 +19,7 @@ namespace rows = affordance_rows;
 
 constexpr const char* kColumns =
     "id, object, grasp, subject, source, image_sha256, created_at, feature_model, features, "
-    "classifier, image";
+    "classifier, image, purpose";
 
 std::string utc_now() {
   const auto now = std::chrono::system_clock::now();
@@ -62,6 +63,8 @@ Annotation read_row(const Statement& s) {
   a.features = blob_codec::decode<float>(s.column_blob(8));
   a.classifier = decode_distribution(s.column_text(9));
   if (!s.column_is_null(10)) a.image = s.column_blob(10);
+  // The column's CHECK admits only the three names.
+  a.purpose = parse_annotation_purpose(s.column_text(11)).value_or(AnnotationPurpose::kAffordance);
   return a;
 }
 
@@ -93,6 +96,11 @@ Where where_of(Database& db, const AnnotationFilter& filter) {
   if (!filter.sources.empty()) in_list("source", filter.sources, false);
   if (filter.feature_model)
     terms.push_back("feature_model = " + placeholder(*filter.feature_model));
+  if (!filter.purposes.empty()) {
+    std::vector<std::string> names;
+    for (AnnotationPurpose purpose : filter.purposes) names.push_back(to_string(purpose));
+    in_list("purpose", names, false);
+  }
   for (std::size_t i = 0; i < terms.size(); ++i) {
     where.sql += (i == 0 ? " WHERE " : " AND ") + terms[i];
   }
@@ -105,20 +113,47 @@ void bind_all(Statement& statement, const Where& where) {
   }
 }
 
-// Inside a transaction: stores the annotation and adds 1 to its object's count of its grasp.
-Annotation insert(Database& db, const Annotation& annotation, std::int64_t revision) {
-  ObjectChange change;
-  change.name = annotation.object;
-  change.match = WriteMatch::kNameOrAlias;  // a label for "cup" counts toward the mug
-  change.add_counts[annotation.grasp] = 1.0;
-  const WriteResult written = rows::apply_change(db, change, revision);
-  const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
+// The affordance's revision, bumped once the first time a write needs it: annotations that move
+// no count leave the revision (and with it every ETag and Label Studio's model_version) alone.
+class LazyRevision {
+ public:
+  explicit LazyRevision(Database& db) : db_(db) {}
+  std::int64_t get() {
+    if (!revision_) revision_ = rows::bump_revision(db_);
+    return *revision_;
+  }
+
+ private:
+  Database& db_;
+  std::optional<std::int64_t> revision_;
+};
+
+// Inside a transaction: stores the annotation and, for a kAffordance one, adds 1 to its object's
+// count of its grasp (creating the object); another is linked to the object if there is one.
+Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revision) {
+  std::optional<std::int64_t> object_id;
+  std::string object = annotation.object;
+  if (annotation.purpose == AnnotationPurpose::kAffordance) {
+    ObjectChange change;
+    change.name = annotation.object;
+    change.match = WriteMatch::kNameOrAlias;  // a label for "cup" counts toward the mug
+    change.add_counts[annotation.grasp] = 1.0;
+    object = rows::apply_change(db, change, revision.get()).object.name;
+    object_id = rows::owner_of(db, name_key(object));
+  } else if (auto owner = rows::key_owner(db, annotation.object)) {
+    object_id = owner->id;
+    object = owner->name;
+  }
   Statement insert(db,
                    "INSERT INTO annotations (object_id, object, grasp, subject, source, "
-                   "image_sha256, created_at, feature_model, features, classifier, image) "
-                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
-  insert.bind(1, object_id)
-      .bind(2, written.object.name)
+                   "image_sha256, created_at, feature_model, features, classifier, image, "
+                   "purpose) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+  if (object_id) {
+    insert.bind(1, *object_id);
+  } else {
+    insert.bind_null(1);
+  }
+  insert.bind(2, object)
       .bind(3, annotation.grasp)
       .bind(4, annotation.subject)
       .bind(5, annotation.source)
@@ -132,6 +167,7 @@ Annotation insert(Database& db, const Annotation& annotation, std::int64_t revis
   } else {
     insert.bind_null(11);
   }
+  insert.bind(12, std::string(to_string(annotation.purpose)));
   insert.run();
   const std::int64_t id = db.last_insert_rowid();
   Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
@@ -140,28 +176,32 @@ Annotation insert(Database& db, const Annotation& annotation, std::int64_t revis
   return read_row(read);
 }
 
+// The SQL condition of an annotation that added a count to its object.
+constexpr const char* kCounted = "object_id IS NOT NULL AND purpose = 'affordance'";
+
 // Inside a transaction: deletes the annotations with this source, their counts taken out.
-std::size_t erase_source(Database& db, const std::string& source, std::int64_t revision) {
+std::size_t erase_source(Database& db, const std::string& source, LazyRevision& revision) {
   struct Row {
     std::int64_t id;
-    std::optional<std::int64_t> object_id;
+    std::optional<std::int64_t> counted_object;
     std::string grasp;
   };
   std::vector<Row> found;
   {
-    Statement read(db, "SELECT id, object_id, grasp FROM annotations WHERE source = ?1");
+    Statement read(db, std::string("SELECT id, object_id, grasp, ") + kCounted +
+                           " FROM annotations WHERE source = ?1");
     read.bind(1, source);
     while (read.step()) {
       found.push_back(
           {read.column_int(0),
-           read.column_is_null(1) ? std::nullopt : std::optional<std::int64_t>(read.column_int(1)),
+           read.column_int(3) ? std::optional<std::int64_t>(read.column_int(1)) : std::nullopt,
            read.column_text(2)});
     }
   }
   for (const Row& row : found) {
-    if (row.object_id) {
-      rows::add_count(db, *row.object_id, row.grasp, -1.0);
-      rows::touch(db, *row.object_id, revision);
+    if (row.counted_object) {
+      rows::add_count(db, *row.counted_object, row.grasp, -1.0);
+      rows::touch(db, *row.counted_object, revision.get());
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, row.id).run();
   }
@@ -173,7 +213,8 @@ std::size_t erase_source(Database& db, const std::string& source, std::int64_t r
 Annotation SqliteAnnotationRepository::add(const Annotation& annotation) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
-    Annotation stored = insert(db, annotation, rows::bump_revision(db));
+    LazyRevision revision(db);
+    Annotation stored = insert(db, annotation, revision);
     transaction.commit();
     return stored;
   });
@@ -182,7 +223,7 @@ Annotation SqliteAnnotationRepository::add(const Annotation& annotation) {
 Annotation SqliteAnnotationRepository::replace_source(const Annotation& annotation) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
-    const std::int64_t revision = rows::bump_revision(db);
+    LazyRevision revision(db);
     erase_source(db, annotation.source, revision);
     Annotation stored = insert(db, annotation, revision);
     transaction.commit();
@@ -194,10 +235,9 @@ std::size_t SqliteAnnotationRepository::remove_source(const std::string& source)
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
     // A revision only when something goes, so a repeated delete changes nothing.
-    Statement any(db, "SELECT 1 FROM annotations WHERE source = ?1 LIMIT 1");
-    any.bind(1, source);
-    if (!any.step()) return std::size_t{0};
-    const std::size_t removed = erase_source(db, source, rows::bump_revision(db));
+    LazyRevision revision(db);
+    const std::size_t removed = erase_source(db, source, revision);
+    if (removed == 0) return removed;
     transaction.commit();
     return removed;
   });
@@ -247,16 +287,16 @@ std::size_t SqliteAnnotationRepository::count(const AnnotationFilter& filter) co
 bool SqliteAnnotationRepository::remove(std::int64_t id) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
-    Statement read(db, "SELECT object_id, grasp FROM annotations WHERE id = ?1");
+    Statement read(db, std::string("SELECT object_id, grasp, ") + kCounted +
+                           " FROM annotations WHERE id = ?1");
     read.bind(1, id);
     if (!read.step()) return false;
-    const bool has_object = !read.column_is_null(0);
+    const bool counted = read.column_int(2) != 0;
     const std::int64_t object_id = read.column_int(0);
     const std::string grasp = read.column_text(1);
-    const std::int64_t revision = rows::bump_revision(db);
-    if (has_object) {
+    if (counted) {
       rows::add_count(db, object_id, grasp, -1.0);
-      rows::touch(db, object_id, revision);
+      rows::touch(db, object_id, rows::bump_revision(db));
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, id).run();
     transaction.commit();
@@ -272,6 +312,16 @@ ObjectAffordance SqliteAnnotationRepository::rebuild_counts(const std::string& o
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + object + "'");
     AnnotationFilter scoped = filter;
     scoped.object = object;
+    // Only affordance labels are observations: a filter for other purposes matches none.
+    const bool asks_affordance = filter.purposes.empty() ||
+                                 std::find(filter.purposes.begin(), filter.purposes.end(),
+                                           AnnotationPurpose::kAffordance) != filter.purposes.end();
+    if (!asks_affordance) {
+      throw Error(ErrorCode::kConflict,
+                  "no annotations match: only labels with purpose \"affordance\" count toward "
+                  "an object; the object is left as it was");
+    }
+    scoped.purposes = {AnnotationPurpose::kAffordance};
     const Where where = where_of(db, scoped);
     Statement histogram(db,
                         "SELECT grasp, COUNT(*) FROM annotations" + where.sql + " GROUP BY grasp");

@@ -3,6 +3,7 @@
 add_library(grasp_core STATIC
   affordance.cpp
   affordance_csv.cpp
+  annotation.cpp
   affordance_service.cpp
   annotation_evaluation.cpp
   annotation_service.cpp

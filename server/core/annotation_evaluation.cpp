@@ -1,5 +1,7 @@
 #include "annotation_evaluation.h"
 
+#include <algorithm>
+
 #include "error.h"
 #include "learned_head.h"
 
@@ -28,6 +30,30 @@ EvaluationReport evaluate_annotations(
   if (!model) throw Error(ErrorCode::kUnavailable, "the model is still loading");
   AnnotationFilter all = filter;
   all.limit = 0;
+  std::vector<std::string> notes;
+  if (all.purposes.empty()) {
+    // The held-out annotations when there are any: the others built what is evaluated.
+    AnnotationFilter held_out = all;
+    held_out.purposes = {AnnotationPurpose::kEvaluation};
+    if (annotations.count(held_out) > 0) {
+      all = held_out;
+      notes.push_back("evaluated on the annotations held out for evaluation");
+    } else {
+      notes.push_back(
+          "no annotation is held out for evaluation, so every matching one is evaluated; those "
+          "with purpose \"affordance\" are counted in the affordance they are fused with, and "
+          "a learned head may have trained on them");
+    }
+  } else {
+    const bool leaks =
+        std::any_of(all.purposes.begin(), all.purposes.end(),
+                    [](AnnotationPurpose p) { return p != AnnotationPurpose::kEvaluation; });
+    if (leaks) {
+      notes.push_back(
+          "annotations that are not held out are evaluated: the affordance or a learned head "
+          "may already hold them");
+    }
+  }
   const std::vector<Annotation> stored = annotations.list(all);
   std::vector<EvaluationSample> samples;
   for (std::size_t i = 0; i < stored.size(); ++i) {
@@ -46,7 +72,9 @@ EvaluationReport evaluate_annotations(
                                               model->info().name + " (of " +
                                               std::to_string(stored.size()) + " matching)");
   }
-  return evaluate_predictions(samples, model->info().labels);
+  EvaluationReport report = evaluate_predictions(samples, model->info().labels);
+  report.notes = std::move(notes);
+  return report;
 }
 
 }  // namespace grasp

@@ -22,7 +22,12 @@ std::string validate_label_text(std::string_view text, std::string_view what) {
 std::pair<Annotation, Recognition> AnnotationService::prepare(
     const AnnotationRequest& request) const {
   Annotation annotation;
-  annotation.object = validate_object_name(request.object, "object");
+  annotation.purpose = request.purpose;
+  // Only an observation needs its object; a training or held-out label may not know it.
+  const bool blank = request.object.find_first_not_of(" \t") == std::string::npos;
+  annotation.object = blank && request.purpose != AnnotationPurpose::kAffordance
+                          ? std::string()
+                          : validate_object_name(request.object, "object");
   annotation.grasp = std::string(resolve_grasp_type(request.grasp).id);
   annotation.subject = validate_label_text(request.subject, "subject");
   annotation.source = validate_label_text(request.source, "source");

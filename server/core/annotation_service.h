@@ -16,6 +16,7 @@ struct AnnotationRequest {
   std::string subject;
   std::string source;
   bool keep_image = false;
+  AnnotationPurpose purpose = AnnotationPurpose::kAffordance;  // annotation.h says what each does
 };
 
 struct AnnotationResult {

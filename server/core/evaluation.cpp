@@ -110,7 +110,9 @@ std::string format_report(const EvaluationReport& report) {
     out += ", " + std::to_string(report.without_affordance) +
            " without a usable affordance (affordance = prior)";
   }
-  return out + "\n";
+  out += "\n";
+  for (const auto& note : report.notes) out += "note: " + note + "\n";
+  return out;
 }
 
 std::string format_confusion(const EvaluationReport& report) {

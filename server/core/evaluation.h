@@ -42,6 +42,7 @@ struct EvaluationReport {
   MethodReport classifier;
   MethodReport affordance;
   MethodReport fused;
+  std::vector<std::string> notes;  // what a reader should know about the samples
 };
 
 // What each method predicted for one recognition. Affordance only is the argmax of p(g|o) as

@@ -69,6 +69,7 @@ PriorView PriorService::set_from_annotations(const AnnotationFilter& filter) {
   for (const auto& label : labels) counts[label] = 1.0;  // Laplace: no label gets zero
   AnnotationFilter all = filter;
   all.limit = 0;
+  all.purposes = trainable_purposes(filter.purposes);  // a prior is fitted too: never held out
   std::size_t counted = 0;
   for (const auto& annotation : annotations_.list(all)) {
     auto it = counts.find(annotation.grasp);

@@ -121,6 +121,7 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   }
 
   AnnotationFilter filter = request.filter;
+  filter.purposes = trainable_purposes(filter.purposes);  // never the held-out ones
   filter.feature_model = base->info().name;
   filter.limit = 0;
   std::vector<Annotation> annotations = annotations_.list(filter);

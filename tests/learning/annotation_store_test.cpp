@@ -4,6 +4,8 @@
 
 #include "error.h"
 #include "expect_error.h"
+#include "migrations.h"
+#include "sqlite.h"
 #include "sqlite_affordance_repository.h"
 #include "sqlite_annotation_repository.h"
 #include "sqlite_connection.h"
@@ -210,6 +212,112 @@ TEST_F(AnnotationStoreTest, DeletingTheObjectKeepsItsAnnotations) {
   objects_.remove("widget", {});
   EXPECT_TRUE(annotations_.get(a.id));
   EXPECT_TRUE(annotations_.remove(a.id));  // no object left to take the count from
+}
+
+Annotation with_purpose(Annotation a, AnnotationPurpose purpose) {
+  a.purpose = purpose;
+  return a;
+}
+
+// Labelling one's test photos must not change the answers evaluated on them: only affordance
+// labels move counts, create objects or change the revision (and with it every ETag).
+TEST_F(AnnotationStoreTest, OnlyAffordanceLabelsMoveCountsOrCreateObjects) {
+  annotations_.add(label("widget", "medium_wrap", "alice"));
+  const auto revision = objects_.revision();
+  const Annotation held_out = annotations_.add(
+      with_purpose(label("widget", "tripod", "bob"), AnnotationPurpose::kEvaluation));
+  const Annotation training = annotations_.add(
+      with_purpose(label("coffee can", "tripod", "bob"), AnnotationPurpose::kTraining));
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
+  EXPECT_FALSE(objects_.find("coffee can")) << "a training label created an object";
+  EXPECT_EQ(objects_.revision(), revision);
+  EXPECT_EQ(held_out.purpose, AnnotationPurpose::kEvaluation);
+  EXPECT_EQ(annotations_.get(training.id)->purpose, AnnotationPurpose::kTraining);
+  EXPECT_EQ(annotations_.get(training.id)->object, "coffee can");
+
+  // Filtered by purpose, and linked to their object when it exists.
+  AnnotationFilter evaluation;
+  evaluation.purposes = {AnnotationPurpose::kEvaluation};
+  ASSERT_EQ(annotations_.list(evaluation).size(), 1u);
+  EXPECT_EQ(annotations_.list(evaluation)[0].id, held_out.id);
+  AnnotationFilter widget;
+  widget.object = "widget";
+  EXPECT_EQ(annotations_.count(widget), 2u);
+
+  // Deleting them takes out nothing they did not add.
+  EXPECT_TRUE(annotations_.remove(held_out.id));
+  EXPECT_TRUE(annotations_.remove(training.id));
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
+  EXPECT_EQ(objects_.revision(), revision);
+}
+
+TEST_F(AnnotationStoreTest, ARebuildCountsOnlyTheAffordanceLabels) {
+  annotations_.add(label("widget", "medium_wrap", "alice"));
+  annotations_.add(with_purpose(label("widget", "tripod", "bob"), AnnotationPurpose::kEvaluation));
+  annotations_.add(with_purpose(label("widget", "tripod", "bob"), AnnotationPurpose::kTraining));
+  AnnotationFilter asks_for_all;
+  asks_for_all.purposes = {AnnotationPurpose::kEvaluation, AnnotationPurpose::kTraining};
+  EXPECT_EQ(annotations_.rebuild_counts("widget", {}).counts,
+            (GraspDistribution{{"medium_wrap", 1.0}}));
+  EXPECT_GRASP_ERROR(annotations_.rebuild_counts("widget", asks_for_all), ErrorCode::kConflict,
+                     "no annotations match");
+}
+
+TEST_F(AnnotationStoreTest, ReplacingAHeldOutSourceWithAnAffordanceOneCountsOnlyTheNew) {
+  Annotation first = with_purpose(from("label-studio:9", "tripod"), AnnotationPurpose::kEvaluation);
+  annotations_.replace_source(first);
+  EXPECT_FALSE(objects_.find("widget"));
+  annotations_.replace_source(from("label-studio:9", "medium_wrap"));
+  EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
+  annotations_.replace_source(
+      with_purpose(from("label-studio:9", "tripod"), AnnotationPurpose::kEvaluation));
+  EXPECT_EQ(objects_.find("widget")->counts, GraspDistribution{});
+  EXPECT_EQ(annotations_.count({}), 1u);
+}
+
+TEST(AnnotationPurposeTest, NamesParseForgivinglyAndTrainingNeverReadsTheHeldOut) {
+  EXPECT_EQ(parse_annotation_purpose("Evaluation"), AnnotationPurpose::kEvaluation);
+  EXPECT_EQ(parse_annotation_purpose("held_out"), AnnotationPurpose::kEvaluation);
+  EXPECT_EQ(parse_annotation_purpose("test"), AnnotationPurpose::kEvaluation);
+  EXPECT_EQ(parse_annotation_purpose("train"), AnnotationPurpose::kTraining);
+  EXPECT_EQ(parse_annotation_purpose("affordance"), AnnotationPurpose::kAffordance);
+  EXPECT_FALSE(parse_annotation_purpose("later"));
+  for (auto p : {AnnotationPurpose::kAffordance, AnnotationPurpose::kTraining,
+                 AnnotationPurpose::kEvaluation}) {
+    EXPECT_EQ(parse_annotation_purpose(to_string(p)), p);
+  }
+  EXPECT_EQ(trainable_purposes({}), (std::vector<AnnotationPurpose>{AnnotationPurpose::kAffordance,
+                                                                    AnnotationPurpose::kTraining}));
+  EXPECT_EQ(trainable_purposes({AnnotationPurpose::kEvaluation, AnnotationPurpose::kTraining}),
+            std::vector<AnnotationPurpose>{AnnotationPurpose::kTraining});
+  EXPECT_GRASP_ERROR(trainable_purposes({AnnotationPurpose::kEvaluation}), ErrorCode::kInvalidInput,
+                     "never trained on");
+}
+
+// A database written before purposes existed: its labels all counted, so they are affordance
+// labels, and their counts stay as they were.
+TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
+  test::TempDir dir;
+  const std::string path = dir.file("v2.db");
+  {
+    sqlite::Database db(path);
+    for (int i = 0; i < 2; ++i) db.execute(schema_migrations()[static_cast<std::size_t>(i)]);
+    db.set_user_version(2);
+    db.execute(
+        "INSERT INTO objects (id, key, name, revision) VALUES (1, 'widget', 'widget', 1);"
+        "INSERT INTO counts (object_id, grasp, count) VALUES (1, 'tripod', 1);"
+        "INSERT INTO annotations (object_id, object, grasp, subject, source, image_sha256, "
+        "created_at, feature_model, features, classifier, image) VALUES (1, 'widget', 'tripod', "
+        "'alice', 'lab', 'ab', '2026-01-01T00:00:00Z', 'm', NULL, 'tripod=1;', NULL);");
+  }
+  auto connection = std::make_shared<SqliteConnection>(path);
+  SqliteAnnotationRepository annotations(connection);
+  ASSERT_EQ(annotations.count({}), 1u);
+  const Annotation old = annotations.list({})[0];
+  EXPECT_EQ(old.purpose, AnnotationPurpose::kAffordance);
+  EXPECT_TRUE(annotations.remove(old.id));
+  EXPECT_EQ(SqliteAffordanceRepository(connection).find("widget")->counts, GraspDistribution{});
+  EXPECT_EQ(connection->integrity_check(), "ok");
 }
 
 TEST(LearnedHeadStore, SavesVersionsAndReturnsTheNewest) {

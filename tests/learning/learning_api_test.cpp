@@ -19,12 +19,14 @@ using test::ApiServer;
 using test::json_of;
 
 httplib::Result annotate(httplib::Client& client, const cv::Scalar& bgr, const std::string& object,
-                         const std::string& grasp, const std::string& subject) {
+                         const std::string& grasp, const std::string& subject,
+                         const std::string& purpose = "") {
   httplib::MultipartFormDataItems form = {
       {"image", test::encode(test::solid(24, 24, bgr), ".png"), "a.png", "image/png"},
       {"object", object, "", ""},
       {"grasp", grasp, "", ""},
       {"subject", subject, "", ""}};
+  if (!purpose.empty()) form.push_back({"purpose", purpose, "", ""});
   return client.Post("/v1/annotations", form);
 }
 
@@ -294,6 +296,51 @@ TEST_F(LearningApiTest, EvaluateOverStoredAnnotationsMatchesACountByHand) {
   }
   const auto text = client.Post("/v1/evaluate?format=text", "{}", "application/json");
   EXPECT_NE(text->body.find("NaN"), std::string::npos);
+}
+
+// Held-out labels change no answer, are what evaluation uses, and are never trained on.
+TEST_F(LearningApiTest, HeldOutAnnotationsChangeNothingAndAreWhatEvaluationUses) {
+  ApiServer server;
+  auto client = server.client();
+  const json before = json_of(client.Get("/v1/objects"));
+  for (int i = 0; i < 6; ++i) {
+    const auto held_out =
+        annotate(client, test::kRed, "coffee_can", i % 2 ? "tripod" : "medium_wrap",
+                 "s" + std::to_string(i), "evaluation");
+    ASSERT_EQ(held_out->status, 201) << held_out->body;
+    EXPECT_EQ(json_of(held_out)["purpose"], "evaluation");
+  }
+  // No object was created, no revision moved: the answers evaluated are the answers as before.
+  EXPECT_EQ(json_of(client.Get("/v1/objects")), before);
+  EXPECT_EQ(client.Get("/v1/objects/coffee_can")->status, 404);
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?purpose=evaluation"))["count"], 6);
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?purpose=affordance"))["count"], 0);
+  EXPECT_TRUE(
+      test::is_error(client.Get("/v1/annotations?purpose=later"), 400, "invalid_input", "'later'"));
+  EXPECT_TRUE(test::is_error(annotate(client, test::kRed, "widget", "tripod", "a", "someday"), 400,
+                             "invalid_input", "purpose must be"));
+
+  // Training reads none of them: with only held-out labels there is nothing to train on.
+  client.Post("/v1/models/train", "{}", "application/json");
+  const json status = wait_for_training(client);
+  EXPECT_EQ(status["state"], "failed");
+  EXPECT_NE(status["error"].get<std::string>().find("there are 0"), std::string::npos)
+      << status.dump();
+  EXPECT_TRUE(test::is_error(
+      client.Put("/v1/models/prior",
+                 R"({"from": "annotations", "filter": {"purposes": ["evaluation"]}})",
+                 "application/json"),
+      400, "invalid_input", "never trained on"));
+
+  // Evaluation takes the held-out labels when there are any, and says so.
+  annotate_colour_set(client, 3);
+  const json report = json_of(client.Post("/v1/evaluate", "{}", "application/json"));
+  EXPECT_EQ(report["samples"], 6);
+  EXPECT_EQ(report["notes"], json({"evaluated on the annotations held out for evaluation"}));
+  const json everything = json_of(client.Post(
+      "/v1/evaluate", R"({"purposes": ["affordance", "evaluation"]})", "application/json"));
+  EXPECT_EQ(everything["samples"], 12);
+  EXPECT_NE(everything["notes"][0].get<std::string>().find("not held out"), std::string::npos);
 }
 
 TEST_F(LearningApiTest, ThePriorCanComeFromAnnotationsOrBeSetAndReset) {
