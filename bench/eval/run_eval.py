@@ -16,7 +16,8 @@ What it does (README, "Right on real photos", says why):
       the object when the photo names one);
    b. loads the reference varied table instead (its names matched to the dataset's) and
       recognizes the fold's photos whose object it holds;
-   c. annotates every training photo (POST /v1/annotations: object, grasp, subject), one after
+   c. annotates every training photo (POST /v1/annotations: object, grasp, subject, purpose
+      "training", so no affordance count moves), one after
       another so the annotations' order, and with it the training's held-out quarter, is the
       same in every run; trains (POST /v1/models/train, polling GET) and records whether the
       learned head was accepted;
@@ -57,9 +58,6 @@ from grasp_client import GraspClient, GraspError  # noqa: E402
 from report_format import Report, number  # noqa: E402
 from reliability_plot import write_reliability_png  # noqa: E402
 
-# An annotation must name an object; a photo that names none is filed under this one, which is
-# deleted (its annotations stay) when the training part's table replaces the whole table.
-UNNAMED_OBJECT = "unnamed object (eval)"
 SOURCES = ("training_part", "varied")
 SOURCE_TITLES = {"training_part": "the training part's labels",
                  "varied": "the reference varied table"}
@@ -313,15 +311,17 @@ def check_known(photo, r):
 
 
 def annotate_and_train(client, photos, train_idx, phases):
-    out = {"annotated": 0, "annotated_without_hand": 0, "unnamed_object": 0}
+    out = {"annotated": 0, "annotated_without_hand": 0}
     with phases.time("annotate the training part"):
         for i in sorted(train_idx, key=lambda i: photos[i].name):
             photo = photos[i]
-            answer = client.annotate(photo.path, object=photo.object or UNNAMED_OBJECT,
+            # purpose "training": an example for the head that moves no count, so the affordance
+            # stays the training part's table that step a loaded (and a photo need not name its
+            # object).
+            answer = client.annotate(photo.path, object=photo.object or None,
                                      grasp=photo.grasp, subject=photo.subject or None,
-                                     source="eval")
+                                     source="eval", purpose="training")
             out["annotated"] += 1
-            out["unnamed_object"] += 0 if photo.object else 1
             if answer["recognition"].get("hand") is None:
                 out["annotated_without_hand"] += 1
     with phases.time("train"):
@@ -566,13 +566,9 @@ def build_report(result, args, phases, plot_note):
                           "held-out: new", "serving", "l2", "serving after"],
                          rows, "training per fold (accuracy on the server's own held-out "
                                "quarter, whose neighbours may be near-duplicates)")
-            unnamed = sum((f.get("learned") or {}).get("unnamed_object", 0)
-                          for f in result["folds"])
-            if unnamed:
-                report.para("POST /v1/annotations needs an object: the %d annotations of "
-                            "training photos that name none were filed under '%s', an object "
-                            "deleted (its annotations stay) before the fold's photos were "
-                            "recognized." % (unnamed, UNNAMED_OBJECT))
+            report.para("The training photos were annotated with purpose \"training\": "
+                        "examples for the head that move no affordance count, so every fold's "
+                        "affordance is exactly the training part's table.")
             for f in result["folds"]:
                 learned = f.get("learned") or {}
                 if learned and not learned["accepted"]:

@@ -248,13 +248,20 @@ class GraspClient:
         return self._json("POST", "/v1/objects/%s/observations" % self._segment(name),
                           {"grasp": grasp, "count": count})
 
-    def annotate(self, image, object, grasp, subject=None, source=None):
-        """Labels an image with the grasp a person used; the object's counts move by one."""
-        fields = [("object", object), ("grasp", grasp)]
+    def annotate(self, image, object, grasp, subject=None, source=None, purpose=None):
+        """Labels an image with the grasp a person used.
+
+        purpose: "affordance" (the server's default: the object's counts move by one, and it is a
+        training example), "training" (an example only; object may be None) or "evaluation"
+        (held out: nothing changes, training never reads it; object may be None).
+        """
+        fields = [("object", object or ""), ("grasp", grasp)]
         if subject:
             fields.append(("subject", subject))
         if source:
             fields.append(("source", source))
+        if purpose:
+            fields.append(("purpose", purpose))
         body, content_type = _multipart(fields, [("image", "image", _read_image(image))])
         status, response, data = self.request("POST", "/v1/annotations", body, content_type)
         return json.loads(data)

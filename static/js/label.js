@@ -9,6 +9,20 @@ import { emit, events, nameOf, setImage, state } from "./state.js";
 const $ = (id) => document.getElementById(id);
 const kShortcuts = 9;
 const kSubjectStorage = "grasp.subject";
+const kPurposeStorage = "grasp.purpose";
+
+// What each purpose does to the server, said before the label is saved.
+export const purposeNotes = {
+  affordance: "Counts toward the object’s affordance: one more observation of this grasp on " +
+    "this object (the object is created if new), so later answers for it change. Also a " +
+    "training example. The default.",
+  training: "An example for training a learned head only: the object’s affordance and " +
+    "today’s answers do not change.",
+  evaluation: "Held out for evaluation: changes nothing, is never trained on, and is what " +
+    "POST /v1/evaluate measures.",
+};
+const purposeWords = { affordance: "counts toward the affordance", training: "training only",
+  evaluation: "held out for evaluation" };
 const kListed = 25;
 
 // "Medium Wrap", "medium-wrap" and "medium_wrap" all name medium_wrap.
@@ -26,6 +40,9 @@ export function initLabel(isActive) {
   let choices = [];
   let last = null;  // the annotation just saved, for undo
   let busy = false;
+
+  const purpose = () => document.querySelector('input[name="purpose"]:checked').value;
+  const showPurpose = () => { $("label-purpose-note").textContent = purposeNotes[purpose()]; };
 
   const say = (text, kind = "") => {
     status.textContent = text;
@@ -77,6 +94,7 @@ export function initLabel(isActive) {
         const row = document.createElement("tr");
         row.dataset.id = String(a.id);
         for (const text of [a.id, a.object, nameOf(a.grasp), a.subject || "", a.source || "",
+          a.purpose || "affordance",
           String(a.created_at || "").replace("T", " ").replace(/\.\d+/, "")]) {
           row.append(Object.assign(document.createElement("td"), { textContent: String(text) }));
         }
@@ -103,9 +121,10 @@ export function initLabel(isActive) {
     if (busy) return;
     if (!state.image) return say("Choose an image to label first.", "error");
     const object = $("label-object").value.trim();
-    if (!object) {
+    const why = purpose();
+    if (!object && why === "affordance") {
       $("label-object").focus();
-      return say("Name the object in the image first.", "error");
+      return say("Name the object in the image first: a label for the affordance counts toward it.", "error");
     }
     const data = new FormData();
     data.append("image", state.image.blob, state.image.name);
@@ -114,12 +133,14 @@ export function initLabel(isActive) {
     const subject = $("label-subject").value.trim();
     if (subject) data.append("subject", subject);
     data.append("source", $("label-source").value.trim() || "web");
+    data.append("purpose", why);
     busy = true;
     say(`Saving ${nameOf(grasp)}…`, "busy");
     try {
       const { body } = await request("POST", "/v1/annotations", { body: data });
       last = body;
-      say(`Saved annotation ${body.id}: ${body.object} grasped with ${nameOf(body.grasp)}.`, "ok");
+      const what = body.object || "the object";
+      say(`Saved annotation ${body.id} (${purposeWords[body.purpose] || body.purpose}): ${what} grasped with ${nameOf(body.grasp)}.`, "ok");
       $("undo-label").hidden = false;
       $("other-grasp").value = "";
       listAnnotations();
@@ -163,6 +184,16 @@ export function initLabel(isActive) {
     state.object = $("label-object").value.trim();
     emit("object-chosen");
   });
+  const remembered = localStorage.getItem(kPurposeStorage);
+  const radio = document.querySelector(`input[name="purpose"][value="${remembered}"]`);
+  if (radio) radio.checked = true;
+  showPurpose();
+  for (const input of document.querySelectorAll('input[name="purpose"]')) {
+    input.addEventListener("change", () => {
+      localStorage.setItem(kPurposeStorage, purpose());
+      showPurpose();
+    });
+  }
   $("label-subject").value = localStorage.getItem(kSubjectStorage) || "";
   $("label-subject").addEventListener("change", () =>
     localStorage.setItem(kSubjectStorage, $("label-subject").value.trim()));

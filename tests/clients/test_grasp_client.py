@@ -145,6 +145,17 @@ class GraspClientAgainstTheServer(unittest.TestCase):
         self.assertNotIn("sphere_4_finger", self.client.get_object("mug")["counts"])
         self.assertEqual(self.client.get_object("mug")["counts"].get("power_sphere", 0), before)
 
+    def test_a_held_out_annotation_moves_nothing(self):
+        before = self.client.get_object("mug")
+        made = self.client.annotate(self.image, None, "tripod", subject="client-test-held-out",
+                                    purpose="evaluation")
+        self.assertEqual((made["purpose"], made["object"]), ("evaluation", ""))
+        self.assertEqual(self.client.get_object("mug")["counts"], before["counts"])
+        listed = self.client.list_annotations(purpose="evaluation",
+                                              subject="client-test-held-out")
+        self.assertEqual(listed["count"], 1)
+        self.client.delete_annotation(made["id"])
+
     def test_bad_input_raises_the_servers_error(self):
         with self.assertRaises(GraspError) as bad:
             self.client.recognize(b"not an image", object="mug")

@@ -654,7 +654,7 @@ async function main() {
     await page.keyboard.press("1");
     await page.waitForSelector("#label-status.ok, #label-status.error", { timeout: kWaitMs });
     const said = await page.textContent("#label-status");
-    const saved = /Saved annotation (\S+):/.exec(said);
+    const saved = /Saved annotation (\d+) \(counts toward the affordance\):/.exec(said);
     assert(saved, `after pressing 1 the page says '${said}'`);
     const listed = await api(base, "GET", "/v1/annotations");
     assert(listed.status === 200, `GET /v1/annotations answered ${listed.status}`);
@@ -667,7 +667,7 @@ async function main() {
     await page.fill("#other-grasp", "Lateral pinch");
     await page.press("#other-grasp", "Enter");
     await page.waitForFunction(() => /Saved annotation .* Lateral\./.test(document.getElementById("label-status").textContent), null, { timeout: kWaitMs });
-    const second = /Saved annotation (\S+):/.exec(await page.textContent("#label-status"))[1];
+    const second = /Saved annotation (\d+) /.exec(await page.textContent("#label-status"))[1];
     await screenshot(page, "label", "label");
     await page.locator("h2.h3").first().click();
     await page.keyboard.press("u");
@@ -675,6 +675,35 @@ async function main() {
     const after = await api(base, "GET", "/v1/annotations");
     const ids = after.json.annotations.map((a) => String(a.id));
     assert(ids.includes(saved[1]) && !ids.includes(second), `after undo the server lists ${ids.join(",")}`);
+    await expectNoKeyPrompt(page);
+  });
+
+  await check(page, "label: a label held out for evaluation says so and changes no affordance", async () => {
+    await openView(page, "label");
+    const note = await page.textContent("#label-purpose-note");
+    assert(/Counts toward the object’s affordance/.test(note), `the default purpose is explained as '${note}'`);
+    await page.check('input[name="purpose"][value="evaluation"]');
+    const held = await page.textContent("#label-purpose-note");
+    assert(/Held out for evaluation: changes nothing/.test(held), `evaluation is explained as '${held}'`);
+    const before = await api(base, "GET", "/v1/objects");
+    await page.fill("#label-object", "coffee_can");
+    await page.fill("#other-grasp", "tripod");
+    await page.press("#other-grasp", "Enter");
+    await page.waitForFunction(() => /Saved annotation \d+ \(held out for evaluation\): coffee_can/.test(
+      document.getElementById("label-status").textContent), null, { timeout: kWaitMs });
+    const id = /Saved annotation (\d+) /.exec(await page.textContent("#label-status"))[1];
+    const after = await api(base, "GET", "/v1/objects");
+    assert(JSON.stringify(after.json) === JSON.stringify(before.json),
+      "a held-out label changed the objects");
+    assert((await api(base, "GET", "/v1/objects/coffee_can")).status === 404, "a held-out label created coffee_can");
+    const row = page.locator(`#annotation-rows tr[data-id="${id}"]`);
+    await row.waitFor({ timeout: kWaitMs });
+    assert(/evaluation/.test(await row.textContent()), "the table does not show the purpose");
+    // Remembered for the next label, and put back for the checks that follow.
+    await page.reload();
+    await openView(page, "label");
+    assert(await page.isChecked('input[name="purpose"][value="evaluation"]'), "the purpose was not remembered");
+    await page.check('input[name="purpose"][value="affordance"]');
     await expectNoKeyPrompt(page);
   });
 
