@@ -47,6 +47,7 @@ Json encode_hand(const HandObservation& hand) {
         {"width", hand.box.width},
         {"height", hand.box.height}}},
       {"score", hand.score},
+      {"quality", hand.quality ? Json(*hand.quality) : Json(nullptr)},
       {"handedness", hand.handedness},
       {"handedness_score", hand.handedness_score},
       {"landmarks", points(hand.landmarks)},

@@ -422,6 +422,7 @@ Json schemas() {
                                     {"image", "grasp"});
   const Json hand = object_of({{"box", object},
                                {"score", number},
+                               {"quality", nullable(probability)},
                                {"handedness", string},
                                {"landmarks", {{"type", "array"}}},
                                {"world_landmarks", {{"type", "array"}}},

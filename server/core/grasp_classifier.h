@@ -29,6 +29,9 @@ struct HandObservation {
     double x = 0.0, y = 0.0, width = 0.0, height = 0.0;  // image pixels
   } box;
   double score = 0.0;                   // detector confidence
+  // How much the landmarks can be trusted, in [0, 1]: presence x agreement of two looks x
+  // anatomy (hand_tracker.h); nullopt when the classifier does not measure it.
+  std::optional<double> quality;
   std::string handedness;               // "left" or "right", as seen by the model
   double handedness_score = 0.0;        // probability of `handedness`
   std::vector<Point3> landmarks;        // 21 points, x and y in image pixels, z relative depth

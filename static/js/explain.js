@@ -1,4 +1,5 @@
 // Says in words what the object's affordance did to the classifier's answer. Pure, for node tests.
+import { apart } from "./doubt.js";
 import { argmax } from "./distribution.js";
 
 const p = (value) => value.toFixed(2);
@@ -26,12 +27,15 @@ export function explainFusion(result, nameOf = (id) => id) {
       `to the classifier's: ${name(answer)} (${p(result.fused[answer])}).`;
   }
   if (fromClassifier !== answer) {
-    return `${Owner} moved ${name(answer)} above ${name(fromClassifier)}. The classifier ` +
-      `preferred ${name(fromClassifier)} (${p(result.classifier[fromClassifier])} to ` +
-      `${p(result.classifier[answer])}), but the affordance gives ${name(answer)} ` +
-      `${p(result.affordance[answer])} and ${name(fromClassifier)} ` +
-      `${p(result.affordance[fromClassifier])}; fused, ${name(answer)} has ` +
-      `${p(result.fused[answer])}.`;
+    // Numbers with the digits it takes to differ: "0.03 to 0.03" explains nothing.
+    const chose = apart(result.classifier[fromClassifier], result.classifier[answer]);
+    const gives = apart(result.affordance[answer], result.affordance[fromClassifier]);
+    const preferred = chose.equal
+      ? `The classifier could not tell ${name(fromClassifier)} from ${name(answer)} (${chose.a} each)`
+      : `The classifier preferred ${name(fromClassifier)} (${chose.a} to ${chose.b})`;
+    return `${Owner} moved ${name(answer)} above ${name(fromClassifier)}. ${preferred}, but the ` +
+      `affordance gives ${name(answer)} ${gives.a} and ${name(fromClassifier)} ${gives.b}; ` +
+      `fused, ${name(answer)} has ${p(result.fused[answer])}.`;
   }
   const before = result.classifier[answer];
   const after = result.fused[answer];
@@ -39,11 +43,13 @@ export function explainFusion(result, nameOf = (id) => id) {
     return `${Owner} left the classifier's answer as it was: ${name(answer)} (${p(after)}).`;
   }
   if (after > before) {
-    return `${Owner} agrees with the classifier and raised ${name(answer)} from ${p(before)} ` +
-      `to ${p(after)}.`;
+    const moved = apart(before, after);
+    return `${Owner} agrees with the classifier and raised ${name(answer)} from ${moved.a} ` +
+      `to ${moved.b}.`;
   }
   const runnerUp = argmax(Object.fromEntries(
     Object.entries(result.fused).filter(([id]) => id !== answer)));
-  return `${Owner} lowered ${name(answer)} from ${p(before)} to ${p(after)}, not enough to ` +
+  const moved = apart(before, after);
+  return `${Owner} lowered ${name(answer)} from ${moved.a} to ${moved.b}, not enough to ` +
     `change the answer` + (runnerUp ? ` (next: ${name(runnerUp)}, ${p(result.fused[runnerUp])}).` : ".");
 }

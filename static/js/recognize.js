@@ -2,6 +2,7 @@
 // the affordance changed, in words.
 import { request, ApiError } from "./api.js";
 import { chartRows } from "./distribution.js";
+import { answerDoubt, headline } from "./doubt.js";
 import { explainFusion } from "./explain.js";
 import { renderChart } from "./charts.js";
 import { acceptImages, Webcam } from "./image_source.js";
@@ -77,8 +78,9 @@ export function initRecognize() {
       return;
     }
     const mine = ++sequence;
+    const image = state.image;  // the answer belongs to this image, or to none
     const data = new FormData();
-    data.append("image", state.image.blob, state.image.name);
+    data.append("image", image.blob, image.name);
     sentObject = $("object").value.trim();
     data.append("object", sentObject);
     data.append("affordance", $("affordance-kind").value);
@@ -88,15 +90,19 @@ export function initRecognize() {
     if (region) data.append("roi", [region.x, region.y, region.width, region.height].map(Math.round).join(","));
     say("Recognizing…", "busy");
     form.setAttribute("aria-busy", "true");
+    $("result-area").classList.add("pending");  // what is shown is the previous question's
     try {
       const { body } = await request("POST", "/v1/recognize", { body: data });
-      if (mine !== sequence) return;  // a newer request is on its way
+      if (mine !== sequence || image !== state.image) return;  // a newer request is on its way
       setResult(body);
       say("");
     } catch (error) {
-      if (mine !== sequence) return;
+      if (mine !== sequence || image !== state.image) return;
+      // No answer to this question: the previous one must not pass for it.
+      setResult(null);
       say(error instanceof ApiError ? `${error.message} (${error.status})` : error.message, "error");
     } finally {
+      if (mine === sequence) $("result-area").classList.remove("pending");
       if (mine === sequence) form.removeAttribute("aria-busy");
     }
   }
@@ -105,6 +111,10 @@ export function initRecognize() {
     const hand = result.hand;
     if (hand) {
       const parts = [`${hand.handedness || "a"} hand, detector score ${hand.score.toFixed(2)}`];
+      if (typeof hand.quality === "number") {
+        parts.push(`landmark quality ${hand.quality.toFixed(2)}` + (answerDoubt(result).lowQuality
+          ? " (low: the landmarks, and with them the grasp, may be wrong)" : ""));
+      }
       if (hand.hands_found > 1) parts.push(`${hand.hands_found} hands found`);
       if (hand.selection) parts.push(hand.selection);
       return parts.join("; ");
@@ -119,12 +129,23 @@ export function initRecognize() {
     const result = state.result;
     redraw();
     $("result").hidden = !result;
-    if (!result) return;
+    // Charts and captions belong to a result: with none, none are shown.
+    $("result-area").hidden = !result;
+    if (!result) {
+      $("hand-caption").textContent = "";
+      return;
+    }
     $("result").dataset.object = result.object.query;
     $("result").dataset.image = state.image.name;
-    $("answer-name").textContent = nameOf(result.grasp);
-    $("answer-id").textContent = result.grasp;
+    const doubt = answerDoubt(result);
+    const words = headline(result, nameOf);
+    $("result").dataset.doubt = doubt.kind;
+    $("result").classList.toggle("doubtful", doubt.kind !== "answer" || doubt.lowQuality);
+    $("answer-name").textContent = words.name;
+    $("answer-id").textContent = doubt.kind === "answer" || doubt.kind === "close" ? result.grasp : "";
     $("answer-p").textContent = result.probability.toFixed(3);
+    $("answer-p-line").hidden = doubt.kind !== "answer" && doubt.kind !== "close";
+    $("answer-doubt").textContent = words.detail;
     $("explanation").textContent = explainFusion(result, nameOf);
     $("notes").replaceChildren(...result.notes.map((note) =>
       Object.assign(document.createElement("li"), { textContent: note })));

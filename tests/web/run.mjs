@@ -506,6 +506,115 @@ async function main() {
     }
   });
 
+  await check(page, "recognize: doubt is shown as doubt (a stubbed tie, no hand, a close call, low quality)", async () => {
+    // The tiny model's answers are clear; these stubs give the page the doubtful ones real photos
+    // give, in the response's own shape.
+    let stub = () => {};
+    await page.route("**/v1/recognize", async (route) => {
+      const response = await route.fetch();
+      const body = await response.json();
+      const ids = Object.keys(body.fused);
+      stub(body, ids);
+      await route.fulfill({ response, json: body });
+    });
+    const show = async (name, change) => {
+      stub = change;
+      await setObject(page, name);
+      await waitForResult(page, { image: "blue.png", object: name });
+      return page.evaluate(() => ({
+        doubt: document.getElementById("result").dataset.doubt,
+        name: document.getElementById("answer-name").textContent,
+        id: document.getElementById("answer-id").textContent,
+        detail: document.getElementById("answer-doubt").textContent,
+        explanation: document.getElementById("explanation").textContent,
+        caption: document.getElementById("hand-caption").textContent,
+      }));
+    };
+    const handOf = (quality) => ({ box: { x: 5, y: 4, width: 52, height: 40 }, score: 0.9, quality,
+      handedness: "right", handedness_score: 0.9, landmarks: [], world_landmarks: [], hands_found: 1,
+      selection: "the only hand found" });
+    try {
+      await deliverFile(page, blue, "drop");
+      await waitForResult(page, { image: "blue.png", object: "" });
+      const tie = await show("tie-a", (body, ids) => {
+        for (const id of ids) body.fused[id] = id === ids[0] || id === ids[1] ? 0.5 : 0;
+        body.model.kind = "mediapipe_hands";
+        body.hand = handOf(0.22);
+      });
+      assert(tie.doubt === "tie" && /^A tie: .+ and .+/.test(tie.name) && tie.id === "",
+        `a two-way tie is headlined '${tie.name}' (${tie.doubt}, id '${tie.id}')`);
+      assert(/0\.500 each/.test(tie.detail), `the tie's detail reads '${tie.detail}'`);
+      assert(/landmark quality 0\.22 \(low/.test(tie.caption), `a low-quality hand is captioned '${tie.caption}'`);
+      const handless = await show("no-hand", (body) => {
+        body.model.kind = "mediapipe_hands";
+        body.hand = null;
+      });
+      assert(handless.doubt === "no-hand" && handless.name === "No hand found" && handless.id === "",
+        `with no hand the headline is '${handless.name}' (${handless.doubt})`);
+      assert(/only the object's affordance and the prior speak/.test(handless.detail), `no-hand detail '${handless.detail}'`);
+      const close = await show("close", (body, ids) => {
+        for (const id of ids) body.fused[id] = 0;
+        body.fused[ids[0]] = 0.51;
+        body.fused[ids[1]] = 0.49;
+        body.grasp = ids[0];
+        body.model.kind = "mediapipe_hands";
+        body.hand = handOf(0.9);
+      });
+      assert(close.doubt === "close" && / or /.test(close.name) && /A close call: 0\.51 against 0\.49/.test(close.detail),
+        `a close call reads '${close.name}' / '${close.detail}'`);
+      assert(!/\(low/.test(close.caption), `a good hand is captioned '${close.caption}'`);
+    } finally {
+      await page.unroute("**/v1/recognize");
+    }
+  });
+
+  await check(page, "recognize: a failed request clears the answer, and the file chosen last is the one shown", async () => {
+    await openView(page, "recognize");
+    await setObject(page, "");
+    await deliverFile(page, red, "drop");
+    await waitForResult(page, { image: "red.png", object: "", grasp: "medium_wrap" });
+    await page.route("**/v1/recognize", (route) => route.fulfill({ status: 503,
+      contentType: "application/json", headers: { "Retry-After": "1" },
+      body: JSON.stringify({ error: { code: "unavailable", message: "the model is still loading", status: 503 } }) }));
+    try {
+      await deliverFile(page, blue, "drop");
+      await page.waitForSelector("#recognize-status.error", { timeout: kWaitMs });
+      const after = await page.evaluate(() => ({
+        result: document.getElementById("result").hidden,
+        charts: document.getElementById("result-area").hidden,
+        status: document.getElementById("recognize-status").textContent,
+      }));
+      assert(after.result && after.charts, `after a 503 the previous answer is still shown (${JSON.stringify(after)})`);
+      assert(/still loading \(503\)/.test(after.status), `the error reads '${after.status}'`);
+    } finally {
+      await page.unroute("**/v1/recognize");
+    }
+    // A large image still decoding when a small one is chosen must not take its place.
+    const large = await page.evaluate(async () => {
+      const canvas = document.createElement("canvas");
+      canvas.width = 6000;
+      canvas.height = 4500;
+      const context = canvas.getContext("2d");
+      context.fillStyle = "#ff0000";
+      context.fillRect(0, 0, canvas.width, canvas.height);
+      for (let i = 0; i < 2000; ++i) {
+        context.fillStyle = `hsl(${i % 360} 80% 50%)`;
+        context.fillRect((i * 37) % 6000, (i * 53) % 4500, 40, 40);
+      }
+      return canvas.toDataURL("image/png").split(",")[1];
+    });
+    const largeFile = path.join(temporary, "large.png");
+    fs.writeFileSync(largeFile, Buffer.from(large, "base64"));
+    await deliverFile(page, largeFile, "drop");
+    await deliverFile(page, blue, "drop");
+    await waitForResult(page, { image: "blue.png", object: "", grasp: "lateral_tripod" });
+    await new Promise((resolve) => setTimeout(resolve, 1500));  // time for the large one to finish
+    const shown = await page.evaluate(() => ({ name: document.getElementById("image-name").textContent,
+      result: document.getElementById("result").dataset.image }));
+    assert(shown.name.startsWith("blue.png") && shown.result === "blue.png",
+      `after choosing large.png then blue.png the page shows ${JSON.stringify(shown)}`);
+  });
+
   await check(page, "editor: a distribution edit (asking for the API key once) changes the fused answer", async () => {
     await openView(page, "recognize");
     await setObject(page, "mug");

@@ -96,6 +96,7 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
   }
   o.box = {left, top, right - left, bottom - top};
   o.score = hand.palm.score;
+  o.quality = hand.quality;
   // The model's output read as p(right) matched the hands in the shared photos (two left, two
   // right, none mirrored), not the selfie convention MediaPipe's labels assume.
   const double right_score = hand.landmarks.right_score;

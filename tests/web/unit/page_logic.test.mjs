@@ -4,6 +4,7 @@ import test from "node:test";
 
 import { chartRows, likeliest, normalize, rebalance, sum, uniqueMax, without } from "../../../static/js/distribution.js";
 import { cellText } from "../../../static/js/editor.js";
+import { answerDoubt, apart, headline, listed } from "../../../static/js/doubt.js";
 import { explainFusion } from "../../../static/js/explain.js";
 import { graspIdOf } from "../../../static/js/label.js";
 import { fingerOf, fitScale, kHandConnections } from "../../../static/js/overlay.js";
@@ -113,4 +114,42 @@ test("parseRoi and cellText", () => {
   assert.equal(parseRoi("a,b,c,d"), null);
   assert.equal(parseRoi(""), null);
   assert.deepEqual([0, 0.004, 0.005, 0.5].map(cellText), ["", "<.01", "0.01", "0.50"]);
+});
+
+test("apart gives two numbers the digits it takes to differ, or says they are equal", () => {
+  assert.deepEqual(apart(0.031, 0.034), { a: "0.031", b: "0.034", equal: false });
+  assert.deepEqual(apart(0.5, 0.25), { a: "0.50", b: "0.25", equal: false });
+  assert.deepEqual(apart(0.1, 0.1), { a: "0.10", b: "0.10", equal: true });
+  assert.equal(listed(["A", "B", "C"]), "A, B and C");
+});
+
+const handModel = { kind: "mediapipe_hands" };
+const someHand = (quality) => ({ box: {}, score: 0.9, quality });
+
+test("answerDoubt: ties, close calls, no hand and low quality", () => {
+  const tie = { fused: { a: 0.107, b: 0.107, c: 0.107, d: 0.107, e: 0.05 }, hand: someHand(0.22), model: handModel };
+  assert.equal(answerDoubt(tie).kind, "tie");
+  assert.deepEqual(answerDoubt(tie).tied, ["a", "b", "c", "d"]);
+  assert.equal(answerDoubt(tie).lowQuality, true);
+  assert.match(headline(tie).name, /^A tie: a, b, c and d$/);
+  const noHand = { fused: { a: 0.3, b: 0.3, c: 0.4 }, hand: null, model: handModel };
+  assert.equal(answerDoubt(noHand).kind, "no-hand");
+  assert.equal(headline(noHand).name, "No hand found");
+  const cnn = { fused: { a: 0.9, b: 0.1 }, hand: null, model: { kind: "image_cnn" } };
+  assert.equal(answerDoubt(cnn).kind, "answer", "an image CNN finds no hands and needs none");
+  const close = { fused: { a: 0.52, b: 0.48 }, hand: someHand(0.9), model: handModel };
+  assert.equal(answerDoubt(close).kind, "close");
+  assert.equal(headline(close).detail, "A close call: 0.52 against 0.48.");
+  assert.equal(answerDoubt(close).lowQuality, false);
+  const clear = { fused: { a: 0.8, b: 0.2 }, hand: someHand(null), model: handModel };
+  assert.equal(answerDoubt(clear).kind, "answer");
+  assert.equal(answerDoubt(clear).quality, null);
+});
+
+test("explainFusion never compares two numbers that print the same", () => {
+  const near = { ...base, classifier: { power_sphere: 0.0312, medium_wrap: 0.0304, tripod: 0.01 } };
+  const text = explainFusion(near, names);
+  assert.match(text, /preferred Power Sphere \(0\.031 to 0\.030\)/);
+  const same = { ...base, classifier: { power_sphere: 0.03, medium_wrap: 0.03, tripod: 0.01 } };
+  assert.match(explainFusion(same, names), /could not tell Power Sphere from Medium Wrap \(0\.03 each\)/);
 });
