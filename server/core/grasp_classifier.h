@@ -28,7 +28,7 @@ struct HandObservation {
   struct Box {
     double x = 0.0, y = 0.0, width = 0.0, height = 0.0;  // image pixels
   } box;
-  double score = 0.0;                   // detector confidence
+  double score = 0.0;  // detector confidence
   // How much the landmarks can be trusted, in [0, 1]: presence x agreement of two looks x
   // anatomy (hand_tracker.h); nullopt when the classifier does not measure it.
   std::optional<double> quality;
