@@ -152,6 +152,8 @@ const char* to_string(NameResolutionMethod method) {
       return "wordnet_synonym";
     case NameResolutionMethod::kWordNetHypernym:
       return "wordnet_hypernym";
+    case NameResolutionMethod::kHeadNoun:
+      return "head_noun";
     case NameResolutionMethod::kNone:
       return "none";
   }
@@ -163,17 +165,13 @@ NameResolution resolve_object_name(std::string_view query, const std::vector<Kno
   return resolve_object_name(query, IndexedNames(known), lexicon, options);
 }
 
-NameResolution resolve_object_name(std::string_view query, const KnownNames& known,
-                                   const Lexicon& lexicon, const NameResolverOptions& options) {
-  if (name_key(query).empty()) return nothing(query, "the name has no letters or digits");
-  if (auto found = known.find(query)) {
-    NameResolution result;
-    result.query = std::string(query);
-    result.method = NameResolutionMethod::kKnown;
-    result.reason = quoted(query) + " is a known name of " + quoted(found->object);
-    result.match = ResolvedObject{std::move(found->object), std::move(found->name), {}, 0};
-    return result;
-  }
+namespace {
+
+// The query through the dictionary alone: its senses (the first `senses`; 0: all), then the
+// senses they are kinds of.
+NameResolution by_dictionary(std::string_view query, const KnownNames& known,
+                             const Lexicon& lexicon, const NameResolverOptions& options,
+                             std::size_t senses_tried = 0) {
   if (auto why = lexicon.unavailable_reason()) return nothing(query, *why);
   const auto entry = lexicon.find_noun(query);
   if (!entry || entry->sense_ids.empty()) {
@@ -183,7 +181,9 @@ NameResolution resolve_object_name(std::string_view query, const KnownNames& kno
   std::vector<Node> nodes;
   std::unordered_set<std::string> visited;
   std::vector<int> level;
-  for (std::size_t i = 0; i < entry->sense_ids.size(); ++i) {
+  const std::size_t tried =
+      senses_tried == 0 ? entry->sense_ids.size() : std::min(senses_tried, entry->sense_ids.size());
+  for (std::size_t i = 0; i < tried; ++i) {
     auto sense = lexicon.sense(entry->sense_ids[i]);
     if (!sense || !visited.insert(sense->id).second) continue;
     level.push_back(static_cast<int>(nodes.size()));
@@ -268,6 +268,129 @@ NameResolution resolve_object_name(std::string_view query, const KnownNames& kno
     }
   }
   return result;
+}
+
+// The words of a name: split at spaces, underscores and hyphens ("tomato_soup can" -> 3).
+std::vector<std::string> words_of(std::string_view query) {
+  std::vector<std::string> words;
+  std::string word;
+  for (char c : query) {
+    if (c == ' ' || c == '_' || c == '-' || c == '\t') {
+      if (!word.empty()) words.push_back(std::move(word));
+      word.clear();
+    } else {
+      word.push_back(c);
+    }
+  }
+  if (!word.empty()) words.push_back(std::move(word));
+  return words;
+}
+
+std::string joined(const std::vector<std::string>& words, std::size_t from) {
+  std::string out;
+  for (std::size_t i = from; i < words.size(); ++i) out += (out.empty() ? "" : " ") + words[i];
+  return out;
+}
+
+// Whether some sense on the path is named by `head` (or its base form): the compound's sense is
+// a kind of its head noun, as a coffee cup is a cup, and not an unrelated one, as WordNet's
+// "woodblock" (a woodcut) is for a wood block.
+bool passes_through(const ResolvedObject& match, const std::vector<std::string>& heads) {
+  for (const auto& step : match.path) {
+    for (const auto& lemma : step.lemmas) {
+      for (const auto& head : heads) {
+        if (same_word(lemma, head)) return true;
+      }
+    }
+    if (step.lemmas.empty()) {
+      for (const auto& head : heads) {
+        if (same_word(step.lemma, head)) return true;
+      }
+    }
+  }
+  return false;
+}
+
+// `query` reached through its head part `part` ("soup can", "can"): the part's own resolution
+// (known, or through the dictionary), one step further from the query.
+NameResolution through_head(std::string_view query, const std::string& part, NameResolution found) {
+  NameResolution result;
+  result.query = std::string(query);
+  result.method = NameResolutionMethod::kHeadNoun;
+  ResolvedObject match = std::move(*found.match);
+  ResolutionStep first;
+  first.lemma = std::string(query);
+  match.path.insert(match.path.begin(), std::move(first));
+  if (match.path.size() == 1) {  // the part is itself a known name
+    ResolutionStep named;
+    named.lemma = match.matched_name;
+    match.path.push_back(std::move(named));
+  }
+  match.distance += 1;
+  result.match = std::move(match);
+  for (auto& other : found.alternatives) {
+    other.distance += 1;
+    result.alternatives.push_back(std::move(other));
+  }
+  result.reason = quoted(query) + " is a kind of " + quoted(part) + ", its head noun; " +
+                  (found.method == NameResolutionMethod::kKnown
+                       ? quoted(part) + " is a known name of " + quoted(result.match->object)
+                       : found.reason);
+  return result;
+}
+
+}  // namespace
+
+NameResolution resolve_object_name(std::string_view query, const KnownNames& known,
+                                   const Lexicon& lexicon, const NameResolverOptions& options) {
+  if (name_key(query).empty()) return nothing(query, "the name has no letters or digits");
+  if (auto found = known.find(query)) {
+    NameResolution result;
+    result.query = std::string(query);
+    result.method = NameResolutionMethod::kKnown;
+    result.reason = quoted(query) + " is a known name of " + quoted(found->object);
+    result.match = ResolvedObject{std::move(found->object), std::move(found->name), {}, 0};
+    return result;
+  }
+  const std::vector<std::string> words = words_of(query);
+  NameResolution whole = by_dictionary(query, known, lexicon, options);
+  if (words.size() < 2) return whole;
+
+  // A compound ("mustard bottle", "tomato_soup_can"): the dictionary's sense of the whole when it
+  // is a kind of the head noun; else the head with its modifiers as qualifiers, longest first
+  // ("soup can", then "can"), each as a known name, then through the dictionary.
+  std::vector<std::string> heads = {words.back()};
+  if (!lexicon.unavailable_reason()) {
+    if (auto entry = lexicon.find_noun(words.back())) heads.push_back(entry->lemma);
+  }
+  if (whole.match && passes_through(*whole.match, heads)) return whole;
+  for (std::size_t from = 1; from < words.size(); ++from) {
+    const std::string part = joined(words, from);
+    if (auto found = known.find(part)) {
+      NameResolution named;
+      named.method = NameResolutionMethod::kKnown;
+      named.match = ResolvedObject{found->object, found->name, {}, 0};
+      return through_head(query, part, std::move(named));
+    }
+  }
+  // Through the dictionary, a part is read in its most frequent sense only: the compound chose
+  // it, and a rare one matches by accident ("stool" as a toilet is a "can", "base" as a
+  // baseball base a "bag").
+  for (std::size_t from = 1; from < words.size(); ++from) {
+    const std::string part = joined(words, from);
+    NameResolution found = by_dictionary(part, known, lexicon, options, 1);
+    if (found.match) return through_head(query, part, std::move(found));
+  }
+  std::string reason =
+      "no known object for " + quoted(query) + " or its head noun " + quoted(words.back());
+  if (whole.match) {
+    reason += "; the dictionary's " + quoted(whole.match->path.front().lemma) + " (" +
+              whole.match->path.front().gloss + ") is no kind of " + quoted(words.back()) +
+              ", so its match " + quoted(whole.match->object) + " was not taken";
+  } else if (auto why = lexicon.unavailable_reason()) {
+    reason += " (" + *why + ")";
+  }
+  return nothing(query, reason);
 }
 
 }  // namespace grasp

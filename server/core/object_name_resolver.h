@@ -43,6 +43,17 @@ class Lexicon {
   virtual ObjectScope object_scope() const = 0;
 };
 
+// The lexicon of a server that has none: every dictionary step says so.
+class NoLexicon : public Lexicon {
+ public:
+  std::optional<std::string> unavailable_reason() const override {
+    return "no lexicon to look it up in";
+  }
+  std::optional<LexicalEntry> find_noun(std::string_view) const override { return std::nullopt; }
+  std::optional<LexicalSense> sense(std::string_view) const override { return std::nullopt; }
+  ObjectScope object_scope() const override { return {}; }
+};
+
 // An object of the affordance database as the resolver sees it.
 struct KnownObject {
   std::string name;
@@ -69,10 +80,12 @@ enum class NameResolutionMethod {
   kKnown,            // the query is itself a known name or alias (by name_key)
   kWordNetSynonym,   // a lemma of one of the query's own senses is a known name (distance 0)
   kWordNetHypernym,  // a sense the query's sense is a kind of has a known name (distance >= 1)
-  kNone,             // nothing known within the limit; `reason` says why
+  kHeadNoun,  // a compound reached through its last words ("mustard bottle" -> bottle), known or
+              // through the dictionary; distance counts the step to the head (>= 1)
+  kNone,      // nothing known within the limit; `reason` says why
 };
 
-// "known", "wordnet_synonym", "wordnet_hypernym", "none".
+// "known", "wordnet_synonym", "wordnet_hypernym", "head_noun", "none".
 const char* to_string(NameResolutionMethod method);
 
 // One sense along the path, from the query's own sense up to the matched one.
@@ -113,7 +126,13 @@ struct NameResolverOptions {
 // (also a person) the plate alias "dish". Known names are matched as words, not senses: a
 // homonym still matches ("saloon" -> bar -> the handle), which the path's glosses show. Ties at the
 // nearest distance are broken by the query's sense order (most frequent first), then object name;
-// the others are returned as alternatives. Pure: all I/O is behind the Lexicon and KnownNames.
+// the others are returned as alternatives. A name of several words (spaces, underscores or
+// hyphens: "tomato_soup_can") is a compound: the dictionary's sense of the whole is taken only
+// when it is a kind of the last word, its head noun ("coffee cup" -> cup); otherwise the head with
+// its modifiers as qualifiers, longest first ("soup can", then "can"), as a known name and then
+// through the dictionary; a whole-word sense of another kind ("wood block" read as "woodblock", a
+// woodcut) is refused and said so. Known names of parts work without a lexicon.
+// Pure: all I/O is behind the Lexicon and KnownNames.
 NameResolution resolve_object_name(std::string_view query, const KnownNames& known,
                                    const Lexicon& lexicon, const NameResolverOptions& options = {});
 

@@ -124,14 +124,14 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService:
       std::lock_guard<std::mutex> lock(mutex_);
       lexicon = lexicon_;
     }
-    if (!lexicon) {
-      resolution.reason = "unknown object '" + query + "' (no lexicon to look it up in)";
-      return {resolution, object};
-    }
+    // Without a lexicon a compound still resolves through a known head noun.
+    static const NoLexicon kNone;
     const NameResolution found =
-        resolve_object_name(query, RepositoryNames(affordances_), *lexicon);
+        resolve_object_name(query, RepositoryNames(affordances_), lexicon ? *lexicon : kNone);
     resolution.method = to_string(found.method);
-    resolution.reason = found.reason;
+    resolution.reason = lexicon || found.match
+                            ? found.reason
+                            : "unknown object '" + query + "' (no lexicon to look it up in)";
     if (found.match) {
       object = affordances_.find(found.match->object);
       resolution.distance = found.match->distance;
@@ -221,7 +221,8 @@ Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> mode
     result.notes.push_back(result.object.reason +
                            ": the affordance is the prior, so fused = classifier");
   } else {
-    if (result.object.method == "wordnet_synonym" || result.object.method == "wordnet_hypernym") {
+    if (result.object.method == "wordnet_synonym" || result.object.method == "wordnet_hypernym" ||
+        result.object.method == "head_noun") {
       result.notes.push_back(result.object.reason);
     }
     affordance = over_labels(affordance_of(*object, request.affordance_kind), info.labels);

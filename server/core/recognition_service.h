@@ -28,7 +28,7 @@ struct ObjectResolution {
   std::string query;
   std::optional<std::string> name;  // the database object the query resolved to
   bool known = false;
-  // "name", "alias", "wordnet_synonym", "wordnet_hypernym", or "none".
+  // "name", "alias", "wordnet_synonym", "wordnet_hypernym", "head_noun", or "none".
   std::string method = "none";
   std::vector<std::string> path;          // WordNet words from the query to the known name
   int distance = 0;                       // hypernym steps taken

@@ -19,8 +19,11 @@ export function explainFusion(result, nameOf = (id) => id) {
         : `The ${objectName}'s affordance puts no weight on this model's labels`;
     return `${why}, so the answer is the classifier's: ${name(answer)} (${p(result.fused[answer])}).`;
   }
+  // An alias is the database's own; anything else was found through the dictionary.
+  const dictionary = ["wordnet_synonym", "wordnet_hypernym", "head_noun"].includes(result.object.method);
   const owner = `the ${objectName}'s affordance` +
-    (query && query.toLowerCase() !== objectName.toLowerCase() ? ` (“${query}” is an alias)` : "");
+    (query && query.toLowerCase() !== objectName.toLowerCase()
+      ? (dictionary ? ` (“${query}” by a dictionary match)` : ` (“${query}” is an alias)`) : "");
   const Owner = owner[0].toUpperCase() + owner.slice(1);
   if (result.affordance_conflict) {
     return `${Owner} allows only grasp types the classifier rules out, so the answer falls back ` +

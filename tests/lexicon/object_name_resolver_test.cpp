@@ -48,6 +48,70 @@ const std::vector<KnownObject> kKnown = {
     {"rope", {"cable", "cord"}},
 };
 
+// Names of real datasets are compounds: YCB's sugar_box, mustard_bottle, tomato_soup_can.
+TEST(ObjectNameResolverCompounds, AKnownHeadNounNamesTheObjectWithItsQualifiersTriedFirst) {
+  FakeLexicon lexicon = ontology();
+  const std::vector<KnownObject> known = {{"bottle", {}}, {"can", {"tin can"}}, {"soup can", {}}};
+  const NameResolution bottle = resolve_object_name("mustard_bottle", known, lexicon);
+  EXPECT_EQ(object_of(bottle), "bottle");
+  EXPECT_EQ(bottle.method, NameResolutionMethod::kHeadNoun);
+  ASSERT_TRUE(bottle.match);
+  EXPECT_EQ(lemmas_of(*bottle.match), (std::vector<std::string>{"mustard_bottle", "bottle"}));
+  EXPECT_EQ(bottle.match->distance, 1);
+  EXPECT_EQ(bottle.reason,
+            "'mustard_bottle' is a kind of 'bottle', its head noun; 'bottle' is a known name of "
+            "'bottle'");
+  // The longest qualified head first: "soup can" before "can".
+  EXPECT_EQ(object_of(resolve_object_name("tomato_soup_can", known, lexicon)), "soup can");
+  EXPECT_EQ(object_of(resolve_object_name("potted-meat tin can", known, lexicon)), "can");
+  // Without any lexicon too: known names need none.
+  FakeLexicon none;
+  none.set_unavailable("WordNet is not installed");
+  EXPECT_EQ(object_of(resolve_object_name("sugar box", {{"box", {}}}, none)), "box");
+  const NameResolution unknown = resolve_object_name("foam brick", {{"box", {}}}, none);
+  EXPECT_EQ(unknown.method, NameResolutionMethod::kNone);
+  EXPECT_EQ(unknown.reason,
+            "no known object for 'foam brick' or its head noun 'brick' (WordNet is not "
+            "installed)");
+}
+
+TEST(ObjectNameResolverCompounds, TheDictionarysCompoundCountsOnlyWhenItIsAKindOfItsHead) {
+  FakeLexicon lexicon = ontology();
+  // "wood block" read as the joined "woodblock": a woodcut, a print, which reaches "plate".
+  lexicon.add({"print"}, {"artifact"})
+      .add({"plate", "engraving"}, {"print"})
+      .add({"woodcut", "wood block"}, {"plate"})
+      .add({"coffee cup"}, {"cup"});
+  const std::vector<KnownObject> known = {{"plate", {}}, {"mug", {"cup"}}};
+  const NameResolution block = resolve_object_name("wood block", known, lexicon);
+  EXPECT_EQ(block.method, NameResolutionMethod::kNone) << object_of(block);
+  EXPECT_NE(block.reason.find("is no kind of 'block', so its match 'plate' was not taken"),
+            std::string::npos)
+      << block.reason;
+  // A coffee cup is a cup: the dictionary's path through the head stands.
+  const NameResolution cup = resolve_object_name("coffee cup", known, lexicon);
+  EXPECT_EQ(object_of(cup), "mug");
+  EXPECT_EQ(cup.method, NameResolutionMethod::kWordNetHypernym);
+}
+
+TEST(ObjectNameResolverCompounds, AHeadThroughTheDictionaryIsReadInItsCommonestSenseOnly) {
+  FakeLexicon lexicon = ontology();
+  lexicon.add({"seat"}, {"artifact"})
+      .add({"stool"}, {"seat"}, "stool.n.01")
+      .add({"stool", "can"}, {"artifact"}, "stool.n.04")  // the toilet
+      .add({"flask"}, {"vessel"}, "flask.n.01");
+  const std::vector<KnownObject> known = {{"can", {}}, {"jar", {"vessel"}}};
+  EXPECT_EQ(resolve_object_name("bar stool", known, lexicon).method, NameResolutionMethod::kNone);
+  // Alone, a word keeps every sense, as before.
+  EXPECT_EQ(object_of(resolve_object_name("stool", known, lexicon)), "can");
+  const NameResolution flask = resolve_object_name("hip flask", known, lexicon);
+  EXPECT_EQ(object_of(flask), "jar");
+  EXPECT_EQ(flask.method, NameResolutionMethod::kHeadNoun);
+  ASSERT_TRUE(flask.match);
+  EXPECT_EQ(lemmas_of(*flask.match), (std::vector<std::string>{"hip flask", "flask", "vessel"}));
+  EXPECT_EQ(flask.match->distance, 2);
+}
+
 TEST(ObjectNameResolver, ClimbsHypernymsToTheNearestKnownName) {
   FakeLexicon lexicon = ontology();
   // WordNet lists teacup's measure sense first; only the second is a kind of cup.

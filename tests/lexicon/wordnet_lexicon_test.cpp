@@ -338,6 +338,26 @@ TEST_F(RealWordNet, NamesPeopleSayReachTheSeedObjects) {
   EXPECT_EQ(ballpoint.match->matched_name, "ballpoint pen");
 }
 
+// The YCB objects' names as datasets write them, against the seed objects.
+TEST_F(RealWordNet, DatasetCompoundNamesReachTheirHeadNoun) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"sugar_box", "box/head_noun/1"},         {"cracker_box", "box/head_noun/1"},
+      {"mustard_bottle", "bottle/head_noun/1"}, {"tomato_soup_can", "can/head_noun/1"},
+      {"master_chef_can", "can/head_noun/1"},   {"large_marker", "pen/head_noun/1"},
+      {"measuring cup", "mug/head_noun/1"},     {"wine bottle", "bottle/wordnet_hypernym/1"},
+  };
+  for (const auto& [query, expected] : cases) {
+    EXPECT_EQ(summary(resolve(query)), expected) << query;
+  }
+  // WordNet's "wood block" is a woodcut, which would have reached the plate through "engraving".
+  const NameResolution block = resolve("wood_block");
+  EXPECT_EQ(block.method, NameResolutionMethod::kNone) << summary(block);
+  EXPECT_NE(block.reason.find("no kind of 'block'"), std::string::npos) << block.reason;
+  // Rare senses of a head do not match by accident: a bar stool is not a toilet ("can").
+  EXPECT_EQ(resolve("bar stool").method, NameResolutionMethod::kNone)
+      << summary(resolve("bar stool"));
+}
+
 TEST_F(RealWordNet, NothingNearIsSaidSo) {
   // A flagon is a vessel, a container, an instrumentality, an artifact: no seed object on the way.
   for (const char* query : {"flagon", "happiness", "fruit", "chisel"}) {

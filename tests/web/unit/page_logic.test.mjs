@@ -80,6 +80,13 @@ test("explainFusion for agreement, a drop that keeps the answer, and an alias", 
   assert.match(explainFusion(alias, names), /^The mug's affordance \(“cup” is an alias\) moved/);
 });
 
+test("explainFusion calls a dictionary match one, not an alias", () => {
+  const found = { ...base, object: { query: "mustard_bottle", name: "bottle", known: true, method: "head_noun" } };
+  assert.match(explainFusion(found, names), /^The bottle's affordance \(“mustard_bottle” by a dictionary match\) moved/);
+  const alias = { ...base, object: { query: "cup", name: "mug", known: true, method: "alias" } };
+  assert.match(explainFusion(alias, names), /\(“cup” is an alias\)/);
+});
+
 test("explainFusion when no affordance was used", () => {
   const without = { ...base, affordance_used: false, fused: base.classifier, grasp: "power_sphere" };
   assert.match(explainFusion({ ...without, object: { query: "", name: null, known: false } }, names),
