@@ -4,9 +4,24 @@
 
 const kKeyStorage = "grasp.apiKey";
 
+// The server's message as a page user can act on it: the parts that name a server flag
+// ("raise it with --max-body-mb") are for whoever runs the server, not for the person here.
+export function forPeople(status, message) {
+  const kept = String(message || "").split(/;\s*/).filter((part) => !/--[a-z]/.test(part));
+  if (kept.length > 0 && kept.join("").trim()) {
+    let text = kept.join("; ");
+    if (status === 413) text += " (choose a smaller image, or ask whoever runs the server)";
+    return text;
+  }
+  if (status === 413) return "This is larger than the server accepts: choose a smaller image.";
+  if (status === 401) return "This needs the server's API key.";
+  return `The server refused this (${status}).`;
+}
+
 export class ApiError extends Error {
   constructor(status, code, message, body) {
-    super(message);
+    super(forPeople(status, message));
+    this.serverMessage = message;
     this.status = status;
     this.code = code;
     this.body = body;

@@ -4,11 +4,21 @@ export function firstImage(files) {
   return Array.from(files || []).find((file) => file.type.startsWith("image/")) || null;
 }
 
-// Wires a drop zone and a file input to onImage(blob, name).
-export function acceptImages(zone, input, onImage) {
+// What to say when files were given but none is an image.
+export function notAnImage(files) {
+  const list = Array.from(files || []);
+  if (list.length === 0 || firstImage(list)) return null;
+  const name = list[0].name || "that file";
+  return `${name} is not an image: choose a photo (JPEG, PNG, WebP or BMP).`;
+}
+
+// Wires a drop zone and a file input to onImage(blob, name); onRefused(message) hears of files
+// that are not images.
+export function acceptImages(zone, input, onImage, onRefused = () => {}) {
   input.addEventListener("change", () => {
     const file = firstImage(input.files);
     if (file) onImage(file, file.name);
+    else if (notAnImage(input.files)) onRefused(notAnImage(input.files));
     input.value = "";
   });
   for (const type of ["dragenter", "dragover"]) {
@@ -21,8 +31,10 @@ export function acceptImages(zone, input, onImage) {
   zone.addEventListener("drop", (event) => {
     event.preventDefault();
     zone.classList.remove("dragging");
-    const file = firstImage(event.dataTransfer && event.dataTransfer.files);
+    const files = event.dataTransfer && event.dataTransfer.files;
+    const file = firstImage(files);
     if (file) onImage(file, file.name || "dropped image");
+    else if (notAnImage(files)) onRefused(notAnImage(files));
   });
 }
 

@@ -171,7 +171,7 @@ export function initLabel(isActive) {
     } catch (error) {
       say(error.message, "error");
     }
-  });
+  }, (message) => say(message, "error"));
   $("label-choose").addEventListener("click", () => $("label-file").click());
   $("label-other").addEventListener("submit", (event) => {
     event.preventDefault();

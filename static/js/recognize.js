@@ -33,6 +33,8 @@ export function initRecognize() {
   let sequence = 0;
   let sentObject = null;  // the object of the last request, so leaving the field unchanged re-asks nothing
   let showAll = false;
+  let asked = null;  // the question of the request in flight, so a repeat of it is not sent again
+  let askedImage = null;
 
   const say = (text, kind = "") => {
     status.textContent = text;
@@ -58,15 +60,20 @@ export function initRecognize() {
     canvas.hidden = !has;
     $("drop-hint").hidden = has;
     $("image-actions").hidden = !has;
-    $("image-name").textContent = has
-      ? `${state.image.name} · ${state.image.bitmap.width}×${state.image.bitmap.height}` : "";
+    const original = has && state.image.original;
+    $("image-name").textContent = !has ? "" : original
+      ? `${state.image.name} · ${original.width}×${original.height}, sent shrunk to ` +
+        `${state.image.bitmap.width}×${state.image.bitmap.height}`
+      : `${state.image.name} · ${state.image.bitmap.width}×${state.image.bitmap.height}`;
   }
 
   async function useImage(blob, name) {
     try {
       roi = null;
       $("roi").value = "";
-      await setImage(blob, name);
+      if (await setImage(blob, name) && !$("object").value.trim()) {
+        $("object").focus();  // what to do next: name the object (Enter sends)
+      }
     } catch (error) {
       say(error.message, "error");
     }
@@ -77,6 +84,19 @@ export function initRecognize() {
       say("Choose, drop or paste an image first.", "error");
       return;
     }
+    const region = parseRoi($("roi").value);
+    if ($("roi").value.trim() && !region) {
+      say("The region must be four numbers x,y,width,height in pixels (width and height above 0), " +
+        "or empty for the whole image.", "error");
+      $("roi").focus();
+      return;
+    }
+    // One question, one request: Enter in the object field both changes it and submits.
+    const question = JSON.stringify([$("object").value.trim(), $("affordance-kind").value,
+      $("smoothing").value, $("roi").value.trim()]);
+    if (state.image === askedImage && question === asked && form.hasAttribute("aria-busy")) return;
+    asked = question;
+    askedImage = state.image;
     const mine = ++sequence;
     const image = state.image;  // the answer belongs to this image, or to none
     const data = new FormData();
@@ -86,7 +106,6 @@ export function initRecognize() {
     data.append("affordance", $("affordance-kind").value);
     const smoothing = Number($("smoothing").value);
     if (smoothing > 0) data.append("smoothing", String(smoothing));
-    const region = parseRoi($("roi").value);
     if (region) data.append("roi", [region.x, region.y, region.width, region.height].map(Math.round).join(","));
     say("Recognizing…", "busy");
     form.setAttribute("aria-busy", "true");
@@ -200,7 +219,7 @@ export function initRecognize() {
     recognize();
   });
 
-  acceptImages(zone, $("file"), useImage);
+  acceptImages(zone, $("file"), useImage, (message) => say(message, "error"));
   $("choose-image").addEventListener("click", () => $("file").click());
   $("choose-another").addEventListener("click", () => $("file").click());
   $("clear-roi").addEventListener("click", () => {

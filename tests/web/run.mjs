@@ -615,6 +615,77 @@ async function main() {
       `after choosing large.png then blue.png the page shows ${JSON.stringify(shown)}`);
   });
 
+  await check(page, "recognize: bad input gets a message a page user can act on; Enter sends one request", async () => {
+    await openView(page, "recognize");
+    await setObject(page, "");
+    // A file that is not an image.
+    await page.evaluate(() => {
+      const transfer = new DataTransfer();
+      transfer.items.add(new File(["%PDF-1.4"], "notes.pdf", { type: "application/pdf" }));
+      document.getElementById("drop-zone").dispatchEvent(new DragEvent("drop", { dataTransfer: transfer, bubbles: true, cancelable: true }));
+    });
+    await page.waitForFunction(() => /notes\.pdf is not an image/.test(document.getElementById("recognize-status").textContent),
+      null, { timeout: kWaitMs });
+    // Focus lands on the object field once a file is chosen, and Enter there sends one request.
+    let sent = 0;
+    const counter = (request) => { if (request.url().endsWith("/v1/recognize")) sent += 1; };
+    page.on("request", counter);
+    try {
+      await page.setInputFiles("#file", red);
+      await waitForResult(page, { image: "red.png", object: "", grasp: "medium_wrap" });
+      const focused = await page.evaluate(() => document.activeElement && document.activeElement.id);
+      assert(focused === "object", `after choosing a file the focus is on '${focused}'`);
+      sent = 0;
+      await page.keyboard.type("mug");
+      await page.keyboard.press("Enter");
+      await waitForResult(page, { image: "red.png", object: "mug" });
+      await new Promise((resolve) => setTimeout(resolve, 300));
+      assert(sent === 1, `typing an object and Enter sent ${sent} requests`);
+    } finally {
+      page.off("request", counter);
+    }
+    // A malformed region is said so, and nothing is sent.
+    await page.fill("#roi", "10,20,abc");
+    await page.dispatchEvent("#roi", "change");
+    await page.waitForFunction(() => /region must be four numbers/.test(document.getElementById("recognize-status").textContent),
+      null, { timeout: kWaitMs });
+    await page.fill("#roi", "");
+    // A refusal that names a server flag is told without it.
+    await page.route("**/v1/recognize", (route) => route.fulfill({ status: 413, contentType: "application/json",
+      body: JSON.stringify({ error: { code: "too_large", status: 413,
+        message: "the request body is over 32 MiB; raise it with --max-body-mb" } }) }));
+    try {
+      await setObject(page, "apple");
+      await page.waitForSelector("#recognize-status.error", { timeout: kWaitMs });
+      const said = await page.textContent("#recognize-status");
+      assert(!/--/.test(said) && /over 32 MiB/.test(said) && /choose a smaller image/.test(said),
+        `a 413 reads '${said}'`);
+    } finally {
+      await page.unroute("**/v1/recognize");
+    }
+  });
+
+  await check(page, "recognize: a very large image is shrunk before it is sent, and the page says so", async () => {
+    const large = await page.evaluate(async () => {
+      const canvas = new OffscreenCanvas(6000, 4500);
+      const context = canvas.getContext("2d");
+      context.fillStyle = "#ff0000";
+      context.fillRect(0, 0, 6000, 4500);
+      const blob = await canvas.convertToBlob({ type: "image/png" });
+      const bytes = new Uint8Array(await blob.arrayBuffer());
+      let text = "";
+      for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+      return btoa(text);
+    });
+    const file = path.join(temporary, "huge-red.png");
+    fs.writeFileSync(file, Buffer.from(large, "base64"));
+    await setObject(page, "");
+    await page.setInputFiles("#file", file);
+    await waitForResult(page, { image: "huge-red.png", object: "", grasp: "medium_wrap" });
+    const name = await page.textContent("#image-name");
+    assert(/6000×4500, sent shrunk to 4096×3072/.test(name), `the image line reads '${name}'`);
+  });
+
   await check(page, "editor: a distribution edit (asking for the API key once) changes the fused answer", async () => {
     await openView(page, "recognize");
     await setObject(page, "mug");

@@ -4,7 +4,10 @@ import test from "node:test";
 
 import { chartRows, likeliest, normalize, rebalance, sum, uniqueMax, without } from "../../../static/js/distribution.js";
 import { cellText } from "../../../static/js/editor.js";
+import { forPeople } from "../../../static/js/api.js";
 import { answerDoubt, apart, headline, listed } from "../../../static/js/doubt.js";
+import { notAnImage } from "../../../static/js/image_source.js";
+import { sentSize } from "../../../static/js/state.js";
 import { explainFusion } from "../../../static/js/explain.js";
 import { graspIdOf } from "../../../static/js/label.js";
 import { fingerOf, fitScale, kHandConnections } from "../../../static/js/overlay.js";
@@ -159,4 +162,20 @@ test("explainFusion never compares two numbers that print the same", () => {
   assert.match(text, /preferred Power Sphere \(0\.031 to 0\.030\)/);
   const same = { ...base, classifier: { power_sphere: 0.03, medium_wrap: 0.03, tripod: 0.01 } };
   assert.match(explainFusion(same, names), /could not tell Power Sphere from Medium Wrap \(0\.03 each\)/);
+});
+
+test("forPeople drops what only the server's operator can act on", () => {
+  assert.equal(forPeople(413, "the request body is over 32 MiB; raise it with --max-body-mb"),
+    "the request body is over 32 MiB (choose a smaller image, or ask whoever runs the server)");
+  assert.equal(forPeople(400, "no \"image\" file part"), "no \"image\" file part");
+  assert.equal(forPeople(401, "this write needs the header with the --api-key"), "This needs the server's API key.");
+});
+
+test("notAnImage and sentSize", () => {
+  assert.equal(notAnImage([{ name: "notes.pdf", type: "application/pdf" }]),
+    "notes.pdf is not an image: choose a photo (JPEG, PNG, WebP or BMP).");
+  assert.equal(notAnImage([{ name: "a.png", type: "image/png" }]), null);
+  assert.equal(notAnImage([]), null);
+  assert.deepEqual(sentSize(640, 480), { width: 640, height: 480, shrunk: false });
+  assert.deepEqual(sentSize(6000, 4500), { width: 4096, height: 3072, shrunk: true });
 });
