@@ -249,6 +249,23 @@ TEST_F(HandModelTest, RoiNarrowsTheSearch) {
   EXPECT_NE(elsewhere.note->find("roi"), std::string::npos) << *elsewhere.note;
 }
 
+// A region drawn tightly around the hand, as a person draws one: the hand fills it edge to edge,
+// which leaves the networks no context, so the region twice as large is looked at next.
+TEST_F(HandModelTest, ARegionDrawnTightlyAroundTheHandStillFindsIt) {
+  const ClassifierOutput whole = classify("apple_grasp.jpg");
+  ASSERT_TRUE(whole.hand.has_value());
+  const auto& box = whole.hand->box;
+  const Roi tight{static_cast<int>(box.x), static_cast<int>(box.y), static_cast<int>(box.width),
+                  static_cast<int>(box.height)};
+  const ClassifierOutput drawn = classify("apple_grasp.jpg", tight);
+  ASSERT_TRUE(drawn.hand.has_value()) << (drawn.note ? *drawn.note : "");
+  EXPECT_NE(drawn.hand->selection.find("roi with margin"), std::string::npos)
+      << drawn.hand->selection;
+  // The same hand: its box within a few pixels of the whole image's.
+  EXPECT_NEAR(drawn.hand->box.x, box.x, 8.0);
+  EXPECT_NEAR(drawn.hand->box.width, box.width, 12.0);
+}
+
 TEST_F(HandModelTest, OfTwoHandsClassifiesTheLikeliestAndReportsTheOther) {
   // Daria's hand (large, left half) beside Natalie's (small, right half), each photo at 512x512.
   cv::Mat halves[2];

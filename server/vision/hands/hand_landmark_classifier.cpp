@@ -104,11 +104,17 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
   o.handedness_score = std::max(right_score, 1.0 - right_score);
   o.world_landmarks = hand.landmarks.world;
   o.hands_found = static_cast<int>(hands_found);
-  const bool crop_look = hand.found_by == "crop" || hand.found_by == "roi crop";
-  std::string how = crop_look ? std::string("found by the ") +
-                                    (hand.found_by == "crop" ? "image" : "roi") +
-                                    " seen whole as a hand crop, without palm detection"
-                              : "found by the " + hand.found_by + " search";
+  // "crop", "roi crop", "roi with margin crop": a crop look; anything else a palm search.
+  const std::string kCrop = "crop";
+  const bool crop_look =
+      hand.found_by.size() >= kCrop.size() &&
+      hand.found_by.compare(hand.found_by.size() - kCrop.size(), kCrop.size(), kCrop) == 0;
+  const std::string seen = hand.found_by == kCrop ? std::string("image")
+                           : crop_look ? hand.found_by.substr(0, hand.found_by.size() - 5)
+                                       : std::string();
+  std::string how =
+      crop_look ? "found by the " + seen + " seen whole as a hand crop, without palm detection"
+                : "found by the " + hand.found_by + " search";
   if (hand.turn_degrees != 0.0) {
     how += ", the detector's orientation turned " + format("%.0f", hand.turn_degrees) + " degrees";
   }

@@ -124,6 +124,14 @@ TrackedHand one_look_hand(Look&& look, const HandCrop& framed, const Anatomy& an
   return hand;
 }
 
+// The middle of the hand's landmarks.
+cv::Point centre_of(const std::vector<cv::Point3d>& points) {
+  cv::Point2d sum(0.0, 0.0);
+  for (const cv::Point3d& p : points) sum += cv::Point2d(p.x, p.y);
+  const double n = std::max<std::size_t>(points.size(), 1);
+  return cv::Point(static_cast<int>(sum.x / n), static_cast<int>(sum.y / n));
+}
+
 }  // namespace
 
 HandCrop crop_look_crop(const cv::Size& size) {
@@ -307,23 +315,53 @@ std::optional<TrackedHand> HandTracker::look_as_crop(const cv::Mat& bgr, const c
   return hand;
 }
 
-TrackResult HandTracker::track(const cv::Mat& bgr, std::optional<cv::Rect> region) const {
-  TrackResult result;
-  const cv::Rect area = region.value_or(cv::Rect(0, 0, bgr.cols, bgr.rows));
-  const std::string prefix = region ? "roi" : "frame";
+namespace {
+
+// A square twice the region's longer side about its centre, inside the image.
+cv::Rect with_margin(const cv::Rect& region, const cv::Size& image) {
+  const int side = 2 * std::max(region.width, region.height);
+  const cv::Point centre(region.x + region.width / 2, region.y + region.height / 2);
+  return cv::Rect(centre.x - side / 2, centre.y - side / 2, side, side) &
+         cv::Rect(0, 0, image.width, image.height);
+}
+
+}  // namespace
+
+void HandTracker::find_in(const cv::Mat& bgr, const cv::Rect& area, const std::string& prefix,
+                          bool is_region, TrackResult& result) const {
   if (options_.crop_first) {
     result.crop_looked = true;
     if (std::optional<TrackedHand> hand = look_as_crop(bgr, area, result)) {
-      hand->found_by = region ? "roi crop" : "crop";
+      hand->found_by = is_region ? prefix + " crop" : "crop";
       result.hands.push_back(std::move(*hand));
-      return result;
+      return;
     }
   }
   search(bgr, area, prefix, result);
   if (result.hands.empty() && options_.fallback_search) {
     for (const auto& [name, part] : fallback_areas(area, PalmDetector::kInputSize)) {
-      search(bgr, part, region ? "roi " + name : name, result);
+      search(bgr, part, is_region ? prefix + " " + name : name, result);
       if (!result.hands.empty()) break;
+    }
+  }
+}
+
+TrackResult HandTracker::track(const cv::Mat& bgr, std::optional<cv::Rect> region) const {
+  TrackResult result;
+  const cv::Rect area = region.value_or(cv::Rect(0, 0, bgr.cols, bgr.rows));
+  find_in(bgr, area, region ? "roi" : "frame", region.has_value(), result);
+  // A region drawn tightly around a hand leaves the networks no context (the hand's crop is about
+  // twice its box): the region twice as large, about the same centre, is looked at next.
+  // Only a hand centred in the region counts: one beside it was not asked for.
+  if (region && result.hands.empty()) {
+    const cv::Rect wider = with_margin(*region, bgr.size());
+    if (wider != area) {
+      find_in(bgr, wider, "roi with margin", true, result);
+      result.hands.erase(std::remove_if(result.hands.begin(), result.hands.end(),
+                                        [&](const TrackedHand& hand) {
+                                          return !region->contains(centre_of(hand.points));
+                                        }),
+                         result.hands.end());
     }
   }
   std::stable_sort(

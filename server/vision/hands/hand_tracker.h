@@ -99,6 +99,9 @@ class HandTracker {
   // frames, 22 of the 35 photos that gave no hand when each palm was looked at once).
   void search(const cv::Mat& bgr, const cv::Rect& area, const std::string& name,
               TrackResult& result) const;
+  // The crop look, then the palm searches of `area` and its fallback areas, named by `prefix`.
+  void find_in(const cv::Mat& bgr, const cv::Rect& area, const std::string& prefix, bool is_region,
+               TrackResult& result) const;
 
   const PalmDetector& palms_;
   const LandmarkModel& landmarks_;
