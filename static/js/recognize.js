@@ -45,7 +45,9 @@ export function initRecognize() {
     if (!state.image) return;
     const { bitmap } = state.image;
     const width = zone.clientWidth - 2;
-    const scale = fitScale(bitmap.width, bitmap.height, width, Math.max(240, window.innerHeight * 0.62));
+    // On a phone the image leaves room for the answer under it.
+    const share = window.innerWidth <= 860 ? 0.42 : 0.62;
+    const scale = fitScale(bitmap.width, bitmap.height, width, Math.max(200, window.innerHeight * share));
     view = sizeCanvas(canvas, bitmap, scale);
     const hand = state.result ? state.result.hand : null;
     const drawn = drawScene(canvas, view, { bitmap, hand, roi: pending || roi });
@@ -198,10 +200,24 @@ export function initRecognize() {
       width: Math.abs(a[0] - b[0]), height: Math.abs(a[1] - b[1]) };
   }
 
+  // A mouse drag always draws a region; a finger or a pen only in the drawing mode, so that on a
+  // phone a swipe over the image scrolls the page.
+  let drawing = false;
+  const setDrawing = (on) => {
+    drawing = on;
+    canvas.classList.toggle("drawing", on);
+    $("draw-region").setAttribute("aria-pressed", String(on));
+    $("draw-region").textContent = on ? "Drag on the image…" : "Draw a region";
+  };
+  $("draw-region").addEventListener("click", () => setDrawing(!drawing));
   canvas.addEventListener("pointerdown", (event) => {
-    if (!view) return;
+    if (!view || (event.pointerType !== "mouse" && !drawing)) return;
     dragStart = imagePoint(event);
-    canvas.setPointerCapture(event.pointerId);
+    try {
+      canvas.setPointerCapture(event.pointerId);
+    } catch {
+      // A pointer the browser no longer tracks: the drag still works while over the image.
+    }
   });
   canvas.addEventListener("pointermove", (event) => {
     if (dragStart) redraw(regionBetween(dragStart, imagePoint(event)));
@@ -216,6 +232,7 @@ export function initRecognize() {
     }
     roi = region;
     $("roi").value = [region.x, region.y, region.width, region.height].map(Math.round).join(",");
+    setDrawing(false);
     recognize();
   });
 

@@ -887,6 +887,42 @@ async function main() {
     await expectNoKeyPrompt(page);
   });
 
+  await check(page, "phone: the answer is in view under the image, and a finger draws only in the drawing mode", async () => {
+    await page.setViewportSize({ width: 390, height: 844 });
+    try {
+      await openView(page, "recognize");
+      await setObject(page, "");
+      await page.fill("#roi", "");
+      await page.setInputFiles("#file", red);
+      await waitForResult(page, { image: "red.png", object: "", grasp: "medium_wrap" });
+      await page.evaluate(() => window.scrollTo(0, 0));
+      const answer = await page.locator("#answer-name").boundingBox();
+      assert(answer && answer.y + answer.height <= 844, `the answer is at ${JSON.stringify(answer)} in an 844 px screen`);
+      const touchAction = await page.$eval("#scene", (c) => getComputedStyle(c).touchAction);
+      assert(/pan-y|manipulation|auto/.test(touchAction), `the image takes touch-action '${touchAction}': a swipe cannot scroll`);
+      const swipe = (kind) => page.evaluate((pointerType) => {
+        const canvas = document.getElementById("scene");
+        const box = canvas.getBoundingClientRect();
+        const at = (fx, fy) => ({ clientX: box.left + box.width * fx, clientY: box.top + box.height * fy,
+          pointerId: 7, pointerType, bubbles: true, isPrimary: true });
+        canvas.dispatchEvent(new PointerEvent("pointerdown", at(0.2, 0.2)));
+        canvas.dispatchEvent(new PointerEvent("pointermove", at(0.7, 0.8)));
+        canvas.dispatchEvent(new PointerEvent("pointerup", at(0.7, 0.8)));
+        return document.getElementById("roi").value;
+      }, kind);
+      assert(await swipe("touch") === "", "a finger's swipe drew a region");
+      await page.click("#draw-region");
+      assert(await page.getAttribute("#draw-region", "aria-pressed") === "true", "the drawing mode did not start");
+      const drawn = await swipe("touch");
+      assert(/^\d+,\d+,\d+,\d+$/.test(drawn), `in the drawing mode a finger drew '${drawn}'`);
+      assert(await page.getAttribute("#draw-region", "aria-pressed") === "false", "the drawing mode did not end with the region");
+      await waitForResult(page, { image: "red.png", object: "" });
+      await page.click("#clear-roi");
+    } finally {
+      await page.setViewportSize({ width: 1280, height: 900 });
+    }
+  });
+
   await check(page, "narrow screen: every view fits 390 px without sideways scrolling", async () => {
     await page.setViewportSize({ width: 390, height: 844 });
     try {
