@@ -65,27 +65,58 @@ function labelTag(context, text, x, y, unit) {
   context.fillText(text, x + 5 * unit, top + height / 2);
 }
 
-// scene: {bitmap, hand (the response's `hand` or null), roi ({x, y, width, height}) or null}.
+// A zoom of the image: `zoom` (1 = the whole image fits) about the image point (x, y) shown at
+// the canvas's top left. Pure, for node tests.
+export const kMaxZoom = 12;
+
+// The zoom after multiplying it by `factor` about the canvas point (cx, cy) in image pixels of
+// the current view, kept inside the image. iw, ih: the image's size.
+export function zoomAbout(zoomView, factor, cx, cy, iw, ih) {
+  const zoom = Math.min(kMaxZoom, Math.max(1, zoomView.zoom * factor));
+  // The image point under (cx, cy) stays under it.
+  const px = zoomView.x + cx / zoomView.zoom;
+  const py = zoomView.y + cy / zoomView.zoom;
+  return clampZoom({ zoom, x: px - cx / zoom, y: py - cy / zoom }, iw, ih);
+}
+
+export function clampZoom(zoomView, iw, ih) {
+  const w = iw / zoomView.zoom;
+  const h = ih / zoomView.zoom;
+  return { zoom: zoomView.zoom, x: Math.min(iw - w, Math.max(0, zoomView.x)),
+    y: Math.min(ih - h, Math.max(0, zoomView.y)) };
+}
+
+export const kWholeImage = { zoom: 1, x: 0, y: 0 };
+
+// scene: {bitmap, hand (the response's `hand` or null), roi ({x, y, width, height}) or null,
+// zoom (see zoomAbout; the whole image when absent), overlay ({show, opacity}; shown when absent)}.
 // Returns how many landmarks it drew, so a caller (or a test) can tell.
 export function drawScene(canvas, view, scene) {
   const context = canvas.getContext("2d");
-  const s = view.scale;
-  const unit = s / view.cssScale;  // device pixels per CSS pixel: keeps strokes the same on screen
+  const zoom = scene.zoom || kWholeImage;
+  const s = view.scale * zoom.zoom;
+  const unit = view.scale / view.cssScale;  // device pixels per CSS pixel: strokes stay the same
   context.clearRect(0, 0, canvas.width, canvas.height);
-  context.drawImage(scene.bitmap, 0, 0, canvas.width, canvas.height);
-  const at = (point) => [point[0] * s, point[1] * s];
+  const { width: iw, height: ih } = scene.bitmap;
+  context.drawImage(scene.bitmap, zoom.x, zoom.y, iw / zoom.zoom, ih / zoom.zoom,
+    0, 0, canvas.width, canvas.height);
+  const at = (point) => [(point[0] - zoom.x) * s, (point[1] - zoom.y) * s];
   let drawn = 0;
-  const hand = scene.hand;
+  const overlay = scene.overlay || { show: true, opacity: 1 };
+  const hand = overlay.show ? scene.hand : null;
+  context.save();
+  context.globalAlpha = overlay.opacity;
   if (hand && hand.box) {
-    const { x, y, width, height } = hand.box;
+    const { width, height } = hand.box;
+    const [x, y] = at([hand.box.x, hand.box.y]);
     context.strokeStyle = "rgba(0, 0, 0, 0.6)";
     context.lineWidth = 4 * unit;
-    context.strokeRect(x * s, y * s, width * s, height * s);
+    context.strokeRect(x, y, width * s, height * s);
     context.strokeStyle = "#ffd400";
     context.lineWidth = 2 * unit;
-    context.strokeRect(x * s, y * s, width * s, height * s);
+    context.strokeRect(x, y, width * s, height * s);
     const score = typeof hand.score === "number" ? ` ${hand.score.toFixed(2)}` : "";
-    labelTag(context, `${hand.handedness || "hand"}${score}`, x * s, y * s, unit);
+    labelTag(context, `${hand.handedness || "hand"}${score}`, x, y, unit);
   }
   if (hand && Array.isArray(hand.landmarks) && hand.landmarks.length === 21) {
     for (const [a, b] of kHandConnections) {
@@ -103,13 +134,15 @@ export function drawScene(canvas, view, scene) {
       drawn += 1;
     });
   }
+  context.restore();
   if (scene.roi) {
-    const { x, y, width, height } = scene.roi;
+    const { width, height } = scene.roi;
+    const [x, y] = at([scene.roi.x, scene.roi.y]);
     context.save();
     context.setLineDash([6 * unit, 4 * unit]);
     context.strokeStyle = "#00d0ff";
     context.lineWidth = 2 * unit;
-    context.strokeRect(x * s, y * s, width * s, height * s);
+    context.strokeRect(x, y, width * s, height * s);
     context.restore();
   }
   return drawn;

@@ -6,7 +6,7 @@ import { answerDoubt, headline } from "./doubt.js";
 import { explainFusion } from "./explain.js";
 import { renderChart } from "./charts.js";
 import { acceptImages, Webcam } from "./image_source.js";
-import { drawScene, fitScale, sizeCanvas } from "./overlay.js";
+import { clampZoom, drawScene, fitScale, kWholeImage, sizeCanvas, zoomAbout } from "./overlay.js";
 import { events, nameOf, setImage, setResult, state } from "./state.js";
 
 const kRowsShown = 8;
@@ -33,6 +33,7 @@ export function initRecognize() {
   let sequence = 0;
   let sentObject = null;  // the object of the last request, so leaving the field unchanged re-asks nothing
   let showAll = false;
+  let zoom = kWholeImage;  // overlay.js's zoomAbout: which part of the image is shown
   let asked = null;  // the question of the request in flight, so a repeat of it is not sent again
   let askedImage = null;
 
@@ -50,8 +51,11 @@ export function initRecognize() {
     const scale = fitScale(bitmap.width, bitmap.height, width, Math.max(200, window.innerHeight * share));
     view = sizeCanvas(canvas, bitmap, scale);
     const hand = state.result ? state.result.hand : null;
-    const drawn = drawScene(canvas, view, { bitmap, hand, roi: pending || roi });
+    const overlay = { show: $("overlay-on").checked, opacity: Number($("overlay-opacity").value) };
+    const drawn = drawScene(canvas, view, { bitmap, hand, roi: pending || roi, zoom, overlay });
     canvas.dataset.landmarks = String(drawn);
+    canvas.dataset.zoom = zoom.zoom.toFixed(2);
+    $("zoom-fit").disabled = zoom.zoom === 1;
     canvas.dataset.box = hand && hand.box ? "drawn" : "none";
     canvas.setAttribute("aria-label", `${state.image.name}, ${bitmap.width} by ${bitmap.height} pixels` +
       (hand ? `, ${hand.handedness || ""} hand outlined with ${drawn} landmarks` : ""));
@@ -62,6 +66,7 @@ export function initRecognize() {
     canvas.hidden = !has;
     $("drop-hint").hidden = has;
     $("image-actions").hidden = !has;
+    $("view-tools").hidden = !has;
     const original = has && state.image.original;
     $("image-name").textContent = !has ? "" : original
       ? `${state.image.name} · ${original.width}×${original.height}, sent shrunk to ` +
@@ -189,8 +194,8 @@ export function initRecognize() {
 
   function imagePoint(event) {
     const box = canvas.getBoundingClientRect();
-    const x = (event.clientX - box.left) / view.cssScale;
-    const y = (event.clientY - box.top) / view.cssScale;
+    const x = zoom.x + (event.clientX - box.left) / (view.cssScale * zoom.zoom);
+    const y = zoom.y + (event.clientY - box.top) / (view.cssScale * zoom.zoom);
     const { width, height } = state.image.bitmap;
     return [Math.min(width, Math.max(0, x)), Math.min(height, Math.max(0, y))];
   }
@@ -210,8 +215,35 @@ export function initRecognize() {
     $("draw-region").textContent = on ? "Drag on the image…" : "Draw a region";
   };
   $("draw-region").addEventListener("click", () => setDrawing(!drawing));
+  // Zoomed in, a mouse drag pans (a region is drawn in the drawing mode then).
+  let panFrom = null;
+  const zoomBy = (factor, clientX, clientY) => {
+    if (!view || !state.image) return;
+    const box = canvas.getBoundingClientRect();
+    const cx = ((clientX ?? box.left + box.width / 2) - box.left) / view.cssScale;
+    const cy = ((clientY ?? box.top + box.height / 2) - box.top) / view.cssScale;
+    zoom = zoomAbout(zoom, factor, cx, cy, state.image.bitmap.width, state.image.bitmap.height);
+    redraw();
+  };
+  canvas.addEventListener("wheel", (event) => {
+    if (!view) return;
+    event.preventDefault();
+    zoomBy(event.deltaY < 0 ? 1.25 : 0.8, event.clientX, event.clientY);
+  }, { passive: false });
+  $("zoom-in").addEventListener("click", () => zoomBy(1.5));
+  $("zoom-out").addEventListener("click", () => zoomBy(1 / 1.5));
+  $("zoom-fit").addEventListener("click", () => {
+    zoom = kWholeImage;
+    redraw();
+  });
+  for (const id of ["overlay-on", "overlay-opacity"]) $(id).addEventListener("input", () => redraw());
   canvas.addEventListener("pointerdown", (event) => {
-    if (!view || (event.pointerType !== "mouse" && !drawing)) return;
+    if (!view) return;
+    if (event.pointerType === "mouse" && zoom.zoom > 1 && !drawing) {
+      panFrom = { clientX: event.clientX, clientY: event.clientY, x: zoom.x, y: zoom.y };
+      return;
+    }
+    if (event.pointerType !== "mouse" && !drawing) return;
     dragStart = imagePoint(event);
     try {
       canvas.setPointerCapture(event.pointerId);
@@ -220,13 +252,25 @@ export function initRecognize() {
     }
   });
   canvas.addEventListener("pointermove", (event) => {
+    if (panFrom) {
+      const per = view.cssScale * zoom.zoom;
+      zoom = clampZoom({ zoom: zoom.zoom, x: panFrom.x - (event.clientX - panFrom.clientX) / per,
+        y: panFrom.y - (event.clientY - panFrom.clientY) / per },
+      state.image.bitmap.width, state.image.bitmap.height);
+      redraw();
+      return;
+    }
     if (dragStart) redraw(regionBetween(dragStart, imagePoint(event)));
   });
   canvas.addEventListener("pointerup", (event) => {
+    if (panFrom) {
+      panFrom = null;
+      return;
+    }
     if (!dragStart) return;
     const region = regionBetween(dragStart, imagePoint(event));
     dragStart = null;
-    if (region.width * view.cssScale < 6 || region.height * view.cssScale < 6) {
+    if (region.width * view.cssScale * zoom.zoom < 6 || region.height * view.cssScale * zoom.zoom < 6) {
       redraw();
       return;
     }
@@ -309,6 +353,7 @@ export function initRecognize() {
   });
 
   events.addEventListener("image", () => {
+    zoom = kWholeImage;
     showImageChrome();
     render();
     recognize();

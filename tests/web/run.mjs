@@ -501,6 +501,30 @@ async function main() {
       const caption = await page.textContent("#hand-caption");
       assert(/right hand/.test(caption) && /2 hands found/.test(caption), `hand caption reads '${caption}'`);
       await screenshot(page, "recognize-overlay-stubbed");
+
+      // Small hands: the overlay can be hidden or faded, and the image zoomed and panned.
+      await page.uncheck("#overlay-on");
+      assert(await page.getAttribute("#scene", "data-landmarks") === "0", "the overlay did not hide");
+      await page.check("#overlay-on");
+      await page.fill("#overlay-opacity", "0.3");
+      await page.dispatchEvent("#overlay-opacity", "input");
+      assert(await page.getAttribute("#scene", "data-landmarks") === "21", "the overlay did not come back");
+      const box = await page.locator("#scene").boundingBox();
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.wheel(0, -100);
+      await page.waitForFunction(() => Number(document.getElementById("scene").dataset.zoom) > 1, null, { timeout: kWaitMs });
+      const zoomed = Number(await page.getAttribute("#scene", "data-zoom"));
+      assert(Math.abs(zoomed - 1.25) < 1e-6, `one wheel step zoomed to ${zoomed}`);
+      // Zoomed in, a mouse drag pans and draws no region.
+      await page.mouse.move(box.x + box.width * 0.6, box.y + box.height * 0.6);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.width * 0.3, box.y + box.height * 0.3, { steps: 4 });
+      await page.mouse.up();
+      assert(await page.inputValue("#roi") === "", "a drag while zoomed drew a region instead of panning");
+      await page.click("#zoom-fit");
+      assert(await page.getAttribute("#scene", "data-zoom") === "1.00", "Whole image did not zoom out");
+      await page.fill("#overlay-opacity", "1");
+      await page.dispatchEvent("#overlay-opacity", "input");
     } finally {
       await page.unroute("**/v1/recognize");
     }

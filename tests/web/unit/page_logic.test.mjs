@@ -10,7 +10,7 @@ import { notAnImage } from "../../../static/js/image_source.js";
 import { sentSize } from "../../../static/js/state.js";
 import { explainFusion } from "../../../static/js/explain.js";
 import { graspIdOf } from "../../../static/js/label.js";
-import { fingerOf, fitScale, kHandConnections } from "../../../static/js/overlay.js";
+import { clampZoom, fingerOf, fitScale, kHandConnections, kMaxZoom, zoomAbout } from "../../../static/js/overlay.js";
 import { parseRoi } from "../../../static/js/recognize.js";
 
 const close = (actual, expected) => {
@@ -178,4 +178,15 @@ test("notAnImage and sentSize", () => {
   assert.equal(notAnImage([]), null);
   assert.deepEqual(sentSize(640, 480), { width: 640, height: 480, shrunk: false });
   assert.deepEqual(sentSize(6000, 4500), { width: 4096, height: 3072, shrunk: true });
+});
+
+test("zoomAbout keeps the point under the cursor and the view inside the image", () => {
+  const whole = { zoom: 1, x: 0, y: 0 };
+  const twice = zoomAbout(whole, 2, 320, 240, 640, 480);  // about the centre
+  assert.deepEqual(twice, { zoom: 2, x: 160, y: 120 });
+  const corner = zoomAbout(whole, 2, 0, 0, 640, 480);
+  assert.deepEqual(corner, { zoom: 2, x: 0, y: 0 });
+  assert.equal(zoomAbout(whole, 0.5, 10, 10, 640, 480).zoom, 1, "never smaller than the whole image");
+  assert.equal(zoomAbout({ zoom: 10, x: 0, y: 0 }, 4, 0, 0, 640, 480).zoom, kMaxZoom);
+  assert.deepEqual(clampZoom({ zoom: 2, x: 500, y: -5 }, 640, 480), { zoom: 2, x: 320, y: 0 });
 });
