@@ -15,7 +15,7 @@ function askForKey(reason) {
   const dialog = $("key-dialog");
   $("key-reason").textContent = reason === "refused"
     ? "The server refused the key you gave. Check it and try again."
-    : "This server accepts changes only with its API key (the --api-key it was started with).";
+    : "This server accepts changes only with its API key: ask whoever runs it.";
   $("key-input").value = "";
   dialog.returnValue = "";
   dialog.showModal();
@@ -59,7 +59,12 @@ $("forget-key").addEventListener("click", () => {
 });
 
 initRecognize();
-initEditor();
+const editor = initEditor();
+// "Edit this object" from a result: the editor, opened on it.
+events.addEventListener("edit-object", (event) => {
+  location.hash = "#affordances";
+  editor.openObject(event.detail.name);
+});
 const label = initLabel(() => current === "label");
 
 document.addEventListener("paste", async (event) => {

@@ -19,6 +19,23 @@ const aliasText = (aliases) => aliases.join(", ");
 const positive = (values) => normalize(Object.fromEntries(Object.entries(values).filter(([, v]) => v > 0)));
 const parseAliases = (text) => text.split(",").map((alias) => alias.trim()).filter(Boolean);
 
+// "Medium Wrap 0.60 → 0.75, Tripod 0.40 → 0.25": what a save changed in p(g|o).
+export function changeNote(before, after, nameOf = (id) => id) {
+  const ids = [...new Set([...Object.keys(before || {}), ...Object.keys(after || {})])];
+  const moved = ids.map((id) => [id, (before || {})[id] || 0, (after || {})[id] || 0])
+    .filter(([, a, b]) => Math.abs(a - b) >= 0.005)
+    .sort((x, y) => Math.abs(y[2] - y[1]) - Math.abs(x[2] - x[1]));
+  if (moved.length === 0) return "p(g|o) is unchanged";
+  const shown = moved.slice(0, 4).map(([id, a, b]) => `${nameOf(id)} ${a.toFixed(2)} → ${b.toFixed(2)}`);
+  return shown.join(", ") + (moved.length > 4 ? `, and ${moved.length - 4} more` : "");
+}
+
+// Counts are whole observations: the first value of `values` that is not one, or null.
+export function fractionalCount(values) {
+  const found = Object.entries(values).find(([, v]) => !Number.isInteger(v));
+  return found ? found : null;
+}
+
 export async function refreshObjects() {
   const { body } = await get("/v1/objects");
   state.objects = body.objects;
@@ -71,10 +88,21 @@ export function initEditor() {
       if (original && original.name === o.name) row.classList.add("current");
       return row;
     });
+    // Re-rendered on every edit: the table stays scrolled where it was, so the edited column and
+    // row stay in view.
+    const wrap = $("object-table").closest(".table-wrap");
+    const [left, top] = wrap ? [wrap.scrollLeft, wrap.scrollTop] : [0, 0];
     $("object-table").replaceChildren(
       el("caption", { className: "visually-hidden",
         textContent: "Affordance p(g|o) of each object by grasp type" }),
       el("thead", {}, head), el("tbody", {}, ...rows));
+    if (wrap) {
+      wrap.scrollLeft = left;
+      wrap.scrollTop = top;
+    }
+    const typed = $("object-filter").value.trim();
+    $("create-filtered").hidden = !(typed && objects.length === 0);
+    $("create-filtered").textContent = `Create “${typed}”`;
     $("db-revision").textContent = `database r${state.databaseRevision} · ${state.objects.length} objects`;
   }
 
@@ -123,13 +151,19 @@ export function initEditor() {
       row.querySelector(".derived").textContent = `p ${fixed(p[id] || 0)}`;
     }
     $("unsaved").hidden = !changed();
-    $("save-object").disabled = !(total > 0);
+    const fraction = draft.mode === "counts" ? fractionalCount(draft.values) : null;
+    $("count-error").hidden = !fraction;
+    if (fraction) {
+      $("count-error").textContent = `${nameOf(fraction[0])}: ${fraction[1]} is not a whole number of ` +
+        "observations. Counts are how many times the grasp was seen; for probabilities choose Distribution.";
+    }
+    $("save-object").disabled = !(total > 0) || Boolean(fraction);
   }
 
   function setValue(id, value) {
     draft.values = draft.mode === "distribution"
       ? rebalance(draft.values, id, value)
-      : { ...draft.values, [id]: Math.max(0, Number.isFinite(value) ? value : 0) };
+      : { ...draft.values, [id]: Math.max(0, Number.isFinite(value) ? value : 0) };  // kept as typed: a fraction is shown as an error
     renderSummary();
   }
 
@@ -154,7 +188,7 @@ export function initEditor() {
         value: String(draft.values[id]), className: "value-input" });
       number.setAttribute("aria-label", `${label}: observations`);
       number.addEventListener("input", () => setValue(id, Number(number.value)));
-      controls.push(number);
+      controls.push(number, el("span", { className: "unit muted", textContent: "times seen" }));
     }
     const remove = el("button", { type: "button", className: "icon", textContent: "×",
       title: `Remove ${nameOf(id)}` });
@@ -212,16 +246,22 @@ export function initEditor() {
     }
   }
 
+  let theirs = null;  // the server's version after a 412, for "keep mine"
   async function showConflict(name) {
     let now = "";
+    theirs = null;
     try {
-      const { body } = await get(objectUrl(name));
-      now = ` The server has r${body.revision}; you started from r${original.revision}.`;
+      const answer = await get(objectUrl(name));
+      theirs = answer;
+      const mine = draft.mode === "distribution" ? draft.values : normalize(draft.values);
+      now = ` The server has r${answer.body.revision}; you started from r${original.revision}. ` +
+        `Theirs against yours: ${changeNote(answer.body.affordance, mine, nameOf)}.`;
     } catch (error) {
       if (error.status === 404) now = " It has been deleted or renamed there.";
     }
     $("conflict-text").textContent = `Someone else changed “${name}” since you opened it, so your ` +
-      `edit was not saved.${now} Reload it to see their version, then make your change again.`;
+      `edit was not saved.${now} Reload to take their version, or keep yours over it.`;
+    $("keep-mine").hidden = !theirs;
     $("conflict").hidden = false;
     $("reload-object").focus();
   }
@@ -245,13 +285,15 @@ export function initEditor() {
     const url = objectUrl(original ? original.name : draft.name);
     const headers = original ? { "If-Match": etag } : { "If-None-Match": "*" };
     try {
+      const before = original ? original.affordance : {};
       const response = await request("PUT", url, { json: body, headers });
       original = response.body;
       etag = response.etag;
       draft = draftFrom(original);
       await refreshObjects();
       renderPanel();
-      say($("panel-status"), `Saved ${original.name} (r${original.revision}).`, "ok");
+      say($("panel-status"), `Saved ${original.name} (r${original.revision}): ` +
+        `${changeNote(before, original.affordance, nameOf)}.`, "ok");
       emit("affordances-changed", { name: original.name });
     } catch (error) {
       if (error instanceof ApiError && error.status === 412 && original) return showConflict(original.name);
@@ -296,6 +338,24 @@ export function initEditor() {
   }
 
   $("object-form").addEventListener("submit", save);
+  $("keep-mine").addEventListener("click", (event) => {
+    if (!theirs) return;
+    // Saved over their version: against its ETag, with their version as what it changes.
+    etag = theirs.etag;
+    original = theirs.body;
+    theirs = null;
+    $("conflict").hidden = true;
+    save(event);
+  });
+  $("create-filtered").addEventListener("click", () => {
+    original = null;
+    etag = null;
+    draft = draftFrom(null);
+    draft.name = $("object-filter").value.trim();
+    renderPanel();
+    say($("panel-status"), "Add grasp types, then save.");
+    $("add-grasp").focus();
+  });
   $("field-name").addEventListener("input", () => {
     draft.name = $("field-name").value.trim();
     renderSummary();

@@ -7,7 +7,7 @@ import { explainFusion } from "./explain.js";
 import { renderChart } from "./charts.js";
 import { acceptImages, Webcam } from "./image_source.js";
 import { clampZoom, drawScene, fitScale, kWholeImage, sizeCanvas, zoomAbout } from "./overlay.js";
-import { events, nameOf, setImage, setResult, state } from "./state.js";
+import { emit, events, nameOf, setImage, setResult, state } from "./state.js";
 
 const kRowsShown = 8;
 const $ = (id) => document.getElementById(id);
@@ -183,6 +183,8 @@ export function initRecognize() {
     }
     $("affordance-caption").textContent = result.affordance_used
       ? `· ${result.object.name}` : "· the prior (no affordance)";
+    $("edit-object").hidden = !result.object.known;
+    $("edit-object").textContent = result.object.known ? `edit ${result.object.name}` : "";
     $("chart-scope").textContent = `Over the model's ${labels} grasp types` +
       (rows.length < labels ? `; showing ${rows.length}` : "") + ".";
     const toggle = $("show-all-rows");
@@ -347,6 +349,9 @@ export function initRecognize() {
     $("smoothing-value").textContent = Number($("smoothing").value).toFixed(2);
   });
   $("smoothing").addEventListener("change", () => state.image && recognize());
+  $("edit-object").addEventListener("click", () => {
+    if (state.result && state.result.object.known) emit("edit-object", { name: state.result.object.name });
+  });
   $("show-all-rows").addEventListener("click", () => {
     showAll = !showAll;
     render();

@@ -771,6 +771,61 @@ async function main() {
     await expectNoKeyPrompt(page);
   });
 
+  await check(page, "editor: keep mine after a conflict, before → after, whole counts, create what the filter misses, from a result", async () => {
+    // A conflict offers "keep mine" with the difference shown, and keeping it saves over theirs.
+    await openObjectInEditor(page, "mug");
+    const start = await api(base, "GET", "/v1/objects/mug");
+    const theirs = await api(base, "PUT", "/v1/objects/mug", {
+      key: true, headers: { "Content-Type": "application/json", "If-Match": start.etag },
+      body: JSON.stringify({ affordance: { medium_wrap: 0.5, power_sphere: 0.5 } }),
+    });
+    assert(theirs.status === 200, `the edit behind the page got ${theirs.status}`);
+    if (await page.isChecked('input[name=mode][value="counts"]')) await page.check('input[name=mode][value="distribution"]');
+    await page.fill('#grasp-rows [data-grasp="medium_wrap"] input[type=number]', "0.9");
+    await page.press('#grasp-rows [data-grasp="medium_wrap"] input[type=number]', "Tab");
+    await page.click("#save-object");
+    await page.waitForSelector("#conflict:not([hidden])", { timeout: kWaitMs });
+    const text = await page.textContent("#conflict-text");
+    assert(/Theirs against yours: .*Medium Wrap 0\.50 → 0\.90/.test(text), `the conflict reads '${text}'`);
+    assert(await page.isVisible("#keep-mine"), "no Keep mine beside Reload");
+    await page.click("#keep-mine");
+    const saved = await panelStatus(page, "ok");
+    assert(/Saved mug \(r\d+\): .*Medium Wrap 0\.50 → 0\.90/.test(saved), `after keeping mine the page says '${saved}'`);
+    const kept = await api(base, "GET", "/v1/objects/mug");
+    assert(Math.abs(kept.json.affordance.medium_wrap - 0.9) < 1e-6, `the server holds ${kept.text}`);
+
+    // Counts are whole observations: 0.5 in counts mode is refused before saving.
+    await page.check('input[name=mode][value="counts"]');
+    const first = await page.getAttribute("#grasp-rows .grasp-row", "data-grasp");
+    await page.fill(`#grasp-rows [data-grasp="${first}"] input[type=number]`, "0.5");
+    await page.waitForSelector("#count-error:not([hidden])", { timeout: kWaitMs });
+    assert(await page.isDisabled("#save-object"), "a fractional count can still be saved");
+    assert(/not a whole number of observations/.test(await page.textContent("#count-error")), "no word on the fraction");
+    assert(/times seen/.test(await page.textContent("#grasp-rows")), "counts rows do not say what the number is");
+    await page.click("#revert");
+
+    // A filter that finds nothing offers to create that object, named.
+    await page.click("#close-panel");
+    await page.fill("#object-filter", "sugar_box");
+    await page.waitForSelector("#create-filtered:not([hidden])", { timeout: kWaitMs });
+    assert(await page.textContent("#create-filtered") === "Create “sugar_box”", "no create button for the filter");
+    await page.click("#create-filtered");
+    assert(await page.inputValue("#field-name") === "sugar_box", "the new object is not named after the filter");
+    await page.click("#close-panel");
+    await page.fill("#object-filter", "");
+    await page.dispatchEvent("#object-filter", "input");
+
+    // From a result, its object opens in the editor.
+    await openView(page, "recognize");
+    await setObject(page, "mug");
+    await deliverFile(page, red, "drop");
+    await waitForResult(page, { image: "red.png", object: "mug" });
+    await page.click("#edit-object");
+    await page.waitForFunction(() => !document.getElementById("view-affordances").hidden &&
+      document.getElementById("panel-title").textContent === "mug", null, { timeout: kWaitMs });
+    await expectNoKeyPrompt(page);
+  });
+
   await check(page, "editor: add, rename with aliases, refuse a taken name, delete", async () => {
     await openView(page, "affordances");
     await page.click("#new-object");

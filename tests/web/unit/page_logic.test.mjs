@@ -3,7 +3,7 @@ import assert from "node:assert/strict";
 import test from "node:test";
 
 import { chartRows, likeliest, normalize, rebalance, sum, uniqueMax, without } from "../../../static/js/distribution.js";
-import { cellText } from "../../../static/js/editor.js";
+import { cellText, changeNote, fractionalCount } from "../../../static/js/editor.js";
 import { forPeople } from "../../../static/js/api.js";
 import { answerDoubt, apart, headline, listed } from "../../../static/js/doubt.js";
 import { notAnImage } from "../../../static/js/image_source.js";
@@ -189,4 +189,12 @@ test("zoomAbout keeps the point under the cursor and the view inside the image",
   assert.equal(zoomAbout(whole, 0.5, 10, 10, 640, 480).zoom, 1, "never smaller than the whole image");
   assert.equal(zoomAbout({ zoom: 10, x: 0, y: 0 }, 4, 0, 0, 640, 480).zoom, kMaxZoom);
   assert.deepEqual(clampZoom({ zoom: 2, x: 500, y: -5 }, 640, 480), { zoom: 2, x: 320, y: 0 });
+});
+
+test("changeNote lists what a save moved, largest first; fractionalCount finds a half observation", () => {
+  assert.equal(changeNote({ a: 0.6, b: 0.4 }, { a: 0.75, b: 0.25 }), "a 0.60 → 0.75, b 0.40 → 0.25");
+  assert.equal(changeNote({ a: 0.5 }, { a: 0.5 }), "p(g|o) is unchanged");
+  assert.equal(changeNote({}, { c: 1 }), "c 0.00 → 1.00");
+  assert.deepEqual(fractionalCount({ a: 2, b: 0.5 }), ["b", 0.5]);
+  assert.equal(fractionalCount({ a: 2, b: 3 }), null);
 });
