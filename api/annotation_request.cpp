@@ -31,6 +31,11 @@ void fields(const httplib::Request& request, const Get& get, AnnotationRequest& 
   out.subject = field("subject");
   out.source = field("source");
   if (out.grasp.empty()) bad("no \"grasp\": name the grasp type the image shows");
+  const std::string replace = field("replace");
+  if (!replace.empty() && replace != "true" && replace != "false") {
+    bad("replace must be true or false, not '" + replace + "'");
+  }
+  out.replace = replace == "true";
   const std::string purpose = field("purpose");
   if (!purpose.empty()) {
     const auto parsed = parse_annotation_purpose(purpose);
@@ -71,6 +76,9 @@ AnnotationRequest decode_annotation(const httplib::Request& request, std::string
         request,
         [&](const char* key) -> std::optional<std::string> {
           if (!body.contains(key)) return std::nullopt;
+          if (body[key].is_boolean() && std::string(key) == "replace") {
+            return body[key].get<bool>() ? "true" : "false";
+          }
           if (!body[key].is_string()) bad(std::string("\"") + key + "\" must be a string");
           return body[key].get<std::string>();
         },

@@ -78,7 +78,7 @@ const Operation kOperations[] = {
      "Label an image with the grasp seen: multipart, JSON (base64 image) or the image itself "
      "with the fields in the query",
      Body::kAnnotate, "", "201", "AnnotationCreated", "400,413,415,503",
-     "object,grasp,subject,source,purpose"},
+     "object,grasp,subject,source,purpose,replace"},
     {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
      Body::kNone, "", "200", "AnnotationList", "400",
      "object,subject,exclude_subject,source,purpose,limit,offset"},
@@ -182,6 +182,11 @@ Json multipart_form(bool annotation) {
     properties["subject"] = {{"type", "string"}};
     properties["source"] = {{"type", "string"}};
     properties["purpose"] = purpose_schema();
+    properties["replace"] = {{"type", "string"},
+                             {"enum", {"true", "false"}},
+                             {"description",
+                              "true: replace the annotation already stored with this source "
+                              "(one per image), in one transaction"}};
   } else {
     properties["roi"] = {{"type", "string"}, {"description", "x,y,w,h in pixels"}};
     properties["affordance"] = {{"type", "string"}, {"enum", {"varied", "uniform"}}};
@@ -418,7 +423,8 @@ Json schemas() {
                                      {"grasp", string},
                                      {"subject", string},
                                      {"source", string},
-                                     {"purpose", purpose_schema()}},
+                                     {"purpose", purpose_schema()},
+                                     {"replace", boolean}},
                                     {"image", "grasp"});
   const Json hand = object_of({{"box", object},
                                {"score", number},

@@ -95,6 +95,38 @@ const std::vector<std::string>& schema_migrations() {
           CHECK (purpose IN ('affordance', 'training', 'evaluation'));
         CREATE INDEX annotations_by_purpose ON annotations (purpose);
       )sql",
+      // 5: annotation ids are never reused. A plain INTEGER PRIMARY KEY hands a deleted last id to
+      // the next row, so a client holding "annotation 17" could later delete someone else's; with
+      // AUTOINCREMENT ids only grow (from the largest stored now: ids deleted before this
+      // migration above it cannot be known). SQLite cannot add AUTOINCREMENT in place: the table
+      // is copied.
+      R"sql(
+        CREATE TABLE annotations_v5 (
+          id INTEGER PRIMARY KEY AUTOINCREMENT,
+          object_id INTEGER REFERENCES objects (id) ON DELETE SET NULL,
+          object TEXT NOT NULL,
+          grasp TEXT NOT NULL,
+          subject TEXT NOT NULL,
+          source TEXT NOT NULL,
+          image_sha256 TEXT NOT NULL,
+          created_at TEXT NOT NULL,
+          feature_model TEXT NOT NULL,
+          features BLOB,
+          classifier TEXT NOT NULL,
+          image BLOB,
+          purpose TEXT NOT NULL DEFAULT 'affordance'
+            CHECK (purpose IN ('affordance', 'training', 'evaluation'))
+        );
+        INSERT INTO annotations_v5 (id, object_id, object, grasp, subject, source, image_sha256,
+                                    created_at, feature_model, features, classifier, image, purpose)
+          SELECT id, object_id, object, grasp, subject, source, image_sha256, created_at,
+                 feature_model, features, classifier, image, purpose FROM annotations;
+        DROP TABLE annotations;
+        ALTER TABLE annotations_v5 RENAME TO annotations;
+        CREATE INDEX annotations_by_object ON annotations (object_id);
+        CREATE INDEX annotations_by_model ON annotations (feature_model);
+        CREATE INDEX annotations_by_purpose ON annotations (purpose);
+      )sql",
   };
   return kMigrations;
 }

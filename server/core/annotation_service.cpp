@@ -49,6 +49,13 @@ std::pair<Annotation, Recognition> AnnotationService::prepare(
 }
 
 AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
+  if (request.replace) {
+    if (request.source.empty()) {
+      throw Error(ErrorCode::kInvalidInput,
+                  "replace needs a source: the annotation of that source is the one replaced");
+    }
+    return replace_source(request);
+  }
   auto [annotation, recognition] = prepare(request);
   return {repository_.add(annotation), std::move(recognition)};
 }

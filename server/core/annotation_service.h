@@ -17,6 +17,9 @@ struct AnnotationRequest {
   std::string source;
   bool keep_image = false;
   AnnotationPurpose purpose = AnnotationPurpose::kAffordance;  // annotation.h says what each does
+  // One annotation per source: the one already stored under `source` (and its count) is
+  // replaced in the same transaction, as a relabelled image should be.
+  bool replace = false;
 };
 
 struct AnnotationResult {

@@ -275,6 +275,14 @@ TEST_F(AnnotationStoreTest, ReplacingAHeldOutSourceWithAnAffordanceOneCountsOnly
   EXPECT_EQ(annotations_.count({}), 1u);
 }
 
+TEST_F(AnnotationStoreTest, IdsAreNeverReused) {
+  annotations_.add(label("widget", "tripod", "alice"));
+  const Annotation last = annotations_.add(label("widget", "tripod", "bob"));
+  ASSERT_TRUE(annotations_.remove(last.id));
+  const Annotation next = annotations_.add(label("widget", "tripod", "carol"));
+  EXPECT_GT(next.id, last.id) << "a deleted id was given to a new annotation";
+}
+
 TEST(AnnotationPurposeTest, NamesParseForgivinglyAndTrainingNeverReadsTheHeldOut) {
   EXPECT_EQ(parse_annotation_purpose("Evaluation"), AnnotationPurpose::kEvaluation);
   EXPECT_EQ(parse_annotation_purpose("held_out"), AnnotationPurpose::kEvaluation);

@@ -138,6 +138,19 @@ TEST_F(LearningApiTest, AnAnnotationComesAsAFormAsJsonOrAsTheImageWithTheFieldsI
   EXPECT_TRUE(test::is_error(client.Post("/v1/annotations?grasp=tripod", png, "text/plain"), 415,
                              "unsupported_media_type"));
   EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 2);
+
+  // One annotation per image: relabelling with replace swaps it, count and all.
+  auto relabel = client.Post(
+      "/v1/annotations?object=widget&grasp=lateral&source=camera-2&replace=true", png, "image/png");
+  ASSERT_TRUE(relabel);
+  EXPECT_EQ(relabel->status, 201) << relabel->body;
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?source=camera-2"))["count"], 1);
+  EXPECT_EQ(json_of(client.Get("/v1/objects/widget"))["counts"],
+            json({{"lateral", 1.0}, {"power_sphere", 1.0}}));
+  EXPECT_GT(json_of(relabel)["id"].get<long>(), json_of(raw)["id"].get<long>());
+  EXPECT_TRUE(
+      test::is_error(client.Post("/v1/annotations?grasp=tripod&replace=true", png, "image/png"),
+                     400, "invalid_input", "replace needs a source"));
 }
 
 TEST_F(LearningApiTest, AnnotationNamesOverTheLimitAre400NamingTheField) {
