@@ -14,11 +14,16 @@ export function notAnImage(files) {
 
 // Wires a drop zone and a file input to onImage(blob, name); onRefused(message) hears of files
 // that are not images.
-export function acceptImages(zone, input, onImage, onRefused = () => {}) {
+// onMany(files), when given, hears of two or more images at once.
+export function acceptImages(zone, input, onImage, onRefused = () => {}, onMany = null) {
+  const take = (files, fallbackName) => {
+    const images = Array.from(files || []).filter((file) => file.type.startsWith("image/"));
+    if (onMany && images.length > 1) onMany(images);
+    else if (images.length) onImage(images[0], images[0].name || fallbackName);
+    else if (notAnImage(files)) onRefused(notAnImage(files));
+  };
   input.addEventListener("change", () => {
-    const file = firstImage(input.files);
-    if (file) onImage(file, file.name);
-    else if (notAnImage(input.files)) onRefused(notAnImage(input.files));
+    take(input.files, "image");
     input.value = "";
   });
   for (const type of ["dragenter", "dragover"]) {
@@ -31,10 +36,7 @@ export function acceptImages(zone, input, onImage, onRefused = () => {}) {
   zone.addEventListener("drop", (event) => {
     event.preventDefault();
     zone.classList.remove("dragging");
-    const files = event.dataTransfer && event.dataTransfer.files;
-    const file = firstImage(files);
-    if (file) onImage(file, file.name || "dropped image");
-    else if (notAnImage(files)) onRefused(notAnImage(files));
+    take(event.dataTransfer && event.dataTransfer.files, "dropped image");
   });
 }
 

@@ -1,5 +1,6 @@
 // The Label view: say which grasp the current image really shows and store it as an annotation
-// (POST /v1/annotations). Keys 1-9 pick the likeliest types of the last recognition; u undoes.
+// (POST /v1/annotations), one per image. Keys 1-9 pick the likeliest types of the image's
+// recognition, u undoes this image's label; several files make a queue (← and → move in it).
 import { ApiError, get, request } from "./api.js";
 import { likeliest } from "./distribution.js";
 import { acceptImages } from "./image_source.js";
@@ -34,12 +35,20 @@ export function graspIdOf(text, types) {
   return type ? type.id : text.trim();
 }
 
+// The source an image's annotation is stored under: one annotation per image, relabelling
+// replaces it.
+export const sourceOf = (prefix, name, size) => `${prefix || "web"}:${name}:${size}`;
+
 export function initLabel(isActive) {
   const status = $("label-status");
   const canvas = $("label-scene");
   let choices = [];
-  let last = null;  // the annotation just saved, for undo
+  const saved = new Map();  // source -> the annotation saved for that image, for undo
   let busy = false;
+  let queue = [];  // the files of a queue, and where in it the page is
+  let at = -1;
+  const currentSource = () => state.image
+    ? sourceOf($("label-source").value.trim(), state.image.name, state.image.blob.size) : "";
 
   const purpose = () => document.querySelector('input[name="purpose"]:checked').value;
   const showPurpose = () => { $("label-purpose-note").textContent = purposeNotes[purpose()]; };
@@ -64,7 +73,8 @@ export function initLabel(isActive) {
 
   function renderChoices() {
     const result = state.result;
-    choices = result ? likeliest(result.fused, kShortcuts) : [];
+    // A slot only for a type with probability: a key must never pick a type the answer rules out.
+    choices = result ? likeliest(result.fused, kShortcuts).filter((id) => result.fused[id] > 0) : [];
     $("likeliest").replaceChildren(...choices.map((id, index) => {
       const button = document.createElement("button");
       button.type = "button";
@@ -101,7 +111,19 @@ export function initLabel(isActive) {
         const remove = Object.assign(document.createElement("button"),
           { type: "button", className: "link danger", textContent: "Delete" });
         remove.setAttribute("aria-label", `Delete annotation ${a.id}`);
-        remove.addEventListener("click", () => removeAnnotation(a.id));
+        // Asked twice: the first click asks, the second deletes.
+        remove.addEventListener("click", () => {
+          if (remove.dataset.confirm !== "yes") {
+            remove.dataset.confirm = "yes";
+            remove.textContent = `Delete ${a.id}? Yes`;
+            return;
+          }
+          removeAnnotation(a.id);
+        });
+        remove.addEventListener("blur", () => {
+          remove.dataset.confirm = "";
+          remove.textContent = "Delete";
+        });
         const cell = document.createElement("td");
         cell.append(remove);
         row.append(cell);
@@ -132,15 +154,20 @@ export function initLabel(isActive) {
     data.append("grasp", grasp);
     const subject = $("label-subject").value.trim();
     if (subject) data.append("subject", subject);
-    data.append("source", $("label-source").value.trim() || "web");
+    // One annotation per image: its source names the image, and a new label replaces the old.
+    const source = currentSource();
+    data.append("source", source);
+    data.append("replace", "true");
     data.append("purpose", why);
     busy = true;
     say(`Saving ${nameOf(grasp)}…`, "busy");
     try {
       const { body } = await request("POST", "/v1/annotations", { body: data });
-      last = body;
+      const replaced = saved.has(source);
+      saved.set(source, body);
       const what = body.object || "the object";
-      say(`Saved annotation ${body.id} (${purposeWords[body.purpose] || body.purpose}): ${what} grasped with ${nameOf(body.grasp)}.`, "ok");
+      say(`Saved annotation ${body.id} (${purposeWords[body.purpose] || body.purpose}): ${what} grasped with ${nameOf(body.grasp)}.` +
+        (replaced ? " It replaces this image's earlier label." : ""), "ok");
       $("undo-label").hidden = false;
       $("other-grasp").value = "";
       listAnnotations();
@@ -154,10 +181,10 @@ export function initLabel(isActive) {
   async function removeAnnotation(id) {
     try {
       await request("DELETE", `/v1/annotations/${encodeURIComponent(id)}`);
-      if (last && last.id === id) {
-        last = null;
-        $("undo-label").hidden = true;
+      for (const [source, annotation] of saved) {
+        if (annotation.id === id) saved.delete(source);
       }
+      $("undo-label").hidden = !saved.has(currentSource());
       say(`Removed annotation ${id}.`, "ok");
       listAnnotations();
     } catch (error) {
@@ -165,13 +192,43 @@ export function initLabel(isActive) {
     }
   }
 
-  acceptImages($("label-drop"), $("label-file"), async (blob, name) => {
+  async function show(blob, name) {
     try {
       await setImage(blob, name);
     } catch (error) {
       say(error.message, "error");
     }
-  }, (message) => say(message, "error"));
+  }
+  function renderQueue() {
+    $("label-queue").hidden = queue.length < 2;
+    $("queue-position").textContent = queue.length ? `${at + 1} of ${queue.length}` : "";
+    $("queue-previous").disabled = at <= 0;
+    $("queue-next").disabled = at >= queue.length - 1;
+    $("queue-skip").disabled = at >= queue.length - 1;
+  }
+  async function go(index, how) {
+    if (index < 0 || index >= queue.length) return;
+    at = index;
+    renderQueue();
+    // The object of the last image is not carried over unannounced: name this one's.
+    $("label-object").value = "";
+    state.object = "";
+    await show(queue[at], queue[at].name);
+    say(`${how} ${queue[at].name} (${at + 1} of ${queue.length}): name its object, then its grasp.`);
+    $("undo-label").hidden = !saved.has(currentSource());
+  }
+  acceptImages($("label-drop"), $("label-file"), (blob, name) => {
+    queue = [];
+    at = -1;
+    renderQueue();
+    show(blob, name);
+  }, (message) => say(message, "error"), (files) => {
+    queue = files;
+    go(0, "A queue of " + files.length + " images. First:");
+  });
+  $("queue-next").addEventListener("click", () => go(at + 1, "Next:"));
+  $("queue-previous").addEventListener("click", () => go(at - 1, "Back to"));
+  $("queue-skip").addEventListener("click", () => go(at + 1, "Skipped; next:"));
   $("label-choose").addEventListener("click", () => $("label-file").click());
   $("label-other").addEventListener("submit", (event) => {
     event.preventDefault();
@@ -179,7 +236,12 @@ export function initLabel(isActive) {
     if (!text) return say("Name a grasp type, or press one of the number keys.", "error");
     annotate(graspIdOf(text, state.graspTypes));
   });
-  $("undo-label").addEventListener("click", () => last && removeAnnotation(last.id));
+  // Undo touches only the image shown: its own label, not the last one saved anywhere.
+  const undo = () => {
+    const mine = saved.get(currentSource());
+    if (mine) removeAnnotation(mine.id);
+  };
+  $("undo-label").addEventListener("click", undo);
   $("label-object").addEventListener("change", () => {
     state.object = $("label-object").value.trim();
     emit("object-chosen");
@@ -198,16 +260,31 @@ export function initLabel(isActive) {
   $("label-subject").addEventListener("change", () =>
     localStorage.setItem(kSubjectStorage, $("label-subject").value.trim()));
 
+  // The keys work wherever the focus is: Escape leaves a field; a digit is a grasp even in the
+  // object field (never typed into it); in the other fields letters and digits are text.
   document.addEventListener("keydown", (event) => {
     if (!isActive() || event.ctrlKey || event.metaKey || event.altKey) return;
     const target = event.target;
-    if (target.closest && target.closest("input, textarea, select, dialog")) return;
-    if (/^[1-9]$/.test(event.key) && choices[Number(event.key) - 1]) {
+    const inField = target.closest && target.closest("input, textarea, select");
+    if (target.closest && target.closest("dialog")) return;
+    if (event.key === "Escape" && inField) {
+      target.blur();
+      return;
+    }
+    const digit = /^[1-9]$/.test(event.key);
+    if (inField && !(digit && target.id === "label-object")) return;
+    if (digit) {
       event.preventDefault();
-      annotate(choices[Number(event.key) - 1]);
-    } else if (event.key === "u" && last) {
+      if (choices[Number(event.key) - 1]) annotate(choices[Number(event.key) - 1]);
+    } else if (event.key === "u") {
       event.preventDefault();
-      removeAnnotation(last.id);
+      undo();
+    } else if (event.key === "ArrowRight" && queue.length > 1) {
+      event.preventDefault();
+      go(at + 1, "Next:");
+    } else if (event.key === "ArrowLeft" && queue.length > 1) {
+      event.preventDefault();
+      go(at - 1, "Back to");
     }
   });
 

@@ -919,7 +919,7 @@ async function main() {
     assert(listed.status === 200, `GET /v1/annotations answered ${listed.status}`);
     const stored = listed.json.annotations.find((a) => String(a.id) === saved[1]);
     assert(stored && stored.grasp === first && stored.object === "apple" && stored.subject === "tester" &&
-      stored.source === "web" && /^[0-9a-f]{64}$/.test(stored.image_sha256),
+      /^web:/.test(stored.source) && /^[0-9a-f]{64}$/.test(stored.image_sha256),
       `annotation ${saved[1]} is stored as ${JSON.stringify(stored)}`);
     await page.waitForSelector(`#annotation-rows tr[data-id="${saved[1]}"]`, { timeout: kWaitMs });
 
@@ -931,9 +931,59 @@ async function main() {
     await page.locator("h2.h3").first().click();
     await page.keyboard.press("u");
     await page.waitForFunction((id) => document.getElementById("label-status").textContent === `Removed annotation ${id}.`, second, { timeout: kWaitMs });
+    // One annotation per image: the second label replaced the first, and undo took it back.
     const after = await api(base, "GET", "/v1/annotations");
     const ids = after.json.annotations.map((a) => String(a.id));
-    assert(ids.includes(saved[1]) && !ids.includes(second), `after undo the server lists ${ids.join(",")}`);
+    assert(!ids.includes(saved[1]) && !ids.includes(second), `after relabel and undo the server lists ${ids.join(",")}`);
+    assert(Number(second) > Number(saved[1]), "the replacing annotation has an older id");
+    await expectNoKeyPrompt(page);
+  });
+
+  await check(page, "label: a queue of images, n of N, one label per image, undo for the image shown", async () => {
+    await openView(page, "label");
+    await page.setInputFiles("#label-file", [red, blue]);
+    await page.waitForFunction(() => document.getElementById("queue-position").textContent === "1 of 2",
+      null, { timeout: kWaitMs });
+    assert(await page.inputValue("#label-object") === "", "the object was carried into the queue");
+    // A digit typed in the object field is a grasp, never text.
+    await page.fill("#label-object", "widget");
+    await page.waitForSelector("#likeliest .choice", { timeout: kWaitMs });
+    await page.focus("#label-object");
+    await page.keyboard.press("1");
+    await page.waitForFunction(() => /Saved annotation \d+ /.test(document.getElementById("label-status").textContent),
+      null, { timeout: kWaitMs });
+    assert(await page.inputValue("#label-object") === "widget", "the digit was typed into the object field");
+    const firstId = /Saved annotation (\d+) /.exec(await page.textContent("#label-status"))[1];
+    // Escape leaves the field; → moves on, and the object is asked for again.
+    await page.keyboard.press("Escape");
+    await page.keyboard.press("ArrowRight");
+    await page.waitForFunction(() => document.getElementById("queue-position").textContent === "2 of 2",
+      null, { timeout: kWaitMs });
+    assert(await page.inputValue("#label-object") === "", "the object was carried to the next image");
+    assert(/name its object/.test(await page.textContent("#label-status")), "moving on did not ask for the object");
+    assert(await page.isHidden("#undo-label"), "undo offered for an image with no label");
+    await page.fill("#label-object", "widget");
+    await page.fill("#other-grasp", "tripod");
+    await page.press("#other-grasp", "Enter");
+    await page.waitForFunction(() => /Saved annotation \d+ .*Tripod/.test(document.getElementById("label-status").textContent),
+      null, { timeout: kWaitMs });
+    // Back to the first: undo there removes its label only.
+    await page.click("#queue-previous");
+    await page.waitForFunction(() => document.getElementById("queue-position").textContent === "1 of 2",
+      null, { timeout: kWaitMs });
+    await page.click("#undo-label");
+    await page.waitForFunction((id) => document.getElementById("label-status").textContent === `Removed annotation ${id}.`,
+      firstId, { timeout: kWaitMs });
+    const listed = await api(base, "GET", "/v1/annotations?object=widget");
+    assert(listed.json.count === 1 && listed.json.annotations[0].grasp === "tripod",
+      `after undo on the first image the server holds ${listed.text}`);
+    // Deleting from the table asks first.
+    const row = page.locator(`#annotation-rows tr[data-id="${listed.json.annotations[0].id}"] button`);
+    await row.click();
+    assert(/\? Yes/.test(await row.textContent()), "a delete did not ask first");
+    await row.click();
+    await page.waitForFunction(() => /Removed annotation/.test(document.getElementById("label-status").textContent),
+      null, { timeout: kWaitMs });
     await expectNoKeyPrompt(page);
   });
 
