@@ -122,8 +122,18 @@ const GraspType* find_grasp_type(std::string_view name) {
 const GraspType& resolve_grasp_type(std::string_view name) {
   check_name_length(name, "grasp type");  // the message below echoes the name
   if (const GraspType* type = find_grasp_type(name)) return *type;
+  std::vector<std::string> names;
+  for (const auto& type : grasp_taxonomy()) {
+    names.emplace_back(type.id);
+    names.emplace_back(type.display_name);
+    for (auto alias : grasp_aliases(type)) names.emplace_back(alias);
+  }
+  const auto near = nearest_name(name, names);
+  const GraspType* meant = near ? find_grasp_type(*near) : nullptr;
   throw Error(ErrorCode::kInvalidInput,
-              "unknown grasp type '" + std::string(name) + "' (GET /v1/grasp-types lists them)");
+              "unknown grasp type '" + std::string(name) + "'" +
+                  (meant ? ": did you mean '" + std::string(meant->id) + "'?" : "") +
+                  " (GET /v1/grasp-types lists them)");
 }
 
 std::vector<std::string_view> grasp_aliases(const GraspType& type) {

@@ -169,4 +169,57 @@ void check_name_length(std::string_view text, std::string_view field) {
                                             std::to_string(text.size()) + ")");
 }
 
+namespace {
+
+// Edit distance over bytes, a swap of two neighbours counting as one edit ("tripdo" is one from
+// "tripod"), stopping at `limit` + 1.
+std::size_t edit_distance(const std::string& a, const std::string& b, std::size_t limit) {
+  const std::size_t gap = a.size() > b.size() ? a.size() - b.size() : b.size() - a.size();
+  if (gap > limit) return limit + 1;
+  std::vector<std::size_t> before(b.size() + 1), row(b.size() + 1), next(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    next[0] = i;
+    std::size_t best = next[0];
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      next[j] =
+          std::min({row[j] + 1, next[j - 1] + 1, row[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        next[j] = std::min(next[j], before[j - 2] + 1);
+      }
+      best = std::min(best, next[j]);
+    }
+    if (best > limit) return limit + 1;
+    before.swap(row);
+    row.swap(next);
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+std::optional<std::string> nearest_name(std::string_view query,
+                                        const std::vector<std::string>& names) {
+  const std::string key = name_key(query);
+  if (key.empty()) return std::nullopt;
+  const std::size_t limit = std::min<std::size_t>(3, std::max<std::size_t>(1, key.size() / 4));
+  std::optional<std::string> best;
+  std::size_t best_distance = limit + 1;
+  bool tied = false;
+  for (const auto& name : names) {
+    const std::string other = name_key(name);
+    if (other == key) return std::nullopt;  // known: nothing to suggest
+    const std::size_t d = edit_distance(key, other, limit);
+    if (d < best_distance) {
+      best_distance = d;
+      best = name;
+      tied = false;
+    } else if (d == best_distance && best && name_key(*best) != other) {
+      tied = true;
+    }
+  }
+  if (!best || best_distance > limit || tied) return std::nullopt;
+  return best;
+}
+
 }  // namespace grasp

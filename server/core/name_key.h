@@ -1,8 +1,10 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace grasp {
 
@@ -21,6 +23,12 @@ std::string name_key(std::string_view name);
 // subject and source of a recognition or an annotation. Far above WordNet's longest lemma (about
 // 70), and it bounds what one request costs in lookups and in the echo of the name in its answer.
 constexpr std::size_t kMaxNameBytes = 100;
+
+// The one of `names` nearest to `query` by edit distance over their name_key()s, for a "did you
+// mean": within a quarter of the query's length (at least 1, at most 3), and only when no other
+// name is as near; nullopt otherwise.
+std::optional<std::string> nearest_name(std::string_view query,
+                                        const std::vector<std::string>& names);
 
 // invalid_input naming `field` and the limit ("object is longer than 100 bytes (101)") when `text`
 // is longer than kMaxNameBytes.

@@ -90,7 +90,9 @@ export function initLabel(isActive) {
     }));
     $("likeliest-hint").textContent = !state.image
       ? "Choose an image first: here, or in Recognize."
-      : result ? `Press 1–${choices.length} for the likeliest types by the fused answer, or name any other type below.`
+      : result && choices.length ? `Press ${choices.length === 1 ? "1" : `1–${choices.length}`} for the likeliest ` +
+        "types by the fused answer (only types it gives some probability), or name any other type below."
+        : result ? "The answer gives no type any probability: name the type below."
         : "Recognizing the image to suggest the likeliest types…";
   }
 

@@ -3,6 +3,7 @@
 import { request, ApiError } from "./api.js";
 import { chartRows } from "./distribution.js";
 import { answerDoubt, headline } from "./doubt.js";
+import { nearestName } from "./names.js";
 import { explainFusion } from "./explain.js";
 import { renderChart } from "./charts.js";
 import { acceptImages, Webcam } from "./image_source.js";
@@ -183,6 +184,12 @@ export function initRecognize() {
     }
     $("affordance-caption").textContent = result.affordance_used
       ? `· ${result.object.name}` : "· the prior (no affordance)";
+    // A misspelled object: the nearest known name, one click away.
+    const meant = result.object.known || !result.object.query ? null
+      : nearestName(result.object.query, state.objects.flatMap((o) => [o.name, ...o.aliases]));
+    $("did-you-mean").hidden = !meant;
+    $("did-you-mean").textContent = meant ? `Did you mean “${meant}”?` : "";
+    $("did-you-mean").dataset.name = meant || "";
     $("edit-object").hidden = !result.object.known;
     $("edit-object").textContent = result.object.known ? `edit ${result.object.name}` : "";
     $("chart-scope").textContent = `Over the model's ${labels} grasp types` +
@@ -349,6 +356,11 @@ export function initRecognize() {
     $("smoothing-value").textContent = Number($("smoothing").value).toFixed(2);
   });
   $("smoothing").addEventListener("change", () => state.image && recognize());
+  $("did-you-mean").addEventListener("click", () => {
+    $("object").value = $("did-you-mean").dataset.name;
+    state.object = $("object").value;
+    recognize();
+  });
   $("edit-object").addEventListener("click", () => {
     if (state.result && state.result.object.known) emit("edit-object", { name: state.result.object.name });
   });

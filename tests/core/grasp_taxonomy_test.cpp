@@ -8,6 +8,7 @@
 
 #include "error.h"
 #include "expect_error.h"
+#include "name_key.h"
 
 namespace grasp {
 namespace {
@@ -203,6 +204,39 @@ TEST(GraspAliases, EveryAliasResolvesToItsType) {
   for (const auto& type : grasp_taxonomy()) {
     for (auto alias : grasp_aliases(type)) EXPECT_EQ(find_grasp_type(alias), &type) << alias;
   }
+}
+
+}  // namespace
+}  // namespace grasp
+
+namespace grasp {
+namespace {
+
+TEST(GraspTaxonomySuggestions, AMisspelledGraspIsRefusedWithTheNearestType) {
+  try {
+    resolve_grasp_type("tripdo");
+    ADD_FAILURE() << "a misspelled grasp type was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+    EXPECT_NE(std::string(e.what()).find("unknown grasp type 'tripdo': did you mean 'tripod'?"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    resolve_grasp_type("spaceship");
+    ADD_FAILURE() << "an unknown grasp type was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).find("did you mean"), std::string::npos) << e.what();
+  }
+}
+
+TEST(NearestName, WithinAQuarterOfTheLengthAndOnlyWhenUnambiguous) {
+  const std::vector<std::string> names = {"mustard bottle", "bottle", "mug", "cup"};
+  EXPECT_EQ(nearest_name("Musturd_Bottle", names), "mustard bottle");
+  EXPECT_EQ(nearest_name("mug", names), std::nullopt);           // known: nothing to suggest
+  EXPECT_EQ(nearest_name("mux", {"mug", "mud"}), std::nullopt);  // as near as each other
+  EXPECT_EQ(nearest_name("xylophone", names), std::nullopt);
+  EXPECT_EQ(nearest_name("", names), std::nullopt);
 }
 
 }  // namespace

@@ -674,7 +674,14 @@ async function main() {
     await page.waitForFunction(() => /region must be four numbers/.test(document.getElementById("recognize-status").textContent),
       null, { timeout: kWaitMs });
     await page.fill("#roi", "");
-    // A refusal that names a server flag is told without it.
+    // A misspelled object: the nearest known name is offered, and taking it asks again.
+    await setObject(page, "musg");
+    await page.waitForSelector("#did-you-mean:not([hidden])", { timeout: kWaitMs });
+    assert(await page.textContent("#did-you-mean") === "Did you mean “mug”?", "no suggestion for 'musg'");
+    await page.click("#did-you-mean");
+    await waitForResult(page, { image: "red.png", object: "mug" });
+    assert(await page.isHidden("#did-you-mean"), "the suggestion stays once taken");
+        // A refusal that names a server flag is told without it.
     await page.route("**/v1/recognize", (route) => route.fulfill({ status: 413, contentType: "application/json",
       body: JSON.stringify({ error: { code: "too_large", status: 413,
         message: "the request body is over 32 MiB; raise it with --max-body-mb" } }) }));
@@ -977,7 +984,14 @@ async function main() {
     const listed = await api(base, "GET", "/v1/annotations?object=widget");
     assert(listed.json.count === 1 && listed.json.annotations[0].grasp === "tripod",
       `after undo on the first image the server holds ${listed.text}`);
-    // Deleting from the table asks first.
+    // A misspelled grasp type is refused with the nearest one named.
+    await page.fill("#label-object", "widget");
+    await page.fill("#other-grasp", "tripdo");
+    await page.press("#other-grasp", "Enter");
+    await page.waitForFunction(() => /did you mean 'tripod'\?/.test(document.getElementById("label-status").textContent),
+      null, { timeout: kWaitMs });
+    await page.fill("#other-grasp", "");
+        // Deleting from the table asks first.
     const row = page.locator(`#annotation-rows tr[data-id="${listed.json.annotations[0].id}"] button`);
     await row.click();
     assert(/\? Yes/.test(await row.textContent()), "a delete did not ask first");

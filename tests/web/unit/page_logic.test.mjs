@@ -5,6 +5,7 @@ import test from "node:test";
 import { chartRows, likeliest, normalize, rebalance, sum, uniqueMax, without } from "../../../static/js/distribution.js";
 import { cellText, changeNote, fractionalCount } from "../../../static/js/editor.js";
 import { forPeople } from "../../../static/js/api.js";
+import { nearestName } from "../../../static/js/names.js";
 import { answerDoubt, apart, headline, listed } from "../../../static/js/doubt.js";
 import { notAnImage } from "../../../static/js/image_source.js";
 import { sentSize } from "../../../static/js/state.js";
@@ -197,4 +198,14 @@ test("changeNote lists what a save moved, largest first; fractionalCount finds a
   assert.equal(changeNote({}, { c: 1 }), "c 0.00 → 1.00");
   assert.deepEqual(fractionalCount({ a: 2, b: 0.5 }), ["b", 0.5]);
   assert.equal(fractionalCount({ a: 2, b: 3 }), null);
+});
+
+test("nearestName suggests a near miss, and nothing when two are as near or none is", () => {
+  const names = ["mustard bottle", "bottle", "mug", "cup", "pitcher"];
+  assert.equal(nearestName("musturd bottle", names), "mustard bottle");
+  assert.equal(nearestName("pitchr", names), "pitcher");
+  assert.equal(nearestName("botlte", names), "bottle", "a swap of neighbours is one edit");
+  assert.equal(nearestName("mug", names), null, "a known name needs no suggestion");
+  assert.equal(nearestName("mux", ["mug", "mud"]), null, "a tie suggests nothing");
+  assert.equal(nearestName("xylophone", names), null);
 });
