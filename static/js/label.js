@@ -44,6 +44,7 @@ export function initLabel(isActive) {
   const canvas = $("label-scene");
   let choices = [];
   const saved = new Map();  // source -> the annotation saved for that image, for undo
+  const thumbnails = new Map();  // source -> a small picture of its image, for the table
   let busy = false;
   let queue = [];  // the files of a queue, and where in it the page is
   let at = -1;
@@ -57,6 +58,16 @@ export function initLabel(isActive) {
     status.textContent = text;
     status.className = "status " + kind;
   };
+
+  // The image shown, 48 px high, as a data URL.
+  function thumbnail() {
+    const { bitmap } = state.image;
+    const small = document.createElement("canvas");
+    small.height = 48;
+    small.width = Math.max(1, Math.round(48 * bitmap.width / bitmap.height));
+    small.getContext("2d").drawImage(bitmap, 0, 0, small.width, small.height);
+    return small.toDataURL("image/jpeg", 0.8);
+  }
 
   function drawImage() {
     const has = Boolean(state.image);
@@ -109,6 +120,12 @@ export function initLabel(isActive) {
           a.purpose || "affordance",
           String(a.created_at || "").replace("T", " ").replace(/\.\d+/, "")]) {
           row.append(Object.assign(document.createElement("td"), { textContent: String(text) }));
+        }
+        // The image, when this page labelled it: beside the object, so the columns stay put.
+        if (thumbnails.has(a.source)) {
+          const picture = Object.assign(document.createElement("img"),
+            { src: thumbnails.get(a.source), alt: "", className: "thumbnail" });
+          row.children[1].prepend(picture);
         }
         const remove = Object.assign(document.createElement("button"),
           { type: "button", className: "link danger", textContent: "Delete" });
@@ -167,6 +184,7 @@ export function initLabel(isActive) {
       const { body } = await request("POST", "/v1/annotations", { body: data });
       const replaced = saved.has(source);
       saved.set(source, body);
+      thumbnails.set(source, thumbnail());
       const what = body.object || "the object";
       say(`Saved annotation ${body.id} (${purposeWords[body.purpose] || body.purpose}): ${what} grasped with ${nameOf(body.grasp)}.` +
         (replaced ? " It replaces this image's earlier label." : ""), "ok");
@@ -227,6 +245,16 @@ export function initLabel(isActive) {
   }, (message) => say(message, "error"), (files) => {
     queue = files;
     go(0, "A queue of " + files.length + " images. First:");
+  });
+  // A folder: its images, in name order, as the queue.
+  $("label-choose-folder").addEventListener("click", () => $("label-folder").click());
+  $("label-folder").addEventListener("change", () => {
+    const images = Array.from($("label-folder").files).filter((f) => f.type.startsWith("image/"))
+      .sort((a, b) => (a.webkitRelativePath || a.name).localeCompare(b.webkitRelativePath || b.name));
+    $("label-folder").value = "";
+    if (images.length === 0) return say("That folder holds no images.", "error");
+    queue = images;
+    go(0, `A folder of ${images.length} image${images.length === 1 ? "" : "s"}. First:`);
   });
   $("queue-next").addEventListener("click", () => go(at + 1, "Next:"));
   $("queue-previous").addEventListener("click", () => go(at - 1, "Back to"));

@@ -967,7 +967,8 @@ async function main() {
     await page.waitForFunction(() => document.getElementById("queue-position").textContent === "2 of 2",
       null, { timeout: kWaitMs });
     assert(await page.inputValue("#label-object") === "", "the object was carried to the next image");
-    assert(/name its object/.test(await page.textContent("#label-status")), "moving on did not ask for the object");
+    await page.waitForFunction(() => /blue\.png \(2 of 2\): name its object/.test(
+      document.getElementById("label-status").textContent), null, { timeout: kWaitMs });
     assert(await page.isHidden("#undo-label"), "undo offered for an image with no label");
     await page.fill("#label-object", "widget");
     await page.fill("#other-grasp", "tripod");
@@ -984,6 +985,8 @@ async function main() {
     const listed = await api(base, "GET", "/v1/annotations?object=widget");
     assert(listed.json.count === 1 && listed.json.annotations[0].grasp === "tripod",
       `after undo on the first image the server holds ${listed.text}`);
+    const thumb = page.locator(`#annotation-rows tr[data-id="${listed.json.annotations[0].id}"] img.thumbnail`);
+    assert(await thumb.count() === 1, "the table shows no thumbnail of the labelled image");
     // A misspelled grasp type is refused with the nearest one named.
     await page.fill("#label-object", "widget");
     await page.fill("#other-grasp", "tripdo");
