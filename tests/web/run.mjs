@@ -15,6 +15,8 @@ import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { parseArgs } from "node:util";
 
+import { ensureNpmPackage } from "../support/npm_package.mjs";
+
 const here = path.dirname(fileURLToPath(import.meta.url));
 // Debian's Chromium; GRASP_CHROMIUM points elsewhere (or at nothing, to see the skip).
 const kChromium = process.env.GRASP_CHROMIUM || "/usr/bin/chromium";
@@ -58,32 +60,8 @@ if (!fs.existsSync(kChromium)) {
     "or run: sudo apt-get install chromium");
 }
 
-function installedVersion() {
-  try {
-    return JSON.parse(fs.readFileSync(path.join(here, "node_modules/playwright-core/package.json"))).version;
-  } catch {
-    return null;
-  }
-}
-
-function ensurePlaywright() {
-  const lock = JSON.parse(fs.readFileSync(path.join(here, "package-lock.json")));
-  const wanted = lock.packages["node_modules/playwright-core"].version;
-  if (installedVersion() === wanted) return;
-  console.log(`Installing playwright-core ${wanted} from npm into ${path.join(here, "node_modules")} ` +
-    "(once; later runs reuse it)…");
-  const npm = spawnSync("npm", ["ci", "--no-audit", "--no-fund"], {
-    cwd: here, encoding: "utf8", timeout: 240_000,
-  });
-  if (npm.error && npm.error.code === "ENOENT") skip("npm is not installed (Debian package npm)");
-  if (npm.status !== 0 || installedVersion() !== wanted) {
-    const tail = `${npm.stdout || ""}${npm.stderr || ""}`.trim().split("\n").slice(-8).join("\n");
-    skip(`\`npm ci\` in ${here} could not install playwright-core ${wanted} ` +
-      `(no route to the npm registry?):\n${tail || npm.error}`);
-  }
-}
-
-ensurePlaywright();
+const missing = ensureNpmPackage(here, "playwright-core");
+if (missing) skip(missing);
 const { chromium } = await import("playwright-core");
 
 // ---- Processes, cleaned up however the run ends ----

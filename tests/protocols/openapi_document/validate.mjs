@@ -3,7 +3,7 @@
 // ctest skip with the reason printed, when npm cannot install the validator.
 //
 //   node validate.mjs --server build/grasp-server --model build/test-models/colour
-import { spawn, spawnSync } from "node:child_process";
+import { spawn } from "node:child_process";
 import fs from "node:fs";
 import net from "node:net";
 import os from "node:os";
@@ -11,33 +11,14 @@ import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { parseArgs } from "node:util";
 
+import { ensureNpmPackage } from "../../support/npm_package.mjs";
+
 const here = path.dirname(fileURLToPath(import.meta.url));
 const { values: args } = parseArgs({ options: { server: { type: "string" }, model: { type: "string" } } });
 
 function skip(reason) {
   console.log(`SKIP: ${reason}`);
   process.exit(77);
-}
-
-function installedVersion() {
-  try {
-    const file = path.join(here, "node_modules/@apidevtools/swagger-parser/package.json");
-    return JSON.parse(fs.readFileSync(file)).version;
-  } catch {
-    return null;
-  }
-}
-
-function ensureValidator() {
-  const lock = JSON.parse(fs.readFileSync(path.join(here, "package-lock.json")));
-  const wanted = lock.packages["node_modules/@apidevtools/swagger-parser"].version;
-  if (installedVersion() === wanted) return;
-  console.log(`Installing @apidevtools/swagger-parser ${wanted} from npm into ${here}/node_modules…`);
-  const npm = spawnSync("npm", ["ci", "--no-audit", "--no-fund"], { cwd: here, encoding: "utf8", timeout: 180_000 });
-  if (npm.error && npm.error.code === "ENOENT") skip("npm is not installed (Debian package npm)");
-  if (npm.status !== 0 || installedVersion() !== wanted) {
-    skip(`npm ci could not install the validator (no route to the npm registry?): ${(npm.stderr || "").trim()}`);
-  }
 }
 
 function freePort() {
@@ -66,7 +47,8 @@ async function fetchDocument(child, base) {
   throw new Error("no /openapi.json within 30 s");
 }
 
-ensureValidator();
+const missing = ensureNpmPackage(here, "@apidevtools/swagger-parser");
+if (missing) skip(missing);
 const { default: SwaggerParser } = await import("@apidevtools/swagger-parser");
 const temporary = fs.mkdtempSync(path.join(os.tmpdir(), "grasp-openapi-"));
 const port = await freePort();
