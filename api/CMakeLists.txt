@@ -7,6 +7,7 @@ add_library(grasp_api STATIC
   base64.cpp
   chunked_body.cpp
   connection_loop.cpp
+  health_probe.cpp
   http_errors.cpp
   http_server.cpp
   http_util.cpp

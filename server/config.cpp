@@ -201,7 +201,7 @@ Config parse_config(const std::vector<std::string>& args,
   }
   const std::string& cmd = c.command;
   if (cmd != "serve" && cmd != "recognize" && cmd != "evaluate" && cmd != "import-csv" &&
-      cmd != "export-csv" && cmd != "help" && cmd != "version") {
+      cmd != "export-csv" && cmd != "health" && cmd != "help" && cmd != "version") {
     bad("unknown command '" + cmd + "' (see --help)");
   }
   if (cmd == "recognize" && c.files.size() != 1) bad("recognize takes one IMAGE file");
@@ -211,7 +211,8 @@ Config parse_config(const std::vector<std::string>& args,
   if (!c.read_key.empty() && c.api_key.empty()) {
     bad("--read-key needs --api-key too: with reads closed, writes must not stay open");
   }
-  if (cmd == "serve" && !c.files.empty()) bad("unexpected argument '" + c.files[0] + "'");
+  if ((cmd == "serve" || cmd == "health") && !c.files.empty())
+    bad("unexpected argument '" + c.files[0] + "'");
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   if (c.threads == 0) c.threads = cores;
   // A server's workers share the cores: each forward on cores / workers threads, so that a busy
@@ -234,6 +235,8 @@ usage:
   grasp-server import-csv FILE [--replace]     import affordances (reference CSV layout)
   grasp-server export-csv [FILE] [--affordance varied|uniform]
                                                write affordances as CSV (stdout without FILE)
+  grasp-server health [--host ADDR] [--port N] exit 0 when the server there answers GET /health
+                                               with 200, else 1 (a container's health check)
 
 flags (each also read from the environment variable shown):
   --host ADDR             GRASP_HOST              listen address        [127.0.0.1]

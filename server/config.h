@@ -11,7 +11,7 @@ namespace grasp {
 // GRASP_X_Y; a flag beats its variable, which beats the default.
 struct Config {
   std::string command =
-      "serve";  // serve | recognize | evaluate | import-csv | export-csv | help | version
+      "serve";  // serve | recognize | evaluate | import-csv | export-csv | health | help | version
   std::string host = "127.0.0.1";
   int port = 8080;
   std::string db = "data/affordances.db";

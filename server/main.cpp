@@ -20,6 +20,7 @@
 #include "config.h"
 #include "error.h"
 #include "evaluation.h"
+#include "health_probe.h"
 #include "http_server.h"
 #include "json_codec.h"
 #include "label_studio_fetcher.h"
@@ -331,6 +332,7 @@ int run(const std::vector<std::string>& args) {
     std::cout << "grasp-server " << kVersion << "\n";
     return 0;
   }
+  if (config.command == "health") return probe_health(config.host, config.port, std::cout);
   if (config.command == "recognize") return recognize_once(config);
   if (config.command == "evaluate") return evaluate(config);
   if (config.command == "import-csv") return import_csv(config);

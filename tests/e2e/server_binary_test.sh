@@ -1,7 +1,7 @@
 #!/bin/bash
 # The built grasp-server as a user runs it: serve on a free port of 127.0.0.1, answer curl,
 # take an edit, stop on SIGTERM, start again and still have the edit; then the one-shot
-# commands (recognize, import-csv, export-csv).
+# commands (health, recognize, import-csv, export-csv).
 #
 # usage: server_binary_test.sh GRASP_SERVER MODEL_DIR
 # Exit 0 on success, 77 (ctest's skip) when the test model or curl is missing, 1 on failure.
@@ -30,6 +30,12 @@ echo "== serve"
 start_server
 curl -sf "$base/health" -o "$work/health.json" || fail "GET /health"
 [[ $(json "$work/health.json" 'j["status"]') == ok ]] || fail "health is not ok"
+
+echo "== grasp-server health: what a container's health check runs"
+"$server_bin" health --port "$port" >"$work/probe.out" || fail "health probe: $(cat "$work/probe.out")"
+grep -q "/health: 200" "$work/probe.out" || fail "probe output: $(cat "$work/probe.out")"
+GRASP_HOST=0.0.0.0 GRASP_PORT=$port "$server_bin" health >/dev/null \
+  || fail "the probe does not ask loopback for a wildcard listen address"
 
 echo "== the warm-up recognized one image per worker (2) before the server said it was ready"
 warmed=$(curl -sf "$base/metrics" | awk '$1 == "grasp_inference_completed_total" {print $2}')
@@ -68,6 +74,12 @@ grep -qi '^Location: /v1/objects/spray%20gun' "$work/headers.txt" \
 echo "== SIGTERM"
 stop_server
 grep -q "received SIGTERM" "$work/server.log" || fail "the log does not show the signal"
+
+echo "== the probe says 1 when nothing answers"
+status=0
+"$server_bin" health --port "$port" >"$work/probe.out" || status=$?
+[[ $status == 1 ]] && grep -q "no answer" "$work/probe.out" \
+  || fail "probe of a stopped server: status $status, $(cat "$work/probe.out")"
 
 echo "== restart: the edit persisted"
 start_server
