@@ -4,7 +4,7 @@
 #
 # Usage: tools/fetch_mediapipe_hands.sh OUT_DIR
 #
-# The package tarball is cached in ${GRASP_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/grasp-server},
+# The package tarball (fetched with npm, or curl without it) is cached in ${GRASP_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/grasp-server},
 # so a second run needs no network. The palm detectors are packed inside
 # hands_solution_packed_assets.data at byte ranges listed in hands_solution_packed_assets_loader.js;
 # the landmark models ship as plain files in the package (the loader does not list them).
@@ -38,7 +38,25 @@ cache_dir() {
   echo "${GRASP_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/grasp-server}"
 }
 
-# Prints the path of the package tarball, downloading it with npm unless it is already cached.
+# The package's tarball from the registry npm is configured with (npm pack), or, without npm,
+# from ${NPM_CONFIG_REGISTRY:-https://registry.npmjs.org} with curl. Writes it into DIR.
+download_tarball() {
+  local dir="$1"
+  if command -v npm >/dev/null 2>&1; then
+    log "downloading ${PACKAGE}@${VERSION} with npm pack"
+    (cd "${dir}" && npm pack --loglevel=error "${PACKAGE}@${VERSION}" >/dev/null)
+    return
+  fi
+  command -v curl >/dev/null 2>&1 ||
+    die "neither npm nor curl found: install one (Debian: apt-get install curl)," \
+      "or place ${TARBALL} in $(cache_dir)"
+  local registry="${NPM_CONFIG_REGISTRY:-https://registry.npmjs.org}"
+  local url="${registry%/}/${PACKAGE}/-/${PACKAGE#*/}-${VERSION}.tgz"
+  log "downloading ${url} with curl"
+  curl -fsSL --retry 3 -o "${dir}/${TARBALL}" "${url}"
+}
+
+# Prints the path of the package tarball, downloading it unless it is already cached.
 cached_tarball() {
   local cache tarball
   cache="$(cache_dir)"
@@ -48,19 +66,16 @@ cached_tarball() {
     echo "${tarball}"
     return
   fi
-  command -v npm >/dev/null 2>&1 ||
-    die "npm not found: install it (Debian: apt-get install npm), or place ${TARBALL} in ${cache}"
   mkdir -p "${cache}" || die "cannot create cache directory ${cache}"
   local staging
-  staging="$(mktemp -d "${cache}/npm-pack.XXXXXX")"
-  log "downloading ${PACKAGE}@${VERSION} with npm pack"
-  if ! (cd "${staging}" && npm pack --loglevel=error "${PACKAGE}@${VERSION}" >/dev/null); then
+  staging="$(mktemp -d "${cache}/download.XXXXXX")"
+  if ! download_tarball "${staging}"; then
     rm -rf "${staging}"
-    die "npm pack ${PACKAGE}@${VERSION} failed (no network, or the npm registry is unreachable?)"
+    die "downloading ${PACKAGE}@${VERSION} failed (no network, or the npm registry is unreachable?)"
   fi
   [[ -s "${staging}/${TARBALL}" ]] || {
     rm -rf "${staging}"
-    die "npm pack did not produce ${TARBALL}"
+    die "the download did not produce ${TARBALL}"
   }
   mv "${staging}/${TARBALL}" "${tarball}"
   rmdir "${staging}"

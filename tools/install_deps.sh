@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian packages of the given lists (default: tools/debian-packages.txt) that are
+# Installs the Debian packages of the given lists (default: what building, preparing the models and
+# running need: tools/debian-packages-{build,models,runtime}.txt) that are
 # missing, with apt-get (as root, or through sudo). Prints what is missing and fails when it cannot
 # install them.
 #
@@ -11,7 +12,9 @@ set -euo pipefail
 
 tools="$(dirname "${BASH_SOURCE[0]}")"
 lists=("$@")
-[[ ${#lists[@]} -gt 0 ]] || lists=("${tools}/debian-packages.txt")
+[[ ${#lists[@]} -gt 0 ]] ||
+  lists=("${tools}/debian-packages-build.txt" "${tools}/debian-packages-models.txt"
+    "${tools}/debian-packages-runtime.txt")
 mapfile -t lines < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "${lists[@]}")
 
 missing=()
