@@ -7,7 +7,7 @@ DB ?= data/affordances.db
 MODELS ?= $(BUILD)/models/default
 
 .PHONY: run test test-deps build deps models configure bench bench-deps eval eval-deps clean \
-  format fuzz fuzz-build sanitize asan-configure
+  format fuzz fuzz-build sanitize asan-configure image
 
 run: build models
 	@echo "Serving $(MODELS) on http://$(HOST):$(PORT) (database $(DB)); Ctrl-C stops it."
@@ -95,6 +95,11 @@ fuzz: fuzz-build
 	@for f in $(FUZZERS); do echo "== $$f ($(FUZZ_SECONDS) s, $(or $(FUZZ_RUNS),any number of) runs)"; \
 	  $(SANITIZER_ENV) fuzz/run_fuzzer.sh $(ASAN_BUILD)/fuzz/$$f fuzz/corpus/$$f $(FUZZ_SECONDS) \
 	    $(FUZZ_RUNS) || exit 1; done
+
+# The container image (docker/Dockerfile), built with podman and smoke-tested as a user runs it:
+# health check, a recognition, an edit that survives a restart, SIGTERM. Prints build time and size.
+image:
+	docker/build_image.sh
 
 format:
 	clang-format -i $$(git ls-files '*.cpp' '*.h')
