@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
+#include <optional>
+#include <string_view>
 #include <thread>
 
 #include "error.h"
@@ -50,109 +52,261 @@ std::string image_host(const std::string& flag, const std::string& entry) {
   return entry;
 }
 
-// Sets one option by its flag name (without dashes); false when the name is unknown.
-bool set_option(Config& c, const std::string& name, const std::string& value) {
-  const std::string flag = "--" + name;
-  if (name == "host") {
-    c.host = value;
-  } else if (name == "port") {
-    c.port = static_cast<int>(to_count(flag, value, 0, 65535));
-  } else if (name == "db") {
-    c.db = value;
-  } else if (name == "models") {
-    c.models = value;
-  } else if (name == "threads") {
-    c.threads = to_count(flag, value, 1, 256);
-  } else if (name == "queue") {
-    c.queue = to_count(flag, value, 0, 4096);
-  } else if (name == "log-format") {
-    if (value != "text" && value != "json")
-      bad(flag + " must be text or json, not '" + value + "'");
-    c.log_format = value;
-  } else if (name == "opencv-threads") {
-    c.opencv_threads = to_count(flag, value, 0, 256);
-  } else if (name == "max-body-mb") {
-    c.max_body_mb = to_count(flag, value, 1, 4096);
-  } else if (name == "max-image-pixels") {
-    c.max_image_pixels = to_count(flag, value, 1, 1'000'000'000);
-  } else if (name == "static") {
-    c.static_dir = value;
-  } else if (name == "api-key") {
-    c.api_key = value;
-  } else if (name == "read-key") {
-    c.read_key = value;
-  } else if (name == "cors-origin") {
-    c.cors_origins.push_back(value);
-  } else if (name == "drain-seconds") {
-    c.drain_seconds = to_count(flag, value, 0, 3600);
-  } else if (name == "max-connections") {
-    c.max_connections = to_count(flag, value, 8, 1'000'000);
-  } else if (name == "keep-alive-seconds") {
-    c.keep_alive_seconds = to_count(flag, value, 1, 3600);
-  } else if (name == "request-timeout-seconds") {
-    c.request_timeout_seconds = to_count(flag, value, 1, 3600);
-  } else if (name == "label-studio-url") {
-    c.label_studio_url = value;
-  } else if (name == "label-studio-token") {
-    c.label_studio_token = value;
-  } else if (name == "label-studio-object-field") {
-    if (value.empty()) bad(flag + " must name a task data field");
-    c.label_studio_object_field = value;
-  } else if (name == "label-studio-image-host") {
-    std::size_t start = 0;
-    for (std::size_t comma = 0; comma != std::string::npos; start = comma + 1) {
-      comma = value.find(',', start);
-      const std::string entry = value.substr(start, comma - start);
-      if (!entry.empty()) c.label_studio_image_hosts.push_back(image_host(flag, entry));
-    }
-  } else if (name == "label-studio-basic-auth") {
-    if (value.find(':') == std::string::npos) bad(flag + " must be user:password");
-    c.label_studio_basic_auth = value;
-  } else if (name == "wordnet") {
-    c.wordnet = value;
-  } else if (name == "object") {
-    c.object = value;
-  } else if (name == "roi") {
-    c.roi = value;
-  } else if (name == "affordance") {
-    c.affordance = value;
-  } else if (name == "smoothing") {
-    c.smoothing = to_fraction(flag, value);
-  } else {
-    return false;
-  }
-  return true;
+LogFormat to_log_format(const std::string& flag, const std::string& text) {
+  if (text == "text") return LogFormat::kText;
+  if (text == "json") return LogFormat::kJson;
+  bad(flag + " must be text or json, not '" + text + "'");
 }
 
-const char* const kEnvironmentFlags[] = {"host",
-                                         "port",
-                                         "db",
-                                         "models",
-                                         "threads",
-                                         "queue",
-                                         "log-format",
-                                         "opencv-threads",
-                                         "max-body-mb",
-                                         "static",
-                                         "api-key",
-                                         "max-image-pixels",
-                                         "wordnet",
-                                         "label-studio-url",
-                                         "label-studio-token",
-                                         "label-studio-object-field",
-                                         "label-studio-basic-auth",
-                                         "label-studio-image-host",
-                                         "read-key",
-                                         "cors-origin",
-                                         "drain-seconds",
-                                         "max-connections",
-                                         "keep-alive-seconds",
-                                         "request-timeout-seconds"};
+AffordanceKind to_affordance_kind(const std::string& flag, const std::string& text) {
+  if (auto kind = parse_affordance_kind(text)) return *kind;
+  bad(flag + " must be varied or uniform, not '" + text + "'");
+}
 
-std::string env_name(const std::string& flag) {
+void add_image_hosts(Config& c, const std::string& flag, const std::string& list) {
+  std::size_t start = 0;
+  for (std::size_t comma = 0; comma != std::string::npos; start = comma + 1) {
+    comma = list.find(',', start);
+    const std::string entry = list.substr(start, comma - start);
+    if (!entry.empty()) c.label_studio_image_hosts.push_back(image_host(flag, entry));
+  }
+}
+
+// Who reads a flag: the server, from the command line and its GRASP_ variable (kServe) or the
+// command line only (kServeNoVariable), or a one-shot command (kOneShot: described with the
+// commands in --help, not in the flag list).
+enum class Scope { kServe, kServeNoVariable, kOneShot };
+
+// One row per flag: what the parser accepts, what --help prints and README's Flags table shows.
+struct FlagSpec {
+  std::string_view name;     // without the dashes
+  std::string_view metavar;  // empty: a switch, which takes no value
+  Scope scope;
+  std::string_view default_value;  // shown as code; empty when there is none to show
+  std::string_view default_note;   // shown instead, in words ("the number of cores")
+  std::string_view help;           // --help's line
+  std::string_view meaning;        // README's cell, Markdown
+  void (*set)(Config&, const std::string& flag, const std::string& value);
+};
+
+const FlagSpec kFlags[] = {
+    {"host", "ADDR", Scope::kServe, "127.0.0.1", "", "listen address", "listen address",
+     [](Config& c, const std::string& f, const std::string& v) { c.host = v; }},
+    {"port", "N", Scope::kServe, "8080", "", "listen port, 0 = any",
+     "listen port (0 picks a free one)",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.port = static_cast<int>(to_count(f, v, 0, 65535));
+     }},
+    {"db", "PATH", Scope::kServe, "data/affordances.db", "",
+     "SQLite affordance database, created and seeded when new",
+     "SQLite database; created, migrated and seeded when new; checked at open (see below)",
+     [](Config& c, const std::string& f, const std::string& v) { c.db = v; }},
+    {"models", "DIR", Scope::kServe, "build/models/default", "", "model directory with model.json",
+     "model directory with `model.json`",
+     [](Config& c, const std::string& f, const std::string& v) { c.models = v; }},
+    {"threads", "N", Scope::kServe, "", "the number of cores",
+     "inference workers, each with its own copy of the networks",
+     "inference workers, each running one image at a time on its own copy of the networks (see "
+     "[Under load](#under-load))",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.threads = to_count(f, v, 1, 256);
+     }},
+    {"queue", "N", Scope::kServe, "32", "",
+     "images that may wait for a worker; past that, 503 with Retry-After",
+     "images that may wait for a worker; past that, recognitions are answered 503 with "
+     "`Retry-After` at once",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.queue = to_count(f, v, 0, 4096);
+     }},
+    {"log-format", "F", Scope::kServe, "text", "", "text, or json (one object per line)",
+     "`text`, or `json`: one JSON object per line on stderr",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.log_format = to_log_format(f, v);
+     }},
+    {"opencv-threads", "N", Scope::kServe, "0", "",
+     "OpenCV's threads inside each forward pass; 0 = cores / --threads when serving, else one per "
+     "core",
+     "OpenCV's threads inside each forward pass, for the whole process. 0: cores / `--threads` "
+     "when serving (1 with the default one worker per core, so the workers never oversubscribe the "
+     "cores), OpenCV's default of one per core for the one-off commands. See [Under "
+     "load](#under-load) for the latency trade",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.opencv_threads = to_count(f, v, 0, 256);
+     }},
+    {"max-body-mb", "N", Scope::kServe, "32", "", "largest request body in MiB",
+     "largest request body; over it, 413 naming this flag",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.max_body_mb = to_count(f, v, 1, 4096);
+     }},
+    {"max-image-pixels", "N", Scope::kServe, "40000000", "", "largest image, width x height",
+     "most pixels per request: width × height summed over a batch's images (one image has it all); "
+     "refused from the headers, before decoding or queueing (413). Whatever it is, no side may "
+     "exceed 32766 pixels",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.max_image_pixels = to_count(f, v, 1, 1'000'000'000);
+     }},
+    {"static", "DIR", Scope::kServe, "static", "", "web page folder served at /",
+     "the web page, served at `/`",
+     [](Config& c, const std::string& f, const std::string& v) { c.static_dir = v; }},
+    {"api-key", "KEY", Scope::kServe, "", "none",
+     "admin key: require \"Authorization: Bearer KEY\" on writes",
+     "the admin key: every write needs `Authorization: Bearer KEY` (else 401); reads stay open "
+     "unless `--read-key` is set",
+     [](Config& c, const std::string& f, const std::string& v) { c.api_key = v; }},
+    {"read-key", "KEY", Scope::kServe, "", "none",
+     "require this key (or the admin key) on reads; /health stays open; needs --api-key",
+     "every read (GET routes, recognize, evaluate, `/metrics`) needs the read key or the admin key "
+     "(else 401); the read key cannot write; `/health` and the web page's static files stay open; "
+     "needs `--api-key`",
+     [](Config& c, const std::string& f, const std::string& v) { c.read_key = v; }},
+    {"cors-origin", "ORIGIN", Scope::kServe, "", "none (CORS off)",
+     "allow this browser origin (repeatable, or a comma list; \"*\" for any); CORS is off without",
+     "allow this browser origin (repeatable, or a comma list; `*` for any): a matching `Origin` "
+     "gets `Access-Control-Allow-Origin`, and a preflight `OPTIONS` is answered 204 without a key",
+     [](Config& c, const std::string& f, const std::string& v) { c.cors_origins.push_back(v); }},
+    {"drain-seconds", "N", Scope::kServe, "10", "",
+     "on SIGTERM, how long in-flight requests may finish while new ones get 503",
+     "on SIGTERM/SIGINT, how long requests in flight may take to finish while new ones (and "
+     "`/health`) get 503; connections with no request in progress are closed at once",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.drain_seconds = to_count(f, v, 0, 3600);
+     }},
+    {"max-connections", "N", Scope::kServe, "1024", "",
+     "connections open at once; past it the longest idle one is closed, or the new one gets 503",
+     "connections open at once; past it a new one closes the longest-idle connection (else the one "
+     "longest in its headers), or gets 503 when every one has a request in progress. The open-file "
+     "limit is raised to fit",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.max_connections = to_count(f, v, 8, 1'000'000);
+     }},
+    {"keep-alive-seconds", "N", Scope::kServe, "15", "", "how long an idle connection stays open",
+     "how long an idle keep-alive connection stays open",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.keep_alive_seconds = to_count(f, v, 1, 3600);
+     }},
+    {"request-timeout-seconds", "N", Scope::kServe, "10", "",
+     "a request's headers must arrive within it, its body within it plus 1 s per 16 KiB (else 408)",
+     "a request's headers must arrive within it, its body within it plus 1 s per 16 KiB; else 408 "
+     "and the connection closes",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.request_timeout_seconds = to_count(f, v, 1, 3600);
+     }},
+    {"wordnet", "DIR", Scope::kServe, "/usr/share/wordnet", "",
+     "WordNet 3.0 database for unknown object names", "WordNet database for unknown names",
+     [](Config& c, const std::string& f, const std::string& v) { c.wordnet = v; }},
+    {"label-studio-url", "URL", Scope::kServe, "", "none",
+     "Label Studio, for relative task image URLs",
+     "Label Studio's base URL; relative task image URLs are fetched from it",
+     [](Config& c, const std::string& f, const std::string& v) { c.label_studio_url = v; }},
+    {"label-studio-token", "T", Scope::kServe, "", "none",
+     "sent to it as \"Authorization: Token T\"; a personal access token (a JWT) is exchanged at "
+     "its /api/token/refresh/ and sent as \"Bearer\"",
+     "sent only to that URL's origin: `Authorization: Token T`, or for a personal access token (a "
+     "JWT) the access token it is exchanged for at `/api/token/refresh/`, as `Bearer`",
+     [](Config& c, const std::string& f, const std::string& v) { c.label_studio_token = v; }},
+    {"label-studio-image-host", "HOST[:PORT]", Scope::kServe, "", "none",
+     "another host task images may come from (repeatable, or a comma list); no other is fetched",
+     "another host task images may be fetched from (presigned storage, a CDN); repeatable, or a "
+     "comma list; without a port, the scheme's default one. No host but these and "
+     "`--label-studio-url`'s is fetched",
+     [](Config& c, const std::string& f, const std::string& v) { add_image_hosts(c, f, v); }},
+    {"label-studio-object-field", "F", Scope::kServe, "object", "",
+     "task data field with the object", "the task data field naming the object",
+     [](Config& c, const std::string& f, const std::string& v) {
+       if (v.empty()) bad(f + " must name a task data field");
+       c.label_studio_object_field = v;
+     }},
+    {"label-studio-basic-auth", "U:P", Scope::kServe, "", "none",
+     "HTTP Basic required on /ls routes", "HTTP Basic required on `/ls` routes",
+     [](Config& c, const std::string& f, const std::string& v) {
+       if (v.find(':') == std::string::npos) bad(f + " must be user:password");
+       c.label_studio_basic_auth = v;
+     }},
+    {"keep-images", "", Scope::kServeNoVariable, "", "off",
+     "store annotated images, not only their hashes",
+     "store annotated images, not only their SHA-256",
+     [](Config& c, const std::string& f, const std::string& v) { c.keep_images = true; }},
+    {"object", "NAME", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) { c.object = v; }},
+    {"roi", "X,Y,W,H", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) { c.roi = v; }},
+    {"affordance", "KIND", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.affordance = to_affordance_kind(f, v);
+     }},
+    {"smoothing", "A", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.smoothing = to_fraction(f, v);
+     }},
+    {"replace", "", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) { c.replace = true; }},
+    {"json", "", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) { c.json = true; }},
+};
+
+const FlagSpec* find_flag(std::string_view name) {
+  for (const FlagSpec& spec : kFlags) {
+    if (spec.name == name) return &spec;
+  }
+  return nullptr;
+}
+
+std::string env_name(std::string_view flag) {
   std::string name = "GRASP_";
   for (char ch : flag) name.push_back(ch == '-' ? '_' : static_cast<char>(std::toupper(ch)));
   return name;
+}
+
+struct CommandName {
+  std::string_view name;
+  Command command;
+};
+
+const CommandName kCommands[] = {
+    {"serve", Command::kServe},
+    {"recognize", Command::kRecognize},
+    {"evaluate", Command::kEvaluate},
+    {"import-csv", Command::kImportCsv},
+    {"export-csv", Command::kExportCsv},
+    {"health", Command::kHealth},
+    {"help", Command::kHelp},
+    {"version", Command::kVersion},
+};
+
+Command to_command(const std::string& text) {
+  for (const CommandName& entry : kCommands) {
+    if (entry.name == text) return entry.command;
+  }
+  bad("unknown command '" + text + "' (see --help)");
+}
+
+// Checks the arguments each command takes.
+void check_arguments(const Config& c) {
+  const std::size_t files = c.files.size();
+  switch (c.command) {
+    case Command::kRecognize:
+      if (files != 1) bad("recognize takes one IMAGE file");
+      break;
+    case Command::kEvaluate:
+      if (files != 1) bad("evaluate takes one labelled folder DIR");
+      break;
+    case Command::kImportCsv:
+      if (files != 1) bad("import-csv takes one CSV file");
+      break;
+    case Command::kExportCsv:
+      if (files > 1) bad("export-csv takes at most one output file");
+      break;
+    case Command::kServe:
+    case Command::kHealth:
+      if (files != 0) bad("unexpected argument '" + c.files[0] + "'");
+      break;
+    case Command::kHelp:
+    case Command::kVersion:
+      break;
+  }
+  if (!c.read_key.empty() && c.api_key.empty()) {
+    bad("--read-key needs --api-key too: with reads closed, writes must not stay open");
+  }
 }
 
 }  // namespace
@@ -160,70 +314,110 @@ std::string env_name(const std::string& flag) {
 Config parse_config(const std::vector<std::string>& args,
                     const std::function<const char*(const char*)>& getenv) {
   Config c;
-  for (const char* flag : kEnvironmentFlags) {
-    if (const char* value = getenv(env_name(flag).c_str())) {
+  for (const FlagSpec& spec : kFlags) {
+    if (spec.scope != Scope::kServe) continue;
+    const std::string variable = env_name(spec.name);
+    if (const char* value = getenv(variable.c_str())) {
       try {
-        set_option(c, flag, value);
+        spec.set(c, "--" + std::string(spec.name), value);
       } catch (const Error& e) {
-        bad(env_name(flag) + ": " + e.what());
+        bad(variable + ": " + e.what());
       }
     }
   }
   std::size_t i = 0;
-  if (!args.empty() && args[0].rfind("-", 0) != 0) c.command = args[i++];
+  if (!args.empty() && args[0].rfind("-", 0) != 0) c.command = to_command(args[i++]);
   for (; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg == "-h" || arg == "--help") {
-      c.command = "help";
-    } else if (arg == "--version") {
-      c.command = "version";
-    } else if (arg == "--replace") {
-      c.replace = true;
-    } else if (arg == "--keep-images") {
-      c.keep_images = true;
-    } else if (arg == "--json") {
-      c.json = true;
-    } else if (arg.rfind("--", 0) == 0) {
-      std::string name = arg.substr(2);
-      std::string value;
-      const auto eq = name.find('=');
-      if (eq != std::string::npos) {
-        value = name.substr(eq + 1);
-        name.erase(eq);
-      } else {
-        if (i + 1 >= args.size()) bad(arg + " needs a value");
-        value = args[++i];
-      }
-      if (!set_option(c, name, value)) bad("unknown flag " + arg + " (see --help)");
-    } else {
-      c.files.push_back(arg);
+      c.command = Command::kHelp;
+      continue;
     }
+    if (arg == "--version") {
+      c.command = Command::kVersion;
+      continue;
+    }
+    if (arg.rfind("--", 0) != 0) {
+      c.files.push_back(arg);
+      continue;
+    }
+    std::string name = arg.substr(2);
+    std::optional<std::string> value;
+    if (const auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.erase(eq);
+    }
+    const FlagSpec* spec = find_flag(name);
+    if (!spec) bad("unknown flag " + arg + " (see --help)");
+    const std::string flag = "--" + name;
+    if (spec->metavar.empty()) {
+      if (value) bad(flag + " takes no value");
+    } else if (!value) {
+      if (i + 1 >= args.size()) bad(arg + " needs a value");
+      value = args[++i];
+    }
+    spec->set(c, flag, value.value_or(""));
   }
-  const std::string& cmd = c.command;
-  if (cmd != "serve" && cmd != "recognize" && cmd != "evaluate" && cmd != "import-csv" &&
-      cmd != "export-csv" && cmd != "health" && cmd != "help" && cmd != "version") {
-    bad("unknown command '" + cmd + "' (see --help)");
-  }
-  if (cmd == "recognize" && c.files.size() != 1) bad("recognize takes one IMAGE file");
-  if (cmd == "evaluate" && c.files.size() != 1) bad("evaluate takes one labelled folder DIR");
-  if (cmd == "import-csv" && c.files.size() != 1) bad("import-csv takes one CSV file");
-  if (cmd == "export-csv" && c.files.size() > 1) bad("export-csv takes at most one output file");
-  if (!c.read_key.empty() && c.api_key.empty()) {
-    bad("--read-key needs --api-key too: with reads closed, writes must not stay open");
-  }
-  if ((cmd == "serve" || cmd == "health") && !c.files.empty())
-    bad("unexpected argument '" + c.files[0] + "'");
+  check_arguments(c);
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   if (c.threads == 0) c.threads = cores;
   // A server's workers share the cores: each forward on cores / workers threads, so that a busy
   // server never runs more threads than cores. A one-off command's single image gets them all.
-  if (c.opencv_threads == 0 && cmd == "serve")
+  if (c.opencv_threads == 0 && c.command == Command::kServe)
     c.opencv_threads = std::max<std::size_t>(1, cores / c.threads);
   return c;
 }
 
+namespace {
+
+std::string bracketed_default(const FlagSpec& spec) {
+  if (!spec.default_value.empty()) return " [" + std::string(spec.default_value) + "]";
+  if (spec.default_note.empty() || spec.default_note.rfind("none", 0) == 0 ||
+      spec.default_note == "off")
+    return "";
+  return " [" + std::string(spec.default_note) + "]";
+}
+
+// "  --flag METAVAR   GRASP_FLAG   help [default]", the help wrapped at 100 columns under its
+// column; a flag or variable too long for its column pushes what follows to the next line.
+void append_flag_help(std::string& out, const FlagSpec& spec) {
+  constexpr std::size_t kVariableColumn = 26, kHelpColumn = 50, kWidth = 100;
+  std::string line = "  --" + std::string(spec.name);
+  if (!spec.metavar.empty()) line += " " + std::string(spec.metavar);
+  const auto pad_to = [&](std::size_t column) {
+    if (line.size() + 1 > column) {
+      out += line + "\n";
+      line.clear();
+    }
+    line.resize(column, ' ');
+  };
+  if (spec.scope == Scope::kServe) {
+    pad_to(kVariableColumn);
+    line += env_name(spec.name);
+  }
+  pad_to(kHelpColumn);
+  std::string words = std::string(spec.help) + bracketed_default(spec);
+  std::size_t start = 0;
+  bool first = true;
+  while (start < words.size()) {
+    std::size_t end = words.size();
+    if (kHelpColumn + (end - start) > kWidth) {
+      end = words.rfind(' ', start + (kWidth - kHelpColumn));
+      if (end == std::string::npos || end <= start) end = words.find(' ', start);
+      if (end == std::string::npos) end = words.size();
+    }
+    if (!first) line.assign(kHelpColumn, ' ');
+    line += words.substr(start, end - start);
+    out += line + "\n";
+    first = false;
+    start = end + 1;
+  }
+}
+
+}  // namespace
+
 std::string usage() {
-  return R"(grasp-server: grasp-type recognition leveraging object affordance
+  std::string out = R"(grasp-server: grasp-type recognition leveraging object affordance
 
 usage:
   grasp-server [serve] [flags]                 run the HTTP server
@@ -239,56 +433,31 @@ usage:
                                                with 200, else 1 (a container's health check)
 
 flags (each also read from the environment variable shown):
-  --host ADDR             GRASP_HOST              listen address        [127.0.0.1]
-  --port N                GRASP_PORT              listen port, 0 = any  [8080]
-  --db PATH               GRASP_DB                SQLite affordance database, created and
-                                                  seeded when new       [data/affordances.db]
-  --models DIR            GRASP_MODELS            model directory with model.json
-                                                  [build/models/default]
-  --threads N             GRASP_THREADS           inference workers, each with its own copy of
-                                                  the networks [the number of cores]
-  --queue N               GRASP_QUEUE             images that may wait for a worker; past that,
-                                                  503 with Retry-After [32]
-  --log-format F          GRASP_LOG_FORMAT        text, or json (one object per line) [text]
-  --opencv-threads N      GRASP_OPENCV_THREADS    OpenCV's threads inside each forward pass;
-                                                  0 = cores / --threads when serving, else
-                                                  one per core [0]
-  --max-body-mb N         GRASP_MAX_BODY_MB       largest request body in MiB [32]
-  --max-image-pixels N    GRASP_MAX_IMAGE_PIXELS  largest image, width x height [40000000]
-  --static DIR            GRASP_STATIC            web page folder served at / [static]
-  --api-key KEY           GRASP_API_KEY           admin key: require "Authorization: Bearer KEY"
-                                                  on writes
-  --read-key KEY          GRASP_READ_KEY          require this key (or the admin key) on reads;
-                                                  /health stays open; needs --api-key
-  --cors-origin ORIGIN    GRASP_CORS_ORIGIN       allow this browser origin (repeatable, or a
-                                                  comma list; "*" for any); CORS is off without
-  --drain-seconds N       GRASP_DRAIN_SECONDS     on SIGTERM, how long in-flight requests may
-                                                  finish while new ones get 503 [10]
-  --max-connections N     GRASP_MAX_CONNECTIONS   connections open at once; past it the longest
-                                                  idle one is closed, or the new one gets 503
-                                                  [1024]
-  --keep-alive-seconds N  GRASP_KEEP_ALIVE_SECONDS  how long an idle connection stays open [15]
-  --request-timeout-seconds N
-                          GRASP_REQUEST_TIMEOUT_SECONDS  a request's headers must arrive within
-                                                  it, its body within it plus 1 s per 16 KiB
-                                                  (else 408) [10]
-  --wordnet DIR           GRASP_WORDNET           WordNet 3.0 database for unknown object names
-                                                  [/usr/share/wordnet]
-  --label-studio-url URL   GRASP_LABEL_STUDIO_URL   Label Studio, for relative task image URLs
-  --label-studio-token T   GRASP_LABEL_STUDIO_TOKEN sent to it as "Authorization: Token T"; a
-                                                  personal access token (a JWT) is exchanged at
-                                                  its /api/token/refresh/ and sent as "Bearer"
-  --label-studio-image-host HOST[:PORT]
-                           GRASP_LABEL_STUDIO_IMAGE_HOST  another host task images may come from
-                                                  (repeatable, or a comma list); no other is
-                                                  fetched
-  --label-studio-object-field F
-                           GRASP_LABEL_STUDIO_OBJECT_FIELD  task data field with the object [object]
-  --label-studio-basic-auth USER:PASS
-                           GRASP_LABEL_STUDIO_BASIC_AUTH    HTTP Basic required on /ls routes
-  --keep-images                                   store annotated images, not only their hashes
-  -h, --help, --version
 )";
+  for (const FlagSpec& spec : kFlags) {
+    if (spec.scope != Scope::kOneShot) append_flag_help(out, spec);
+  }
+  out += "  -h, --help, --version\n";
+  return out;
+}
+
+std::string flags_markdown() {
+  std::string out = "| flag | variable | default | meaning |\n|---|---|---|---|\n";
+  for (const FlagSpec& spec : kFlags) {
+    if (spec.scope == Scope::kOneShot) continue;
+    std::string flag = "`--" + std::string(spec.name);
+    if (!spec.metavar.empty()) flag += " " + std::string(spec.metavar);
+    flag += "`";
+    const std::string variable =
+        spec.scope == Scope::kServe ? "`" + env_name(spec.name) + "`" : std::string();
+    const std::string fallback =
+        spec.default_value.empty()
+            ? std::string(spec.default_note.empty() ? "none" : spec.default_note)
+            : "`" + std::string(spec.default_value) + "`";
+    out += "| " + flag + " |" + (variable.empty() ? "" : " " + variable) + " | " + fallback +
+           " | " + std::string(spec.meaning) + " |\n";
+  }
+  return out;
 }
 
 }  // namespace grasp

@@ -5,21 +5,34 @@
 #include <string>
 #include <vector>
 
+#include "affordance.h"
+#include "log.h"
+
 namespace grasp {
+
+enum class Command {
+  kServe,
+  kRecognize,
+  kEvaluate,
+  kImportCsv,
+  kExportCsv,
+  kHealth,
+  kHelp,
+  kVersion
+};
 
 // Everything the command line and the environment can set. Each flag --x-y has the variable
 // GRASP_X_Y; a flag beats its variable, which beats the default.
 struct Config {
-  std::string command =
-      "serve";  // serve | recognize | evaluate | import-csv | export-csv | health | help | version
+  Command command = Command::kServe;
   std::string host = "127.0.0.1";
   int port = 8080;
   std::string db = "data/affordances.db";
   std::string models = "build/models/default";
-  std::size_t threads = 0;          // inference workers; 0 until parsed, then the number of cores
-  std::size_t queue = 32;           // images that may wait for a worker before 503
-  std::string log_format = "text";  // text | json
-  std::size_t opencv_threads = 0;   // threads inside each forward; 0: cores / threads when serving
+  std::size_t threads = 0;  // inference workers; 0 until parsed, then the number of cores
+  std::size_t queue = 32;   // images that may wait for a worker before 503
+  LogFormat log_format = LogFormat::kText;
+  std::size_t opencv_threads = 0;  // threads inside each forward; 0: cores / threads when serving
   std::size_t max_body_mb = 32;
   std::size_t max_image_pixels = 40'000'000;
   std::string static_dir = "static";
@@ -42,7 +55,7 @@ struct Config {
   std::vector<std::string> files;  // IMAGE for recognize, FILE for the CSV commands
   std::string object;
   std::optional<std::string> roi;
-  std::string affordance = "varied";
+  AffordanceKind affordance = AffordanceKind::kVaried;
   double smoothing = 0.0;
   bool replace = false;
   bool json = false;  // evaluate: print JSON instead of the table
@@ -52,6 +65,10 @@ struct Config {
 Config parse_config(const std::vector<std::string>& args,
                     const std::function<const char*(const char*)>& getenv);
 
+// --help: the commands, then every serving flag with its variable, meaning and default.
 std::string usage();
+
+// README's "Flags" table, from the same table the parser reads (a test holds README to it).
+std::string flags_markdown();
 
 }  // namespace grasp

@@ -240,12 +240,6 @@ int serve(const Config& config) {
   return status;
 }
 
-AffordanceKind affordance_kind(const Config& config) {
-  auto kind = parse_affordance_kind(config.affordance);
-  if (!kind) throw Error(ErrorCode::kInvalidInput, "--affordance must be varied or uniform");
-  return *kind;
-}
-
 int recognize_once(const Config& config) {
   Components components(config);
   components.load_model(config);
@@ -254,7 +248,7 @@ int recognize_once(const Config& config) {
   request.image = image;
   request.object = config.object;
   if (config.roi) request.roi = parse_roi(*config.roi);
-  request.affordance_kind = affordance_kind(config);
+  request.affordance_kind = config.affordance;
   request.smoothing = config.smoothing;
   std::cout << api::encode_recognition(components.recognition.recognize(request)).dump(2) << "\n";
   return 0;
@@ -280,7 +274,7 @@ int evaluate(const Config& config) {
     RecognitionRequest request;
     request.image = bytes;
     request.object = images[i].object;
-    request.affordance_kind = affordance_kind(config);
+    request.affordance_kind = config.affordance;
     try {
       samples.push_back(to_sample(components.recognition.recognize(request), images[i].grasp));
     } catch (const Error& e) {
@@ -309,7 +303,7 @@ int import_csv(const Config& config) {
 
 int export_csv(const Config& config) {
   Components components(config);
-  const std::string csv = components.affordances.export_csv(affordance_kind(config));
+  const std::string csv = components.affordances.export_csv(config.affordance);
   if (config.files.empty()) {
     std::cout << csv;
     return 0;
@@ -322,21 +316,28 @@ int export_csv(const Config& config) {
 
 int run(const std::vector<std::string>& args) {
   const Config config = parse_config(args, [](const char* name) { return std::getenv(name); });
-  set_log_format(config.log_format == "json" ? LogFormat::kJson : LogFormat::kText);
+  set_log_format(config.log_format);
   set_inference_threads(config.opencv_threads);
-  if (config.command == "help") {
-    std::cout << usage();
-    return 0;
+  switch (config.command) {
+    case Command::kHelp:
+      std::cout << usage();
+      return 0;
+    case Command::kVersion:
+      std::cout << "grasp-server " << kVersion << "\n";
+      return 0;
+    case Command::kHealth:
+      return probe_health(config.host, config.port, std::cout);
+    case Command::kRecognize:
+      return recognize_once(config);
+    case Command::kEvaluate:
+      return evaluate(config);
+    case Command::kImportCsv:
+      return import_csv(config);
+    case Command::kExportCsv:
+      return export_csv(config);
+    case Command::kServe:
+      break;
   }
-  if (config.command == "version") {
-    std::cout << "grasp-server " << kVersion << "\n";
-    return 0;
-  }
-  if (config.command == "health") return probe_health(config.host, config.port, std::cout);
-  if (config.command == "recognize") return recognize_once(config);
-  if (config.command == "evaluate") return evaluate(config);
-  if (config.command == "import-csv") return import_csv(config);
-  if (config.command == "export-csv") return export_csv(config);
   return serve(config);
 }
 

@@ -43,7 +43,8 @@ function(grasp_test name)
   target_compile_definitions(${name} PRIVATE
     GRASP_TEST_MODEL_DIR="${GRASP_TEST_MODELS}/colour"
     GRASP_TEST_SOFTMAX_MODEL_DIR="${GRASP_TEST_MODELS}/colour-softmax"
-    GRASP_SHARED_DIR="${GRASP_SHARED_DIR}")
+    GRASP_SHARED_DIR="${GRASP_SHARED_DIR}"
+    GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} grasp_test_models)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

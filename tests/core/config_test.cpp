@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <thread>
@@ -34,7 +36,7 @@ std::string error_of(const std::vector<std::string>& args, const Env& env = {}) 
 
 TEST(ParseConfig, DefaultsServeOnLoopback) {
   const Config c = parse({});
-  EXPECT_EQ(c.command, "serve");
+  EXPECT_EQ(c.command, Command::kServe);
   EXPECT_EQ(c.host, "127.0.0.1");
   EXPECT_EQ(c.port, 8080);
   EXPECT_EQ(c.max_body_mb, 32u);
@@ -43,14 +45,14 @@ TEST(ParseConfig, DefaultsServeOnLoopback) {
   EXPECT_EQ(c.threads, cores);
   EXPECT_EQ(c.opencv_threads, 1u);  // one worker per core: each forward on its own core
   EXPECT_EQ(c.queue, 32u);
-  EXPECT_EQ(c.log_format, "text");
+  EXPECT_EQ(c.log_format, LogFormat::kText);
 }
 
 TEST(ParseConfig, ReadsTheWorkerQueueAndLogFlags) {
   const Config c = parse({"--queue", "0", "--log-format", "json"}, {{"GRASP_THREADS", "2"}});
   EXPECT_EQ(c.threads, 2u);
   EXPECT_EQ(c.queue, 0u);
-  EXPECT_EQ(c.log_format, "json");
+  EXPECT_EQ(c.log_format, LogFormat::kJson);
   EXPECT_NE(error_of({"--log-format", "xml"}).find("text or json"), std::string::npos);
   EXPECT_NE(error_of({"--queue", "-1"}).find("--queue"), std::string::npos);
 }
@@ -97,18 +99,20 @@ TEST(ParseConfig, TheEnvironmentSetsDefaultsAndFlagsBeatIt) {
 TEST(ParseConfig, ReadsTheOneShotCommands) {
   const Config r = parse({"recognize", "photo.jpg", "--object", "mug", "--roi", "1,2,30,40",
                           "--affordance", "uniform", "--smoothing", "0.25"});
-  EXPECT_EQ(r.command, "recognize");
+  EXPECT_EQ(r.command, Command::kRecognize);
   ASSERT_EQ(r.files.size(), 1u);
   EXPECT_EQ(r.files[0], "photo.jpg");
   EXPECT_EQ(r.object, "mug");
   EXPECT_EQ(r.roi, "1,2,30,40");
-  EXPECT_EQ(r.affordance, "uniform");
+  EXPECT_EQ(r.affordance, AffordanceKind::kUniform);
   EXPECT_DOUBLE_EQ(r.smoothing, 0.25);
   const Config i = parse({"import-csv", "a.csv", "--replace"});
-  EXPECT_EQ(i.command, "import-csv");
+  EXPECT_EQ(i.command, Command::kImportCsv);
   EXPECT_TRUE(i.replace);
   EXPECT_TRUE(parse({"export-csv"}).files.empty());
-  EXPECT_EQ(parse({"--help"}).command, "help");
+  EXPECT_EQ(parse({"--help"}).command, Command::kHelp);
+  EXPECT_EQ(parse({"health", "--port", "9000"}).command, Command::kHealth);
+  EXPECT_TRUE(parse({"evaluate", "dir", "--json"}).json);
 }
 
 TEST(ParseConfig, BadValuesNameTheFlag) {
@@ -125,6 +129,44 @@ TEST(ParseConfig, BadValuesNameTheFlag) {
   EXPECT_NE(error_of({"import-csv"}).find("one CSV"), std::string::npos);
   EXPECT_NE(error_of({"serve", "extra"}).find("extra"), std::string::npos);
   EXPECT_NE(error_of({}, {{"GRASP_PORT", "http"}}).find("GRASP_PORT"), std::string::npos);
+  EXPECT_NE(error_of({"recognize", "x.jpg", "--affordance", "wide"}).find("varied or uniform"),
+            std::string::npos);
+  EXPECT_NE(error_of({"--keep-images=yes"}).find("takes no value"), std::string::npos);
+  EXPECT_NE(error_of({"health", "extra"}).find("extra"), std::string::npos);
+}
+
+// Only the serving flags have variables: a one-shot command's --object is not read from
+// GRASP_OBJECT, nor a switch from its would-be variable.
+TEST(ParseConfig, OneShotFlagsAndSwitchesHaveNoVariable) {
+  const Config c =
+      parse({"recognize", "x.jpg"}, {{"GRASP_OBJECT", "mug"}, {"GRASP_KEEP_IMAGES", "1"}});
+  EXPECT_TRUE(c.object.empty());
+  EXPECT_FALSE(c.keep_images);
+}
+
+TEST(Usage, ListsEveryServingFlagWithItsVariableAndDefault) {
+  const std::string text = usage();
+  for (const char* line : {"--port N", "GRASP_PORT", "[8080]", "GRASP_LABEL_STUDIO_IMAGE_HOST",
+                           "--keep-images", "grasp-server health"}) {
+    EXPECT_NE(text.find(line), std::string::npos) << line;
+  }
+  std::size_t start = 0;
+  for (std::size_t end = text.find('\n'); end != std::string::npos;
+       start = end + 1, end = text.find('\n', start)) {
+    EXPECT_LE(end - start, 100u) << text.substr(start, end - start);
+  }
+}
+
+// README's table is the parser's: a flag added, renamed or re-described in one place only fails
+// here, printing the table README should hold.
+TEST(Usage, ReadmesFlagTableIsTheParsersTable) {
+  std::ifstream in(std::string(GRASP_SOURCE_DIR) + "/README.md");
+  ASSERT_TRUE(in) << "cannot read README.md";
+  const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string table = flags_markdown();
+  EXPECT_NE(readme.find("## Flags"), std::string::npos);
+  EXPECT_NE(readme.find(table), std::string::npos) << "README's Flags table should read:\n"
+                                                   << table;
 }
 
 }  // namespace
