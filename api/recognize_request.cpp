@@ -1,5 +1,7 @@
 #include "recognize_request.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
@@ -14,31 +16,98 @@ namespace {
   throw Error(ErrorCode::kInvalidInput, message);
 }
 
-// Options shared by every form; `get` returns the field's text or nullopt when absent.
+// The validators every form shares, each on a value already of its type.
+void set_affordance(RecognitionRequest& out, const std::string& kind) {
+  auto parsed = parse_affordance_kind(kind);
+  if (!parsed) bad("affordance must be \"varied\" or \"uniform\", not '" + kind + "'");
+  out.affordance_kind = *parsed;
+}
+
+void set_smoothing(RecognitionRequest& out, double smoothing) {
+  if (!(smoothing >= 0.0 && smoothing <= 1.0)) bad("smoothing must be a number from 0 to 1");
+  out.smoothing = smoothing;
+}
+
+double smoothing_from_text(const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size())
+    bad("smoothing must be a number from 0 to 1");
+  return value;
+}
+
+// The options of the text forms (multipart fields, query parameters): `get` returns a field's
+// text, or nullopt when it is absent.
 template <typename Get>
-RecognitionRequest options(const Get& get) {
+RecognitionRequest options_from_text(const Get& get) {
   RecognitionRequest out;
   if (auto object = get("object")) out.object = *object;
   if (auto roi = get("roi")) out.roi = parse_roi(*roi);
-  if (auto kind = get("affordance")) {
-    auto parsed = parse_affordance_kind(*kind);
-    if (!parsed) bad("affordance must be \"varied\" or \"uniform\", not '" + *kind + "'");
-    out.affordance_kind = *parsed;
-  }
-  if (auto smoothing = get("smoothing")) {
-    char* end = nullptr;
-    out.smoothing = std::strtod(smoothing->c_str(), &end);
-    if (smoothing->empty() || end != smoothing->c_str() + smoothing->size() ||
-        !(out.smoothing >= 0.0 && out.smoothing <= 1.0)) {
-      bad("smoothing must be a number from 0 to 1");
-    }
-  }
+  if (auto kind = get("affordance")) set_affordance(out, *kind);
+  if (auto smoothing = get("smoothing")) set_smoothing(out, smoothing_from_text(*smoothing));
   return out;
+}
+
+[[noreturn]] void wrong_type(const char* key) {
+  bad(std::string("\"") + key + "\" has the wrong type");
+}
+
+// {"x", "y", "width", "height"}, each an integer.
+Roi roi_from_json(const nlohmann::json& value) {
+  long long sides[4];
+  int i = 0;
+  for (const char* side : {"x", "y", "width", "height"}) {
+    if (!value.contains(side) || !value[side].is_number_integer()) {
+      bad("\"roi\" needs integer \"x\", \"y\", \"width\" and \"height\"");
+    }
+    sides[i++] = value[side].is_number_unsigned()
+                     ? static_cast<long long>(std::min<std::uint64_t>(
+                           value[side].get<std::uint64_t>(), std::uint64_t{1} << 62))
+                     : value[side].get<std::int64_t>();
+  }
+  return make_roi(sides[0], sides[1], sides[2], sides[3]);
 }
 
 std::optional<std::string> query(const httplib::Request& request, const char* key) {
   if (!request.has_param(key)) return std::nullopt;
   return request.get_param_value(key);
+}
+
+// The options of a JSON body, typed as JSON has them; a key the body lacks may come from the
+// query string.
+RecognitionRequest options_from_json(const nlohmann::json& body, const httplib::Request& request) {
+  RecognitionRequest out = options_from_text([&](const char* key) -> std::optional<std::string> {
+    return body.contains(key) ? std::nullopt : query(request, key);
+  });
+  if (body.contains("object")) {
+    if (!body["object"].is_string()) wrong_type("object");
+    out.object = body["object"].get<std::string>();
+  }
+  if (body.contains("roi")) {
+    const auto& roi = body["roi"];
+    if (roi.is_string()) {
+      out.roi = parse_roi(roi.get<std::string>());
+    } else if (roi.is_object()) {
+      out.roi = roi_from_json(roi);
+    } else {
+      wrong_type("roi");
+    }
+  }
+  if (body.contains("affordance")) {
+    if (!body["affordance"].is_string()) wrong_type("affordance");
+    set_affordance(out, body["affordance"].get<std::string>());
+  }
+  if (body.contains("smoothing")) {
+    const auto& smoothing = body["smoothing"];
+    if (smoothing.is_number()) {
+      set_smoothing(out, smoothing.get<double>());
+    } else if (smoothing.is_string()) {
+      set_smoothing(out, smoothing_from_text(smoothing.get<std::string>()));
+    } else {
+      wrong_type("smoothing");
+    }
+  }
+  return out;
 }
 
 DecodedRecognize from_multipart(const httplib::Request& request) {
@@ -47,7 +116,7 @@ DecodedRecognize from_multipart(const httplib::Request& request) {
     if (request.has_file(key)) return request.get_file_value(key).content;
     return query(request, key);
   };
-  const RecognitionRequest shared = options(get);
+  const RecognitionRequest shared = options_from_text(get);
   const auto [first, last] = request.files.equal_range("image");
   for (auto it = first; it != last; ++it) {
     RecognitionRequest one = shared;
@@ -60,7 +129,7 @@ DecodedRecognize from_multipart(const httplib::Request& request) {
 
 DecodedRecognize from_raw(const httplib::Request& request) {
   DecodedRecognize out;
-  RecognitionRequest one = options([&](const char* key) { return query(request, key); });
+  RecognitionRequest one = options_from_text([&](const char* key) { return query(request, key); });
   one.image = request.body;
   out.requests.push_back(one);
   return out;
@@ -68,24 +137,7 @@ DecodedRecognize from_raw(const httplib::Request& request) {
 
 DecodedRecognize from_json(const httplib::Request& request) {
   const nlohmann::json body = parse_json_object(request.body);
-  const auto get = [&](const char* key) -> std::optional<std::string> {
-    if (!body.contains(key)) return query(request, key);
-    const auto& value = body[key];
-    if (value.is_string()) return value.get<std::string>();
-    if (value.is_number()) return value.dump();
-    if (std::string(key) == "roi" && value.is_object()) {
-      std::string text;
-      for (const char* side : {"x", "y", "width", "height"}) {
-        if (!value.contains(side) || !value[side].is_number_integer()) {
-          bad("\"roi\" needs integer \"x\", \"y\", \"width\" and \"height\"");
-        }
-        text += (text.empty() ? "" : ",") + value[side].dump();
-      }
-      return text;
-    }
-    bad(std::string("\"") + key + "\" has the wrong type");
-  };
-  const RecognitionRequest shared = options(get);
+  const RecognitionRequest shared = options_from_json(body, request);
   DecodedRecognize out;
   if (body.contains("image")) {
     if (!body["image"].is_string()) bad("\"image\" must be a base64 string");

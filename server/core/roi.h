@@ -12,7 +12,10 @@ struct Roi {
   int height = 0;
 };
 
-// "x,y,width,height", four integers; invalid_input otherwise.
+// Each side within +-100000 pixels; invalid_input otherwise. (The image bounds are checked later.)
+Roi make_roi(long long x, long long y, long long width, long long height);
+
+// "x,y,width,height", four integers, through make_roi; invalid_input otherwise.
 Roi parse_roi(const std::string& text);
 
 }  // namespace grasp
