@@ -7,7 +7,7 @@
 namespace grasp::api {
 
 // The OpenAPI 3.0 document of the whole HTTP API, served at GET /openapi.json. Its paths and
-// methods are exactly those of registered_routes() (tests/protocols/openapi_test.cpp checks).
+// methods are exactly those of registered_routes() (tests/api/openapi_test.cpp checks).
 Json openapi_document(const std::string& version);
 
 // The document's path template for a route pattern: "([^/]+)" becomes "{name}" and "(\d+)"

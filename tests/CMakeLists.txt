@@ -34,11 +34,13 @@ else()
   add_custom_target(grasp_test_models)
 endif()
 
-# One executable per layer; each links only what the layer under test needs.
+# A C++ test sits at its source file's path under tests/ (tests/server/core/fusion_test.cpp tests
+# server/core/fusion.cpp); api/api_*_test.cpp run the HTTP API in-process. One executable per layer;
+# each links only what the layer under test needs.
 function(grasp_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     GRASP_TEST_MODEL_DIR="${GRASP_TEST_MODELS}/colour"
@@ -50,45 +52,82 @@ endfunction()
 
 grasp_test(core_tests
   SOURCES
-    core/affordance_csv_test.cpp
-    core/affordance_test.cpp
-    core/config_test.cpp
-    core/fusion_test.cpp
-    core/grasp_taxonomy_test.cpp
-    core/inference_queue_test.cpp
-    core/log_test.cpp
-    core/recognition_service_test.cpp
-    core/roi_test.cpp
+    server/core/affordance_csv_test.cpp
+    server/core/affordance_test.cpp
+    server/core/evaluation_test.cpp
+    server/core/fusion_test.cpp
+    server/core/grasp_taxonomy_test.cpp
+    server/core/inference_queue_test.cpp
+    server/core/log_test.cpp
+    server/core/recognition_service_test.cpp
+    server/core/roi_test.cpp
+    server/core/softmax_regression_test.cpp
+    server/config_test.cpp
+    server/config_label_studio_test.cpp
   LIBS grasp_core grasp_config)
+
+# The services that are tested against the real SQLite repositories.
+grasp_test(core_storage_tests
+  SOURCES
+    server/core/affordance_service_test.cpp
+    server/core/label_studio_service_test.cpp
+  LIBS grasp_core grasp_storage)
+
+# The name resolver with a fake lexicon, and the WordNet adapter on a database the test writes and
+# on Debian's wordnet-base when it is installed (those tests skip, and say why, when it is not).
+grasp_test(lexicon_tests
+  SOURCES
+    server/core/object_name_resolver_test.cpp
+    server/lexicon/wordnet_lexicon_test.cpp
+  LIBS grasp_lexicon grasp_storage)
 
 grasp_test(storage_tests
   SOURCES
     storage/affordance_read_cache_test.cpp
-    storage/affordance_service_test.cpp
     storage/reference_csv_test.cpp
     storage/sqlite_affordance_repository_test.cpp
+    storage/sqlite_annotation_repository_test.cpp
     storage/sqlite_connection_test.cpp
     storage/sqlite_statement_test.cpp
   LIBS grasp_storage SQLite::SQLite3)
 
 grasp_test(vision_tests
   SOURCES
-    vision/dnn_image_classifier_test.cpp
-    vision/image_decoder_test.cpp
-    vision/opencv_errors_test.cpp
-    vision/model_metadata_test.cpp
-    vision/preprocessing_test.cpp
+    server/vision/dnn_image_classifier_test.cpp
+    server/vision/image_decoder_test.cpp
+    server/vision/opencv_errors_test.cpp
+    server/vision/model_metadata_test.cpp
+    server/vision/preprocessing_test.cpp
   LIBS grasp_vision grasp_models ZLIB::ZLIB JPEG::JPEG)
+add_subdirectory(server/vision/hands)
+add_subdirectory(server/vision/grasp_head)
 
 grasp_test(api_tests
   SOURCES
+    api/access_control_test.cpp
     api/api_auth_test.cpp
+    api/api_drain_test.cpp
     api/api_errors_test.cpp
+    api/api_label_studio_test.cpp
+    api/api_learning_test.cpp
+    api/api_metrics_test.cpp
     api/api_objects_test.cpp
+    api/api_oip_test.cpp
+    api/api_overload_test.cpp
     api/api_recognize_test.cpp
+    api/api_security_test.cpp
     api/codec_test.cpp
+    api/label_config_test.cpp
+    api/label_studio_fetcher_test.cpp
+    api/oip_codec_test.cpp
+    api/openapi_conformance_test.cpp
+    api/openapi_test.cpp
     api/request_framing_test.cpp
+    api/static_files_test.cpp
   LIBS grasp_api grasp_models grasp_storage)
+# Label Studio's requests as its clients send them (protocols/fixtures/README.md).
+target_compile_definitions(api_tests PRIVATE
+  GRASP_PROTOCOL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/protocols/fixtures")
 
 # The MediaPipe conversions against the shared reference files; skips without them.
 add_executable(converted_models_test converted_models_test.cpp)
@@ -100,61 +139,29 @@ gtest_discover_tests(converted_models_test DISCOVERY_TIMEOUT 60
     ENVIRONMENT "GRASP_CONVERTED_DIR=${GRASP_MODELS_DIR}/mediapipe"
     ENVIRONMENT_MODIFICATION "GRASP_SHARED_DIR=set:${GRASP_SHARED_DIR}")
 
-# The built binary, started as a user starts it.
-add_test(NAME e2e.server_binary
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/server_binary_test.sh $<TARGET_FILE:grasp-server>
-          ${GRASP_TEST_MODELS}/colour)
-set_tests_properties(e2e.server_binary PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
-add_test(NAME e2e.json_logs
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/json_logs_test.sh $<TARGET_FILE:grasp-server>
-          ${GRASP_TEST_MODELS}/colour)
-set_tests_properties(e2e.json_logs PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
-add_test(NAME e2e.corrupt_db
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corrupt_db_test.sh $<TARGET_FILE:grasp-server>
-          ${GRASP_TEST_MODELS}/colour)
-set_tests_properties(e2e.corrupt_db PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# A script that starts the built binary as a user starts it, with the test model (and ARGN);
+# it exits 77, ctest's skip, when the model or curl is missing.
+function(grasp_binary_test name script timeout)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:grasp-server>
+            ${GRASP_TEST_MODELS}/colour ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} SKIP_RETURN_CODE 77)
+endfunction()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hands/CMakeLists.txt)
-  add_subdirectory(hands)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/grasp_head/CMakeLists.txt)
-  add_subdirectory(grasp_head)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lexicon/CMakeLists.txt)
-  add_subdirectory(lexicon)
-endif()
+grasp_binary_test(e2e.server_binary e2e/server_binary_test.sh 120)
+grasp_binary_test(e2e.json_logs e2e/json_logs_test.sh 120)
+grasp_binary_test(e2e.corrupt_db e2e/corrupt_db_test.sh 120)
+# SIGKILL during a stream of acknowledged writes, then integrity_check and every write present.
+grasp_binary_test(e2e.crash_recovery e2e/crash_test.sh 180)
+grasp_binary_test(e2e.evaluate_cli e2e/evaluate_cli_test.sh 120)
+
 # Not in the sanitized build: these drive Node and Chromium (web) or train with torch (cnn) against
 # a server the e2e, API and vision tests already run sanitized; under ASan they would add minutes
 # of browser and training time and no code of ours that those tests do not reach.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt AND NOT (GRASP_SANITIZE OR GRASP_FUZZ))
+if(NOT (GRASP_SANITIZE OR GRASP_FUZZ))
   add_subdirectory(web)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cnn/CMakeLists.txt AND NOT (GRASP_SANITIZE OR GRASP_FUZZ))
   add_subdirectory(cnn)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocols/CMakeLists.txt)
-  add_subdirectory(protocols)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/security/CMakeLists.txt)
-  add_subdirectory(security)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robustness/CMakeLists.txt)
-  add_subdirectory(robustness)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/eval/CMakeLists.txt)
-  add_subdirectory(eval)
-endif()
-
-# Learning from annotations: the pure pieces, the stores, and the loop over HTTP.
-grasp_test(learning_tests
-  SOURCES
-    learning/annotation_store_test.cpp
-    learning/evaluation_test.cpp
-    learning/learning_api_test.cpp
-    learning/softmax_regression_test.cpp
-  LIBS grasp_api grasp_models grasp_storage)
-
-add_test(NAME e2e.evaluate_cli
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/evaluate_cli_test.sh $<TARGET_FILE:grasp-server>
-          ${GRASP_TEST_MODELS}/colour)
-set_tests_properties(e2e.evaluate_cli PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+add_subdirectory(protocols)
+add_subdirectory(security)
+add_subdirectory(eval)

@@ -4,7 +4,7 @@
 Run with Debian's interpreter (numpy only):
 
     /usr/bin/python3 tools/train_grasp_head.py \
-        [--out models/grasp_head/grasp_head.json] [--write-fixture tests/grasp_head/fixture.json]
+        [--out models/grasp_head/grasp_head.json] [--write-fixture tests/server/vision/grasp_head/fixture.json]
 
 There are no labelled photos of all 33 types, so the head learns from synthetic hands: a kinematic
 skeleton (adult bone lengths, per-finger MCP flexion/abduction, PIP, DIP; thumb CMC flexion,

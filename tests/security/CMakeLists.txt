@@ -1,12 +1,5 @@
-# Hostile input and access control: static files, keys, CORS, body limits, SQL with hostile names.
-grasp_test(security_tests
-  SOURCES
-    access_control_test.cpp
-    api_security_test.cpp
-    static_files_test.cpp
-  LIBS grasp_api grasp_models grasp_storage ZLIB::ZLIB)
-# The shared helpers (grasp_test adds only this folder's support/).
-target_include_directories(security_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+# Hostile clients and the shipped reverse proxy against the built binary; the in-process security
+# tests are api/api_security_test.cpp, api/access_control_test.cpp and api/static_files_test.cpp.
 
 # Hostile and clumsy clients against the built binary, over raw sockets on 127.0.0.1: framing,
 # smuggling, floods, pipelining, slow and idle clients, the drain. Each loop is bounded.
@@ -19,7 +12,5 @@ set_tests_properties(e2e.hostile_clients PROPERTIES
   ENVIRONMENT "GRASP_SERVER=$<TARGET_FILE:grasp-server>;GRASP_TEST_MODEL=${GRASP_TEST_MODELS}/colour;PYTHONDONTWRITEBYTECODE=1")
 
 # deploy/nginx/grasp-server.conf in front of the built binary; skips without nginx.
-add_test(NAME e2e.reverse_proxy
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reverse_proxy_test.sh $<TARGET_FILE:grasp-server>
-          ${GRASP_TEST_MODELS}/colour ${PROJECT_SOURCE_DIR}/deploy/nginx/grasp-server.conf)
-set_tests_properties(e2e.reverse_proxy PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+grasp_binary_test(e2e.reverse_proxy reverse_proxy_test.sh 120
+                  ${PROJECT_SOURCE_DIR}/deploy/nginx/grasp-server.conf)

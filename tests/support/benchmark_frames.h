@@ -1,7 +1,7 @@
 #pragma once
 
 // The images the hand benchmarks and surveys make (bench/), made the same way for the tests that
-// check what they cost the hand search (tests/hands).
+// check what they cost the hand search (tests/server/vision/hands).
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // The grasp head against the committed weights (models/grasp_head/grasp_head.json) and the hands
 // tools/train_grasp_head.py wrote with their features and probabilities (fixture.json).
 // Regenerate both together: /usr/bin/python3 tools/train_grasp_head.py --write-fixture
-// tests/grasp_head/fixture.json
+// tests/server/vision/grasp_head/fixture.json
 
 #include "grasp_head.h"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <memory>
 
-#include "../lexicon/fake_lexicon.h"
+#include "fake_lexicon.h"
 #include "error.h"
 #include "expect_error.h"
 #include "fake_classifier.h"
