@@ -22,7 +22,6 @@
 #include "static_files.h"
 
 namespace grasp::api {
-namespace {
 
 // Who may call a route: public routes never need a key; open routes (reads) need the read or
 // the admin key only when --read-key is set; writes need the admin key (--api-key) when set.
@@ -36,6 +35,8 @@ struct Route {
   Handler handler;
   Access access;
 };
+
+namespace {
 
 // The name segment: anything but a slash (httplib 0.11 has no "/:name" parameters).
 #define NAME "([^/]+)"
@@ -204,6 +205,77 @@ const char* reason_phrase(int status) {
     default:
       return status < 500 ? "Bad Request" : "Internal Server Error";
   }
+}
+
+// The one translation of a handler's exception into an error response: the project's Error by
+// its code, the rest as the client's fault where it is (bad JSON, too large) or internal.
+void send_exception(const httplib::Request& request, httplib::Response& response,
+                    std::exception_ptr exception) {
+  try {
+    std::rethrow_exception(exception);
+  } catch (const Error& e) {
+    send_error(response, e.code(), e.what(), request, e.retry_after_seconds());
+  } catch (const nlohmann::json::exception& e) {
+    // A field of the wrong type, met while a handler decodes the body.
+    send_error(response, ErrorCode::kInvalidInput, std::string("bad JSON field: ") + e.what(),
+               request);
+  } catch (const std::bad_alloc&) {
+    send_error(response, ErrorCode::kTooLarge, "the request needs more memory than we have",
+               request);
+  } catch (const std::exception& e) {
+    // A library's own words are for the log, not for the client.
+    log_event("error", "unexpected exception", {{"path", request.path}, {"what", e.what()}});
+    send_error(response, ErrorCode::kInternal,
+               "an unexpected error; the server log has its details", request);
+  } catch (...) {
+    send_error(response, ErrorCode::kInternal, "an unexpected error", request);
+  }
+}
+
+// The log line of a finished request, with the time the post-routing hook measured.
+void log_request(const httplib::Request& request, const httplib::Response& response) {
+  char ms[32];
+  std::snprintf(ms, sizeof ms, "%.1f", trace.seconds * 1000.0);
+  std::vector<LogField> fields = {{"id", response.get_header_value("X-Request-Id")},
+                                  {"method", request.method},
+                                  {"path", request.path},
+                                  {"status", std::to_string(response.status), true},
+                                  {"ms", ms, true}};
+  if (!trace.error.empty()) fields.push_back({"error", trace.error});
+  log_event(response.status >= 500 ? "error" : "info", "request", fields);
+  trace.seconds = 0.0;
+  trace.error.clear();
+}
+
+// Starts the request's trace and sets its id and CORS headers; true when the request is answered
+// here (a CORS preflight, or 503 while draining).
+bool answered_before_routing(const httplib::Request& request, httplib::Response& response,
+                             const ServerOptions& options, bool draining) {
+  trace = {nullptr, std::chrono::steady_clock::now(), 0.0, {}};
+  const std::string client_id = request.get_header_value("X-Request-Id");
+  response.set_header("X-Request-Id", is_sane_request_id(client_id) ? client_id : new_request_id());
+  const std::string origin = request.get_header_value("Origin");
+  if (origin_allowed(options.cors_origins, origin)) {
+    response.set_header("Access-Control-Allow-Origin", origin);
+    response.set_header("Vary", "Origin");
+    response.set_header("Access-Control-Expose-Headers", "ETag, X-Request-Id, Retry-After");
+    // A preflight carries no credentials, so it is answered before any key is asked for.
+    if (request.method == "OPTIONS") {
+      trace.route = "preflight";
+      response.status = 204;
+      response.set_header("Access-Control-Allow-Methods", kCorsMethods);
+      response.set_header("Access-Control-Allow-Headers", kCorsHeaders);
+      response.set_header("Access-Control-Max-Age", "600");
+      return true;
+    }
+  }
+  if (draining) {
+    trace.route = "draining";
+    send_error(response, ErrorCode::kUnavailable,
+               "the server is shutting down; retry on another instance", request);
+    return true;
+  }
+  return false;
 }
 
 // A whole request as httplib's process_request reads it, and the response it writes, buffered
@@ -413,49 +485,40 @@ void HttpServer::register_routes() {
                              services_.training, services_.priors, options_,
                              [this] { return readiness(); }, metrics_, [this] { return gauges(); },
                              services_.label_studio});
-  for (const Route& route : kRoutes) {
-    const Route r = route;
-    httplib::Server::Handler handler = [this, r](const httplib::Request& request,
-                                                 httplib::Response& response) {
-      trace.route = r.pattern;
-      metrics_.request_started();
-      struct Finished {
-        Metrics& metrics;
-        ~Finished() { metrics.request_finished(); }
-      } finished{metrics_};
-      // The connection loop checked the key before reading the body; checked again here, where
-      // the route is the one httplib chose.
-      authorize(r.access, options_, request.path, request.get_header_value("Authorization"));
-      r.handler(*context_, request, response);
-    };
-    const std::string method = r.method;
-    if (method == "GET") router_->Get(r.pattern, handler);
-    if (method == "POST") router_->Post(r.pattern, handler);
-    if (method == "PUT") router_->Put(r.pattern, handler);
-    if (method == "DELETE") router_->Delete(r.pattern, handler);
-  }
-  router_->set_exception_handler([](const httplib::Request& request, httplib::Response& response,
-                                    std::exception_ptr exception) {
-    try {
-      std::rethrow_exception(exception);
-    } catch (const Error& e) {
-      send_error(response, e.code(), e.what(), request, e.retry_after_seconds());
-    } catch (const nlohmann::json::exception& e) {
-      // A field of the wrong type, met while a handler decodes the body.
-      send_error(response, ErrorCode::kInvalidInput, std::string("bad JSON field: ") + e.what(),
-                 request);
-    } catch (const std::bad_alloc&) {
-      send_error(response, ErrorCode::kTooLarge, "the request needs more memory than we have",
-                 request);
-    } catch (const std::exception& e) {
-      // A library's own words are for the log, not for the client.
-      log_event("error", "unexpected exception", {{"path", request.path}, {"what", e.what()}});
-      send_error(response, ErrorCode::kInternal,
-                 "an unexpected error; the server log has its details", request);
-    } catch (...) {
-      send_error(response, ErrorCode::kInternal, "an unexpected error", request);
-    }
-  });
+  for (const Route& route : kRoutes) register_route(route);
+  register_error_responses();
+  register_request_hooks();
+  // The connection loop bounds bodies before they reach httplib; this is a second fence.
+  router_->set_payload_max_length(options_.max_body_bytes);
+  // What httplib's Keep-Alive header tells clients: the loop's limits.
+  router_->set_keep_alive_timeout(options_.keep_alive.count());
+  router_->set_keep_alive_max_count(10000);
+  register_static_files();
+}
+
+void HttpServer::register_route(const Route& route) {
+  httplib::Server::Handler handler = [this, route](const httplib::Request& request,
+                                                   httplib::Response& response) {
+    trace.route = route.pattern;
+    metrics_.request_started();
+    struct Finished {
+      Metrics& metrics;
+      ~Finished() { metrics.request_finished(); }
+    } finished{metrics_};
+    // The connection loop checked the key before reading the body; checked again here, where
+    // the route is the one httplib chose.
+    authorize(route.access, options_, request.path, request.get_header_value("Authorization"));
+    route.handler(*context_, request, response);
+  };
+  const std::string method = route.method;
+  if (method == "GET") router_->Get(route.pattern, handler);
+  if (method == "POST") router_->Post(route.pattern, handler);
+  if (method == "PUT") router_->Put(route.pattern, handler);
+  if (method == "DELETE") router_->Delete(route.pattern, handler);
+}
+
+void HttpServer::register_error_responses() {
+  router_->set_exception_handler(send_exception);
   // Only fills in statuses that httplib set without a body; never rewrites one already written.
   const httplib::Server::HandlerWithResponse fill_in_error = [this](const httplib::Request& request,
                                                                     httplib::Response& response) {
@@ -467,34 +530,14 @@ void HttpServer::register_routes() {
     return httplib::Server::HandlerResponse::Handled;
   };
   router_->set_error_handler(fill_in_error);
+}
+
+void HttpServer::register_request_hooks() {
   router_->set_pre_routing_handler(
       [this](const httplib::Request& request, httplib::Response& response) {
-        trace = {nullptr, std::chrono::steady_clock::now(), 0.0, {}};
-        const std::string client_id = request.get_header_value("X-Request-Id");
-        response.set_header("X-Request-Id",
-                            is_sane_request_id(client_id) ? client_id : new_request_id());
-        const std::string origin = request.get_header_value("Origin");
-        if (origin_allowed(options_.cors_origins, origin)) {
-          response.set_header("Access-Control-Allow-Origin", origin);
-          response.set_header("Vary", "Origin");
-          response.set_header("Access-Control-Expose-Headers", "ETag, X-Request-Id, Retry-After");
-          // A preflight carries no credentials, so it is answered before any key is asked for.
-          if (request.method == "OPTIONS") {
-            trace.route = "preflight";
-            response.status = 204;
-            response.set_header("Access-Control-Allow-Methods", kCorsMethods);
-            response.set_header("Access-Control-Allow-Headers", kCorsHeaders);
-            response.set_header("Access-Control-Max-Age", "600");
-            return httplib::Server::HandlerResponse::Handled;
-          }
-        }
-        if (draining_) {
-          trace.route = "draining";
-          send_error(response, ErrorCode::kUnavailable,
-                     "the server is shutting down; retry on another instance", request);
-          return httplib::Server::HandlerResponse::Handled;
-        }
-        return httplib::Server::HandlerResponse::Unhandled;
+        return answered_before_routing(request, response, options_, draining_)
+                   ? httplib::Server::HandlerResponse::Handled
+                   : httplib::Server::HandlerResponse::Unhandled;
       });
   // Runs once the status and body are final and before they are sent, so a client that has its
   // answer also sees it counted.
@@ -513,27 +556,13 @@ void HttpServer::register_routes() {
     trace.start = {};
     trace.seconds = seconds;
   });
-  router_->set_logger([](const httplib::Request& request, const httplib::Response& response) {
-    char ms[32];
-    std::snprintf(ms, sizeof ms, "%.1f", trace.seconds * 1000.0);
-    std::vector<LogField> fields = {{"id", response.get_header_value("X-Request-Id")},
-                                    {"method", request.method},
-                                    {"path", request.path},
-                                    {"status", std::to_string(response.status), true},
-                                    {"ms", ms, true}};
-    if (!trace.error.empty()) fields.push_back({"error", trace.error});
-    log_event(response.status >= 500 ? "error" : "info", "request", fields);
-    trace.seconds = 0.0;
-    trace.error.clear();
-  });
-  // The connection loop bounds bodies before they reach httplib; this is a second fence.
-  router_->set_payload_max_length(options_.max_body_bytes);
-  // What httplib's Keep-Alive header tells clients: the loop's limits.
-  router_->set_keep_alive_timeout(options_.keep_alive.count());
-  router_->set_keep_alive_max_count(10000);
-  // Our own file handler, not set_mount_point (whose stat() follows symlinks out of the
-  // folder): every path is realpath()ed and must stay under the folder. Registered last, so
-  // every route above wins; what it cannot serve is the usual 404.
+  router_->set_logger(log_request);
+}
+
+// Our own file handler, not set_mount_point (whose stat() follows symlinks out of the folder):
+// every path is realpath()ed and must stay under the folder. Registered last, so every route
+// above wins; what it cannot serve is the usual 404.
+void HttpServer::register_static_files() {
   router_->Get("/(.*)", [this](const httplib::Request& request, httplib::Response& response) {
     trace.route = "static";
     const std::optional<std::string> file =

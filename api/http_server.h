@@ -20,6 +20,7 @@
 namespace grasp::api {
 
 struct Context;
+struct Route;
 class ConnectionLoop;
 class Router;
 struct RequestHead;
@@ -108,7 +109,12 @@ class HttpServer {
   Metrics& metrics() { return metrics_; }
 
  private:
+  // The route table, error responses, per-request hooks and static files, in httplib's order.
   void register_routes();
+  void register_route(const Route& route);
+  void register_error_responses();
+  void register_request_hooks();
+  void register_static_files();
   Metrics::Gauges gauges() const;
   std::optional<Refusal> check_head(const RequestHead& head) const;
   std::string render_refusal(const Refusal& refusal, const RequestHead* head, bool close);
