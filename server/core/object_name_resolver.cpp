@@ -167,6 +167,106 @@ NameResolution resolve_object_name(std::string_view query, const std::vector<Kno
 
 namespace {
 
+// The breadth-first walk up from a query's senses: every node reached, and the known names met
+// on the first level that has any (or none, `max_distance` levels up).
+struct Walk {
+  std::vector<Node> nodes;
+  std::vector<Candidate> candidates;
+  int depth = 0;
+};
+
+// The known names the senses of one level carry, in scope, the first hit per object only.
+std::vector<Candidate> known_on_level(const Walk& walk, const std::vector<int>& level,
+                                      const KnownNames& known, ScopeCheck& in_scope) {
+  // Nodes of a level come in order of their root sense, so the first hit per object is its best.
+  std::vector<Candidate> candidates;
+  std::unordered_set<std::string> objects;
+  for (int n : level) {
+    const LexicalSense& sense = walk.nodes[static_cast<std::size_t>(n)].sense;
+    for (const auto& lemma : sense.lemmas) {
+      auto found = known.find(lemma);
+      if (!found || objects.count(found->object) > 0) continue;
+      if (!in_scope.holds(sense)) break;
+      objects.insert(found->object);
+      candidates.push_back(Candidate{n, lemma, std::move(*found)});
+    }
+  }
+  return candidates;
+}
+
+// The unvisited hypernyms of a level's nodes, added to the walk as the next level.
+std::vector<int> next_level(Walk& walk, const std::vector<int>& level, const Lexicon& lexicon,
+                            std::unordered_set<std::string>& visited) {
+  std::vector<int> next;
+  for (int n : level) {
+    // Copied: push_back below may reallocate `nodes`.
+    const std::vector<std::string> hypernyms =
+        walk.nodes[static_cast<std::size_t>(n)].sense.hypernyms;
+    const int root = walk.nodes[static_cast<std::size_t>(n)].root;
+    for (const auto& id : hypernyms) {
+      if (!visited.insert(id).second) continue;
+      auto sense = lexicon.sense(id);
+      if (!sense) continue;
+      next.push_back(static_cast<int>(walk.nodes.size()));
+      walk.nodes.push_back(Node{std::move(*sense), n, root, walk.depth});
+    }
+  }
+  return next;
+}
+
+// The walk from the entry's first `tried` senses, candidates sorted by root sense, then object.
+Walk walk_up(const LexicalEntry& entry, std::size_t tried, const KnownNames& known,
+             const Lexicon& lexicon, int max_distance) {
+  Walk walk;
+  std::unordered_set<std::string> visited;
+  std::vector<int> level;
+  for (std::size_t i = 0; i < tried; ++i) {
+    auto sense = lexicon.sense(entry.sense_ids[i]);
+    if (!sense || !visited.insert(sense->id).second) continue;
+    level.push_back(static_cast<int>(walk.nodes.size()));
+    walk.nodes.push_back(Node{std::move(*sense), -1, static_cast<int>(i), 0});
+  }
+  ScopeCheck in_scope(lexicon);
+  while (!level.empty()) {
+    walk.candidates = known_on_level(walk, level, known, in_scope);
+    if (!walk.candidates.empty() || walk.depth == max_distance) break;
+    ++walk.depth;
+    level = next_level(walk, level, lexicon, visited);
+  }
+  const std::vector<Node>& nodes = walk.nodes;
+  std::stable_sort(walk.candidates.begin(), walk.candidates.end(),
+                   [&nodes](const Candidate& a, const Candidate& b) {
+                     const int ra = nodes[static_cast<std::size_t>(a.node)].root;
+                     const int rb = nodes[static_cast<std::size_t>(b.node)].root;
+                     if (ra != rb) return ra < rb;
+                     return a.known.object < b.known.object;
+                   });
+  return walk;
+}
+
+// Why the walk's match answers the query: a synonym, or the hypernym path; then its equals.
+std::string reason_for(std::string_view query, const LexicalEntry& entry,
+                       const NameResolution& result, int depth) {
+  const ResolvedObject& match = *result.match;
+  std::string reason;
+  if (depth == 0 && same_word(entry.lemma, match.path.back().lemma)) {
+    reason = quoted(query) + " is WordNet's " + quoted(entry.lemma);
+  } else if (depth == 0) {
+    reason = quoted(entry.lemma) + " has the synonym " + quoted(match.path.back().lemma);
+  } else {
+    reason = describe(match) + " (" + steps(depth) + ")";
+  }
+  reason += ", a known name of " + quoted(match.object);
+  if (!result.alternatives.empty()) {
+    reason += "; equally near:";
+    for (std::size_t i = 0; i < result.alternatives.size(); ++i) {
+      const auto& other = result.alternatives[i];
+      reason += (i == 0 ? " " : ", ") + quoted(other.object) + " (" + describe(other) + ")";
+    }
+  }
+  return reason;
+}
+
 // The query through the dictionary alone: its senses (the first `senses`; 0: all), then the
 // senses they are kinds of.
 NameResolution by_dictionary(std::string_view query, const KnownNames& known,
@@ -177,96 +277,28 @@ NameResolution by_dictionary(std::string_view query, const KnownNames& known,
   if (!entry || entry->sense_ids.empty()) {
     return nothing(query, quoted(query) + " is not a noun in the lexicon");
   }
-
-  std::vector<Node> nodes;
-  std::unordered_set<std::string> visited;
-  std::vector<int> level;
-  const std::size_t tried =
-      senses_tried == 0 ? entry->sense_ids.size() : std::min(senses_tried, entry->sense_ids.size());
-  for (std::size_t i = 0; i < tried; ++i) {
-    auto sense = lexicon.sense(entry->sense_ids[i]);
-    if (!sense || !visited.insert(sense->id).second) continue;
-    level.push_back(static_cast<int>(nodes.size()));
-    nodes.push_back(Node{std::move(*sense), -1, static_cast<int>(i), 0});
-  }
-
-  ScopeCheck in_scope(lexicon);
-  std::vector<Candidate> candidates;
-  int depth = 0;
-  while (!level.empty()) {
-    // Nodes of a level come in order of their root sense, so the first hit per object is its best.
-    std::unordered_set<std::string> objects;
-    for (int n : level) {
-      const LexicalSense& sense = nodes[static_cast<std::size_t>(n)].sense;
-      for (const auto& lemma : sense.lemmas) {
-        auto found = known.find(lemma);
-        if (!found || objects.count(found->object) > 0) continue;
-        if (!in_scope.holds(sense)) break;
-        objects.insert(found->object);
-        candidates.push_back(Candidate{n, lemma, std::move(*found)});
-      }
-    }
-    if (!candidates.empty() || depth == options.max_distance) break;
-    ++depth;
-    std::vector<int> next;
-    for (int n : level) {
-      // Copied: push_back below may reallocate `nodes`.
-      const std::vector<std::string> hypernyms = nodes[static_cast<std::size_t>(n)].sense.hypernyms;
-      const int root = nodes[static_cast<std::size_t>(n)].root;
-      for (const auto& id : hypernyms) {
-        if (!visited.insert(id).second) continue;
-        auto sense = lexicon.sense(id);
-        if (!sense) continue;
-        next.push_back(static_cast<int>(nodes.size()));
-        nodes.push_back(Node{std::move(*sense), n, root, depth});
-      }
-    }
-    level = std::move(next);
-  }
-
   const std::size_t senses = entry->sense_ids.size();
-  if (candidates.empty()) {
+  const std::size_t tried = senses_tried == 0 ? senses : std::min(senses_tried, senses);
+  const Walk walk = walk_up(*entry, tried, known, lexicon, options.max_distance);
+  if (walk.candidates.empty()) {
     return nothing(query, "no known object within " + steps(options.max_distance) + " of the " +
                               std::to_string(senses) + (senses == 1 ? " sense" : " senses") +
                               " of " + quoted(entry->lemma));
   }
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [&nodes](const Candidate& a, const Candidate& b) {
-                     const int ra = nodes[static_cast<std::size_t>(a.node)].root;
-                     const int rb = nodes[static_cast<std::size_t>(b.node)].root;
-                     if (ra != rb) return ra < rb;
-                     return a.known.object < b.known.object;
-                   });
-
   NameResolution result;
   result.query = std::string(query);
-  result.method =
-      depth == 0 ? NameResolutionMethod::kWordNetSynonym : NameResolutionMethod::kWordNetHypernym;
-  for (const auto& candidate : candidates) {
+  result.method = walk.depth == 0 ? NameResolutionMethod::kWordNetSynonym
+                                  : NameResolutionMethod::kWordNetHypernym;
+  for (const auto& candidate : walk.candidates) {
     ResolvedObject resolved{candidate.known.object, candidate.known.name,
-                            path_to(nodes, candidate, entry->lemma), depth};
+                            path_to(walk.nodes, candidate, entry->lemma), walk.depth};
     if (!result.match) {
       result.match = std::move(resolved);
     } else {
       result.alternatives.push_back(std::move(resolved));
     }
   }
-  const ResolvedObject& match = *result.match;
-  if (depth == 0 && same_word(entry->lemma, match.path.back().lemma)) {
-    result.reason = quoted(query) + " is WordNet's " + quoted(entry->lemma);
-  } else if (depth == 0) {
-    result.reason = quoted(entry->lemma) + " has the synonym " + quoted(match.path.back().lemma);
-  } else {
-    result.reason = describe(match) + " (" + steps(depth) + ")";
-  }
-  result.reason += ", a known name of " + quoted(match.object);
-  if (!result.alternatives.empty()) {
-    result.reason += "; equally near:";
-    for (std::size_t i = 0; i < result.alternatives.size(); ++i) {
-      const auto& other = result.alternatives[i];
-      result.reason += (i == 0 ? " " : ", ") + quoted(other.object) + " (" + describe(other) + ")";
-    }
-  }
+  result.reason = reason_for(query, *entry, result, walk.depth);
   return result;
 }
 
