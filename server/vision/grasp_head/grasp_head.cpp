@@ -192,6 +192,50 @@ json parse_file(const std::string& path, const Reader& reader) {
   }
 }
 
+// The labels: grasp ids, each once.
+std::vector<std::string> read_labels(const Reader& r, const json& root) {
+  const json& labels = r.field(root, "labels");
+  if (!labels.is_array() || labels.empty()) r.fail("'labels' must be a non-empty list of ids");
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  for (const json& label : labels) {
+    const std::string id = r.text(label, "each label");
+    const GraspType* type = find_grasp_type(id);
+    if (type == nullptr || type->id != id) r.fail("label '" + id + "' is not a grasp id");
+    if (!seen.insert(id).second) r.fail("label '" + id + "' appears twice");
+    out.push_back(id);
+  }
+  return out;
+}
+
+// The prior over `labels` entries: each above zero, summing to 1.
+std::vector<double> read_prior(const Reader& r, const json& root, std::size_t labels) {
+  std::vector<double> prior = r.numbers(r.field(root, "prior"), "'prior'", labels);
+  double total = 0.0;
+  for (double p : prior) {
+    if (!(p > 0.0)) r.fail("'prior' entries must be > 0");
+    total += p;
+  }
+  if (std::abs(total - 1.0) > 1e-6) r.fail("'prior' sums to " + std::to_string(total) + ", not 1");
+  return prior;
+}
+
+// The file must name the features this build computes, in its order.
+void check_feature_names(const Reader& r, const json& root) {
+  const json& names = r.field(root, "feature_names");
+  const std::vector<std::string>& expected = feature_names();
+  if (!names.is_array() || names.size() != expected.size()) {
+    r.fail("'feature_names' must list the " + std::to_string(expected.size()) +
+           " features this build computes");
+  }
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    if (r.text(names[i], "each feature name") != expected[i]) {
+      r.fail("feature " + std::to_string(i) + " is '" + names[i].get<std::string>() +
+             "' but this build computes '" + expected[i] + "' there");
+    }
+  }
+}
+
 }  // namespace
 
 GraspHead GraspHead::load(const std::string& path) {
@@ -207,37 +251,10 @@ GraspHead GraspHead::load(const std::string& path) {
   if (head.version_.empty()) r.fail("'version' is empty");
   head.description_ = r.text(r.field(root, "description"), "'description'");
 
-  const json& labels = r.field(root, "labels");
-  if (!labels.is_array() || labels.empty()) r.fail("'labels' must be a non-empty list of ids");
-  std::set<std::string> seen;
-  for (const json& label : labels) {
-    const std::string id = r.text(label, "each label");
-    const GraspType* type = find_grasp_type(id);
-    if (type == nullptr || type->id != id) r.fail("label '" + id + "' is not a grasp id");
-    if (!seen.insert(id).second) r.fail("label '" + id + "' appears twice");
-    head.labels_.push_back(id);
-  }
-
-  head.prior_ = r.numbers(r.field(root, "prior"), "'prior'", head.labels_.size());
-  double total = 0.0;
-  for (double p : head.prior_) {
-    if (!(p > 0.0)) r.fail("'prior' entries must be > 0");
-    total += p;
-  }
-  if (std::abs(total - 1.0) > 1e-6) r.fail("'prior' sums to " + std::to_string(total) + ", not 1");
-
-  const json& names = r.field(root, "feature_names");
+  head.labels_ = read_labels(r, root);
+  head.prior_ = read_prior(r, root, head.labels_.size());
+  check_feature_names(r, root);
   const std::vector<std::string>& expected = feature_names();
-  if (!names.is_array() || names.size() != expected.size()) {
-    r.fail("'feature_names' must list the " + std::to_string(expected.size()) +
-           " features this build computes");
-  }
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    if (r.text(names[i], "each feature name") != expected[i]) {
-      r.fail("feature " + std::to_string(i) + " is '" + names[i].get<std::string>() +
-             "' but this build computes '" + expected[i] + "' there");
-    }
-  }
   head.feature_mean_ = r.numbers(r.field(root, "feature_mean"), "'feature_mean'", expected.size());
   head.feature_scale_ =
       r.numbers(r.field(root, "feature_scale"), "'feature_scale'", expected.size());
