@@ -22,310 +22,345 @@ export function parseRoi(text) {
   return { x, y, width, height };
 }
 
-export function initRecognize() {
-  const canvas = $("scene");
-  const zone = $("drop-zone");
+// What the canvas shows: its scale (set when the image is drawn), the region, the zoom
+// (overlay.js's zoomAbout: which part of the image is shown), a drag or pan in progress, whether
+// a finger draws a region, and whether every row of the charts is shown.
+const scene = { view: null, roi: null, zoom: kWholeImage, dragStart: null, panFrom: null,
+  drawing: false, showAll: false };
+// The requests: a sequence number so that only the newest answer is shown, the object of the last
+// (so leaving the field unchanged re-asks nothing), and the question in flight with its image (so
+// a repeat of it is not sent again).
+const asking = { sequence: 0, sentObject: null, asked: null, askedImage: null };
+let webcam = null;
+
+const canvas = () => $("scene");
+const say = (text, kind = "") => {
+  $("recognize-status").textContent = text;
+  $("recognize-status").className = "status " + kind;
+};
+
+function redraw(pending) {
+  if (!state.image) return;
+  const { bitmap } = state.image;
+  const width = $("drop-zone").clientWidth - 2;
+  // On a phone the image leaves room for the answer under it.
+  const share = window.innerWidth <= 860 ? 0.42 : 0.62;
+  const scale = fitScale(bitmap.width, bitmap.height, width, Math.max(200, window.innerHeight * share));
+  scene.view = sizeCanvas(canvas(), bitmap, scale);
+  const hand = state.result ? state.result.hand : null;
+  const overlay = { show: $("overlay-on").checked, opacity: Number($("overlay-opacity").value) };
+  const drawn = drawScene(canvas(), scene.view,
+    { bitmap, hand, roi: pending || scene.roi, zoom: scene.zoom, overlay });
+  canvas().dataset.landmarks = String(drawn);
+  canvas().dataset.zoom = scene.zoom.zoom.toFixed(2);
+  $("zoom-fit").disabled = scene.zoom.zoom === 1;
+  canvas().dataset.box = hand && hand.box ? "drawn" : "none";
+  canvas().setAttribute("aria-label", `${state.image.name}, ${bitmap.width} by ${bitmap.height} pixels` +
+    (hand ? `, ${hand.handedness || ""} hand outlined with ${drawn} landmarks` : ""));
+}
+
+function showImageChrome() {
+  const has = Boolean(state.image);
+  canvas().hidden = !has;
+  $("drop-hint").hidden = has;
+  $("image-actions").hidden = !has;
+  $("view-tools").hidden = !has;
+  const original = has && state.image.original;
+  $("image-name").textContent = !has ? "" : original
+    ? `${state.image.name} · ${original.width}×${original.height}, sent shrunk to ` +
+      `${state.image.bitmap.width}×${state.image.bitmap.height}`
+    : `${state.image.name} · ${state.image.bitmap.width}×${state.image.bitmap.height}`;
+}
+
+async function useImage(blob, name) {
+  try {
+    scene.roi = null;
+    $("roi").value = "";
+    if (await setImage(blob, name) && !$("object").value.trim()) {
+      $("object").focus();  // what to do next: name the object (Enter sends)
+    }
+  } catch (error) {
+    say(error.message, "error");
+  }
+}
+
+// The request's form: the image, the object, the affordance kind, smoothing and the region.
+function recognizeForm(image, region) {
+  const data = new FormData();
+  data.append("image", image.blob, image.name);
+  asking.sentObject = $("object").value.trim();
+  data.append("object", asking.sentObject);
+  data.append("affordance", $("affordance-kind").value);
+  const smoothing = Number($("smoothing").value);
+  if (smoothing > 0) data.append("smoothing", String(smoothing));
+  if (region) data.append("roi", [region.x, region.y, region.width, region.height].map(Math.round).join(","));
+  return data;
+}
+
+async function recognize() {
+  if (!state.image) {
+    say("Choose, drop or paste an image first.", "error");
+    return;
+  }
+  const region = parseRoi($("roi").value);
+  if ($("roi").value.trim() && !region) {
+    say("The region must be four numbers x,y,width,height in pixels (width and height above 0), " +
+      "or empty for the whole image.", "error");
+    $("roi").focus();
+    return;
+  }
   const form = $("recognize-form");
-  const status = $("recognize-status");
-  const webcam = new Webcam($("webcam"));
-  let view = null;  // canvas scale, set when the image is drawn
-  let roi = null;
-  let dragStart = null;
-  let sequence = 0;
-  let sentObject = null;  // the object of the last request, so leaving the field unchanged re-asks nothing
-  let showAll = false;
-  let zoom = kWholeImage;  // overlay.js's zoomAbout: which part of the image is shown
-  let asked = null;  // the question of the request in flight, so a repeat of it is not sent again
-  let askedImage = null;
-
-  const say = (text, kind = "") => {
-    status.textContent = text;
-    status.className = "status " + kind;
-  };
-
-  function redraw(pending) {
-    if (!state.image) return;
-    const { bitmap } = state.image;
-    const width = zone.clientWidth - 2;
-    // On a phone the image leaves room for the answer under it.
-    const share = window.innerWidth <= 860 ? 0.42 : 0.62;
-    const scale = fitScale(bitmap.width, bitmap.height, width, Math.max(200, window.innerHeight * share));
-    view = sizeCanvas(canvas, bitmap, scale);
-    const hand = state.result ? state.result.hand : null;
-    const overlay = { show: $("overlay-on").checked, opacity: Number($("overlay-opacity").value) };
-    const drawn = drawScene(canvas, view, { bitmap, hand, roi: pending || roi, zoom, overlay });
-    canvas.dataset.landmarks = String(drawn);
-    canvas.dataset.zoom = zoom.zoom.toFixed(2);
-    $("zoom-fit").disabled = zoom.zoom === 1;
-    canvas.dataset.box = hand && hand.box ? "drawn" : "none";
-    canvas.setAttribute("aria-label", `${state.image.name}, ${bitmap.width} by ${bitmap.height} pixels` +
-      (hand ? `, ${hand.handedness || ""} hand outlined with ${drawn} landmarks` : ""));
+  // One question, one request: Enter in the object field both changes it and submits.
+  const question = JSON.stringify([$("object").value.trim(), $("affordance-kind").value,
+    $("smoothing").value, $("roi").value.trim()]);
+  if (state.image === asking.askedImage && question === asking.asked && form.hasAttribute("aria-busy")) return;
+  asking.asked = question;
+  asking.askedImage = state.image;
+  const mine = ++asking.sequence;
+  const image = state.image;  // the answer belongs to this image, or to none
+  const data = recognizeForm(image, region);
+  say("Recognizing…", "busy");
+  form.setAttribute("aria-busy", "true");
+  $("result-area").classList.add("pending");  // what is shown is the previous question's
+  try {
+    const { body } = await request("POST", "/v1/recognize", { body: data });
+    if (mine !== asking.sequence || image !== state.image) return;  // a newer request is on its way
+    setResult(body);
+    say("");
+  } catch (error) {
+    if (mine !== asking.sequence || image !== state.image) return;
+    // No answer to this question: the previous one must not pass for it.
+    setResult(null);
+    say(error instanceof ApiError ? `${error.message} (${error.status})` : error.message, "error");
+  } finally {
+    if (mine === asking.sequence) $("result-area").classList.remove("pending");
+    if (mine === asking.sequence) form.removeAttribute("aria-busy");
   }
+}
 
-  function showImageChrome() {
-    const has = Boolean(state.image);
-    canvas.hidden = !has;
-    $("drop-hint").hidden = has;
-    $("image-actions").hidden = !has;
-    $("view-tools").hidden = !has;
-    const original = has && state.image.original;
-    $("image-name").textContent = !has ? "" : original
-      ? `${state.image.name} · ${original.width}×${original.height}, sent shrunk to ` +
-        `${state.image.bitmap.width}×${state.image.bitmap.height}`
-      : `${state.image.name} · ${state.image.bitmap.width}×${state.image.bitmap.height}`;
+function handCaption(result) {
+  const hand = result.hand;
+  if (hand) {
+    const parts = [`${hand.handedness || "a"} hand, detector score ${hand.score.toFixed(2)}`];
+    if (typeof hand.quality === "number") {
+      parts.push(`landmark quality ${hand.quality.toFixed(2)}` + (answerDoubt(result).lowQuality
+        ? " (low: the landmarks, and with them the grasp, may be wrong)" : ""));
+    }
+    if (hand.hands_found > 1) parts.push(`${hand.hands_found} hands found`);
+    if (hand.selection) parts.push(hand.selection);
+    return parts.join("; ");
   }
-
-  async function useImage(blob, name) {
-    try {
-      roi = null;
-      $("roi").value = "";
-      if (await setImage(blob, name) && !$("object").value.trim()) {
-        $("object").focus();  // what to do next: name the object (Enter sends)
-      }
-    } catch (error) {
-      say(error.message, "error");
-    }
+  if (result.model.kind === "image_cnn") {
+    return `${result.model.name} classifies the whole image; it does not locate hands.`;
   }
+  return "No hand found in this image.";
+}
 
-  async function recognize() {
-    if (!state.image) {
-      say("Choose, drop or paste an image first.", "error");
-      return;
-    }
-    const region = parseRoi($("roi").value);
-    if ($("roi").value.trim() && !region) {
-      say("The region must be four numbers x,y,width,height in pixels (width and height above 0), " +
-        "or empty for the whole image.", "error");
-      $("roi").focus();
-      return;
-    }
-    // One question, one request: Enter in the object field both changes it and submits.
-    const question = JSON.stringify([$("object").value.trim(), $("affordance-kind").value,
-      $("smoothing").value, $("roi").value.trim()]);
-    if (state.image === askedImage && question === asked && form.hasAttribute("aria-busy")) return;
-    asked = question;
-    askedImage = state.image;
-    const mine = ++sequence;
-    const image = state.image;  // the answer belongs to this image, or to none
-    const data = new FormData();
-    data.append("image", image.blob, image.name);
-    sentObject = $("object").value.trim();
-    data.append("object", sentObject);
-    data.append("affordance", $("affordance-kind").value);
-    const smoothing = Number($("smoothing").value);
-    if (smoothing > 0) data.append("smoothing", String(smoothing));
-    if (region) data.append("roi", [region.x, region.y, region.width, region.height].map(Math.round).join(","));
-    say("Recognizing…", "busy");
-    form.setAttribute("aria-busy", "true");
-    $("result-area").classList.add("pending");  // what is shown is the previous question's
-    try {
-      const { body } = await request("POST", "/v1/recognize", { body: data });
-      if (mine !== sequence || image !== state.image) return;  // a newer request is on its way
-      setResult(body);
-      say("");
-    } catch (error) {
-      if (mine !== sequence || image !== state.image) return;
-      // No answer to this question: the previous one must not pass for it.
-      setResult(null);
-      say(error instanceof ApiError ? `${error.message} (${error.status})` : error.message, "error");
-    } finally {
-      if (mine === sequence) $("result-area").classList.remove("pending");
-      if (mine === sequence) form.removeAttribute("aria-busy");
-    }
+// The answer in words: the grasp, its probability, the doubt, the explanation and the notes.
+function renderAnswer(result) {
+  $("result").dataset.object = result.object.query;
+  $("result").dataset.image = state.image.name;
+  const doubt = answerDoubt(result);
+  const words = headline(result, nameOf);
+  $("result").dataset.doubt = doubt.kind;
+  $("result").classList.toggle("doubtful", doubt.kind !== "answer" || doubt.lowQuality);
+  $("answer-name").textContent = words.name;
+  $("answer-id").textContent = doubt.kind === "answer" || doubt.kind === "close" ? result.grasp : "";
+  $("answer-p").textContent = result.probability.toFixed(3);
+  $("answer-p-line").hidden = doubt.kind !== "answer" && doubt.kind !== "close";
+  $("answer-doubt").textContent = words.detail;
+  $("explanation").textContent = explainFusion(result, nameOf);
+  $("notes").replaceChildren(...result.notes.map((note) =>
+    Object.assign(document.createElement("li"), { textContent: note })));
+  $("hand-caption").textContent = handCaption(result);
+}
+
+// The object as the server read it: the nearest known name for a misspelled one, or its edit link.
+function renderObjectLinks(result) {
+  const meant = result.object.known || !result.object.query ? null
+    : nearestName(result.object.query, state.objects.flatMap((o) => [o.name, ...o.aliases]));
+  $("did-you-mean").hidden = !meant;
+  $("did-you-mean").textContent = meant ? `Did you mean “${meant}”?` : "";
+  $("did-you-mean").dataset.name = meant || "";
+  $("edit-object").hidden = !result.object.known;
+  $("edit-object").textContent = result.object.known ? `edit ${result.object.name}` : "";
+}
+
+// The three distributions, their scope, and the model's timings.
+function renderCharts(result) {
+  const labels = Object.keys(result.fused).length;
+  const rows = chartRows(result, scene.showAll ? 0 : kRowsShown);
+  for (const name of ["classifier", "affordance", "fused"]) {
+    renderChart($(`chart-${name}`).querySelector("ol"), { distribution: result[name], rows, nameOf });
   }
+  $("affordance-caption").textContent = result.affordance_used
+    ? `· ${result.object.name}` : "· the prior (no affordance)";
+  $("chart-scope").textContent = `Over the model's ${labels} grasp types` +
+    (rows.length < labels ? `; showing ${rows.length}` : "") + ".";
+  const toggle = $("show-all-rows");
+  toggle.hidden = labels <= kRowsShown;
+  toggle.textContent = scene.showAll ? `Show the top ${kRowsShown}` : `Show all ${labels}`;
+  $("model-line").textContent = `Model ${result.model.name} (${result.model.kind}) · ` +
+    Object.entries(result.timings_ms).map(([stage, ms]) => `${stage} ${ms.toFixed(1)} ms`).join(" · ");
+}
 
-  function handCaption(result) {
-    const hand = result.hand;
-    if (hand) {
-      const parts = [`${hand.handedness || "a"} hand, detector score ${hand.score.toFixed(2)}`];
-      if (typeof hand.quality === "number") {
-        parts.push(`landmark quality ${hand.quality.toFixed(2)}` + (answerDoubt(result).lowQuality
-          ? " (low: the landmarks, and with them the grasp, may be wrong)" : ""));
-      }
-      if (hand.hands_found > 1) parts.push(`${hand.hands_found} hands found`);
-      if (hand.selection) parts.push(hand.selection);
-      return parts.join("; ");
-    }
-    if (result.model.kind === "image_cnn") {
-      return `${result.model.name} classifies the whole image; it does not locate hands.`;
-    }
-    return "No hand found in this image.";
+function render() {
+  const result = state.result;
+  redraw();
+  $("result").hidden = !result;
+  // Charts and captions belong to a result: with none, none are shown.
+  $("result-area").hidden = !result;
+  if (!result) {
+    $("hand-caption").textContent = "";
+    return;
   }
+  renderAnswer(result);
+  renderCharts(result);
+  renderObjectLinks(result);
+}
 
-  function render() {
-    const result = state.result;
-    redraw();
-    $("result").hidden = !result;
-    // Charts and captions belong to a result: with none, none are shown.
-    $("result-area").hidden = !result;
-    if (!result) {
-      $("hand-caption").textContent = "";
-      return;
-    }
-    $("result").dataset.object = result.object.query;
-    $("result").dataset.image = state.image.name;
-    const doubt = answerDoubt(result);
-    const words = headline(result, nameOf);
-    $("result").dataset.doubt = doubt.kind;
-    $("result").classList.toggle("doubtful", doubt.kind !== "answer" || doubt.lowQuality);
-    $("answer-name").textContent = words.name;
-    $("answer-id").textContent = doubt.kind === "answer" || doubt.kind === "close" ? result.grasp : "";
-    $("answer-p").textContent = result.probability.toFixed(3);
-    $("answer-p-line").hidden = doubt.kind !== "answer" && doubt.kind !== "close";
-    $("answer-doubt").textContent = words.detail;
-    $("explanation").textContent = explainFusion(result, nameOf);
-    $("notes").replaceChildren(...result.notes.map((note) =>
-      Object.assign(document.createElement("li"), { textContent: note })));
-    $("hand-caption").textContent = handCaption(result);
-    const labels = Object.keys(result.fused).length;
-    const rows = chartRows(result, showAll ? 0 : kRowsShown);
-    for (const name of ["classifier", "affordance", "fused"]) {
-      renderChart($(`chart-${name}`).querySelector("ol"), { distribution: result[name], rows, nameOf });
-    }
-    $("affordance-caption").textContent = result.affordance_used
-      ? `· ${result.object.name}` : "· the prior (no affordance)";
-    // A misspelled object: the nearest known name, one click away.
-    const meant = result.object.known || !result.object.query ? null
-      : nearestName(result.object.query, state.objects.flatMap((o) => [o.name, ...o.aliases]));
-    $("did-you-mean").hidden = !meant;
-    $("did-you-mean").textContent = meant ? `Did you mean “${meant}”?` : "";
-    $("did-you-mean").dataset.name = meant || "";
-    $("edit-object").hidden = !result.object.known;
-    $("edit-object").textContent = result.object.known ? `edit ${result.object.name}` : "";
-    $("chart-scope").textContent = `Over the model's ${labels} grasp types` +
-      (rows.length < labels ? `; showing ${rows.length}` : "") + ".";
-    const toggle = $("show-all-rows");
-    toggle.hidden = labels <= kRowsShown;
-    toggle.textContent = showAll ? `Show the top ${kRowsShown}` : `Show all ${labels}`;
-    $("model-line").textContent = `Model ${result.model.name} (${result.model.kind}) · ` +
-      Object.entries(result.timings_ms).map(([stage, ms]) => `${stage} ${ms.toFixed(1)} ms`).join(" · ");
-  }
+function imagePoint(event) {
+  const box = canvas().getBoundingClientRect();
+  const { zoom, view } = scene;
+  const x = zoom.x + (event.clientX - box.left) / (view.cssScale * zoom.zoom);
+  const y = zoom.y + (event.clientY - box.top) / (view.cssScale * zoom.zoom);
+  const { width, height } = state.image.bitmap;
+  return [Math.min(width, Math.max(0, x)), Math.min(height, Math.max(0, y))];
+}
 
-  function imagePoint(event) {
-    const box = canvas.getBoundingClientRect();
-    const x = zoom.x + (event.clientX - box.left) / (view.cssScale * zoom.zoom);
-    const y = zoom.y + (event.clientY - box.top) / (view.cssScale * zoom.zoom);
-    const { width, height } = state.image.bitmap;
-    return [Math.min(width, Math.max(0, x)), Math.min(height, Math.max(0, y))];
-  }
+function regionBetween(a, b) {
+  return { x: Math.min(a[0], b[0]), y: Math.min(a[1], b[1]),
+    width: Math.abs(a[0] - b[0]), height: Math.abs(a[1] - b[1]) };
+}
 
-  function regionBetween(a, b) {
-    return { x: Math.min(a[0], b[0]), y: Math.min(a[1], b[1]),
-      width: Math.abs(a[0] - b[0]), height: Math.abs(a[1] - b[1]) };
-  }
+// A mouse drag always draws a region; a finger or a pen only in the drawing mode, so that on a
+// phone a swipe over the image scrolls the page.
+function setDrawing(on) {
+  scene.drawing = on;
+  canvas().classList.toggle("drawing", on);
+  $("draw-region").setAttribute("aria-pressed", String(on));
+  $("draw-region").textContent = on ? "Drag on the image…" : "Draw a region";
+}
 
-  // A mouse drag always draws a region; a finger or a pen only in the drawing mode, so that on a
-  // phone a swipe over the image scrolls the page.
-  let drawing = false;
-  const setDrawing = (on) => {
-    drawing = on;
-    canvas.classList.toggle("drawing", on);
-    $("draw-region").setAttribute("aria-pressed", String(on));
-    $("draw-region").textContent = on ? "Drag on the image…" : "Draw a region";
-  };
-  $("draw-region").addEventListener("click", () => setDrawing(!drawing));
-  // Zoomed in, a mouse drag pans (a region is drawn in the drawing mode then).
-  let panFrom = null;
-  const zoomBy = (factor, clientX, clientY) => {
-    if (!view || !state.image) return;
-    const box = canvas.getBoundingClientRect();
-    const cx = ((clientX ?? box.left + box.width / 2) - box.left) / view.cssScale;
-    const cy = ((clientY ?? box.top + box.height / 2) - box.top) / view.cssScale;
-    zoom = zoomAbout(zoom, factor, cx, cy, state.image.bitmap.width, state.image.bitmap.height);
-    redraw();
-  };
-  canvas.addEventListener("wheel", (event) => {
-    if (!view) return;
+function zoomBy(factor, clientX, clientY) {
+  if (!scene.view || !state.image) return;
+  const box = canvas().getBoundingClientRect();
+  const cx = ((clientX ?? box.left + box.width / 2) - box.left) / scene.view.cssScale;
+  const cy = ((clientY ?? box.top + box.height / 2) - box.top) / scene.view.cssScale;
+  scene.zoom = zoomAbout(scene.zoom, factor, cx, cy, state.image.bitmap.width, state.image.bitmap.height);
+  redraw();
+}
+
+function wireZoom() {
+  canvas().addEventListener("wheel", (event) => {
+    if (!scene.view) return;
     event.preventDefault();
     zoomBy(event.deltaY < 0 ? 1.25 : 0.8, event.clientX, event.clientY);
   }, { passive: false });
   $("zoom-in").addEventListener("click", () => zoomBy(1.5));
   $("zoom-out").addEventListener("click", () => zoomBy(1 / 1.5));
   $("zoom-fit").addEventListener("click", () => {
-    zoom = kWholeImage;
+    scene.zoom = kWholeImage;
     redraw();
   });
   for (const id of ["overlay-on", "overlay-opacity"]) $(id).addEventListener("input", () => redraw());
-  canvas.addEventListener("pointerdown", (event) => {
-    if (!view) return;
-    if (event.pointerType === "mouse" && zoom.zoom > 1 && !drawing) {
-      panFrom = { clientX: event.clientX, clientY: event.clientY, x: zoom.x, y: zoom.y };
-      return;
-    }
-    if (event.pointerType !== "mouse" && !drawing) return;
-    dragStart = imagePoint(event);
-    try {
-      canvas.setPointerCapture(event.pointerId);
-    } catch {
-      // A pointer the browser no longer tracks: the drag still works while over the image.
-    }
-  });
-  canvas.addEventListener("pointermove", (event) => {
-    if (panFrom) {
-      const per = view.cssScale * zoom.zoom;
-      zoom = clampZoom({ zoom: zoom.zoom, x: panFrom.x - (event.clientX - panFrom.clientX) / per,
-        y: panFrom.y - (event.clientY - panFrom.clientY) / per },
-      state.image.bitmap.width, state.image.bitmap.height);
-      redraw();
-      return;
-    }
-    if (dragStart) redraw(regionBetween(dragStart, imagePoint(event)));
-  });
-  canvas.addEventListener("pointerup", (event) => {
-    if (panFrom) {
-      panFrom = null;
-      return;
-    }
-    if (!dragStart) return;
-    const region = regionBetween(dragStart, imagePoint(event));
-    dragStart = null;
-    if (region.width * view.cssScale * zoom.zoom < 6 || region.height * view.cssScale * zoom.zoom < 6) {
-      redraw();
-      return;
-    }
-    roi = region;
-    $("roi").value = [region.x, region.y, region.width, region.height].map(Math.round).join(",");
-    setDrawing(false);
-    recognize();
-  });
+}
 
-  acceptImages(zone, $("file"), useImage, (message) => say(message, "error"));
-  $("choose-image").addEventListener("click", () => $("file").click());
-  $("choose-another").addEventListener("click", () => $("file").click());
+// Zoomed in, a mouse drag pans (a region is drawn in the drawing mode then).
+function onPointerDown(event) {
+  if (!scene.view) return;
+  if (event.pointerType === "mouse" && scene.zoom.zoom > 1 && !scene.drawing) {
+    scene.panFrom = { clientX: event.clientX, clientY: event.clientY, x: scene.zoom.x, y: scene.zoom.y };
+    return;
+  }
+  if (event.pointerType !== "mouse" && !scene.drawing) return;
+  scene.dragStart = imagePoint(event);
+  try {
+    canvas().setPointerCapture(event.pointerId);
+  } catch {
+    // A pointer the browser no longer tracks: the drag still works while over the image.
+  }
+}
+
+function onPointerMove(event) {
+  const { panFrom } = scene;
+  if (panFrom) {
+    const per = scene.view.cssScale * scene.zoom.zoom;
+    scene.zoom = clampZoom({ zoom: scene.zoom.zoom, x: panFrom.x - (event.clientX - panFrom.clientX) / per,
+      y: panFrom.y - (event.clientY - panFrom.clientY) / per },
+    state.image.bitmap.width, state.image.bitmap.height);
+    redraw();
+    return;
+  }
+  if (scene.dragStart) redraw(regionBetween(scene.dragStart, imagePoint(event)));
+}
+
+function onPointerUp(event) {
+  if (scene.panFrom) {
+    scene.panFrom = null;
+    return;
+  }
+  if (!scene.dragStart) return;
+  const region = regionBetween(scene.dragStart, imagePoint(event));
+  scene.dragStart = null;
+  const per = scene.view.cssScale * scene.zoom.zoom;
+  if (region.width * per < 6 || region.height * per < 6) {
+    redraw();
+    return;
+  }
+  scene.roi = region;
+  $("roi").value = [region.x, region.y, region.width, region.height].map(Math.round).join(",");
+  setDrawing(false);
+  recognize();
+}
+
+function wireRegion() {
+  $("draw-region").addEventListener("click", () => setDrawing(!scene.drawing));
+  canvas().addEventListener("pointerdown", onPointerDown);
+  canvas().addEventListener("pointermove", onPointerMove);
+  canvas().addEventListener("pointerup", onPointerUp);
   $("clear-roi").addEventListener("click", () => {
-    roi = null;
+    scene.roi = null;
     $("roi").value = "";
     recognize();
   });
   $("roi").addEventListener("change", () => {
-    roi = parseRoi($("roi").value);
+    scene.roi = parseRoi($("roi").value);
     recognize();
   });
+}
 
-  const cameraButtons = (on) => {
-    $("webcam").hidden = !on;
-    $("take-frame").hidden = !on;
-    $("stop-camera").hidden = !on;
-    for (const id of ["webcam-start", "webcam-again"]) $(id).hidden = on;
-    if (on) {
-      canvas.hidden = true;
-      $("drop-hint").hidden = true;
-    } else {
-      showImageChrome();
-    }
-  };
-  const startCamera = async () => {
-    const reason = Webcam.unavailableReason();
-    if (reason) return say(`No webcam: ${reason}.`, "error");
-    try {
-      cameraButtons(true);
-      await webcam.start();
-      $("take-frame").focus();
-    } catch (error) {
-      cameraButtons(false);
-      say(`The camera did not start: ${error.message}`, "error");
-    }
-  };
+function cameraButtons(on) {
+  $("webcam").hidden = !on;
+  $("take-frame").hidden = !on;
+  $("stop-camera").hidden = !on;
+  for (const id of ["webcam-start", "webcam-again"]) $(id).hidden = on;
+  if (on) {
+    canvas().hidden = true;
+    $("drop-hint").hidden = true;
+  } else {
+    showImageChrome();
+  }
+}
+
+async function startCamera() {
+  const reason = Webcam.unavailableReason();
+  if (reason) return say(`No webcam: ${reason}.`, "error");
+  try {
+    cameraButtons(true);
+    await webcam.start();
+    $("take-frame").focus();
+  } catch (error) {
+    cameraButtons(false);
+    say(`The camera did not start: ${error.message}`, "error");
+  }
+}
+
+// Where images come from: a file, a drop or paste, or a frame of the webcam.
+function wireImageSources() {
+  acceptImages($("drop-zone"), $("file"), useImage, (message) => say(message, "error"));
+  $("choose-image").addEventListener("click", () => $("file").click());
+  $("choose-another").addEventListener("click", () => $("file").click());
   $("webcam-start").addEventListener("click", startCamera);
   $("webcam-again").addEventListener("click", startCamera);
   $("take-frame").addEventListener("click", async () => {
@@ -342,14 +377,17 @@ export function initRecognize() {
     webcam.stop();
     cameraButtons(false);
   });
+}
 
-  form.addEventListener("submit", (event) => {
+// The question's fields, and the links of the answer that change it.
+function wireQuestion() {
+  $("recognize-form").addEventListener("submit", (event) => {
     event.preventDefault();
     recognize();
   });
   $("object").addEventListener("change", () => {
     state.object = $("object").value.trim();
-    if (state.image && state.object !== sentObject) recognize();
+    if (state.image && state.object !== asking.sentObject) recognize();
   });
   $("affordance-kind").addEventListener("change", () => state.image && recognize());
   $("smoothing").addEventListener("input", () => {
@@ -365,12 +403,15 @@ export function initRecognize() {
     if (state.result && state.result.object.known) emit("edit-object", { name: state.result.object.name });
   });
   $("show-all-rows").addEventListener("click", () => {
-    showAll = !showAll;
+    scene.showAll = !scene.showAll;
     render();
   });
+}
 
+// What the rest of the page changes: a new image, a result, an edited affordance, a chosen object.
+function wirePageEvents() {
   events.addEventListener("image", () => {
-    zoom = kWholeImage;
+    scene.zoom = kWholeImage;
     showImageChrome();
     render();
     recognize();
@@ -383,7 +424,15 @@ export function initRecognize() {
     $("object").value = state.object;
     if (state.image) recognize();
   });
-  new ResizeObserver(() => redraw()).observe(zone);
+  new ResizeObserver(() => redraw()).observe($("drop-zone"));
+}
 
+export function initRecognize() {
+  webcam = new Webcam($("webcam"));
+  wireZoom();
+  wireRegion();
+  wireImageSources();
+  wireQuestion();
+  wirePageEvents();
   return { useImage, recognize };
 }
