@@ -11,6 +11,7 @@
 #include "dnn_image_classifier.h"
 #include "error.h"
 #include "hand_landmark_classifier.h"
+#include "model_json.h"
 #include "model_metadata.h"
 #include "sha256.h"
 
@@ -19,14 +20,9 @@ namespace {
 
 // The "kind" field alone: each kind reads the rest of model.json in its own way.
 std::string read_kind(const std::string& directory) {
-  const std::string path = directory + "/model.json";
-  std::ifstream file(path);
-  if (!file) throw Error(ErrorCode::kInvalidInput, "cannot read " + path);
-  try {
-    return nlohmann::json::parse(file).value("kind", "image_cnn");
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::kInvalidInput, path + ": " + e.what());
-  }
+  return read_model_json(directory, [](const nlohmann::json& meta) {
+    return meta.value("kind", std::string("image_cnn"));
+  });
 }
 
 // The SHA-256 of every regular file in the directory (names and contents, in name order), cut to

@@ -1,13 +1,13 @@
 #include "model_metadata.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "model_json.h"
 
 namespace grasp {
 namespace {
@@ -72,11 +72,7 @@ Probabilities read_prior(const json& meta, const std::vector<std::string>& label
 }  // namespace
 
 ModelMetadata read_model_metadata(const std::string& directory) {
-  const std::string path = directory + "/model.json";
-  std::ifstream file(path);
-  if (!file) throw Error(ErrorCode::kInvalidInput, "cannot read " + path);
-  try {
-    const json meta = json::parse(file);
+  return read_model_json(directory, [&directory](const json& meta) {
     ModelMetadata m;
     m.directory = directory;
     m.name = meta.at("name").get<std::string>();
@@ -109,11 +105,7 @@ ModelMetadata read_model_metadata(const std::string& directory) {
     m.features_output = meta.value("features_output", "");
     if (meta.contains("input")) m.input = read_input(meta["input"]);
     return m;
-  } catch (const json::exception& e) {
-    throw Error(ErrorCode::kInvalidInput, path + ": " + e.what());
-  } catch (const Error& e) {
-    throw Error(e.code(), path + ": " + e.what());
-  }
+  });
 }
 
 }  // namespace grasp

@@ -1,9 +1,9 @@
 #include "hand_model_config.h"
 
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "error.h"
+#include "model_json.h"
 
 namespace grasp {
 namespace {
@@ -29,11 +29,7 @@ std::string file_name(const json& meta, const char* key) {
 }  // namespace
 
 HandModelConfig read_hand_model_config(const std::string& directory) {
-  const std::string path = directory + "/model.json";
-  std::ifstream file(path);
-  if (!file) throw Error(ErrorCode::kInvalidInput, "cannot read " + path);
-  try {
-    const json meta = json::parse(file);
+  return read_model_json(directory, [&directory](const json& meta) {
     HandModelConfig c;
     c.directory = directory;
     c.name = meta.at("name").get<std::string>();
@@ -59,11 +55,7 @@ HandModelConfig read_hand_model_config(const std::string& directory) {
     t.crop_first = meta.value("crop_first", t.crop_first);
     t.single_look = meta.value("single_look", t.single_look);
     return c;
-  } catch (const json::exception& e) {
-    throw Error(ErrorCode::kInvalidInput, path + ": " + e.what());
-  } catch (const Error& e) {
-    throw Error(e.code(), path + ": " + e.what());
-  }
+  });
 }
 
 }  // namespace grasp
