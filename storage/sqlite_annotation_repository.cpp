@@ -1,14 +1,13 @@
 #include "sqlite_annotation_repository.h"
 
 #include <algorithm>
-#include <chrono>
-#include <ctime>
 #include <sstream>
 
 #include "affordance_rows.h"
 #include "blob_codec.h"
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "utc_time.h"
 
 namespace grasp {
 namespace {
@@ -20,16 +19,6 @@ namespace rows = affordance_rows;
 constexpr const char* kColumns =
     "id, object, grasp, subject, source, image_sha256, created_at, feature_model, features, "
     "classifier, image, purpose";
-
-std::string utc_now() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return stamp;
-}
 
 // p(g|i) as "grasp=p;grasp=p": grasp ids never hold '=' or ';'.
 std::string encode_distribution(const GraspDistribution& distribution) {

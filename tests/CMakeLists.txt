@@ -62,6 +62,7 @@ grasp_test(core_tests
     server/core/recognition_service_test.cpp
     server/core/roi_test.cpp
     server/core/softmax_regression_test.cpp
+    server/core/utc_time_test.cpp
     server/config_test.cpp
     server/config_label_studio_test.cpp
   LIBS grasp_core grasp_config)

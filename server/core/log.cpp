@@ -1,28 +1,15 @@
 #include "log.h"
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <mutex>
+
+#include "utc_time.h"
 
 namespace grasp {
 namespace {
 
 std::atomic<LogFormat> log_format{LogFormat::kText};
-
-std::string utc_now() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
-  const auto millis =
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char stamp[40];
-  const std::size_t length = std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &utc);
-  std::snprintf(stamp + length, sizeof stamp - length, ".%03dZ", static_cast<int>(millis));
-  return stamp;
-}
 
 // Control bytes escaped (\r, \n, \t, else \xNN) and backslashes doubled: a client's CR/LF in a
 // path or header cannot end the line and start a forged one.
@@ -120,7 +107,7 @@ std::string json_escape(const std::string& text) {
 void log_event(const std::string& level, const std::string& message,
                const std::vector<LogField>& fields) {
   static std::mutex mutex;
-  const std::string time = utc_now();
+  const std::string time = utc_now(TimePrecision::kMilliseconds);
   std::string line = log_format == LogFormat::kJson ? json_line(time, level, message, fields)
                                                     : text_line(time, level, message, fields);
   line += '\n';
