@@ -19,6 +19,7 @@ find_package(pugixml REQUIRED)  # Label Studio label configs
 # libjpeg-turbo, which OpenCV decodes JPEG with: decoding it ourselves counts its warnings.
 find_package(JPEG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256; cpp-httplib links libcrypto too
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 

@@ -61,6 +61,7 @@ grasp_test(core_tests
     server/core/log_test.cpp
     server/core/recognition_service_test.cpp
     server/core/roi_test.cpp
+    server/core/sha256_test.cpp
     server/core/softmax_regression_test.cpp
     server/core/utc_time_test.cpp
     server/config_test.cpp

@@ -1,5 +1,6 @@
 # The recognition core: taxonomy, fusion, services and the interfaces adapters implement.
-# It links no HTTP, SQLite or OpenCV library; the link graph keeps it that way.
+# It links no HTTP, SQLite or OpenCV library; the link graph keeps it that way. libcrypto (which
+# cpp-httplib links anyway) hashes the annotated images.
 add_library(grasp_core STATIC
   affordance.cpp
   affordance_csv.cpp
@@ -26,4 +27,4 @@ add_library(grasp_core STATIC
   utc_time.cpp
 )
 target_include_directories(grasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_core PUBLIC Threads::Threads)
+target_link_libraries(grasp_core PUBLIC Threads::Threads PRIVATE OpenSSL::Crypto)
