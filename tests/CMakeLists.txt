@@ -1,5 +1,5 @@
 find_package(GTest REQUIRED)
-find_package(ZLIB REQUIRED)  # the image tests build PNG files by hand
+find_package(ZLIB REQUIRED)  # test_images.h builds PNG files by hand
 include(GoogleTest)
 
 # The tiny networks the vision, API and end-to-end tests run (tools/make_test_model.py), built
@@ -41,7 +41,8 @@ function(grasp_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  # ZLIB: test_images.h checksums the PNG chunks it builds by hand.
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} ZLIB::ZLIB GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     GRASP_TEST_MODEL_DIR="${GRASP_TEST_MODELS}/colour"
     GRASP_TEST_SOFTMAX_MODEL_DIR="${GRASP_TEST_MODELS}/colour-softmax"
@@ -100,7 +101,7 @@ grasp_test(vision_tests
     server/vision/opencv_errors_test.cpp
     server/vision/model_metadata_test.cpp
     server/vision/preprocessing_test.cpp
-  LIBS grasp_vision grasp_models ZLIB::ZLIB JPEG::JPEG)
+  LIBS grasp_vision grasp_models JPEG::JPEG)
 add_subdirectory(server/vision/hands)
 add_subdirectory(server/vision/grasp_head)
 

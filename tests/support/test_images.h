@@ -1,5 +1,7 @@
 #pragma once
 
+#include <zlib.h>
+
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -25,22 +27,18 @@ inline std::string encode(const cv::Mat& image, const std::string& extension,
   return std::string(bytes.begin(), bytes.end());
 }
 
-inline std::uint32_t crc32(const std::string& bytes) {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (unsigned char byte : bytes) {
-    crc ^= byte;
-    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return crc ^ 0xFFFFFFFFu;
-}
-
 inline std::string be32(std::uint32_t value) {
   return {static_cast<char>(value >> 24), static_cast<char>(value >> 16),
           static_cast<char>(value >> 8), static_cast<char>(value)};
 }
 
+// A PNG chunk: length, type, data and the CRC-32 (zlib's) of type and data.
 inline std::string png_chunk(const std::string& type, const std::string& data) {
-  return be32(static_cast<std::uint32_t>(data.size())) + type + data + be32(crc32(type + data));
+  const std::string typed = type + data;
+  const uLong crc =
+      ::crc32(0, reinterpret_cast<const Bytef*>(typed.data()), static_cast<uInt>(typed.size()));
+  return be32(static_cast<std::uint32_t>(data.size())) + typed +
+         be32(static_cast<std::uint32_t>(crc));
 }
 
 // A well-formed PNG, under 100 bytes, that declares width x height 8-bit RGB pixels: IHDR, one

@@ -46,12 +46,6 @@ std::string hand_made_png(int width, int height, unsigned char r, unsigned char 
          test::png_chunk("IEND", "");
 }
 
-TEST(TestPng, OurCrcMatchesZlibs) {
-  const std::string text = "123456789";
-  EXPECT_EQ(test::crc32(text), 0xCBF43926u);
-  EXPECT_EQ(test::crc32("IEND"), ::crc32(0, reinterpret_cast<const Bytef*>("IEND"), 4));
-}
-
 TEST(TestPng, TheHandMadeChunksDecode) {
   const cv::Mat image = decode_image(hand_made_png(3, 2, 255, 0, 0), kLimit);
   ASSERT_EQ(image.size(), cv::Size(3, 2));
