@@ -18,4 +18,4 @@ target_compile_definitions(hand_look_survey PRIVATE
 
 # The HTTP benchmark's load generator (bench/run_http_bench.sh): one epoll thread on raw sockets.
 add_executable(http_load http_load.cpp load_driver.cpp canned_server.cpp)
-target_link_libraries(http_load PRIVATE Threads::Threads)
+target_link_libraries(http_load PRIVATE Threads::Threads nlohmann_json::nlohmann_json)
