@@ -32,7 +32,6 @@ class SqliteAffordanceRepository : public AffordanceRepository {
 
   static int schema_version() { return SqliteConnection::schema_version(); }
   std::string integrity_check() const { return connection_->integrity_check(); }
-  const std::shared_ptr<SqliteConnection>& connection() const { return connection_; }
 
  private:
   std::shared_ptr<SqliteConnection> connection_;

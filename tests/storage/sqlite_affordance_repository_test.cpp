@@ -349,8 +349,8 @@ TEST(SqliteRepository, FindNameAnswersTheObjectAndTheNameThatMatched) {
 // Name resolution asks a lookup of every word it tries; each must search the key indexes. A
 // plan, not a timing: a scan of 10k objects per word was what made an unknown name cost 507 ms.
 TEST(SqliteRepository, ANameLookupSearchesTheKeyIndexesAndScansNoTable) {
-  Repository repository = empty_memory();
-  repository.connection()->with([](sqlite::Database& db) {
+  SqliteConnection connection(":memory:", SqliteConnection::Options{false});
+  connection.with([](sqlite::Database& db) {
     sqlite::Statement plan(db, std::string("EXPLAIN QUERY PLAN ") + affordance_rows::kKeyOwnerSql);
     plan.bind(1, std::string_view("mug"));
     int searches = 0;
