@@ -1,14 +1,11 @@
 // Every bad input gets the one error shape {"error": {"code", "message", "status"}} with the
 // right status and a message naming the problem, and changes nothing.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <chrono>
 
 #include "api_server.h"
+#include "raw_http.h"
 #include "test_images.h"
 
 namespace grasp {
@@ -18,6 +15,7 @@ using nlohmann::json;
 using test::encode;
 using test::is_error;
 using test::json_of;
+using test::raw_exchange;
 using test::solid;
 
 httplib::MultipartFormDataItems form(const std::string& image, const std::string& object = "mug") {
@@ -334,28 +332,6 @@ TEST_F(ApiErrorsTest, ConflictsAre409AndStaleEtagsAre412) {
   EXPECT_TRUE(is_error(put_json("/v1/objects/nobody", R"({"name": "somebody"})"), 404, "not_found",
                        "to rename"));
   expect_unchanged();
-}
-
-// Sends `request` as raw bytes and returns everything the server answers before it closes.
-std::string raw_exchange(int port, const std::string& request) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  timeval timeout{5, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  std::string answer;
-  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0 &&
-      send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
-          static_cast<ssize_t>(request.size())) {
-    char buffer[4096];
-    ssize_t n;
-    while ((n = recv(fd, buffer, sizeof buffer, 0)) > 0)
-      answer.append(buffer, static_cast<std::size_t>(n));
-  }
-  close(fd);
-  return answer;
 }
 
 TEST_F(ApiErrorsTest, AMalformedHttpRequestGetsTheErrorShapeAndTheServerStaysUp) {

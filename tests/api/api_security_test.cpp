@@ -1,10 +1,6 @@
 // The API under hostile requests: static files that try to leave their folder, read and admin
 // keys, CORS, body limits, and names that look like SQL.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +8,7 @@
 #include "api_server.h"
 #include "http_util.h"
 #include "json_codec.h"
+#include "raw_http.h"
 #include "temp_dir.h"
 #include "test_images.h"
 
@@ -25,22 +22,7 @@ using test::json_of;
 // Sends `request` as raw bytes (no client-side path normalisation) and returns the status line
 // and the body.
 std::pair<std::string, std::string> raw_request(int port, const std::string& request) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  timeval timeout{5, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-    close(fd);
-    return {"", ""};
-  }
-  (void)!write(fd, request.data(), request.size());
-  std::string response;
-  char buffer[4096];
-  for (ssize_t n; (n = read(fd, buffer, sizeof buffer)) > 0;) response.append(buffer, n);
-  close(fd);
+  const std::string response = test::raw_exchange(port, request);
   const auto line_end = response.find("\r\n");
   const auto body = response.find("\r\n\r\n");
   return {response.substr(0, line_end), body == std::string::npos ? "" : response.substr(body + 4)};
