@@ -11,4 +11,4 @@ add_library(grasp_storage STATIC
   sqlite_model_repositories.cpp
 )
 target_include_directories(grasp_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grasp_storage PUBLIC grasp_core PRIVATE SQLite::SQLite3)
+target_link_libraries(grasp_storage PUBLIC grasp_core PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)

@@ -127,6 +127,18 @@ const std::vector<std::string>& schema_migrations() {
         CREATE INDEX annotations_by_model ON annotations (feature_model);
         CREATE INDEX annotations_by_purpose ON annotations (purpose);
       )sql",
+      // 6: each annotation's classifier p(g|i) as a JSON object ({"tripod":0.75}) rather than
+      // "tripod=0.75;". Grasp ids hold no '=', ';' or '"', so the rewrite is textual. A row
+      // whose rewrite is not valid JSON keeps its text, and reading it names the row.
+      R"sql(
+        UPDATE annotations SET classifier = converted FROM (
+          SELECT id AS converted_id,
+                 CASE WHEN classifier = '' THEN '{}'
+                      ELSE '{"' || replace(replace(rtrim(classifier, ';'), '=', '":'), ';', ',"')
+                           || '}' END AS converted
+          FROM annotations)
+        WHERE id = converted_id AND json_valid(converted);
+      )sql",
   };
   return kMigrations;
 }

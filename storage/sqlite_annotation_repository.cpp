@@ -1,7 +1,8 @@
 #include "sqlite_annotation_repository.h"
 
 #include <algorithm>
-#include <sstream>
+#include <cstdint>
+#include <nlohmann/json.hpp>
 
 #include "affordance_rows.h"
 #include "blob_codec.h"
@@ -20,21 +21,25 @@ constexpr const char* kColumns =
     "id, object, grasp, subject, source, image_sha256, created_at, feature_model, features, "
     "classifier, image, purpose";
 
-// p(g|i) as "grasp=p;grasp=p": grasp ids never hold '=' or ';'.
+// p(g|i) as a JSON object, {"tripod":0.75}: doubles round-trip exactly.
 std::string encode_distribution(const GraspDistribution& distribution) {
-  std::ostringstream out;
-  out.precision(17);
-  for (const auto& [grasp, p] : distribution) out << grasp << '=' << p << ';';
-  return out.str();
+  return nlohmann::json(distribution).dump();
 }
 
-GraspDistribution decode_distribution(const std::string& text) {
+// Throws internal, naming the annotation, for a column that is not a JSON object of numbers
+// (a file written by hand, or an old row that migration 6 could not convert).
+GraspDistribution decode_distribution(const std::string& text, std::int64_t id) {
+  const auto corrupt = [&](const std::string& why) {
+    return Error(ErrorCode::kInternal, "annotation " + std::to_string(id) +
+                                           ": the stored classifier column is corrupt (" + why +
+                                           ")");
+  };
+  const nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
+  if (!parsed.is_object()) throw corrupt("not a JSON object");
   GraspDistribution out;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ';')) {
-    const auto eq = item.find('=');
-    if (eq != std::string::npos) out[item.substr(0, eq)] = std::stod(item.substr(eq + 1));
+  for (const auto& [grasp, p] : parsed.items()) {
+    if (!p.is_number()) throw corrupt("the probability of '" + grasp + "' is not a number");
+    out[grasp] = p.get<double>();
   }
   return out;
 }
@@ -50,7 +55,7 @@ Annotation read_row(const Statement& s) {
   a.created_at = s.column_text(6);
   a.feature_model = s.column_text(7);
   a.features = blob_codec::decode<float>(s.column_blob(8));
-  a.classifier = decode_distribution(s.column_text(9));
+  a.classifier = decode_distribution(s.column_text(9), a.id);
   if (!s.column_is_null(10)) a.image = s.column_blob(10);
   // The column's CHECK admits only the three names.
   a.purpose = parse_annotation_purpose(s.column_text(11)).value_or(AnnotationPurpose::kAffordance);

@@ -92,7 +92,7 @@ grasp_test(storage_tests
     storage/sqlite_annotation_repository_test.cpp
     storage/sqlite_connection_test.cpp
     storage/sqlite_statement_test.cpp
-  LIBS grasp_storage SQLite::SQLite3)
+  LIBS grasp_storage SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 grasp_test(vision_tests
   SOURCES

@@ -1,13 +1,15 @@
+#include "sqlite_annotation_repository.h"
+
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "error.h"
 #include "expect_error.h"
 #include "migrations.h"
 #include "sqlite.h"
 #include "sqlite_affordance_repository.h"
-#include "sqlite_annotation_repository.h"
 #include "sqlite_connection.h"
 #include "sqlite_model_repositories.h"
 #include "temp_dir.h"
@@ -326,6 +328,57 @@ TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
   EXPECT_TRUE(annotations.remove(old.id));
   EXPECT_EQ(SqliteAffordanceRepository(connection).find("widget")->counts, GraspDistribution{});
   EXPECT_EQ(connection->integrity_check(), "ok");
+}
+
+// Databases before schema 6 stored p(g|i) as "grasp=p;" text. Migration 6 rewrites each row as
+// a JSON object; a row it cannot read stays, and reading it names the row rather than failing in
+// a number parser. (The file is written at schema 2, the first with annotations; opening it
+// applies 3 to 6.)
+TEST(AnnotationFile, OldClassifierTextBecomesJsonAndACorruptRowIsNamed) {
+  test::TempDir dir;
+  const std::string path = dir.file("v2.db");
+  {
+    sqlite::Database db(path);
+    for (int i = 0; i < 2; ++i) db.execute(schema_migrations()[static_cast<std::size_t>(i)]);
+    db.set_user_version(2);
+    const auto row = [](int id, const std::string& classifier) {
+      return "(" + std::to_string(id) +
+             ", 'widget', 'tripod', 'alice', 'lab', 'ab', '2026-01-01T00:00:00Z', 'm', NULL, '" +
+             classifier + "', NULL)";
+    };
+    db.execute(
+        "INSERT INTO annotations (id, object, grasp, subject, source, image_sha256, created_at, "
+        "feature_model, features, classifier, image) VALUES " +
+        row(1, "medium_wrap=0.69999999999999996;power_sphere=1e-05;") + ", " + row(2, "") + ", " +
+        row(3, "tripod=oops;"));
+  }
+  auto connection = std::make_shared<SqliteConnection>(path);
+  SqliteAnnotationRepository annotations(connection);
+  EXPECT_EQ(annotations.get(1)->classifier,
+            (GraspDistribution{{"medium_wrap", 0.7}, {"power_sphere", 1e-05}}));
+  EXPECT_EQ(annotations.get(2)->classifier, GraspDistribution{});
+  EXPECT_GRASP_ERROR(annotations.get(3), ErrorCode::kInternal,
+                     "annotation 3: the stored classifier column is corrupt");
+  EXPECT_GRASP_ERROR(annotations.list({}), ErrorCode::kInternal, "annotation 3");
+
+  sqlite::Database db(path);
+  sqlite::Statement stored(db, "SELECT classifier FROM annotations WHERE id = 1");
+  ASSERT_TRUE(stored.step());
+  EXPECT_EQ(stored.column_text(0), "{\"medium_wrap\":0.69999999999999996,\"power_sphere\":1e-05}");
+}
+
+TEST_F(AnnotationStoreTest, AClassifierIsStoredAsJsonAndComesBackExactly) {
+  Annotation a = label("widget", "tripod", "alice");
+  a.classifier = {{"tripod", 0.1}, {"lateral", 1.0 / 3.0}};
+  const Annotation stored = annotations_.add(a);
+  EXPECT_EQ(annotations_.get(stored.id)->classifier, a.classifier);
+  const std::string text = connection_->with([&](sqlite::Database& db) {
+    sqlite::Statement s(db, "SELECT classifier FROM annotations WHERE id = ?1");
+    s.bind(1, stored.id);
+    s.step();
+    return s.column_text(0);
+  });
+  EXPECT_EQ(nlohmann::json::parse(text), nlohmann::json(a.classifier)) << text;
 }
 
 TEST(LearnedHeadStore, SavesVersionsAndReturnsTheNewest) {
