@@ -67,7 +67,10 @@ grasp_test(core_tests
     server/core/utc_time_test.cpp
     server/config_test.cpp
     server/config_label_studio_test.cpp
-  LIBS grasp_core grasp_config)
+  LIBS grasp_core grasp_config nlohmann_json::nlohmann_json)
+# The grasp types the training scripts read, which grasp_taxonomy_test holds to the C++ table.
+target_compile_definitions(core_tests PRIVATE
+  GRASP_TYPES_JSON="${PROJECT_SOURCE_DIR}/tools/grasp_types.json")
 
 # The services that are tested against the real SQLite repositories.
 grasp_test(core_storage_tests

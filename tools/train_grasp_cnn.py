@@ -40,27 +40,13 @@ import random
 import sys
 import time
 
-# The server's grasp ids, in Feix order (server/core/grasp_taxonomy.cpp, kTaxonomy). Display
-# names fold onto these ids, so the ids and the aliases below are every name the server accepts.
-GRASP_IDS = [
-    "large_diameter", "small_diameter", "medium_wrap", "adducted_thumb", "light_tool",
-    "prismatic_4_finger", "prismatic_3_finger", "prismatic_2_finger", "palmar_pinch",
-    "power_disk", "power_sphere", "precision_disk", "precision_sphere", "tripod", "fixed_hook",
-    "lateral", "index_finger_extension", "extension_type", "distal_type", "writing_tripod",
-    "tripod_variation", "parallel_extension", "adduction_grip", "tip_pinch", "lateral_tripod",
-    "sphere_4_finger", "quadpod", "sphere_3_finger", "stick", "palmar", "ring", "ventral",
-    "inferior_pincer",
-]
-# server/core/grasp_taxonomy.cpp, kAliases.
-GRASP_ALIASES = {
-    "Thumb-2 finger": "prismatic_2_finger",
-    "Thumb-3 finger": "prismatic_3_finger",
-    "Thumb-4 finger": "prismatic_4_finger",
-    "Thumb-index finger": "prismatic_2_finger",
-    "Lateral pinch": "lateral",
-    "Key pinch": "lateral",
-    "Hook": "fixed_hook",
-}
+# The server's grasp ids, in Feix order, and the aliases it takes besides them. Display names fold
+# onto the ids, so these are every name the server accepts. The one list is grasp_types.json,
+# beside this script; tests/server/core/grasp_taxonomy_test.cpp holds it to the C++ taxonomy.
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "grasp_types.json")) as f:
+    _GRASP_TYPES = json.load(f)
+GRASP_IDS = _GRASP_TYPES["grasp_types"]
+GRASP_ALIASES = _GRASP_TYPES["aliases"]
 
 IMAGE_EXTENSIONS = (".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff", ".ppm", ".pgm")
 

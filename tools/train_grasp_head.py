@@ -56,16 +56,10 @@ VERSION = "grasp-head-synthetic-1"
 SEED = 20240611
 DEG = math.pi / 180.0
 
-# Feix order, the order of server/core/grasp_taxonomy.cpp.
-TAXONOMY = [
-    "large_diameter", "small_diameter", "medium_wrap", "adducted_thumb", "light_tool",
-    "prismatic_4_finger", "prismatic_3_finger", "prismatic_2_finger", "palmar_pinch",
-    "power_disk", "power_sphere", "precision_disk", "precision_sphere", "tripod", "fixed_hook",
-    "lateral", "index_finger_extension", "extension_type", "distal_type", "writing_tripod",
-    "tripod_variation", "parallel_extension", "adduction_grip", "tip_pinch", "lateral_tripod",
-    "sphere_4_finger", "quadpod", "sphere_3_finger", "stick", "palmar", "ring", "ventral",
-    "inferior_pincer",
-]
+# Feix order, the order of server/core/grasp_taxonomy.cpp: grasp_types.json beside this script,
+# which tests/server/core/grasp_taxonomy_test.cpp holds to the C++ taxonomy.
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "grasp_types.json")) as f:
+    TAXONOMY = json.load(f)["grasp_types"]
 
 # Types the landmarks cannot split, with the reason. Singletons are the types they can.
 GROUPS = [

@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "error.h"
 #include "expect_error.h"
@@ -12,6 +16,21 @@
 
 namespace grasp {
 namespace {
+
+// tools/grasp_types.json is the training scripts' copy of the taxonomy; it must be this one.
+TEST(GraspTaxonomy, TheTrainingScriptsFileListsTheSameIdsAndAliases) {
+  std::ifstream file(GRASP_TYPES_JSON);
+  ASSERT_TRUE(file) << GRASP_TYPES_JSON;
+  const nlohmann::json listed = nlohmann::json::parse(file);
+  std::vector<std::string> ids;
+  std::map<std::string, std::string> aliases;
+  for (const auto& type : grasp_taxonomy()) {
+    ids.emplace_back(type.id);
+    for (std::string_view alias : grasp_aliases(type)) aliases[std::string(alias)] = type.id;
+  }
+  EXPECT_EQ(listed.at("grasp_types").get<std::vector<std::string>>(), ids);
+  EXPECT_EQ((listed.at("aliases").get<std::map<std::string, std::string>>()), aliases);
+}
 
 TEST(GraspTaxonomy, HasThe33FeixTypesInOrderWithUniqueIds) {
   const auto& types = grasp_taxonomy();
