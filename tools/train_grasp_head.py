@@ -4,7 +4,7 @@
 Run with Debian's interpreter (numpy only):
 
     /usr/bin/python3 tools/train_grasp_head.py \
-        [--out models/grasp_head/grasp_head.json] [--write-fixture tests/grasp_head/fixture.json]
+        [--out models/grasp_head/grasp_head.json] [--write-fixture tests/server/vision/grasp_head/fixture.json]
 
 There are no labelled photos of all 33 types, so the head learns from synthetic hands: a kinematic
 skeleton (adult bone lengths, per-finger MCP flexion/abduction, PIP, DIP; thumb CMC flexion,
@@ -56,16 +56,10 @@ VERSION = "grasp-head-synthetic-1"
 SEED = 20240611
 DEG = math.pi / 180.0
 
-# Feix order, the order of server/core/grasp_taxonomy.cpp.
-TAXONOMY = [
-    "large_diameter", "small_diameter", "medium_wrap", "adducted_thumb", "light_tool",
-    "prismatic_4_finger", "prismatic_3_finger", "prismatic_2_finger", "palmar_pinch",
-    "power_disk", "power_sphere", "precision_disk", "precision_sphere", "tripod", "fixed_hook",
-    "lateral", "index_finger_extension", "extension_type", "distal_type", "writing_tripod",
-    "tripod_variation", "parallel_extension", "adduction_grip", "tip_pinch", "lateral_tripod",
-    "sphere_4_finger", "quadpod", "sphere_3_finger", "stick", "palmar", "ring", "ventral",
-    "inferior_pincer",
-]
+# Feix order, the order of server/core/grasp_taxonomy.cpp: grasp_types.json beside this script,
+# which tests/server/core/grasp_taxonomy_test.cpp holds to the C++ taxonomy.
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "grasp_types.json")) as f:
+    TAXONOMY = json.load(f)["grasp_types"]
 
 # Types the landmarks cannot split, with the reason. Singletons are the types they can.
 GROUPS = [
