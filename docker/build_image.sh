@@ -111,7 +111,8 @@ smoke_test() {
   "${PODMAN[@]}" volume create "${VOLUME}" >/dev/null
   log "running ${IMAGE} on ${BASE_URL} with volume ${VOLUME}"
   "${PODMAN[@]}" run -d --name "${CONTAINER}" "${ULIMITS[@]}" -p "127.0.0.1:${port}:8080" \
-    -v "${VOLUME}:/var/lib/grasp-server" "${IMAGE}" >/dev/null || fail "podman run failed"
+    -v "${VOLUME}:/var/lib/grasp-server" "${IMAGE}" >/dev/null 2>"${WORK}/run.err" ||
+    fail "podman run failed: $(cat "${WORK}/run.err")"
   wait_healthy
 
   "${PODMAN[@]}" healthcheck run "${CONTAINER}" >/dev/null ||
@@ -151,14 +152,16 @@ EOF
   [[ "${code}" == 201 ]] || fail "PUT answered ${code}: $(cat "${WORK}/put.json")"
 
   log "restarting the container: the edit must survive on the volume"
-  "${PODMAN[@]}" restart --time 30 "${CONTAINER}" >/dev/null || fail "podman restart failed"
+  "${PODMAN[@]}" restart --time 30 "${CONTAINER}" >/dev/null 2>"${WORK}/run.err" ||
+    fail "podman restart failed: $(cat "${WORK}/run.err")"
   wait_healthy
   curl -sf "${BASE_URL}/v1/objects/smoke%20test%20teapot" -o "${WORK}/get.json" ||
     fail "the edit did not survive the restart"
   grep -q '"lateral_tripod":3' "${WORK}/get.json" || fail "the edit changed: $(cat "${WORK}/get.json")"
 
   log "stopping with SIGTERM"
-  # Without systemd podman says it cannot remove the health check's timer; that is all it says.
+  # Without systemd, podman says (on run, restart and stop) that it cannot manage the health
+  # check's timer; that is all it says, so its stderr is shown only when a step fails.
   "${PODMAN[@]}" stop --time 30 "${CONTAINER}" >/dev/null 2>"${WORK}/stop.err" ||
     fail "podman stop failed: $(cat "${WORK}/stop.err")"
   [[ "$(podman inspect --format '{{.State.ExitCode}}' "${CONTAINER}")" == 0 ]] ||
