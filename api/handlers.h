@@ -20,6 +20,7 @@ namespace grasp::api {
 // What every handler may use. Handlers decode the request, call a service, encode the result;
 // they never catch: errors propagate to the one exception handler in http_server.cpp.
 struct Context {
+  const ServingModelSlot& serving;
   RecognitionService& recognition;
   AffordanceService& affordances;
   AnnotationService& annotations;

@@ -409,8 +409,8 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
 }
 
 void HttpServer::register_routes() {
-  context_.reset(new Context{services_.recognition, services_.affordances, services_.annotations,
-                             services_.training, services_.priors, options_,
+  context_.reset(new Context{services_.serving, services_.recognition, services_.affordances,
+                             services_.annotations, services_.training, services_.priors, options_,
                              [this] { return readiness(); }, metrics_, [this] { return gauges(); },
                              services_.label_studio});
   for (const Route& route : kRoutes) {

@@ -54,6 +54,7 @@ struct ServerOptions {
 
 // The services the API calls; each outlives the server.
 struct Services {
+  const ServingModelSlot& serving;
   RecognitionService& recognition;
   AffordanceService& affordances;
   AnnotationService& annotations;

@@ -10,7 +10,7 @@ void get_health(Context& context, const httplib::Request&, httplib::Response& re
                        : state == Readiness::kLoading ? "loading"
                                                       : "failed";
   Json body = {{"status", status}, {"detail", detail}};
-  if (auto model = context.recognition.model()) body["model"] = model->info().name;
+  if (auto model = context.serving.current()) body["model"] = model->info().name;
   if (state != Readiness::kReady) {
     // Not ready is a failure of the request too: it carries the one error shape as well.
     body["error"] = {
@@ -28,7 +28,7 @@ void get_grasp_types(Context&, const httplib::Request&, httplib::Response& respo
 
 void get_models(Context& context, const httplib::Request&, httplib::Response& response) {
   Json models = Json::array();
-  auto model = context.recognition.model();
+  auto model = context.serving.current();
   if (model) models.push_back(encode_model(*model));
   send_json(response, 200,
             {{"active", model ? Json(model->info().name) : Json(nullptr)}, {"models", models}});

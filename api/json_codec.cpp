@@ -174,9 +174,9 @@ Json encode_grasp_types() {
   return {{"count", types.size()}, {"grasp_types", types}};
 }
 
-Json encode_model(const GraspClassifier& model) {
+Json encode_model(const ServingModel& model) {
   Json out = encode_model(model.info());
-  out["fingerprint"] = model.fingerprint();
+  out["fingerprint"] = model.fingerprint;
   return out;
 }
 
@@ -264,9 +264,25 @@ Json encode_evaluation(const EvaluationReport& report) {
           {"notes", report.notes}};
 }
 
+namespace {
+
+const char* prior_source_name(PriorSource source) {
+  switch (source) {
+    case PriorSource::kModel:
+      return "model";
+    case PriorSource::kExplicit:
+      return "explicit";
+    case PriorSource::kAnnotations:
+      return "annotations";
+  }
+  return "model";
+}
+
+}  // namespace
+
 Json encode_prior(const PriorView& prior) {
   return {{"model", prior.model},
-          {"source", prior.source},
+          {"source", prior_source_name(prior.source)},
           {"annotations", prior.annotations},
           {"prior", distribution(prior.labels, prior.prior)},
           {"model_prior", distribution(prior.labels, prior.model_prior)}};

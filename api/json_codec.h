@@ -20,7 +20,7 @@ Json encode_object(const ObjectAffordance& object);          // the full object
 Json encode_object_summary(const ObjectAffordance& object);  // a row of the list
 Json encode_grasp_types();
 Json encode_model(const ModelInfo& info);
-Json encode_model(const GraspClassifier& model);  // with its fingerprint
+Json encode_model(const ServingModel& model);  // with its fingerprint
 Json encode_annotation(const Annotation& annotation);
 Json encode_training_status(const TrainingStatus& status);
 Json encode_evaluation(const EvaluationReport& report);

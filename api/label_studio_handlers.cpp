@@ -8,7 +8,7 @@
 namespace grasp::api {
 
 void ls_health(Context& context, const httplib::Request&, httplib::Response& response) {
-  const bool ready = context.readiness().first == Readiness::kReady && context.recognition.model();
+  const bool ready = context.readiness().first == Readiness::kReady && context.serving.current();
   send_json(response, ready ? 200 : 503,
             {{"status", ready ? "UP" : "LOADING"}, {"model_class", "grasp-server"}});
 }

@@ -54,8 +54,8 @@ void get_train(Context& context, const httplib::Request&, httplib::Response& res
 
 void post_evaluate(Context& context, const httplib::Request& request, httplib::Response& response) {
   const AnnotationFilter filter = filter_from_json(optional_body(request));
-  const EvaluationReport report =
-      evaluate_annotations(context.recognition, context.annotations.repository(), filter, {});
+  const EvaluationReport report = evaluate_annotations(
+      context.recognition, context.serving.current(), context.annotations.repository(), filter, {});
   if (query_or(request, "format", "json") == "text") {
     response.status = 200;
     response.set_content(format_report(report) + "\n" + format_confusion(report), "text/plain");

@@ -12,10 +12,8 @@ namespace grasp::api {
 namespace {
 
 // The serving model when `name` names it; not_found for another name, unavailable while loading.
-std::shared_ptr<const GraspClassifier> model_named(const Context& context,
-                                                   const std::string& name) {
-  auto model = context.recognition.model();
-  if (!model) throw Error(ErrorCode::kUnavailable, "the model is still loading");
+std::shared_ptr<const ServingModel> model_named(const Context& context, const std::string& name) {
+  auto model = context.serving.require();
   if (model->info().name != name) {
     throw Error(ErrorCode::kNotFound,
                 "no model '" + name + "'; this server serves '" + model->info().name + "'");
@@ -25,8 +23,8 @@ std::shared_ptr<const GraspClassifier> model_named(const Context& context,
 
 // The serving model when the route names it and, on a /versions/{v} route, its version: the
 // server serves one version at a time, the one its metadata lists (a trained head counts up).
-std::shared_ptr<const GraspClassifier> model_addressed(const Context& context,
-                                                       const httplib::Request& request) {
+std::shared_ptr<const ServingModel> model_addressed(const Context& context,
+                                                    const httplib::Request& request) {
   auto model = model_named(context, request.matches[1]);
   if (request.matches.size() > 2) {
     const std::string version = request.matches[2];
@@ -40,7 +38,7 @@ std::shared_ptr<const GraspClassifier> model_addressed(const Context& context,
 }
 
 bool ready(const Context& context) {
-  return context.readiness().first == Readiness::kReady && context.recognition.model();
+  return context.readiness().first == Readiness::kReady && context.serving.current();
 }
 
 // The protocol answers health with the status alone: 200 for true, a 4xx for false.
@@ -87,7 +85,7 @@ void oip_model_metadata(Context& context, const httplib::Request& request,
 void oip_model_ready(Context& context, const httplib::Request& request,
                      httplib::Response& response) {
   // While loading there is no model to name: the answer is not ready, whatever the name.
-  if (context.recognition.model()) model_addressed(context, request);
+  if (context.serving.current()) model_addressed(context, request);
   send_flag(response, "ready", ready(context));
 }
 
@@ -101,9 +99,9 @@ void oip_infer(Context& context, const httplib::Request& request, httplib::Respo
       requests[i].object = decoded.objects.size() == 1 ? decoded.objects[0] : decoded.objects[i];
     }
   }
-  const std::vector<Recognition> results = context.recognition.recognize_all(requests);
-  // Labels come from the model the answer used, which may have been swapped since model_named.
-  const OipBody body = encode_oip_infer(results.front().model->info(), decoded, results);
+  // The snapshot addressed answers, whatever is swapped in meanwhile.
+  const std::vector<Recognition> results = context.recognition.recognize_all(model, requests);
+  const OipBody body = encode_oip_infer(model->info(), decoded, results);
   response.status = 200;
   if (body.header_length) {
     response.set_header("Inference-Header-Content-Length", std::to_string(*body.header_length));

@@ -25,7 +25,6 @@
 #include "label_studio_fetcher.h"
 #include "label_studio_service.h"
 #include "labelled_folder.h"
-#include "learned_head.h"
 #include "log.h"
 #include "model_loader.h"
 #include "prior_service.h"
@@ -64,35 +63,34 @@ struct Components {
         annotation_store(connection),
         head_store(connection),
         prior_store(connection),
+        serving(&prior_store),
+        objects(affordance_store, std::make_shared<WordNetLexicon>(config.wordnet)),
         affordances(affordance_store),
-        recognition(affordance_store),
+        recognition(serving, objects),
         annotations(recognition, annotation_store),
-        training(recognition, annotation_store, head_store),
-        priors(recognition, prior_store, annotation_store),
+        training(serving, annotation_store, head_store),
+        priors(serving, prior_store, annotation_store),
         image_fetcher(label_studio_options(config), config.max_body_mb << 20),
-        label_studio(recognition, affordances, annotations, training, image_fetcher,
-                     config.keep_images) {
-    recognition.set_lexicon(std::make_shared<WordNetLexicon>(config.wordnet));
-    priors.load();
-  }
+        label_studio(serving, recognition, objects, affordances, annotations, training,
+                     image_fetcher, config.keep_images) {}
 
   // Loads the model directory, with the newest learned head over its features if one was
   // accepted before.
   void load_model(const Config& config) {
-    std::shared_ptr<const GraspClassifier> model =
-        grasp::load_model(config.models, {config.threads, config.max_image_pixels});
-    if (auto head = head_store.latest(model->info().name)) {
-      const std::size_t dimensions = model->info().feature_dimensions;
+    ServingModel model =
+        load_serving_model(config.models, {config.threads, config.max_image_pixels});
+    if (auto head = head_store.latest(model.info().name)) {
+      const std::size_t dimensions = model.info().feature_dimensions;
       if (dimensions != 0 && head->model.dimensions != dimensions) {
         log_event("warning", "learned head v" + std::to_string(head->version) + " reads " +
                                  std::to_string(head->model.dimensions) + " features and " +
-                                 model->info().name + " now gives " + std::to_string(dimensions) +
+                                 model.info().name + " now gives " + std::to_string(dimensions) +
                                  "; serving the model without it until a head is trained again");
       } else {
-        model = std::make_shared<LearnedHeadClassifier>(model, std::move(*head));
+        model = serving_model_with_head(model, std::move(*head));
       }
     }
-    recognition.set_model(std::move(model));
+    serving.serve(std::move(model));
   }
 
   static std::shared_ptr<SqliteConnection> open(const std::string& path) {
@@ -108,6 +106,8 @@ struct Components {
   SqliteAnnotationRepository annotation_store;
   SqliteLearnedHeadRepository head_store;
   SqlitePriorRepository prior_store;
+  ServingModelSlot serving;
+  ObjectLookup objects;
   AffordanceService affordances;
   RecognitionService recognition;
   AnnotationService annotations;
@@ -183,9 +183,10 @@ int serve(const Config& config) {
   raise_open_file_limit(config.max_connections);
   InferenceQueue workers(config.threads, config.queue);
   components.recognition.set_workers(&workers);
-  api::HttpServer server({components.recognition, components.affordances, components.annotations,
-                          components.training, components.priors, components.label_studio},
-                         options);
+  api::HttpServer server(
+      {components.serving, components.recognition, components.affordances, components.annotations,
+       components.training, components.priors, components.label_studio},
+      options);
   const int port = server.bind(config.host, config.port);
   log_event("info", "listening on http://" + config.host + ":" + std::to_string(port),
             {{"db", config.db},
@@ -219,11 +220,11 @@ int serve(const Config& config) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
     warm_up(components.recognition, config.threads);
     server.set_readiness(api::Readiness::kReady, "");
-    const ModelInfo& info = components.recognition.model()->info();
-    log_event("info", "serving model '" + info.name + "'",
-              {{"kind", info.kind},
+    const auto model = components.serving.require();
+    log_event("info", "serving model '" + model->info().name + "'",
+              {{"kind", model->info().kind},
                {"models", config.models},
-               {"fingerprint", components.recognition.model()->fingerprint()}});
+               {"fingerprint", model->fingerprint}});
   } catch (const Error& e) {
     log_event("error", std::string("cannot load the model: ") + e.what());
     server.set_readiness(api::Readiness::kFailed, e.what());
@@ -288,7 +289,7 @@ int evaluate(const Config& config) {
     show_progress(i + 1, images.size());
   }
   const EvaluationReport report =
-      evaluate_predictions(samples, components.recognition.model()->info().labels);
+      evaluate_predictions(samples, components.serving.require()->info().labels);
   if (config.json) {
     std::cout << api::encode_evaluation(report).dump(2) << "\n";
   } else {

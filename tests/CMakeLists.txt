@@ -59,6 +59,7 @@ grasp_test(core_tests
     core/log_test.cpp
     core/recognition_service_test.cpp
     core/roi_test.cpp
+    core/serving_model_test.cpp
   LIBS grasp_core grasp_config)
 
 grasp_test(storage_tests

@@ -16,10 +16,12 @@ add_library(grasp_core STATIC
   learned_head.cpp
   log.cpp
   name_key.cpp
+  object_lookup.cpp
   object_name_resolver.cpp
   prior_service.cpp
   recognition_service.cpp
   roi.cpp
+  serving_model.cpp
   sha256.cpp
   softmax_regression.cpp
   training_service.cpp

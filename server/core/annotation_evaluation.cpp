@@ -3,17 +3,15 @@
 #include <algorithm>
 
 #include "error.h"
-#include "learned_head.h"
 
 namespace grasp {
 namespace {
 
 // p(g|i) over the serving model's labels for a stored annotation; nullopt when it cannot say.
-std::optional<Probabilities> classifier_of(const GraspClassifier& model, const Annotation& a) {
-  if (const auto* learned = dynamic_cast<const LearnedHeadClassifier*>(&model)) {
-    const auto& head = learned->head();
-    if (a.feature_model == head.base_model && a.features.size() == head.model.dimensions) {
-      return head.model.predict(a.features);
+std::optional<Probabilities> classifier_of(const ServingModel& model, const Annotation& a) {
+  if (const LearnedHead* head = model.head.get()) {
+    if (a.feature_model == head->base_model && a.features.size() == head->model.dimensions) {
+      return head->model.predict(a.features);
     }
     return std::nullopt;
   }
@@ -24,9 +22,9 @@ std::optional<Probabilities> classifier_of(const GraspClassifier& model, const A
 }  // namespace
 
 EvaluationReport evaluate_annotations(
-    const RecognitionService& recognition, const AnnotationRepository& annotations,
-    const AnnotationFilter& filter, const std::function<void(std::size_t, std::size_t)>& progress) {
-  const auto model = recognition.model();
+    const RecognitionService& recognition, const std::shared_ptr<const ServingModel>& model,
+    const AnnotationRepository& annotations, const AnnotationFilter& filter,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
   if (!model) throw Error(ErrorCode::kUnavailable, "the model is still loading");
   AnnotationFilter all = filter;
   all.limit = 0;

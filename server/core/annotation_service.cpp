@@ -3,7 +3,6 @@
 #include "affordance_service.h"
 #include "error.h"
 #include "grasp_taxonomy.h"
-#include "learned_head.h"
 #include "name_key.h"
 #include "sha256.h"
 
@@ -38,7 +37,7 @@ std::pair<Annotation, Recognition> AnnotationService::prepare(
   Recognition recognition = recognition_.recognize(recognize);
 
   annotation.image_sha256 = sha256_hex(request.image);
-  annotation.feature_model = feature_model_of(*recognition.model).info().name;
+  annotation.feature_model = recognition.model->base->info().name;
   annotation.features = recognition.features;
   const auto& labels = recognition.model->info().labels;
   for (std::size_t i = 0; i < labels.size(); ++i) {

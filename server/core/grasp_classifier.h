@@ -96,14 +96,6 @@ class GraspClassifier {
   // The most pixels it decodes for one request, over all its images (--max-image-pixels); 0 for
   // no limit.
   virtual std::size_t max_pixels() const { return 0; }
-
-  // What identifies the exact model (16 hex digits of the SHA-256 of its directory's files), set
-  // by the loader: it changes whenever the network, its metadata or its head change.
-  const std::string& fingerprint() const { return fingerprint_; }
-  void set_fingerprint(std::string fingerprint) { fingerprint_ = std::move(fingerprint); }
-
- private:
-  std::string fingerprint_;
 };
 
 }  // namespace grasp

@@ -49,12 +49,12 @@ std::optional<TaskPrediction> choose(const Recognition& recognition, const Choic
   return best;
 }
 
-std::string LabelStudioService::model_version() const {
-  auto model = recognition_.model();
-  if (!model) throw Error(ErrorCode::kUnavailable, "the model is still loading");
+std::string LabelStudioService::model_version() const { return version_of(*serving_.require()); }
+
+std::string LabelStudioService::version_of(const ServingModel& model) const {
   // The model's files and the affordances both shape a prediction: either changing asks Label
   // Studio for fresh ones.
-  return model->info().name + "@" + model->fingerprint() + "-r" +
+  return model.info().name + "@" + model.fingerprint + "-r" +
          std::to_string(affordances_.revision());
 }
 
@@ -69,7 +69,9 @@ SetupResult LabelStudioService::setup(const LabelConfig& config) const {
 
 PredictionBatch LabelStudioService::predict(const LabelConfig& config,
                                             const std::vector<LabelStudioTask>& tasks) {
-  PredictionBatch out{model_version(), {}};
+  // Every task is answered by the snapshot the version names.
+  const auto model = serving_.require();
+  PredictionBatch out{version_of(*model), {}};
   const ChoiceMap map = map_choices(config.choices);
   for (const auto& task : tasks) {
     TaskPrediction prediction;
@@ -82,7 +84,7 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
       RecognitionRequest request;
       request.image = image;
       request.object = task.object;
-      const auto chosen = choose(recognition_.recognize(request), map);
+      const auto chosen = choose(recognition_.recognize_all(model, {request}).front(), map);
       if (!chosen)
         throw Error(ErrorCode::kInvalidInput, "no choice of the config is a model label");
       prediction = *chosen;
@@ -105,7 +107,7 @@ SyncOutcome LabelStudioService::upsert(const LabelStudioAnnotation& annotation) 
     return {removed ? "deleted" : "unchanged", std::nullopt};
   }
   const std::string grasp = std::string(resolve_grasp_type(*annotation.choice).id);
-  const auto resolved = recognition_.resolve_object(annotation.task.object).first.name;
+  const auto resolved = objects_.resolve(annotation.task.object).first.name;
   if (existing.size() == 1 && existing[0].grasp == grasp &&
       existing[0].object == resolved.value_or(annotation.task.object)) {
     return {"unchanged", existing[0].id};

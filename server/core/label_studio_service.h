@@ -97,10 +97,13 @@ std::optional<TaskPrediction> choose(const Recognition& recognition, const Choic
 // a replacement is one transaction, so concurrent deliveries leave one annotation.
 class LabelStudioService {
  public:
-  LabelStudioService(RecognitionService& recognition, AffordanceService& affordances,
+  LabelStudioService(const ServingModelSlot& serving, RecognitionService& recognition,
+                     const ObjectLookup& objects, AffordanceService& affordances,
                      AnnotationService& annotations, TrainingService& training,
                      ImageFetcher& fetcher, bool keep_images)
-      : recognition_(recognition),
+      : serving_(serving),
+        recognition_(recognition),
+        objects_(objects),
         affordances_(affordances),
         annotations_(annotations),
         training_(training),
@@ -120,8 +123,11 @@ class LabelStudioService {
 
  private:
   SyncOutcome upsert(const LabelStudioAnnotation& annotation);
+  std::string version_of(const ServingModel& model) const;
 
+  const ServingModelSlot& serving_;
   RecognitionService& recognition_;
+  const ObjectLookup& objects_;
   AffordanceService& affordances_;
   AnnotationService& annotations_;
   TrainingService& training_;

@@ -28,7 +28,6 @@ LearnedHeadClassifier::LearnedHeadClassifier(std::shared_ptr<const GraspClassifi
                       "; held-out accuracy " + percent(head_.held_out_accuracy) +
                       " against the previous head's " + percent(head_.baseline_accuracy);
   info_.licence = base_info.licence;
-  set_fingerprint(base_->fingerprint() + "-v" + std::to_string(head_.version));
   info_.labels = head_.labels;
   info_.prior = head_.prior;
   info_.details = {{"base_model", base_info.name},
@@ -60,13 +59,6 @@ ClassifierOutput LearnedHeadClassifier::classify(std::string_view encoded,
   }
   out.timings.emplace_back("learned_head", watch.lap_ms());
   return out;
-}
-
-const GraspClassifier& feature_model_of(const GraspClassifier& classifier) {
-  if (const auto* learned = dynamic_cast<const LearnedHeadClassifier*>(&classifier)) {
-    return *learned->base();
-  }
-  return classifier;
 }
 
 }  // namespace grasp

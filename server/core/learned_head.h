@@ -45,7 +45,4 @@ class LearnedHeadClassifier : public GraspClassifier {
   ModelInfo info_;
 };
 
-// The model whose features a classifier's output carries: the base of a learned head, else itself.
-const GraspClassifier& feature_model_of(const GraspClassifier& classifier);
-
 }  // namespace grasp

@@ -6,51 +6,36 @@
 #include "error.h"
 
 namespace grasp {
+namespace {
 
-// The source of a stored override is not persisted: after a restart it reads "explicit".
-void PriorService::load() {
-  for (const auto& [model, prior] : priors_.all()) recognition_.set_prior_override(model, prior);
-}
-
-std::shared_ptr<const GraspClassifier> PriorService::serving() const {
-  auto model = recognition_.model();
-  if (!model) throw Error(ErrorCode::kUnavailable, "the model is still loading");
-  return model;
-}
-
-PriorView PriorService::get() const {
-  const auto model = serving();
-  const ModelInfo& info = model->info();
+PriorView view_of(const ServingModel& model) {
+  const ModelInfo& info = model.info();
   PriorView view;
   view.model = info.name;
   view.labels = info.labels;
   view.model_prior = info.prior;
-  view.prior = recognition_.prior_of(*model);
-  view.source = "model";
-  if (recognition_.prior_override(info.name)) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = sources_.find(info.name);
-    view.source = it == sources_.end() ? "explicit" : it->second.first;
-    view.annotations = it == sources_.end() ? 0 : it->second.second;
-  }
+  view.prior = model.prior;
+  view.source = model.prior_source;
+  view.annotations = model.prior_annotations;
   return view;
 }
 
-PriorView PriorService::store(const GraspDistribution& prior, const std::string& source,
+}  // namespace
+
+PriorView PriorService::get() const { return view_of(*serving_.require()); }
+
+PriorView PriorService::store(const GraspDistribution& prior, PriorSource source,
                               std::size_t counted) {
-  const std::string name = serving()->info().name;
+  const std::string name = serving_.require()->info().name;
   priors_.put(name, prior);
-  recognition_.set_prior_override(name, prior);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    sources_[name] = {source, counted};
-  }
+  serving_.set_prior(name, prior, source, counted);
   return get();
 }
 
 PriorView PriorService::set_explicit(const NamedValues& values) {
   const GraspDistribution prior = validate_grasp_values(values, "prior");
-  const auto& labels = serving()->info().labels;
+  const auto model = serving_.require();
+  const auto& labels = model->info().labels;
   for (const auto& label : labels) {
     if (prior.count(label) == 0) {
       throw Error(
@@ -60,11 +45,12 @@ PriorView PriorService::set_explicit(const NamedValues& values) {
   }
   GraspDistribution restricted;
   for (const auto& label : labels) restricted[label] = prior.at(label);
-  return store(restricted, "explicit", 0);
+  return store(restricted, PriorSource::kExplicit, 0);
 }
 
 PriorView PriorService::set_from_annotations(const AnnotationFilter& filter) {
-  const auto& labels = serving()->info().labels;
+  const auto model = serving_.require();
+  const auto& labels = model->info().labels;
   GraspDistribution counts;
   for (const auto& label : labels) counts[label] = 1.0;  // Laplace: no label gets zero
   AnnotationFilter all = filter;
@@ -80,17 +66,13 @@ PriorView PriorService::set_from_annotations(const AnnotationFilter& filter) {
   if (counted == 0) {
     throw Error(ErrorCode::kInvalidInput, "no annotations of this model's grasp types to count");
   }
-  return store(counts, "annotations", counted);
+  return store(counts, PriorSource::kAnnotations, counted);
 }
 
 PriorView PriorService::reset() {
-  const std::string name = serving()->info().name;
+  const std::string name = serving_.require()->info().name;
   priors_.remove(name);
-  recognition_.set_prior_override(name, std::nullopt);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    sources_.erase(name);
-  }
+  serving_.set_prior(name, std::nullopt, PriorSource::kModel, 0);
   return get();
 }
 

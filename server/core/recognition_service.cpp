@@ -40,113 +40,7 @@ void check_pixels(const GraspClassifier& model, const std::vector<RecognitionReq
                                         ": send fewer or smaller images");
 }
 
-// The database's names, each word one indexed lookup.
-class RepositoryNames : public KnownNames {
- public:
-  explicit RepositoryNames(const AffordanceRepository& affordances) : affordances_(affordances) {}
-
-  std::optional<KnownName> find(std::string_view word) const override {
-    auto match = affordances_.find_name(word);
-    if (!match) return std::nullopt;
-    return KnownName{std::move(match->object), std::move(match->matched)};
-  }
-
- private:
-  const AffordanceRepository& affordances_;
-};
-
 }  // namespace
-
-void RecognitionService::set_model(std::shared_ptr<const GraspClassifier> model) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  model_ = std::move(model);
-}
-
-std::shared_ptr<const GraspClassifier> RecognitionService::model() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return model_;
-}
-
-void RecognitionService::set_lexicon(std::shared_ptr<const Lexicon> lexicon) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  lexicon_ = std::move(lexicon);
-}
-
-void RecognitionService::set_prior_override(const std::string& model,
-                                            std::optional<GraspDistribution> prior) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (prior) {
-    prior_overrides_[model] = std::move(*prior);
-  } else {
-    prior_overrides_.erase(model);
-  }
-}
-
-std::optional<GraspDistribution> RecognitionService::prior_override(
-    const std::string& model) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto it = prior_overrides_.find(model);
-  if (it == prior_overrides_.end()) return std::nullopt;
-  return it->second;
-}
-
-Probabilities RecognitionService::prior_of(const GraspClassifier& model) const {
-  const ModelInfo& info = model.info();
-  if (auto prior = prior_override(info.name)) {
-    // An override must give every label some weight: fusion divides by it.
-    if (auto p = over_labels(*prior, info.labels)) {
-      bool positive = true;
-      for (double v : *p) positive = positive && v > 0.0;
-      if (positive) return *p;
-    }
-  }
-  return info.prior;
-}
-
-std::pair<ObjectResolution, std::optional<ObjectAffordance>> RecognitionService::resolve_object(
-    const std::string& query) const {
-  check_name_length(query, "object");
-  ObjectResolution resolution;
-  resolution.query = query;
-  std::optional<ObjectAffordance> object;
-  if (query.empty()) {
-    resolution.reason = "no object given";
-    return {resolution, object};
-  }
-  object = affordances_.find(query);
-  if (object) {
-    resolution.method = name_key(object->name) == name_key(query) ? "name" : "alias";
-    resolution.reason = "'" + query + "' is " +
-                        (resolution.method == "name" ? "" : "an alias of ") + "a known object";
-  } else {
-    std::shared_ptr<const Lexicon> lexicon;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      lexicon = lexicon_;
-    }
-    // Without a lexicon a compound still resolves through a known head noun.
-    static const NoLexicon kNone;
-    const NameResolution found =
-        resolve_object_name(query, RepositoryNames(affordances_), lexicon ? *lexicon : kNone);
-    resolution.method = to_string(found.method);
-    resolution.reason = lexicon || found.match
-                            ? found.reason
-                            : "unknown object '" + query + "' (no lexicon to look it up in)";
-    if (found.match) {
-      object = affordances_.find(found.match->object);
-      resolution.distance = found.match->distance;
-      for (const auto& step : found.match->path) resolution.path.push_back(step.lemma);
-      for (const auto& other : found.alternatives) resolution.alternatives.push_back(other.object);
-    }
-  }
-  if (object) {
-    resolution.known = true;
-    resolution.name = object->name;
-  } else {
-    resolution.method = "none";
-  }
-  return {resolution, object};
-}
 
 Recognition RecognitionService::recognize(const RecognitionRequest& request) const {
   std::vector<Recognition> results = recognize_all({request});
@@ -155,15 +49,20 @@ Recognition RecognitionService::recognize(const RecognitionRequest& request) con
 
 std::vector<Recognition> RecognitionService::recognize_all(
     const std::vector<RecognitionRequest>& requests) const {
+  return recognize_all(serving_.current(), requests);
+}
+
+std::vector<Recognition> RecognitionService::recognize_all(
+    std::shared_ptr<const ServingModel> current,
+    const std::vector<RecognitionRequest>& requests) const {
   for (const RecognitionRequest& request : requests) {
     if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
       throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
     }
     check_name_length(request.object, "object");  // before any network runs
   }
-  std::shared_ptr<const GraspClassifier> current = model();
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");
-  check_pixels(*current, requests);
+  check_pixels(*current->classifier, requests);
   const Stopwatch total;
   std::vector<ClassifierOutput> outputs(requests.size());
   std::vector<double> queued_ms(requests.size(), 0.0);
@@ -171,7 +70,7 @@ std::vector<Recognition> RecognitionService::recognize_all(
   for (std::size_t i = 0; i < requests.size(); ++i) {
     jobs.emplace_back([&, i] {
       queued_ms[i] = total.elapsed_ms();
-      outputs[i] = current->classify(requests[i].image, requests[i].roi);
+      outputs[i] = current->classifier->classify(requests[i].image, requests[i].roi);
     });
   }
   if (workers_ != nullptr) {
@@ -190,7 +89,7 @@ std::vector<Recognition> RecognitionService::recognize_all(
   return results;
 }
 
-Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> model,
+Recognition RecognitionService::fuse(std::shared_ptr<const ServingModel> model,
                                      ClassifierOutput output,
                                      const RecognitionRequest& request) const {
   if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
@@ -206,10 +105,10 @@ Recognition RecognitionService::fuse(std::shared_ptr<const GraspClassifier> mode
   result.network_runs = std::move(output.network_runs);
   if (output.image_note) result.notes.push_back(*output.image_note);
   if (output.note) result.notes.push_back(*output.note);
-  result.prior = prior_of(*result.model);
+  result.prior = result.model->prior;
 
   Stopwatch database;
-  auto [resolution, object] = resolve_object(request.object);
+  auto [resolution, object] = objects_.resolve(request.object);
   result.object = std::move(resolution);
   result.timings.emplace_back("database", database.lap_ms());
 

@@ -26,11 +26,10 @@ std::string utc_now() {
 
 // The serving model's prediction for a stored annotation: a learned head predicts from the
 // features; any other model from the p(g|i) it gave when the label arrived.
-std::string current_prediction(const GraspClassifier& current, const Annotation& annotation) {
-  if (const auto* learned = dynamic_cast<const LearnedHeadClassifier*>(&current)) {
-    const auto& head = learned->head();
-    if (annotation.features.size() == head.model.dimensions) {
-      return head.labels[argmax(head.model.predict(annotation.features))];
+std::string current_prediction(const ServingModel& current, const Annotation& annotation) {
+  if (const LearnedHead* head = current.head.get()) {
+    if (annotation.features.size() == head->model.dimensions) {
+      return head->labels[argmax(head->model.predict(annotation.features))];
     }
   }
   if (annotation.classifier.empty()) return "";
@@ -78,7 +77,7 @@ void TrainingService::report(const std::string& stage, double progress) {
 }
 
 TrainingStatus TrainingService::start(const TrainingRequest& request) {
-  if (!recognition_.model()) throw Error(ErrorCode::kUnavailable, "the model is still loading");
+  serving_.require();  // unavailable while loading
   std::thread finished;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -113,12 +112,8 @@ TrainingStatus TrainingService::start(const TrainingRequest& request) {
 }
 
 TrainingResult TrainingService::train(const TrainingRequest& request) {
-  const std::shared_ptr<const GraspClassifier> current = recognition_.model();
-  if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");
-  std::shared_ptr<const GraspClassifier> base = current;
-  if (const auto* learned = dynamic_cast<const LearnedHeadClassifier*>(current.get())) {
-    base = learned->base();
-  }
+  const std::shared_ptr<const ServingModel> current = serving_.require();
+  const std::shared_ptr<const GraspClassifier> base = current->base;
 
   AnnotationFilter filter = request.filter;
   filter.purposes = trainable_purposes(filter.purposes);  // never the held-out ones
@@ -237,10 +232,10 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   head.held_out_accuracy = result.held_out_accuracy;
   head.baseline_accuracy = result.current_accuracy;
   head.version = result.version = heads_.save(head);
-  auto model = std::make_shared<LearnedHeadClassifier>(base, std::move(head));
-  result.reason = "swapped in: " + model->info().name + " beats " + current->info().name +
+  ServingModel model = serving_model_with_head(*current, std::move(head));
+  result.reason = "swapped in: " + model.info().name + " beats " + current->info().name +
                   " on the held-out annotations";
-  recognition_.set_model(std::move(model));
+  serving_.serve(std::move(model));
   return result;
 }
 

@@ -9,7 +9,7 @@
 
 #include "annotation.h"
 #include "learned_head_repository.h"
-#include "recognition_service.h"
+#include "serving_model.h"
 
 namespace grasp {
 
@@ -51,9 +51,9 @@ const char* to_string(TrainingStatus::State state);
 // it in atomically only when it beats the serving model on held-out annotations.
 class TrainingService {
  public:
-  TrainingService(RecognitionService& recognition, const AnnotationRepository& annotations,
+  TrainingService(ServingModelSlot& serving, const AnnotationRepository& annotations,
                   LearnedHeadRepository& heads)
-      : recognition_(recognition), annotations_(annotations), heads_(heads) {}
+      : serving_(serving), annotations_(annotations), heads_(heads) {}
   ~TrainingService();
 
   // conflict while a job runs; unavailable while no model is loaded.
@@ -68,7 +68,7 @@ class TrainingService {
  private:
   void report(const std::string& stage, double progress);
 
-  RecognitionService& recognition_;
+  ServingModelSlot& serving_;
   const AnnotationRepository& annotations_;
   LearnedHeadRepository& heads_;
   mutable std::mutex mutex_;

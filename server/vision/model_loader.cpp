@@ -29,24 +29,6 @@ std::string read_kind(const std::string& directory) {
   }
 }
 
-// The SHA-256 of every regular file in the directory (names and contents, in name order), cut to
-// 16 hex digits: enough to tell two models apart.
-std::string fingerprint_of(const std::string& directory) {
-  std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(directory)) {
-    if (entry.is_regular_file()) files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  std::string all;
-  for (const auto& file : files) {
-    std::ifstream in(file, std::ios::binary);
-    all += file.filename().string() + '\0';
-    all.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    all += '\0';
-  }
-  return sha256_hex(all).substr(0, 16);
-}
-
 std::shared_ptr<const GraspClassifier> load_kind(const std::string& directory,
                                                  const ModelLoadOptions& options) {
   const std::string kind = read_kind(directory);
@@ -69,10 +51,29 @@ void set_inference_threads(std::size_t threads) {
 
 std::shared_ptr<const GraspClassifier> load_model(const std::string& directory,
                                                   const ModelLoadOptions& options) {
-  std::shared_ptr<const GraspClassifier> model = load_kind(directory, options);
-  // The model was made just above and is shared with no one yet.
-  std::const_pointer_cast<GraspClassifier>(model)->set_fingerprint(fingerprint_of(directory));
-  return model;
+  return load_kind(directory, options);
+}
+
+std::string fingerprint_of(const std::string& directory) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(directory)) {
+    if (entry.is_regular_file()) files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::string all;
+  for (const auto& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    all += file.filename().string() + '\0';
+    all.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    all += '\0';
+  }
+  return sha256_hex(all).substr(0, 16);
+}
+
+ServingModel load_serving_model(const std::string& directory, const ModelLoadOptions& options) {
+  // Loaded first: its errors say what is wrong with the directory.
+  auto classifier = load_model(directory, options);
+  return serving_model(std::move(classifier), fingerprint_of(directory));
 }
 
 }  // namespace grasp

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "grasp_classifier.h"
+#include "serving_model.h"
 
 namespace grasp {
 
@@ -19,5 +20,12 @@ void set_inference_threads(std::size_t threads);
 // Loads the model in `directory` by the kind its model.json names.
 std::shared_ptr<const GraspClassifier> load_model(const std::string& directory,
                                                   const ModelLoadOptions& options);
+
+// What identifies the model in `directory`: the SHA-256 of every regular file in it (names and
+// contents, in name order), cut to 16 hex digits.
+std::string fingerprint_of(const std::string& directory);
+
+// load_model() with its fingerprint, ready to serve under its own prior.
+ServingModel load_serving_model(const std::string& directory, const ModelLoadOptions& options);
 
 }  // namespace grasp

@@ -50,7 +50,11 @@ class RecognitionServiceTest : public ::testing::Test {
     ball.name = "ball";
     ball.counts = {{"power_sphere", 1}};
     repository_.add(ball);
-    service_.set_model(model_);
+    serve(model_);
+  }
+
+  void serve(std::shared_ptr<const GraspClassifier> model) {
+    serving_.serve(serving_model(std::move(model), "fingerprint"));
   }
 
   Recognition recognize(const std::string& object, double smoothing = 0.0,
@@ -64,7 +68,9 @@ class RecognitionServiceTest : public ::testing::Test {
   }
 
   test::MemoryRepository repository_;
-  RecognitionService service_{repository_};
+  ServingModelSlot serving_;
+  ObjectLookup objects_{repository_};
+  RecognitionService service_{serving_, objects_};
   std::shared_ptr<FakeClassifier> model_ = std::make_shared<FakeClassifier>(kLabels, kClassifier);
 };
 
@@ -80,7 +86,8 @@ TEST_F(RecognitionServiceTest, KnownObjectFusesTheVariedAffordance) {
   // 0.4·0.75 = 0.3 and 0.1·0.25 = 0.025, over 0.325.
   expect_near_all(r.fused, {0.3 / 0.325, 0.0, 0.0, 0.025 / 0.325});
   EXPECT_EQ(r.best, 0u);
-  EXPECT_EQ(r.model, model_);
+  EXPECT_EQ(r.model->classifier, model_);
+  EXPECT_EQ(r.model, serving_.current());
 }
 
 TEST_F(RecognitionServiceTest, UniformAffordanceWeighsEveryObservedTypeEqually) {
@@ -113,7 +120,14 @@ TEST_F(RecognitionServiceTest, UnknownObjectGivesTheClassifierAndSaysSo) {
 TEST_F(RecognitionServiceTest, AnUnknownNameIsLookedUpWordByWordWithoutListingEveryObject) {
   auto lexicon = std::make_shared<test::FakeLexicon>();
   lexicon->add({"coffee cup", "cup"}, {}).add({"teacup"}, {"coffee cup"});
-  service_.set_lexicon(lexicon);
+  const ObjectLookup objects(repository_, lexicon);
+  const RecognitionService service(serving_, objects);
+  const auto recognize = [&](const std::string& object) {
+    RecognitionRequest request;
+    request.image = "image bytes";
+    request.object = object;
+    return service.recognize(request);
+  };
 
   const Recognition teacup = recognize("teacup");
   EXPECT_EQ(teacup.object.name, "mug");
@@ -135,8 +149,7 @@ TEST_F(RecognitionServiceTest, NoObjectGivesTheClassifierAndSaysSo) {
 }
 
 TEST_F(RecognitionServiceTest, UnknownObjectUnderANonUniformPriorStillGivesTheClassifier) {
-  service_.set_model(
-      std::make_shared<FakeClassifier>(kLabels, kClassifier, Probabilities{0.1, 0.2, 0.3, 0.4}));
+  serve(std::make_shared<FakeClassifier>(kLabels, kClassifier, Probabilities{0.1, 0.2, 0.3, 0.4}));
   const Recognition r = recognize("teapot");
   expect_near_all(r.affordance, {0.1, 0.2, 0.3, 0.4});
   expect_near_all(r.fused, kClassifier);
@@ -195,7 +208,7 @@ TEST_F(RecognitionServiceTest, AnObjectOverTheNameLimitIsRefusedBeforeTheNetwork
   }
   EXPECT_EQ(model_->calls(), 0);
   try {
-    service_.resolve_object(over);
+    objects_.resolve(over);
     FAIL() << "an over-long object was resolved";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
@@ -204,7 +217,7 @@ TEST_F(RecognitionServiceTest, AnObjectOverTheNameLimitIsRefusedBeforeTheNetwork
 }
 
 TEST_F(RecognitionServiceTest, ZeroWhereverTheClassifierIsNotIsDefinedAndFlagged) {
-  service_.set_model(std::make_shared<FakeClassifier>(kLabels, Probabilities{0.7, 0.0, 0.3, 0.0}));
+  serve(std::make_shared<FakeClassifier>(kLabels, Probabilities{0.7, 0.0, 0.3, 0.0}));
   const Recognition r = recognize("ball");  // only power_sphere, which the classifier rules out
   EXPECT_TRUE(r.affordance_conflict);
   for (double p : r.fused) EXPECT_TRUE(std::isfinite(p));
@@ -214,8 +227,9 @@ TEST_F(RecognitionServiceTest, ZeroWhereverTheClassifierIsNotIsDefinedAndFlagged
 }
 
 TEST_F(RecognitionServiceTest, NoModelIsUnavailable) {
-  RecognitionService empty(repository_);
-  EXPECT_EQ(empty.model(), nullptr);
+  const ServingModelSlot loading;
+  RecognitionService empty(loading, objects_);
+  EXPECT_EQ(loading.current(), nullptr);
   RecognitionRequest request;
   request.image = "x";
   try {
@@ -245,7 +259,7 @@ TEST_F(RecognitionServiceTest, PassesTheRoiAndPropagatesClassifierErrors) {
 TEST_F(RecognitionServiceTest, ThePixelLimitBoundsAWholeRequestReadFromTheHeaders) {
   auto model = std::make_shared<FakeClassifier>(kLabels, kClassifier);
   model->set_max_pixels(40'000'000);
-  service_.set_model(model);
+  serve(model);
   const auto requests = [](std::size_t n, const char* size) {
     std::vector<RecognitionRequest> out(n);
     for (auto& request : out) request.image = size;
@@ -261,6 +275,28 @@ TEST_F(RecognitionServiceTest, ThePixelLimitBoundsAWholeRequestReadFromTheHeader
   EXPECT_EQ(service_.recognize_all(requests(4, "5000x2000")).size(), 4u);
   EXPECT_EQ(service_.recognize_all(requests(3, "no header")).size(), 3u);
   EXPECT_EQ(model->calls(), 7);
+}
+
+TEST_F(RecognitionServiceTest, ARecognitionKeepsTheSnapshotItWasGivenAndItsPrior) {
+  const std::shared_ptr<const ServingModel> before = serving_.current();
+  GraspDistribution prior = {{"medium_wrap", 0.1},
+                             {"power_sphere", 0.2},
+                             {"lateral_tripod", 0.3},
+                             {"prismatic_2_finger", 0.4}};
+  serving_.set_prior("fake", prior, PriorSource::kExplicit, 0);
+  auto other = std::make_shared<FakeClassifier>(kLabels, Probabilities{0.7, 0.0, 0.3, 0.0});
+
+  RecognitionRequest request;
+  request.image = "image bytes";
+  request.object = "teapot";
+  const Recognition under_override = service_.recognize(request);
+  expect_near_all(under_override.prior, {0.1, 0.2, 0.3, 0.4});
+  serve(other);  // swapped in while `before` is still held
+  const Recognition old = service_.recognize_all(before, {request}).front();
+  EXPECT_EQ(old.model, before);
+  expect_near_all(old.classifier, kClassifier);
+  expect_near_all(old.prior, {0.25, 0.25, 0.25, 0.25});
+  expect_near_all(service_.recognize(request).classifier, {0.7, 0.0, 0.3, 0.0});
 }
 
 TEST_F(RecognitionServiceTest, ReportsStageTimings) {

@@ -34,9 +34,11 @@ class FakeFetcher : public ImageFetcher {
 class LabelStudioServiceTest : public ::testing::Test {
  protected:
   LabelStudioServiceTest() {
-    recognition_.set_model(std::make_shared<test::FakeClassifier>(
-        std::vector<std::string>{"medium_wrap", "power_sphere", "lateral_tripod"},
-        Probabilities{0.6, 0.3, 0.1}));
+    serving_.serve(
+        serving_model(std::make_shared<test::FakeClassifier>(
+                          std::vector<std::string>{"medium_wrap", "power_sphere", "lateral_tripod"},
+                          Probabilities{0.6, 0.3, 0.1}),
+                      ""));
     fetcher_.images = {{"a.png", "image a"}, {"b.png", "image b"}, {"bad.png", "bad"}};
   }
 
@@ -69,11 +71,14 @@ class LabelStudioServiceTest : public ::testing::Test {
   SqliteAnnotationRepository annotation_store_{connection_};
   SqliteLearnedHeadRepository heads_{connection_};
   AffordanceService affordances_{objects_};
-  RecognitionService recognition_{objects_};
+  ServingModelSlot serving_;
+  ObjectLookup lookup_{objects_};
+  RecognitionService recognition_{serving_, lookup_};
   AnnotationService annotations_{recognition_, annotation_store_};
-  TrainingService training_{recognition_, annotation_store_, heads_};
+  TrainingService training_{serving_, annotation_store_, heads_};
   FakeFetcher fetcher_;
-  LabelStudioService service_{recognition_, affordances_, annotations_, training_, fetcher_, false};
+  LabelStudioService service_{serving_,     recognition_, lookup_,  affordances_,
+                              annotations_, training_,    fetcher_, false};
 };
 
 TEST(LabelStudioChoicesTest, ConfigValuesMapForgivinglyAndTheUnknownAreKept) {
@@ -115,8 +120,11 @@ TEST_F(LabelStudioServiceTest, ATaskThatCannotBeFetchedOrReadCostsOnlyItsOwnPred
   }
   EXPECT_TRUE(batch.tasks[4].choice);
   // No model: the whole batch waits, as every recognition does.
-  recognition_.set_model(nullptr);
-  EXPECT_THROW(service_.predict(LabelConfig{}, {{1, "a.png", ""}}), Error);
+  const ServingModelSlot loading;
+  RecognitionService recognition{loading, lookup_};
+  LabelStudioService service{loading,      recognition, lookup_,  affordances_,
+                             annotations_, training_,   fetcher_, false};
+  EXPECT_THROW(service.predict(LabelConfig{}, {{1, "a.png", ""}}), Error);
 }
 
 TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNothing) {

@@ -400,7 +400,7 @@ TEST_F(LabelStudioTest, SetupNeedsBasicAuthAndTheVersionFollowsEdits) {
   const json setup = post("/ls/setup", {{"project", "1.1"}, {"schema", kLabelConfig}});
   const std::string before = setup["model_version"];
   // name@fingerprint-rREVISION: the model's files and the affordance revision.
-  const std::string fingerprint = server_->recognition().model()->fingerprint();
+  const std::string fingerprint = server_->serving().current()->fingerprint;
   EXPECT_EQ(fingerprint.size(), 16u);
   EXPECT_EQ(before, "colour-test-model@" + fingerprint + "-r" +
                         std::to_string(server_->affordances().revision()));

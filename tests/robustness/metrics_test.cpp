@@ -109,7 +109,7 @@ TEST_F(MetricsTest, CountsMove) {
 }
 
 TEST_F(MetricsTest, RecognitionStagesAreTimed) {
-  if (!server_.recognition().model()) GTEST_SKIP() << "no colour test model";
+  if (!server_.serving().current()) GTEST_SKIP() << "no colour test model";
   auto client = server_.client();
   const std::string png = test::encode(test::solid(16, 16, test::kRed), ".png");
   ASSERT_EQ(client.Post("/v1/recognize?object=mug", png, "image/png")->status, 200);

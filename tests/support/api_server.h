@@ -51,17 +51,19 @@ class ApiServer {
         annotation_store_(connection_),
         head_store_(connection_),
         prior_store_(connection_),
+        serving_(&prior_store_),
+        objects_(repository_),
         affordances_(repository_),
-        recognition_(repository_),
+        recognition_(serving_, objects_),
         annotations_(recognition_, annotation_store_),
-        training_(recognition_, annotation_store_, head_store_),
-        priors_(recognition_, prior_store_, annotation_store_),
+        training_(serving_, annotation_store_, head_store_),
+        priors_(serving_, prior_store_, annotation_store_),
         image_fetcher_(setup.options.label_studio, setup.options.max_body_bytes),
-        label_studio_(recognition_, affordances_, annotations_, training_, image_fetcher_,
-                      setup.options.keep_images),
-        server_({recognition_, affordances_, annotations_, training_, priors_, label_studio_},
-                setup.options) {
-    priors_.load();
+        label_studio_(serving_, recognition_, objects_, affordances_, annotations_, training_,
+                      image_fetcher_, setup.options.keep_images),
+        server_(
+            {serving_, recognition_, affordances_, annotations_, training_, priors_, label_studio_},
+            setup.options) {
     if (setup.workers) {
       workers_ = setup.clock
                      ? std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue,
@@ -69,11 +71,13 @@ class ApiServer {
                      : std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue);
       recognition_.set_workers(workers_.get());
     }
+    std::string fingerprint;
     if (!setup.model && setup.load_colour_model && has_model(colour_model_dir())) {
       setup.model = load_model(colour_model_dir(), {});
+      fingerprint = fingerprint_of(colour_model_dir());
     }
     if (setup.model) {
-      recognition_.set_model(setup.model);
+      serving_.serve(serving_model(setup.model, fingerprint));
       server_.set_readiness(api::Readiness::kReady);
     } else {
       server_.set_readiness(api::Readiness::kLoading, "loading the model in test");
@@ -110,6 +114,7 @@ class ApiServer {
 
   AffordanceService& affordances() { return affordances_; }
   SqliteAffordanceRepository& repository() { return repository_; }
+  const ServingModelSlot& serving() const { return serving_; }
   RecognitionService& recognition() { return recognition_; }
   TrainingService& training() { return training_; }
   SqliteAnnotationRepository& annotation_store() { return annotation_store_; }
@@ -122,6 +127,8 @@ class ApiServer {
   SqliteAnnotationRepository annotation_store_;
   SqliteLearnedHeadRepository head_store_;
   SqlitePriorRepository prior_store_;
+  ServingModelSlot serving_;
+  ObjectLookup objects_;
   AffordanceService affordances_;
   RecognitionService recognition_;
   AnnotationService annotations_;

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "affordance.h"
+#include "affordance_repository.h"
+#include "object_name_resolver.h"
+
+namespace grasp {
+
+struct ObjectResolution {
+  std::string query;
+  std::optional<std::string> name;  // the database object the query resolved to
+  bool known = false;
+  // "name", "alias", "wordnet_synonym", "wordnet_hypernym", "head_noun", or "none".
+  std::string method = "none";
+  std::vector<std::string> path;          // WordNet words from the query to the known name
+  int distance = 0;                       // hypernym steps taken
+  std::vector<std::string> alternatives;  // objects as near as `name`
+  std::string reason;
+};
+
+// Finds the object a name stands for: by name or alias in the database, else through the
+// lexicon (when given) or a known head noun.
+class ObjectLookup {
+ public:
+  explicit ObjectLookup(const AffordanceRepository& affordances,
+                        std::shared_ptr<const Lexicon> lexicon = nullptr)
+      : affordances_(affordances), lexicon_(std::move(lexicon)) {}
+
+  // Not an error when the name resolves to nothing: the resolution says so. invalid_input when
+  // it is longer than kMaxNameBytes.
+  std::pair<ObjectResolution, std::optional<ObjectAffordance>> resolve(
+      const std::string& query) const;
+
+ private:
+  const AffordanceRepository& affordances_;
+  std::shared_ptr<const Lexicon> lexicon_;
+};
+
+}  // namespace grasp
