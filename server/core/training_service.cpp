@@ -38,6 +38,35 @@ std::string current_prediction(const ServingModel& current, const Annotation& an
       ->first;
 }
 
+// The labels the annotations use, in taxonomy order, so heads trained on the same data list them
+// the same way; invalid_input for fewer than two.
+std::vector<std::string> labels_in_taxonomy_order(const std::vector<Annotation>& annotations) {
+  std::vector<std::string> labels;
+  for (const auto& type : grasp_taxonomy()) {
+    for (const auto& a : annotations) {
+      if (a.grasp == type.id) {
+        labels.emplace_back(type.id);
+        break;
+      }
+    }
+  }
+  if (labels.size() < 2) {
+    throw Error(ErrorCode::kInvalidInput, "training needs annotations of at least 2 grasp types");
+  }
+  return labels;
+}
+
+// One example per annotation, in the same order, labelled by index into `labels`.
+std::vector<TrainingExample> examples_of(const std::vector<Annotation>& annotations,
+                                         const std::vector<std::string>& labels) {
+  std::vector<TrainingExample> examples;
+  for (const auto& a : annotations) {
+    const auto label = std::find(labels.begin(), labels.end(), a.grasp);
+    examples.push_back({a.features, static_cast<std::size_t>(label - labels.begin())});
+  }
+  return examples;
+}
+
 }  // namespace
 
 const char* to_string(TrainingStatus::State state) {
@@ -113,15 +142,51 @@ TrainingStatus TrainingService::start(const TrainingRequest& request) {
 
 TrainingResult TrainingService::train(const TrainingRequest& request) {
   const std::shared_ptr<const ServingModel> current = serving_.require();
-  const std::shared_ptr<const GraspClassifier> base = current->base;
+  const std::vector<Annotation> annotations = trainable_annotations(*current->base, request.filter);
+  TrainingResult result;
+  result.labels = labels_in_taxonomy_order(annotations);
+  const std::vector<TrainingExample> examples = examples_of(annotations, result.labels);
 
-  AnnotationFilter filter = request.filter;
+  const auto [train_indices, held_out_indices] =
+      stratified_split(examples, request.held_out, request.seed);
+  std::vector<TrainingExample> train;
+  for (std::size_t i : train_indices) train.push_back(examples[i]);
+  result.examples = train.size();
+  result.held_out = held_out_indices.size();
+  if (held_out_indices.empty()) {
+    throw Error(ErrorCode::kInvalidInput, "too few annotations per grasp type to hold any out");
+  }
+
+  LearnedHead head = fit_head(train, request, result);
+  head.base_model = current->base->info().name;
+
+  std::size_t new_correct = 0, current_correct = 0;
+  for (std::size_t i : held_out_indices) {
+    const std::string& truth = annotations[i].grasp;
+    if (head.labels[argmax(head.model.predict(annotations[i].features))] == truth) ++new_correct;
+    if (current_prediction(*current, annotations[i]) == truth) ++current_correct;
+  }
+  result.held_out_accuracy = static_cast<double>(new_correct) / result.held_out;
+  result.current_accuracy = static_cast<double>(current_correct) / result.held_out;
+  result.accepted = result.held_out_accuracy > result.current_accuracy;
+  if (!result.accepted) {
+    result.reason = "the new head is not better than " + current->info().name +
+                    " on the held-out annotations; the serving model is unchanged";
+    return result;
+  }
+  swap_in(*current, std::move(head), result);
+  return result;
+}
+
+std::vector<Annotation> TrainingService::trainable_annotations(
+    const GraspClassifier& base, const AnnotationFilter& requested) const {
+  AnnotationFilter filter = requested;
   filter.purposes = trainable_purposes(filter.purposes);  // never the held-out ones
-  filter.feature_model = base->info().name;
+  filter.feature_model = base.info().name;
   filter.limit = 0;
   std::vector<Annotation> annotations = annotations_.list(filter);
   // Features of another layout (stored by an older version of the base model) cannot be mixed.
-  const std::size_t dimensions = base->info().feature_dimensions;
+  const std::size_t dimensions = base.info().feature_dimensions;
   std::size_t older_layout = 0;
   annotations.erase(std::remove_if(annotations.begin(), annotations.end(),
                                    [&](const Annotation& a) {
@@ -135,7 +200,7 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
                     annotations.end());
   if (annotations.size() < kMinExamples) {
     std::string message = "training needs at least " + std::to_string(kMinExamples) +
-                          " annotations with features from " + base->info().name + "; there are " +
+                          " annotations with features from " + base.info().name + "; there are " +
                           std::to_string(annotations.size());
     if (older_layout > 0) {
       message += " (" + std::to_string(older_layout) + " more hold " +
@@ -144,37 +209,12 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
     }
     throw Error(ErrorCode::kInvalidInput, message);
   }
+  return annotations;
+}
 
-  // Labels in taxonomy order, so heads trained on the same data list them the same way.
-  TrainingResult result;
-  for (const auto& type : grasp_taxonomy()) {
-    for (const auto& a : annotations) {
-      if (a.grasp == type.id) {
-        result.labels.emplace_back(type.id);
-        break;
-      }
-    }
-  }
-  if (result.labels.size() < 2) {
-    throw Error(ErrorCode::kInvalidInput, "training needs annotations of at least 2 grasp types");
-  }
-  std::vector<TrainingExample> examples;
-  for (const auto& a : annotations) {
-    const auto label = std::find(result.labels.begin(), result.labels.end(), a.grasp);
-    examples.push_back({a.features, static_cast<std::size_t>(label - result.labels.begin())});
-  }
+LearnedHead TrainingService::fit_head(const std::vector<TrainingExample>& train,
+                                      const TrainingRequest& request, TrainingResult& result) {
   const std::size_t classes = result.labels.size();
-
-  const auto [train_indices, held_out_indices] =
-      stratified_split(examples, request.held_out, request.seed);
-  std::vector<TrainingExample> train;
-  for (std::size_t i : train_indices) train.push_back(examples[i]);
-  result.examples = train.size();
-  result.held_out = held_out_indices.size();
-  if (held_out_indices.empty()) {
-    throw Error(ErrorCode::kInvalidInput, "too few annotations per grasp type to hold any out");
-  }
-
   // Choose the penalty by cross-validated log-loss: the calibration matters for fusion.
   const std::size_t folds = std::max<std::size_t>(2, std::min(request.folds, train.size()));
   double best_loss = 0.0;
@@ -205,38 +245,26 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   result.temperature = fit_temperature(best_cv.out_of_fold, best_cv.labels);
   result.cv_log_loss = best_cv.log_loss;
   apply_temperature(head.model, result.temperature);
-  head.base_model = base->info().name;
   head.labels = result.labels;
   head.prior.assign(classes, 1.0);  // Laplace: no label the head knows has zero prior
   for (const auto& e : train) head.prior[e.label] += 1.0;
   head.prior = *normalized(head.prior);
+  return head;
+}
 
-  std::size_t new_correct = 0, current_correct = 0;
-  for (std::size_t i : held_out_indices) {
-    const std::string& truth = annotations[i].grasp;
-    if (head.labels[argmax(head.model.predict(annotations[i].features))] == truth) ++new_correct;
-    if (current_prediction(*current, annotations[i]) == truth) ++current_correct;
-  }
-  result.held_out_accuracy = static_cast<double>(new_correct) / result.held_out;
-  result.current_accuracy = static_cast<double>(current_correct) / result.held_out;
-  result.accepted = result.held_out_accuracy > result.current_accuracy;
-  if (!result.accepted) {
-    result.reason = "the new head is not better than " + current->info().name +
-                    " on the held-out annotations; the serving model is unchanged";
-    return result;
-  }
+void TrainingService::swap_in(const ServingModel& current, LearnedHead head,
+                              TrainingResult& result) {
   head.created_at = utc_now();
-  head.examples = train.size();
+  head.examples = result.examples;
   head.l2 = result.l2;
   head.cv_accuracy = result.cv_accuracy;
   head.held_out_accuracy = result.held_out_accuracy;
   head.baseline_accuracy = result.current_accuracy;
   head.version = result.version = heads_.save(head);
-  ServingModel model = serving_model_with_head(*current, std::move(head));
-  result.reason = "swapped in: " + model.info().name + " beats " + current->info().name +
+  ServingModel model = serving_model_with_head(current, std::move(head));
+  result.reason = "swapped in: " + model.info().name + " beats " + current.info().name +
                   " on the held-out annotations";
   serving_.serve(std::move(model));
-  return result;
 }
 
 }  // namespace grasp

@@ -10,6 +10,7 @@
 #include "annotation.h"
 #include "learned_head_repository.h"
 #include "serving_model.h"
+#include "softmax_regression.h"
 
 namespace grasp {
 
@@ -67,6 +68,17 @@ class TrainingService {
 
  private:
   void report(const std::string& stage, double progress);
+  // The annotations with features of `base`'s layout that `requested` matches, never held-out
+  // ones; invalid_input for fewer than kMinExamples.
+  std::vector<Annotation> trainable_annotations(const GraspClassifier& base,
+                                                const AnnotationFilter& requested) const;
+  // A head over result.labels, its L2 penalty chosen by cross-validation and its temperature
+  // fitted; fills result's l2, cv_accuracy, cv_log_loss and temperature.
+  LearnedHead fit_head(const std::vector<TrainingExample>& train, const TrainingRequest& request,
+                       TrainingResult& result);
+  // Stores the accepted head and serves it over `current`'s base; sets result's version and
+  // reason.
+  void swap_in(const ServingModel& current, LearnedHead head, TrainingResult& result);
 
   ServingModelSlot& serving_;
   const AnnotationRepository& annotations_;
