@@ -1,4 +1,5 @@
-// The composition root: the one place that knows every concrete type.
+// The composition root: parses the command line and runs the Application (application.h) the
+// command asks for.
 #include <malloc.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -8,33 +9,20 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <thread>
 
-#include "access_control.h"
-#include "affordance_service.h"
-#include "annotation_service.h"
+#include "application.h"
 #include "config.h"
 #include "error.h"
 #include "evaluation.h"
-#include "http_server.h"
 #include "json_codec.h"
-#include "label_studio_fetcher.h"
-#include "label_studio_service.h"
 #include "labelled_folder.h"
 #include "log.h"
 #include "model_loader.h"
-#include "prior_service.h"
-#include "recognition_service.h"
-#include "sqlite_affordance_repository.h"
-#include "sqlite_annotation_repository.h"
-#include "sqlite_model_repositories.h"
-#include "training_service.h"
 #include "warm_up_image.h"
-#include "wordnet_lexicon.h"
 
 namespace grasp {
 namespace {
@@ -49,73 +37,6 @@ std::string read_file(const std::string& path) {
   out << in.rdbuf();
   return out.str();
 }
-
-api::LabelStudioOptions label_studio_options(const Config& config) {
-  return {config.label_studio_url, config.label_studio_token, config.label_studio_object_field,
-          config.label_studio_basic_auth, config.label_studio_image_hosts};
-}
-
-// Everything behind the API, wired to one database file.
-struct Components {
-  explicit Components(const Config& config)
-      : connection(open(config.db)),
-        affordance_store(connection),
-        annotation_store(connection),
-        head_store(connection),
-        prior_store(connection),
-        serving(&prior_store),
-        objects(affordance_store, std::make_shared<WordNetLexicon>(config.wordnet)),
-        affordances(affordance_store),
-        recognition(serving, objects),
-        annotations(recognition, annotation_store),
-        training(serving, annotation_store, head_store),
-        priors(serving, prior_store, annotation_store),
-        image_fetcher(label_studio_options(config), config.max_body_mb << 20),
-        label_studio(serving, recognition, objects, affordances, annotations, training,
-                     image_fetcher, config.keep_images) {}
-
-  // Loads the model directory, with the newest learned head over its features if one was
-  // accepted before.
-  void load_model(const Config& config) {
-    ServingModel model =
-        load_serving_model(config.models, {config.threads, config.max_image_pixels});
-    if (auto head = head_store.latest(model.info().name)) {
-      const std::size_t dimensions = model.info().feature_dimensions;
-      if (dimensions != 0 && head->model.dimensions != dimensions) {
-        log_event("warning", "learned head v" + std::to_string(head->version) + " reads " +
-                                 std::to_string(head->model.dimensions) + " features and " +
-                                 model.info().name + " now gives " + std::to_string(dimensions) +
-                                 "; serving the model without it until a head is trained again");
-      } else {
-        model = serving_model_with_head(model, std::move(*head));
-      }
-    }
-    serving.serve(std::move(model));
-  }
-
-  static std::shared_ptr<SqliteConnection> open(const std::string& path) {
-    const std::filesystem::path file(path);
-    if (path != ":memory:" && file.has_parent_path()) {
-      std::filesystem::create_directories(file.parent_path());
-    }
-    return std::make_shared<SqliteConnection>(path);
-  }
-
-  std::shared_ptr<SqliteConnection> connection;
-  SqliteAffordanceRepository affordance_store;
-  SqliteAnnotationRepository annotation_store;
-  SqliteLearnedHeadRepository head_store;
-  SqlitePriorRepository prior_store;
-  ServingModelSlot serving;
-  ObjectLookup objects;
-  AffordanceService affordances;
-  RecognitionService recognition;
-  AnnotationService annotations;
-  TrainingService training;
-  PriorService priors;
-  api::HttpImageFetcher image_fetcher;
-  LabelStudioService label_studio;
-};
 
 // One recognition per worker before the server says it is ready, so that the first clients wait
 // neither for code to page in nor for buffers to be allocated (nor does RSS grow under them).
@@ -166,27 +87,10 @@ int serve(const Config& config) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  Components components(config);
-  api::ServerOptions options;
-  options.api_key = config.api_key;
-  options.read_key = config.read_key;
-  options.cors_origins = api::parse_cors_origins(config.cors_origins);
-  options.max_body_bytes = config.max_body_mb << 20;
-  options.static_dir = std::filesystem::is_directory(config.static_dir) ? config.static_dir : "";
-  options.threads = config.threads;
-  options.queue = config.queue;
-  options.keep_images = config.keep_images;
-  options.label_studio = label_studio_options(config);
-  options.max_connections = config.max_connections;
-  options.keep_alive = std::chrono::seconds(config.keep_alive_seconds);
-  options.request_timeout = std::chrono::seconds(config.request_timeout_seconds);
+  Application app(config);
   raise_open_file_limit(config.max_connections);
-  InferenceQueue workers(config.threads, config.queue);
-  components.recognition.set_workers(&workers);
-  api::HttpServer server(
-      {components.serving, components.recognition, components.affordances, components.annotations,
-       components.training, components.priors, components.label_studio},
-      options);
+  app.start_workers();
+  api::HttpServer& server = app.http();
   const int port = server.bind(config.host, config.port);
   log_event("info", "listening on http://" + config.host + ":" + std::to_string(port),
             {{"db", config.db},
@@ -215,12 +119,12 @@ int serve(const Config& config) {
   try {
     server.set_readiness(api::Readiness::kLoading, "loading the model in " + config.models);
     const auto load_start = std::chrono::steady_clock::now();
-    components.load_model(config);
+    app.load_model();
     server.set_model_load_seconds(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
-    warm_up(components.recognition, config.threads);
+    warm_up(app.recognition(), config.threads);
     server.set_readiness(api::Readiness::kReady, "");
-    const auto model = components.serving.require();
+    const auto model = app.serving().require();
     log_event("info", "serving model '" + model->info().name + "'",
               {{"kind", model->info().kind},
                {"models", config.models},
@@ -235,7 +139,7 @@ int serve(const Config& config) {
   // The server stopped by itself (a failed load): wake the signal thread so it can end.
   pthread_kill(stopper.native_handle(), SIGTERM);
   stopper.join();
-  components.training.wait();
+  app.training().wait();
   log_event("info", "stopped");
   return status;
 }
@@ -247,8 +151,8 @@ AffordanceKind affordance_kind(const Config& config) {
 }
 
 int recognize_once(const Config& config) {
-  Components components(config);
-  components.load_model(config);
+  Application app(config);
+  app.load_model();
   RecognitionRequest request;
   const std::string image = read_file(config.files[0]);
   request.image = image;
@@ -256,7 +160,7 @@ int recognize_once(const Config& config) {
   if (config.roi) request.roi = parse_roi(*config.roi);
   request.affordance_kind = affordance_kind(config);
   request.smoothing = config.smoothing;
-  std::cout << api::encode_recognition(components.recognition.recognize(request)).dump(2) << "\n";
+  std::cout << api::encode_recognition(app.recognition().recognize(request)).dump(2) << "\n";
   return 0;
 }
 
@@ -271,8 +175,8 @@ void show_progress(std::size_t done, std::size_t total) {
 }
 
 int evaluate(const Config& config) {
-  Components components(config);
-  components.load_model(config);
+  Application app(config);
+  app.load_model();
   const std::vector<LabelledImage> images = read_labelled_folder(config.files[0]);
   std::vector<EvaluationSample> samples;
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -282,14 +186,14 @@ int evaluate(const Config& config) {
     request.object = images[i].object;
     request.affordance_kind = affordance_kind(config);
     try {
-      samples.push_back(to_sample(components.recognition.recognize(request), images[i].grasp));
+      samples.push_back(to_sample(app.recognition().recognize(request), images[i].grasp));
     } catch (const Error& e) {
       throw Error(e.code(), images[i].path + ": " + e.what());
     }
     show_progress(i + 1, images.size());
   }
   const EvaluationReport report =
-      evaluate_predictions(samples, components.serving.require()->info().labels);
+      evaluate_predictions(samples, app.serving().require()->info().labels);
   if (config.json) {
     std::cout << api::encode_evaluation(report).dump(2) << "\n";
   } else {
@@ -299,17 +203,17 @@ int evaluate(const Config& config) {
 }
 
 int import_csv(const Config& config) {
-  Components components(config);
+  Application app(config);
   const ImportSummary summary =
-      components.affordances.import_csv(read_file(config.files[0]), config.replace);
+      app.affordances().import_csv(read_file(config.files[0]), config.replace);
   std::cout << "imported " << summary.objects << " objects over " << summary.grasp_types
             << " grasp types into " << config.db << " (revision " << summary.revision << ")\n";
   return 0;
 }
 
 int export_csv(const Config& config) {
-  Components components(config);
-  const std::string csv = components.affordances.export_csv(affordance_kind(config));
+  Application app(config);
+  const std::string csv = app.affordances().export_csv(affordance_kind(config));
   if (config.files.empty()) {
     std::cout << csv;
     return 0;

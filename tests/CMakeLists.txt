@@ -89,7 +89,7 @@ grasp_test(api_tests
     api/api_recognize_test.cpp
     api/codec_test.cpp
     api/request_framing_test.cpp
-  LIBS grasp_api grasp_models grasp_storage)
+  LIBS grasp_app)
 
 # The MediaPipe conversions against the shared reference files; skips without them.
 add_executable(converted_models_test converted_models_test.cpp)
@@ -153,7 +153,7 @@ grasp_test(learning_tests
     learning/evaluation_test.cpp
     learning/learning_api_test.cpp
     learning/softmax_regression_test.cpp
-  LIBS grasp_api grasp_models grasp_storage)
+  LIBS grasp_app)
 
 add_test(NAME e2e.evaluate_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/evaluate_cli_test.sh $<TARGET_FILE:grasp-server>

@@ -160,8 +160,11 @@ TEST_F(RecognizeApiTest, UnknownOrMissingObjectGivesTheClassifierAndSaysSo) {
   EXPECT_EQ(unknown["affordance_used"], false);
   EXPECT_EQ(unknown["grasp"], "power_sphere");
   ASSERT_FALSE(unknown["notes"].empty());
-  EXPECT_NE(unknown["notes"][0].get<std::string>().find("unknown object 'teapot'"),
-            std::string::npos);
+  // The server looks the name up in WordNet, as main.cpp wires it, and says what it found.
+  const std::string note = unknown["notes"][0].get<std::string>();
+  EXPECT_NE(note.find("no known object within"), std::string::npos) << note;
+  EXPECT_NE(note.find("'teapot'"), std::string::npos) << note;
+  EXPECT_NE(note.find("the affordance is the prior"), std::string::npos) << note;
 
   const auto none = json_of(post_form({{"image", png(test::kGreen), "g.png", "image/png"}}));
   expect_near_all(over_labels(none["fused"]), kGreen);

@@ -9,7 +9,7 @@ grasp_test(protocol_tests
     oip_codec_test.cpp
     openapi_conformance_test.cpp
     openapi_test.cpp
-  LIBS grasp_api grasp_models grasp_storage)
+  LIBS grasp_app)
 target_include_directories(protocol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 # Label Studio's requests as its clients send them (fixtures/README.md).
 target_compile_definitions(protocol_tests PRIVATE

@@ -4,7 +4,7 @@ grasp_test(robustness_tests
     drain_test.cpp
     metrics_test.cpp
     overload_test.cpp
-  LIBS grasp_api grasp_models grasp_storage ZLIB::ZLIB)
+  LIBS grasp_app ZLIB::ZLIB)
 
 # SIGKILL during a stream of acknowledged writes, then integrity_check and every write present.
 add_test(NAME e2e.crash_recovery

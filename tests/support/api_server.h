@@ -9,26 +9,16 @@
 #include <string>
 #include <thread>
 
-#include "affordance_service.h"
-#include "annotation_service.h"
-#include "http_server.h"
-#include "label_studio_fetcher.h"
-#include "label_studio_service.h"
+#include "application.h"
 #include "model_loader.h"
 #include "openapi_conformance.h"
-#include "prior_service.h"
-#include "recognition_service.h"
-#include "sqlite_affordance_repository.h"
-#include "sqlite_annotation_repository.h"
-#include "sqlite_connection.h"
-#include "sqlite_model_repositories.h"
 #include "test_paths.h"
-#include "training_service.h"
 
 namespace grasp::test {
 
-// The whole HTTP API in this process, wired as main.cpp wires it: SQLite on :memory:, a model
-// (the colour test network by default), and the server on an ephemeral port of 127.0.0.1.
+// The whole HTTP API in this process, wired by the Application main.cpp runs: SQLite on
+// :memory:, a model (the colour test network by default), and the server on an ephemeral port of
+// 127.0.0.1.
 class ApiServer {
  public:
   struct Setup {
@@ -44,40 +34,14 @@ class ApiServer {
     api::ServerOptions options;
   };
 
-  explicit ApiServer(Setup setup)
-      : connection_(
-            std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{setup.seed})),
-        repository_(connection_),
-        annotation_store_(connection_),
-        head_store_(connection_),
-        prior_store_(connection_),
-        serving_(&prior_store_),
-        objects_(repository_),
-        affordances_(repository_),
-        recognition_(serving_, objects_),
-        annotations_(recognition_, annotation_store_),
-        training_(serving_, annotation_store_, head_store_),
-        priors_(serving_, prior_store_, annotation_store_),
-        image_fetcher_(setup.options.label_studio, setup.options.max_body_bytes),
-        label_studio_(serving_, recognition_, objects_, affordances_, annotations_, training_,
-                      image_fetcher_, setup.options.keep_images),
-        server_(
-            {serving_, recognition_, affordances_, annotations_, training_, priors_, label_studio_},
-            setup.options) {
-    if (setup.workers) {
-      workers_ = setup.clock
-                     ? std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue,
-                                                        setup.clock)
-                     : std::make_unique<InferenceQueue>(setup.options.threads, setup.options.queue);
-      recognition_.set_workers(workers_.get());
-    }
-    std::string fingerprint;
-    if (!setup.model && setup.load_colour_model && has_model(colour_model_dir())) {
-      setup.model = load_model(colour_model_dir(), {});
-      fingerprint = fingerprint_of(colour_model_dir());
-    }
+  explicit ApiServer(Setup setup) : app_(Config{}, parts(setup)), server_(app_.http()) {
+    if (setup.workers) app_.start_workers();
     if (setup.model) {
-      serving_.serve(serving_model(setup.model, fingerprint));
+      app_.serve(serving_model(setup.model, ""));
+    } else if (setup.load_colour_model && has_model(colour_model_dir())) {
+      app_.serve(load_serving_model(colour_model_dir(), {}));
+    }
+    if (app_.serving().current()) {
       server_.set_readiness(api::Readiness::kReady);
     } else {
       server_.set_readiness(api::Readiness::kLoading, "loading the model in test");
@@ -112,31 +76,26 @@ class ApiServer {
     return client;
   }
 
-  AffordanceService& affordances() { return affordances_; }
-  SqliteAffordanceRepository& repository() { return repository_; }
-  const ServingModelSlot& serving() const { return serving_; }
-  RecognitionService& recognition() { return recognition_; }
-  TrainingService& training() { return training_; }
-  SqliteAnnotationRepository& annotation_store() { return annotation_store_; }
+  AffordanceService& affordances() { return app_.affordances(); }
+  SqliteAffordanceRepository& repository() { return app_.affordance_store(); }
+  const ServingModelSlot& serving() const { return app_.serving(); }
+  RecognitionService& recognition() { return app_.recognition(); }
+  TrainingService& training() { return app_.training(); }
+  SqliteAnnotationRepository& annotation_store() { return app_.annotation_store(); }
   api::HttpServer& server() { return server_; }
 
  private:
-  std::unique_ptr<InferenceQueue> workers_;  // outlives the server, whose threads use it
-  std::shared_ptr<SqliteConnection> connection_;
-  SqliteAffordanceRepository repository_;
-  SqliteAnnotationRepository annotation_store_;
-  SqliteLearnedHeadRepository head_store_;
-  SqlitePriorRepository prior_store_;
-  ServingModelSlot serving_;
-  ObjectLookup objects_;
-  AffordanceService affordances_;
-  RecognitionService recognition_;
-  AnnotationService annotations_;
-  TrainingService training_;
-  PriorService priors_;
-  api::HttpImageFetcher image_fetcher_;
-  LabelStudioService label_studio_;
-  api::HttpServer server_;
+  static ApplicationParts parts(const Setup& setup) {
+    ApplicationParts parts;
+    parts.connection =
+        std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{setup.seed});
+    parts.options = setup.options;
+    parts.clock = setup.clock;
+    return parts;
+  }
+
+  Application app_;
+  api::HttpServer& server_;
   int port_ = 0;
   std::thread thread_;
 };

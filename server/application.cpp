@@ -1,0 +1,96 @@
+#include "application.h"
+
+#include <filesystem>
+
+#include "access_control.h"
+#include "log.h"
+#include "model_loader.h"
+#include "wordnet_lexicon.h"
+
+namespace grasp {
+namespace {
+
+std::shared_ptr<SqliteConnection> open_database(const std::string& path) {
+  const std::filesystem::path file(path);
+  if (path != ":memory:" && file.has_parent_path()) {
+    std::filesystem::create_directories(file.parent_path());
+  }
+  return std::make_shared<SqliteConnection>(path);
+}
+
+}  // namespace
+
+api::ServerOptions server_options(const Config& config) {
+  api::ServerOptions options;
+  options.api_key = config.api_key;
+  options.read_key = config.read_key;
+  options.cors_origins = api::parse_cors_origins(config.cors_origins);
+  options.max_body_bytes = config.max_body_mb << 20;
+  options.static_dir = std::filesystem::is_directory(config.static_dir) ? config.static_dir : "";
+  options.threads = config.threads;
+  options.queue = config.queue;
+  options.keep_images = config.keep_images;
+  options.label_studio = {config.label_studio_url, config.label_studio_token,
+                          config.label_studio_object_field, config.label_studio_basic_auth,
+                          config.label_studio_image_hosts};
+  options.max_connections = config.max_connections;
+  options.keep_alive = std::chrono::seconds(config.keep_alive_seconds);
+  options.request_timeout = std::chrono::seconds(config.request_timeout_seconds);
+  return options;
+}
+
+Application::Application(const Config& config, ApplicationParts parts)
+    : config_(config),
+      options_(parts.options ? std::move(*parts.options) : grasp::server_options(config)),
+      clock_(std::move(parts.clock)),
+      connection_(parts.connection ? std::move(parts.connection) : open_database(config.db)),
+      affordance_store_(connection_),
+      annotation_store_(connection_),
+      head_store_(connection_),
+      prior_store_(connection_),
+      serving_(&prior_store_),
+      objects_(affordance_store_, parts.lexicon ? std::move(parts.lexicon)
+                                                : std::make_shared<WordNetLexicon>(config.wordnet)),
+      affordances_(affordance_store_),
+      recognition_(serving_, objects_),
+      annotations_(recognition_, annotation_store_),
+      training_(serving_, annotation_store_, head_store_),
+      priors_(serving_, prior_store_, annotation_store_),
+      image_fetcher_(options_.label_studio, options_.max_body_bytes),
+      label_studio_(serving_, recognition_, objects_, affordances_, annotations_, training_,
+                    image_fetcher_, options_.keep_images) {}
+
+void Application::load_model() {
+  ServingModel model =
+      load_serving_model(config_.models, {config_.threads, config_.max_image_pixels});
+  if (auto head = head_store_.latest(model.info().name)) {
+    const std::size_t dimensions = model.info().feature_dimensions;
+    if (dimensions != 0 && head->model.dimensions != dimensions) {
+      log_event("warning", "learned head v" + std::to_string(head->version) + " reads " +
+                               std::to_string(head->model.dimensions) + " features and " +
+                               model.info().name + " now gives " + std::to_string(dimensions) +
+                               "; serving the model without it until a head is trained again");
+    } else {
+      model = serving_model_with_head(model, std::move(*head));
+    }
+  }
+  serving_.serve(std::move(model));
+}
+
+void Application::start_workers() {
+  workers_ = clock_ ? std::make_unique<InferenceQueue>(options_.threads, options_.queue, clock_)
+                    : std::make_unique<InferenceQueue>(options_.threads, options_.queue);
+  recognition_.set_workers(workers_.get());
+}
+
+api::HttpServer& Application::http() {
+  if (!http_) {
+    http_ = std::make_unique<api::HttpServer>(
+        api::Services{serving_, recognition_, affordances_, annotations_, training_, priors_,
+                      label_studio_},
+        options_);
+  }
+  return *http_;
+}
+
+}  // namespace grasp

@@ -1,0 +1,88 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "affordance_service.h"
+#include "annotation_service.h"
+#include "config.h"
+#include "http_server.h"
+#include "inference_queue.h"
+#include "label_studio_fetcher.h"
+#include "label_studio_service.h"
+#include "object_lookup.h"
+#include "prior_service.h"
+#include "recognition_service.h"
+#include "serving_model.h"
+#include "sqlite_affordance_repository.h"
+#include "sqlite_annotation_repository.h"
+#include "sqlite_connection.h"
+#include "sqlite_model_repositories.h"
+#include "training_service.h"
+
+namespace grasp {
+
+// What a test may put in place of what the config names.
+struct ApplicationParts {
+  std::shared_ptr<SqliteConnection> connection;  // nullptr: the database file config.db
+  std::shared_ptr<const Lexicon> lexicon;        // nullptr: WordNet in config.wordnet
+  std::optional<api::ServerOptions> options;     // nullopt: from the config's flags
+  InferenceQueue::Clock clock;                   // what the workers time images with
+};
+
+// The whole server, wired once: repositories on one database, the serving model, the services,
+// the inference workers and the HTTP API. Members are destroyed in reverse order, so the server
+// stops before the workers and services it calls.
+class Application {
+ public:
+  explicit Application(const Config& config, ApplicationParts parts = {});
+
+  Application(const Application&) = delete;
+  Application& operator=(const Application&) = delete;
+
+  // Serves the model directory config.models, with the newest learned head over its features if
+  // one was accepted before and still reads them.
+  void load_model();
+  void serve(ServingModel model) { serving_.serve(std::move(model)); }
+
+  // Starts config.threads workers behind a queue of config.queue; recognitions run on them from
+  // now on (on the caller's thread before).
+  void start_workers();
+  // The HTTP API over the services, made on first use.
+  api::HttpServer& http();
+
+  const Config& config() const { return config_; }
+  const api::ServerOptions& server_options() const { return options_; }
+  const ServingModelSlot& serving() const { return serving_; }
+  RecognitionService& recognition() { return recognition_; }
+  AffordanceService& affordances() { return affordances_; }
+  TrainingService& training() { return training_; }
+  SqliteAffordanceRepository& affordance_store() { return affordance_store_; }
+  SqliteAnnotationRepository& annotation_store() { return annotation_store_; }
+
+ private:
+  Config config_;
+  api::ServerOptions options_;
+  InferenceQueue::Clock clock_;
+  std::shared_ptr<SqliteConnection> connection_;
+  SqliteAffordanceRepository affordance_store_;
+  SqliteAnnotationRepository annotation_store_;
+  SqliteLearnedHeadRepository head_store_;
+  SqlitePriorRepository prior_store_;
+  ServingModelSlot serving_;
+  ObjectLookup objects_;
+  AffordanceService affordances_;
+  RecognitionService recognition_;
+  AnnotationService annotations_;
+  TrainingService training_;
+  PriorService priors_;
+  api::HttpImageFetcher image_fetcher_;
+  LabelStudioService label_studio_;
+  std::unique_ptr<InferenceQueue> workers_;  // outlives the server, whose threads use it
+  std::unique_ptr<api::HttpServer> http_;
+};
+
+// The server's options as the config's flags set them.
+api::ServerOptions server_options(const Config& config);
+
+}  // namespace grasp
