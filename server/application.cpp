@@ -41,7 +41,7 @@ api::ServerOptions server_options(const Config& config) {
 
 Application::Application(const Config& config, ApplicationParts parts)
     : config_(config),
-      options_(parts.options ? std::move(*parts.options) : grasp::server_options(config)),
+      options_(parts.options ? std::move(*parts.options) : server_options(config)),
       clock_(std::move(parts.clock)),
       connection_(parts.connection ? std::move(parts.connection) : open_database(config.db)),
       affordance_store_(connection_),

@@ -52,7 +52,6 @@ class Application {
   api::HttpServer& http();
 
   const Config& config() const { return config_; }
-  const api::ServerOptions& server_options() const { return options_; }
   const ServingModelSlot& serving() const { return serving_; }
   RecognitionService& recognition() { return recognition_; }
   AffordanceService& affordances() { return affordances_; }
