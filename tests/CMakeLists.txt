@@ -63,6 +63,7 @@ grasp_test(core_tests
     server/core/log_test.cpp
     server/core/recognition_service_test.cpp
     server/core/roi_test.cpp
+    server/core/serving_model_test.cpp
     server/core/sha256_test.cpp
     server/core/softmax_regression_test.cpp
     server/core/utc_time_test.cpp
@@ -131,7 +132,7 @@ grasp_test(api_tests
     api/openapi_test.cpp
     api/request_framing_test.cpp
     api/static_files_test.cpp
-  LIBS grasp_api grasp_models grasp_storage)
+  LIBS grasp_app)
 # Label Studio's requests as its clients send them (protocols/fixtures/README.md).
 target_compile_definitions(api_tests PRIVATE
   GRASP_PROTOCOL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/protocols/fixtures")

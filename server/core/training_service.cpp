@@ -1,13 +1,12 @@
 #include "training_service.h"
 
 #include <algorithm>
-#include <chrono>
-#include <ctime>
 
 #include "error.h"
 #include "grasp_taxonomy.h"
 #include "learned_head.h"
 #include "softmax_regression.h"
+#include "utc_time.h"
 
 namespace grasp {
 namespace {
@@ -15,28 +14,47 @@ namespace {
 constexpr std::size_t kMinExamples = 10;
 const double kPenalties[] = {1e-3, 1e-2, 1e-1, 1.0};
 
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return stamp;
-}
-
 // The serving model's prediction for a stored annotation: a learned head predicts from the
 // features; any other model from the p(g|i) it gave when the label arrived.
-std::string current_prediction(const GraspClassifier& current, const Annotation& annotation) {
-  if (const auto* learned = dynamic_cast<const LearnedHeadClassifier*>(&current)) {
-    const auto& head = learned->head();
-    if (annotation.features.size() == head.model.dimensions) {
-      return head.labels[argmax(head.model.predict(annotation.features))];
+std::string current_prediction(const ServingModel& current, const Annotation& annotation) {
+  if (const LearnedHead* head = current.head.get()) {
+    if (annotation.features.size() == head->model.dimensions) {
+      return head->labels[argmax(head->model.predict(annotation.features))];
     }
   }
   if (annotation.classifier.empty()) return "";
   return std::max_element(annotation.classifier.begin(), annotation.classifier.end(),
                           [](const auto& a, const auto& b) { return a.second < b.second; })
       ->first;
+}
+
+// The labels the annotations use, in taxonomy order, so heads trained on the same data list them
+// the same way; invalid_input for fewer than two.
+std::vector<std::string> labels_in_taxonomy_order(const std::vector<Annotation>& annotations) {
+  std::vector<std::string> labels;
+  for (const auto& type : grasp_taxonomy()) {
+    for (const auto& a : annotations) {
+      if (a.grasp == type.id) {
+        labels.emplace_back(type.id);
+        break;
+      }
+    }
+  }
+  if (labels.size() < 2) {
+    throw Error(ErrorCode::kInvalidInput, "training needs annotations of at least 2 grasp types");
+  }
+  return labels;
+}
+
+// One example per annotation, in the same order, labelled by index into `labels`.
+std::vector<TrainingExample> examples_of(const std::vector<Annotation>& annotations,
+                                         const std::vector<std::string>& labels) {
+  std::vector<TrainingExample> examples;
+  for (const auto& a : annotations) {
+    const auto label = std::find(labels.begin(), labels.end(), a.grasp);
+    examples.push_back({a.features, static_cast<std::size_t>(label - labels.begin())});
+  }
+  return examples;
 }
 
 }  // namespace
@@ -78,7 +96,7 @@ void TrainingService::report(const std::string& stage, double progress) {
 }
 
 TrainingStatus TrainingService::start(const TrainingRequest& request) {
-  if (!recognition_.model()) throw Error(ErrorCode::kUnavailable, "the model is still loading");
+  serving_.require();  // unavailable while loading
   std::thread finished;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -113,20 +131,52 @@ TrainingStatus TrainingService::start(const TrainingRequest& request) {
 }
 
 TrainingResult TrainingService::train(const TrainingRequest& request) {
-  const std::shared_ptr<const GraspClassifier> current = recognition_.model();
-  if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");
-  std::shared_ptr<const GraspClassifier> base = current;
-  if (const auto* learned = dynamic_cast<const LearnedHeadClassifier*>(current.get())) {
-    base = learned->base();
+  const std::shared_ptr<const ServingModel> current = serving_.require();
+  const std::vector<Annotation> annotations = trainable_annotations(*current->base, request.filter);
+  TrainingResult result;
+  result.labels = labels_in_taxonomy_order(annotations);
+  const std::vector<TrainingExample> examples = examples_of(annotations, result.labels);
+
+  const auto [train_indices, held_out_indices] =
+      stratified_split(examples, request.held_out, request.seed);
+  std::vector<TrainingExample> train;
+  for (std::size_t i : train_indices) train.push_back(examples[i]);
+  result.examples = train.size();
+  result.held_out = held_out_indices.size();
+  if (held_out_indices.empty()) {
+    throw Error(ErrorCode::kInvalidInput, "too few annotations per grasp type to hold any out");
   }
 
-  AnnotationFilter filter = request.filter;
+  LearnedHead head = fit_head(train, request, result);
+  head.base_model = current->base->info().name;
+
+  std::size_t new_correct = 0, current_correct = 0;
+  for (std::size_t i : held_out_indices) {
+    const std::string& truth = annotations[i].grasp;
+    if (head.labels[argmax(head.model.predict(annotations[i].features))] == truth) ++new_correct;
+    if (current_prediction(*current, annotations[i]) == truth) ++current_correct;
+  }
+  result.held_out_accuracy = static_cast<double>(new_correct) / result.held_out;
+  result.current_accuracy = static_cast<double>(current_correct) / result.held_out;
+  result.accepted = result.held_out_accuracy > result.current_accuracy;
+  if (!result.accepted) {
+    result.reason = "the new head is not better than " + current->info().name +
+                    " on the held-out annotations; the serving model is unchanged";
+    return result;
+  }
+  swap_in(*current, std::move(head), result);
+  return result;
+}
+
+std::vector<Annotation> TrainingService::trainable_annotations(
+    const GraspClassifier& base, const AnnotationFilter& requested) const {
+  AnnotationFilter filter = requested;
   filter.purposes = trainable_purposes(filter.purposes);  // never the held-out ones
-  filter.feature_model = base->info().name;
+  filter.feature_model = base.info().name;
   filter.limit = 0;
   std::vector<Annotation> annotations = annotations_.list(filter);
   // Features of another layout (stored by an older version of the base model) cannot be mixed.
-  const std::size_t dimensions = base->info().feature_dimensions;
+  const std::size_t dimensions = base.info().feature_dimensions;
   std::size_t older_layout = 0;
   annotations.erase(std::remove_if(annotations.begin(), annotations.end(),
                                    [&](const Annotation& a) {
@@ -140,7 +190,7 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
                     annotations.end());
   if (annotations.size() < kMinExamples) {
     std::string message = "training needs at least " + std::to_string(kMinExamples) +
-                          " annotations with features from " + base->info().name + "; there are " +
+                          " annotations with features from " + base.info().name + "; there are " +
                           std::to_string(annotations.size());
     if (older_layout > 0) {
       message += " (" + std::to_string(older_layout) + " more hold " +
@@ -149,37 +199,12 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
     }
     throw Error(ErrorCode::kInvalidInput, message);
   }
+  return annotations;
+}
 
-  // Labels in taxonomy order, so heads trained on the same data list them the same way.
-  TrainingResult result;
-  for (const auto& type : grasp_taxonomy()) {
-    for (const auto& a : annotations) {
-      if (a.grasp == type.id) {
-        result.labels.emplace_back(type.id);
-        break;
-      }
-    }
-  }
-  if (result.labels.size() < 2) {
-    throw Error(ErrorCode::kInvalidInput, "training needs annotations of at least 2 grasp types");
-  }
-  std::vector<TrainingExample> examples;
-  for (const auto& a : annotations) {
-    const auto label = std::find(result.labels.begin(), result.labels.end(), a.grasp);
-    examples.push_back({a.features, static_cast<std::size_t>(label - result.labels.begin())});
-  }
+LearnedHead TrainingService::fit_head(const std::vector<TrainingExample>& train,
+                                      const TrainingRequest& request, TrainingResult& result) {
   const std::size_t classes = result.labels.size();
-
-  const auto [train_indices, held_out_indices] =
-      stratified_split(examples, request.held_out, request.seed);
-  std::vector<TrainingExample> train;
-  for (std::size_t i : train_indices) train.push_back(examples[i]);
-  result.examples = train.size();
-  result.held_out = held_out_indices.size();
-  if (held_out_indices.empty()) {
-    throw Error(ErrorCode::kInvalidInput, "too few annotations per grasp type to hold any out");
-  }
-
   // Choose the penalty by cross-validated log-loss: the calibration matters for fusion.
   const std::size_t folds = std::max<std::size_t>(2, std::min(request.folds, train.size()));
   double best_loss = 0.0;
@@ -210,38 +235,26 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   result.temperature = fit_temperature(best_cv.out_of_fold, best_cv.labels);
   result.cv_log_loss = best_cv.log_loss;
   apply_temperature(head.model, result.temperature);
-  head.base_model = base->info().name;
   head.labels = result.labels;
   head.prior.assign(classes, 1.0);  // Laplace: no label the head knows has zero prior
   for (const auto& e : train) head.prior[e.label] += 1.0;
   head.prior = *normalized(head.prior);
+  return head;
+}
 
-  std::size_t new_correct = 0, current_correct = 0;
-  for (std::size_t i : held_out_indices) {
-    const std::string& truth = annotations[i].grasp;
-    if (head.labels[argmax(head.model.predict(annotations[i].features))] == truth) ++new_correct;
-    if (current_prediction(*current, annotations[i]) == truth) ++current_correct;
-  }
-  result.held_out_accuracy = static_cast<double>(new_correct) / result.held_out;
-  result.current_accuracy = static_cast<double>(current_correct) / result.held_out;
-  result.accepted = result.held_out_accuracy > result.current_accuracy;
-  if (!result.accepted) {
-    result.reason = "the new head is not better than " + current->info().name +
-                    " on the held-out annotations; the serving model is unchanged";
-    return result;
-  }
+void TrainingService::swap_in(const ServingModel& current, LearnedHead head,
+                              TrainingResult& result) {
   head.created_at = utc_now();
-  head.examples = train.size();
+  head.examples = result.examples;
   head.l2 = result.l2;
   head.cv_accuracy = result.cv_accuracy;
   head.held_out_accuracy = result.held_out_accuracy;
   head.baseline_accuracy = result.current_accuracy;
   head.version = result.version = heads_.save(head);
-  auto model = std::make_shared<LearnedHeadClassifier>(base, std::move(head));
-  result.reason = "swapped in: " + model->info().name + " beats " + current->info().name +
+  ServingModel model = serving_model_with_head(current, std::move(head));
+  result.reason = "swapped in: " + model.info().name + " beats " + current.info().name +
                   " on the held-out annotations";
-  recognition_.set_model(std::move(model));
-  return result;
+  serving_.serve(std::move(model));
 }
 
 }  // namespace grasp

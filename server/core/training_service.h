@@ -9,7 +9,8 @@
 
 #include "annotation.h"
 #include "learned_head_repository.h"
-#include "recognition_service.h"
+#include "serving_model.h"
+#include "softmax_regression.h"
 
 namespace grasp {
 
@@ -51,9 +52,9 @@ const char* to_string(TrainingStatus::State state);
 // it in atomically only when it beats the serving model on held-out annotations.
 class TrainingService {
  public:
-  TrainingService(RecognitionService& recognition, const AnnotationRepository& annotations,
+  TrainingService(ServingModelSlot& serving, const AnnotationRepository& annotations,
                   LearnedHeadRepository& heads)
-      : recognition_(recognition), annotations_(annotations), heads_(heads) {}
+      : serving_(serving), annotations_(annotations), heads_(heads) {}
   ~TrainingService();
 
   // conflict while a job runs; unavailable while no model is loaded.
@@ -67,8 +68,19 @@ class TrainingService {
 
  private:
   void report(const std::string& stage, double progress);
+  // The annotations with features of `base`'s layout that `requested` matches, never held-out
+  // ones; invalid_input for fewer than kMinExamples.
+  std::vector<Annotation> trainable_annotations(const GraspClassifier& base,
+                                                const AnnotationFilter& requested) const;
+  // A head over result.labels, its L2 penalty chosen by cross-validation and its temperature
+  // fitted; fills result's l2, cv_accuracy, cv_log_loss and temperature.
+  LearnedHead fit_head(const std::vector<TrainingExample>& train, const TrainingRequest& request,
+                       TrainingResult& result);
+  // Stores the accepted head and serves it over `current`'s base; sets result's version and
+  // reason.
+  void swap_in(const ServingModel& current, LearnedHead head, TrainingResult& result);
 
-  RecognitionService& recognition_;
+  ServingModelSlot& serving_;
   const AnnotationRepository& annotations_;
   LearnedHeadRepository& heads_;
   mutable std::mutex mutex_;
