@@ -408,7 +408,7 @@ class ConnectionLoop::Impl {
           epoll_ctl(epoll_, EPOLL_CTL_DEL, listen_fd_, nullptr);
           accept_paused_until_ = Clock::now() + kAcceptPause;
           if (!warned_descriptors_) {
-            log_event("warning", "out of file descriptors; not accepting for a moment",
+            log_event(LogLevel::kWarning, "out of file descriptors; not accepting for a moment",
                       {{"open_connections", std::to_string(open_), true}});
             warned_descriptors_ = true;
           }
@@ -718,7 +718,7 @@ class ConnectionLoop::Impl {
       try {
         keep = handlers_.serve(*head, std::move(*request), c->peer, last, writer);
       } catch (const std::exception& e) {
-        log_event("error", std::string("a request's handling failed: ") + e.what());
+        log_event(LogLevel::kError, std::string("a request's handling failed: ") + e.what());
       }
       complete(c, keep && !last);
     });

@@ -224,7 +224,8 @@ void send_exception(const httplib::Request& request, httplib::Response& response
                request);
   } catch (const std::exception& e) {
     // A library's own words are for the log, not for the client.
-    log_event("error", "unexpected exception", {{"path", request.path}, {"what", e.what()}});
+    log_event(LogLevel::kError, "unexpected exception",
+              {{"path", request.path}, {"what", e.what()}});
     send_error(response, ErrorCode::kInternal,
                "an unexpected error; the server log has its details", request);
   } catch (...) {
@@ -242,7 +243,7 @@ void log_request(const httplib::Request& request, const httplib::Response& respo
                                   {"status", std::to_string(response.status), true},
                                   {"ms", ms, true}};
   if (!trace.error.empty()) fields.push_back({"error", trace.error});
-  log_event(response.status >= 500 ? "error" : "info", "request", fields);
+  log_event(response.status >= 500 ? LogLevel::kError : LogLevel::kInfo, "request", fields);
   trace.seconds = 0.0;
   trace.error.clear();
 }
@@ -470,7 +471,7 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
   out += "\r\n" + body;
   const std::string method = head ? head->method : "-";
   metrics_.record_request(method, "unrouted", refusal.status, 0.0);
-  log_event(refusal.status >= 500 ? "error" : "info", "request",
+  log_event(refusal.status >= 500 ? LogLevel::kError : LogLevel::kInfo, "request",
             {{"id", id},
              {"method", method},
              {"path", path},

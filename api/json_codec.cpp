@@ -112,7 +112,7 @@ Json encode_recognition(const Recognition& r) {
   out["object"] = {{"query", r.object.query},
                    {"name", r.object.name ? Json(*r.object.name) : Json(nullptr)},
                    {"known", r.object.known},
-                   {"method", r.object.method},
+                   {"method", to_string(r.object.method)},
                    {"path", r.object.path},
                    {"distance", r.object.distance},
                    {"alternatives", r.object.alternatives},

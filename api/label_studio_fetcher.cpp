@@ -214,7 +214,7 @@ std::string HttpImageFetcher::fetch(const std::string& url, std::optional<std::i
   try {
     return download(resolve_task_url(url, options_.url, task_id));
   } catch (const Refused& refused) {
-    log_event("warning", "label studio image not fetched",
+    log_event(LogLevel::kWarning, "label studio image not fetched",
               {{"url", loggable(url)},
                {"task", task_id ? std::to_string(*task_id) : ""},
                {"reason", refused.what()}});

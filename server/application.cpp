@@ -66,10 +66,11 @@ void Application::load_model() {
   if (auto head = head_store_.latest(model.info().name)) {
     const std::size_t dimensions = model.info().feature_dimensions;
     if (dimensions != 0 && head->model.dimensions != dimensions) {
-      log_event("warning", "learned head v" + std::to_string(head->version) + " reads " +
-                               std::to_string(head->model.dimensions) + " features and " +
-                               model.info().name + " now gives " + std::to_string(dimensions) +
-                               "; serving the model without it until a head is trained again");
+      log_event(LogLevel::kWarning,
+                "learned head v" + std::to_string(head->version) + " reads " +
+                    std::to_string(head->model.dimensions) + " features and " + model.info().name +
+                    " now gives " + std::to_string(dimensions) +
+                    "; serving the model without it until a head is trained again");
     } else {
       model = serving_model_with_head(model, std::move(*head));
     }

@@ -50,7 +50,7 @@ void warm_up(const RecognitionService& recognition, std::size_t workers) {
     for (auto& request : requests) request.image = image;
     recognition.recognize_all(requests);
   } catch (const std::exception& e) {
-    log_event("warning", std::string("skipped the start-up warm-up: ") + e.what());
+    log_event(LogLevel::kWarning, std::string("skipped the start-up warm-up: ") + e.what());
   }
 }
 
@@ -73,7 +73,7 @@ void raise_open_file_limit(std::size_t connections) {
   limit.rlim_cur = limit.rlim_max == RLIM_INFINITY ? want : std::min(want, limit.rlim_max);
   setrlimit(RLIMIT_NOFILE, &limit);
   if (limit.rlim_cur < want) {
-    log_event("warning", "the open-file limit is below --max-connections",
+    log_event(LogLevel::kWarning, "the open-file limit is below --max-connections",
               {{"limit", std::to_string(limit.rlim_cur), true},
                {"max_connections", std::to_string(connections), true}});
   }
@@ -93,7 +93,7 @@ int serve(const Config& config) {
   app.start_workers();
   api::HttpServer& server = app.http();
   const int port = server.bind(config.host, config.port);
-  log_event("info", "listening on http://" + config.host + ":" + std::to_string(port),
+  log_event(LogLevel::kInfo, "listening on http://" + config.host + ":" + std::to_string(port),
             {{"db", config.db},
              {"threads", std::to_string(config.threads), true},
              {"queue", std::to_string(config.queue), true},
@@ -111,8 +111,9 @@ int serve(const Config& config) {
   std::thread stopper([&server, signals, &config] {
     int received = 0;
     sigwait(&signals, &received);
-    log_event("info", std::string("received ") + (received == SIGINT ? "SIGINT" : "SIGTERM") +
-                          ", draining for up to " + std::to_string(config.drain_seconds) + " s");
+    log_event(LogLevel::kInfo,
+              std::string("received ") + (received == SIGINT ? "SIGINT" : "SIGTERM") +
+                  ", draining for up to " + std::to_string(config.drain_seconds) + " s");
     server.drain(std::chrono::seconds(config.drain_seconds));
   });
 
@@ -126,12 +127,12 @@ int serve(const Config& config) {
     warm_up(app.recognition(), config.threads);
     server.set_readiness(api::Readiness::kReady, "");
     const auto model = app.serving().require();
-    log_event("info", "serving model '" + model->info().name + "'",
+    log_event(LogLevel::kInfo, "serving model '" + model->info().name + "'",
               {{"kind", model->info().kind},
                {"models", config.models},
                {"fingerprint", model->fingerprint}});
   } catch (const Error& e) {
-    log_event("error", std::string("cannot load the model: ") + e.what());
+    log_event(LogLevel::kError, std::string("cannot load the model: ") + e.what());
     server.set_readiness(api::Readiness::kFailed, e.what());
     server.stop();
     status = 1;
@@ -141,7 +142,7 @@ int serve(const Config& config) {
   pthread_kill(stopper.native_handle(), SIGTERM);
   stopper.join();
   app.training().wait();
-  log_event("info", "stopped");
+  log_event(LogLevel::kInfo, "stopped");
   return status;
 }
 

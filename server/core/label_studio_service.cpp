@@ -61,7 +61,7 @@ std::string LabelStudioService::version_of(const ServingModel& model) const {
 SetupResult LabelStudioService::setup(const LabelConfig& config) const {
   SetupResult out{model_version(), map_choices(config.choices).unknown};
   for (const auto& choice : out.unknown_choices) {
-    log_event("warning", "label studio choice matches no grasp type",
+    log_event(LogLevel::kWarning, "label studio choice matches no grasp type",
               {{"choice", choice}, {"choices", config.from_name}});
   }
   return out;
@@ -90,7 +90,7 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
       prediction = *chosen;
     } catch (const Error& e) {
       // One task's image must not cost the others their predictions.
-      log_event("warning", "label studio task left without a prediction",
+      log_event(LogLevel::kWarning, "label studio task left without a prediction",
                 {{"task", task_name(task)}, {"reason", e.what()}});
     }
     out.tasks.push_back(prediction);

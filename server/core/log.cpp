@@ -104,9 +104,21 @@ std::string json_escape(const std::string& text) {
   return out;
 }
 
-void log_event(const std::string& level, const std::string& message,
-               const std::vector<LogField>& fields) {
+const char* to_string(LogLevel level) {
+  switch (level) {
+    case LogLevel::kInfo:
+      return "info";
+    case LogLevel::kWarning:
+      return "warning";
+    case LogLevel::kError:
+      break;
+  }
+  return "error";
+}
+
+void log_event(LogLevel severity, const std::string& message, const std::vector<LogField>& fields) {
   static std::mutex mutex;
+  const std::string level = to_string(severity);
   const std::string time = utc_now(TimePrecision::kMilliseconds);
   std::string line = log_format == LogFormat::kJson ? json_line(time, level, message, fields)
                                                     : text_line(time, level, message, fields);

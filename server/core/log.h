@@ -17,11 +17,16 @@ enum class LogFormat {
   kJson,  // {"time":"...","level":"info","message":"...","key":"value",...}, one per line
 };
 
+enum class LogLevel { kInfo, kWarning, kError };
+
+// "info", "warning", "error": the word each line carries.
+const char* to_string(LogLevel level);
+
 // For every line from now on; text until set.
 void set_log_format(LogFormat format);
 
 // One line to stderr: UTC time, level, message, fields. Safe from any thread.
-void log_event(const std::string& level, const std::string& message,
+void log_event(LogLevel level, const std::string& message,
                const std::vector<LogField>& fields = {});
 
 // `text` as the inside of a JSON string (quotes, backslashes and control characters escaped).

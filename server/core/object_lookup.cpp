@@ -20,7 +20,42 @@ class RepositoryNames : public KnownNames {
   const AffordanceRepository& affordances_;
 };
 
+// The resolver's kKnown is a name the database knows under another spelling: an alias to a client.
+ObjectMatch match_of(NameResolutionMethod method) {
+  switch (method) {
+    case NameResolutionMethod::kKnown:
+      return ObjectMatch::kAlias;
+    case NameResolutionMethod::kWordNetSynonym:
+      return ObjectMatch::kWordNetSynonym;
+    case NameResolutionMethod::kWordNetHypernym:
+      return ObjectMatch::kWordNetHypernym;
+    case NameResolutionMethod::kHeadNoun:
+      return ObjectMatch::kHeadNoun;
+    case NameResolutionMethod::kNone:
+      break;
+  }
+  return ObjectMatch::kNone;
+}
+
 }  // namespace
+
+const char* to_string(ObjectMatch match) {
+  switch (match) {
+    case ObjectMatch::kName:
+      return "name";
+    case ObjectMatch::kAlias:
+      return "alias";
+    case ObjectMatch::kWordNetSynonym:
+      return "wordnet_synonym";
+    case ObjectMatch::kWordNetHypernym:
+      return "wordnet_hypernym";
+    case ObjectMatch::kHeadNoun:
+      return "head_noun";
+    case ObjectMatch::kNone:
+      break;
+  }
+  return "none";
+}
 
 std::pair<ObjectResolution, std::optional<ObjectAffordance>> ObjectLookup::resolve(
     const std::string& query) const {
@@ -34,15 +69,17 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> ObjectLookup::resol
   }
   object = affordances_.find(query);
   if (object) {
-    resolution.method = name_key(object->name) == name_key(query) ? "name" : "alias";
+    resolution.method =
+        name_key(object->name) == name_key(query) ? ObjectMatch::kName : ObjectMatch::kAlias;
     resolution.reason = "'" + query + "' is " +
-                        (resolution.method == "name" ? "" : "an alias of ") + "a known object";
+                        (resolution.method == ObjectMatch::kName ? "" : "an alias of ") +
+                        "a known object";
   } else {
     // Without a lexicon a compound still resolves through a known head noun.
     static const NoLexicon kNone;
     const NameResolution found =
         resolve_object_name(query, RepositoryNames(affordances_), lexicon_ ? *lexicon_ : kNone);
-    resolution.method = to_string(found.method);
+    resolution.method = match_of(found.method);
     resolution.reason = lexicon_ || found.match
                             ? found.reason
                             : "unknown object '" + query + "' (no lexicon to look it up in)";
@@ -57,7 +94,7 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> ObjectLookup::resol
     resolution.known = true;
     resolution.name = object->name;
   } else {
-    resolution.method = "none";
+    resolution.method = ObjectMatch::kNone;
   }
   return {resolution, object};
 }

@@ -12,12 +12,24 @@
 
 namespace grasp {
 
+// How a query reached a database object.
+enum class ObjectMatch {
+  kName,             // it is the object's name (by name_key)
+  kAlias,            // it is one of the object's aliases
+  kWordNetSynonym,   // a lemma of one of its senses is a known name
+  kWordNetHypernym,  // a sense it is a kind of has a known name
+  kHeadNoun,         // a compound reached through its last words ("mustard bottle" -> bottle)
+  kNone,             // nothing known; `reason` says why
+};
+
+// "name", "alias", "wordnet_synonym", "wordnet_hypernym", "head_noun", "none": the API's words.
+const char* to_string(ObjectMatch match);
+
 struct ObjectResolution {
   std::string query;
   std::optional<std::string> name;  // the database object the query resolved to
   bool known = false;
-  // "name", "alias", "wordnet_synonym", "wordnet_hypernym", "head_noun", or "none".
-  std::string method = "none";
+  ObjectMatch method = ObjectMatch::kNone;
   std::vector<std::string> path;          // WordNet words from the query to the known name
   int distance = 0;                       // hypernym steps taken
   std::vector<std::string> alternatives;  // objects as near as `name`

@@ -120,8 +120,9 @@ Recognition RecognitionService::fuse(std::shared_ptr<const ServingModel> model,
     result.notes.push_back(result.object.reason +
                            ": the affordance is the prior, so fused = classifier");
   } else {
-    if (result.object.method == "wordnet_synonym" || result.object.method == "wordnet_hypernym" ||
-        result.object.method == "head_noun") {
+    if (result.object.method == ObjectMatch::kWordNetSynonym ||
+        result.object.method == ObjectMatch::kWordNetHypernym ||
+        result.object.method == ObjectMatch::kHeadNoun) {
       result.notes.push_back(result.object.reason);
     }
     affordance = over_labels(affordance_of(*object, request.affordance_kind), info.labels);

@@ -5,7 +5,7 @@
 namespace grasp {
 
 Error opencv_failure(const std::string& what, const cv::Exception& e, ErrorCode code) {
-  log_event("error", what + " failed inside OpenCV", {{"opencv", e.what()}});
+  log_event(LogLevel::kError, what + " failed inside OpenCV", {{"opencv", e.what()}});
   return Error(code, what + " failed (an OpenCV error; the server log has its details)");
 }
 

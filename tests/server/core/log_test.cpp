@@ -28,7 +28,7 @@ TEST(LogTest, JsonEscapeKeepsUtf8AndReplacesBrokenBytes) {
 // What one log_event() call writes to stderr.
 std::string logged(const std::string& message, const std::vector<LogField>& fields) {
   testing::internal::CaptureStderr();
-  log_event("info", message, fields);
+  log_event(LogLevel::kInfo, message, fields);
   return testing::internal::GetCapturedStderr();
 }
 

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <memory>
 
-#include "fake_lexicon.h"
 #include "error.h"
 #include "expect_error.h"
 #include "fake_classifier.h"
+#include "fake_lexicon.h"
 #include "memory_repository.h"
 
 namespace grasp {
@@ -131,11 +131,11 @@ TEST_F(RecognitionServiceTest, AnUnknownNameIsLookedUpWordByWordWithoutListingEv
 
   const Recognition teacup = recognize("teacup");
   EXPECT_EQ(teacup.object.name, "mug");
-  EXPECT_EQ(teacup.object.method, "wordnet_hypernym");
+  EXPECT_EQ(teacup.object.method, ObjectMatch::kWordNetHypernym);
   EXPECT_EQ(teacup.object.path, (std::vector<std::string>{"teacup", "coffee cup"}));
   EXPECT_TRUE(teacup.affordance_used);
-  EXPECT_EQ(recognize("blorft").object.method, "none");
-  EXPECT_EQ(recognize("mug").object.method, "name");
+  EXPECT_EQ(recognize("blorft").object.method, ObjectMatch::kNone);
+  EXPECT_EQ(recognize("mug").object.method, ObjectMatch::kName);
   EXPECT_EQ(repository_.list_calls(), 0) << "a resolution read every object";
   EXPECT_GT(repository_.find_name_calls(), 0) << "the lexicon's words were looked up";
 }
