@@ -10,12 +10,12 @@
 namespace grasp {
 namespace {
 
-std::shared_ptr<SqliteConnection> open_database(const std::string& path) {
+std::shared_ptr<StoreConnection> open_database(const std::string& path) {
   const std::filesystem::path file(path);
   if (path != ":memory:" && file.has_parent_path()) {
     std::filesystem::create_directories(file.parent_path());
   }
-  return std::make_shared<SqliteConnection>(path);
+  return std::make_shared<StoreConnection>(path);
 }
 
 }  // namespace

@@ -14,17 +14,17 @@
 #include "prior_service.h"
 #include "recognition_service.h"
 #include "serving_model.h"
-#include "sqlite_affordance_repository.h"
-#include "sqlite_annotation_repository.h"
-#include "sqlite_connection.h"
-#include "sqlite_model_repositories.h"
+#include "sql_affordance_repository.h"
+#include "sql_annotation_repository.h"
+#include "store_connection.h"
+#include "sql_model_repositories.h"
 #include "training_service.h"
 
 namespace grasp {
 
 // What a test may put in place of what the config names.
 struct ApplicationParts {
-  std::shared_ptr<SqliteConnection> connection;  // nullptr: the database file config.db
+  std::shared_ptr<StoreConnection> connection;  // nullptr: the database file config.db
   std::shared_ptr<const Lexicon> lexicon;        // nullptr: WordNet in config.wordnet
   std::optional<api::ServerOptions> options;     // nullopt: from the config's flags
   InferenceQueue::Clock clock;                   // what the workers time images with
@@ -56,18 +56,18 @@ class Application {
   RecognitionService& recognition() { return recognition_; }
   AffordanceService& affordances() { return affordances_; }
   TrainingService& training() { return training_; }
-  SqliteAffordanceRepository& affordance_store() { return affordance_store_; }
-  SqliteAnnotationRepository& annotation_store() { return annotation_store_; }
+  SqlAffordanceRepository& affordance_store() { return affordance_store_; }
+  SqlAnnotationRepository& annotation_store() { return annotation_store_; }
 
  private:
   Config config_;
   api::ServerOptions options_;
   InferenceQueue::Clock clock_;
-  std::shared_ptr<SqliteConnection> connection_;
-  SqliteAffordanceRepository affordance_store_;
-  SqliteAnnotationRepository annotation_store_;
-  SqliteLearnedHeadRepository head_store_;
-  SqlitePriorRepository prior_store_;
+  std::shared_ptr<StoreConnection> connection_;
+  SqlAffordanceRepository affordance_store_;
+  SqlAnnotationRepository annotation_store_;
+  SqlLearnedHeadRepository head_store_;
+  SqlPriorRepository prior_store_;
   ServingModelSlot serving_;
   ObjectLookup objects_;
   AffordanceService affordances_;

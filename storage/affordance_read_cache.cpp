@@ -4,12 +4,12 @@
 
 namespace grasp {
 
-const AffordanceReadCache::Entry* AffordanceReadCache::find(sqlite::Database& db,
+const AffordanceReadCache::Entry* AffordanceReadCache::find(sql::Database& db,
                                                             const std::string& key) {
-  const std::int64_t own_changes = db.total_changes();
+  const std::int64_t own_changes = db.own_changes();
   const Clock::time_point now = Clock::now();
   if (own_changes != stamp_.own_changes || now - checked_ >= recheck_) {
-    const Stamp current{own_changes, db.data_version()};
+    const Stamp current{own_changes, db.others_changes()};
     checked_ = now;
     if (current != stamp_) {
       entries_.clear();

@@ -8,14 +8,15 @@
 #include <unordered_map>
 
 #include "affordance.h"
-#include "sqlite.h"
+#include "sql.h"
 
 namespace grasp {
 
 // Objects as last read, so that repeated reads of one object (every recognition names one, every
-// GET reads one) skip SQLite. Any change to the database empties it: a change made through this
-// connection (its total_changes), seen by the next read, or a commit by another connection or
-// process (PRAGMA data_version), seen by every read that starts `recheck` or more after it.
+// GET reads one) skip the database. Any change to the database empties it: a change made through
+// this connection (own_changes: SQLite's total_changes), seen by the next read, or a commit by
+// another connection or process (others_changes: SQLite's PRAGMA data_version, PostgreSQL's
+// notifications), seen by every read that starts `recheck` or more after it.
 // Every repository of the server shares one connection, so the server's own writes are always
 // seen at once. Asking data_version costs a read transaction (8.5% of the server's CPU under a
 // load of cached reads when asked on every one); within `recheck` it is not asked again.
@@ -30,7 +31,7 @@ class AffordanceReadCache {
   explicit AffordanceReadCache(Clock::duration recheck = kRecheck) : recheck_(recheck) {}
 
   // The entry stored for `key`, or nullptr when there is none or the database changed since.
-  const Entry* find(sqlite::Database& db, const std::string& key);
+  const Entry* find(sql::Database& db, const std::string& key);
   // Stores what was read for `key` after find() missed; at kCapacity entries the cache starts over,
   // so names that match nothing cannot grow it without bound.
   void store(const std::string& key, Entry entry);
@@ -40,13 +41,13 @@ class AffordanceReadCache {
  private:
   struct Stamp {
     std::int64_t own_changes = -1;
-    std::int64_t data_version = -1;
+    std::int64_t others_changes = -1;
     bool operator!=(const Stamp& other) const {
-      return own_changes != other.own_changes || data_version != other.data_version;
+      return own_changes != other.own_changes || others_changes != other.others_changes;
     }
   };
   Clock::duration recheck_;
-  Clock::time_point checked_;  // when data_version was last asked
+  Clock::time_point checked_;  // when others_changes was last asked
   Stamp stamp_;
   std::unordered_map<std::string, Entry> entries_;
 };

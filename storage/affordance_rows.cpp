@@ -6,8 +6,8 @@
 namespace grasp::affordance_rows {
 namespace {
 
-using sqlite::Database;
-using sqlite::Statement;
+using sql::Database;
+using sql::Statement;
 
 GraspDistribution load_values(Database& db, const char* sql, std::int64_t id) {
   GraspDistribution values;
@@ -147,9 +147,10 @@ WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t 
     if (!change.create_if_missing) {
       throw Error(ErrorCode::kNotFound, "no object or alias named '" + change.name + "'");
     }
-    Statement insert(db, "INSERT INTO objects (key, name, revision) VALUES (?1, ?2, ?3)");
-    insert.bind(1, name_key(change.name)).bind(2, change.name).bind(3, revision).run();
-    id = db.last_insert_rowid();
+    Statement insert(db,
+                     "INSERT INTO objects (key, name, revision) VALUES (?1, ?2, ?3) RETURNING id");
+    insert.bind(1, name_key(change.name)).bind(2, change.name).bind(3, revision).step();
+    id = insert.column_int(0);
     result.created = true;
   }
   if (change.rename_to) {
@@ -178,9 +179,10 @@ WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t 
     replace_values(db, "distributions", "probability", *id,
                    change.distribution->value_or(GraspDistribution{}));
   }
-  Statement add(db,
-                "INSERT INTO counts (object_id, grasp, count) VALUES (?1, ?2, ?3) "
-                "ON CONFLICT (object_id, grasp) DO UPDATE SET count = count + excluded.count");
+  Statement add(
+      db,
+      "INSERT INTO counts (object_id, grasp, count) VALUES (?1, ?2, ?3) "
+      "ON CONFLICT (object_id, grasp) DO UPDATE SET count = counts.count + excluded.count");
   for (const auto& [grasp, count] : change.add_counts) {
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
@@ -197,7 +199,7 @@ void add_count(Database& db, std::int64_t object_id, const std::string& grasp, d
   if (delta > 0.0) {
     Statement(db,
               "INSERT INTO counts (object_id, grasp, count) VALUES (?1, ?2, ?3) "
-              "ON CONFLICT (object_id, grasp) DO UPDATE SET count = count + excluded.count")
+              "ON CONFLICT (object_id, grasp) DO UPDATE SET count = counts.count + excluded.count")
         .bind(1, object_id)
         .bind(2, grasp)
         .bind(3, delta)

@@ -6,14 +6,14 @@
 #include <string_view>
 
 #include "affordance_repository.h"
-#include "sqlite.h"
+#include "sql.h"
 
 // Row-level operations on the affordance tables, shared by the repositories of one database.
 // Each runs inside the caller's transaction and connection lock.
 namespace grasp::affordance_rows {
 
 // The object whose name or alias folds to `key`.
-std::optional<std::int64_t> owner_of(sqlite::Database& db, const std::string& key);
+std::optional<std::int64_t> owner_of(sql::Database& db, const std::string& key);
 // The object with a name or alias that folds to name_key(name), its name, and the alias that
 // matched (nullopt when the name did); one indexed lookup.
 struct KeyOwner {
@@ -21,25 +21,24 @@ struct KeyOwner {
   std::string name;
   std::optional<std::string> alias;
 };
-std::optional<KeyOwner> key_owner(sqlite::Database& db, std::string_view name);
+std::optional<KeyOwner> key_owner(sql::Database& db, std::string_view name);
 // key_owner's query, its one parameter the key (its plan is tested to search, never scan).
 extern const char kKeyOwnerSql[];
 // The object a write of `name` changes: nullopt when no name or alias folds to its key; conflict,
 // naming the object, when one does but `match` does not allow it (an alias, another spelling).
-std::optional<std::int64_t> written_object(sqlite::Database& db, const std::string& name,
+std::optional<std::int64_t> written_object(sql::Database& db, const std::string& name,
                                            WriteMatch match);
-ObjectAffordance load(sqlite::Database& db, std::int64_t id);
-std::int64_t current_revision(sqlite::Database& db);
-std::int64_t bump_revision(sqlite::Database& db);
+ObjectAffordance load(sql::Database& db, std::int64_t id);
+std::int64_t current_revision(sql::Database& db);
+std::int64_t bump_revision(sql::Database& db);
 // precondition_failed when it does not hold for the object `id` (nullopt: missing).
-void check_precondition(sqlite::Database& db, const Precondition& precondition,
+void check_precondition(sql::Database& db, const Precondition& precondition,
                         const std::optional<std::int64_t>& id, const std::string& name);
 // Applies one change, stamping the object with `revision`.
-WriteResult apply_change(sqlite::Database& db, const ObjectChange& change, std::int64_t revision);
+WriteResult apply_change(sql::Database& db, const ObjectChange& change, std::int64_t revision);
 // Adds `delta` (may be negative) to a count; a count that reaches zero is removed.
-void add_count(sqlite::Database& db, std::int64_t object_id, const std::string& grasp,
-               double delta);
+void add_count(sql::Database& db, std::int64_t object_id, const std::string& grasp, double delta);
 // Marks the object as written at `revision`.
-void touch(sqlite::Database& db, std::int64_t object_id, std::int64_t revision);
+void touch(sql::Database& db, std::int64_t object_id, std::int64_t revision);
 
 }  // namespace grasp::affordance_rows

@@ -44,6 +44,39 @@ Database::Database(const std::string& path) {
   check(raw, sqlite3_busy_timeout(raw, 5000), "busy_timeout");
 }
 
+namespace {
+
+// sql::Cursor over a Statement, for the repositories that run on either back end.
+class SqliteCursor : public sql::Cursor {
+ public:
+  SqliteCursor(Database& db, std::string_view sql) : statement_(db, sql) {}
+  void bind_text(int index, std::string_view text) override { statement_.bind(index, text); }
+  void bind_int(int index, std::int64_t value) override { statement_.bind(index, value); }
+  void bind_double(int index, double value) override { statement_.bind(index, value); }
+  void bind_blob(int index, std::string_view bytes) override { statement_.bind_blob(index, bytes); }
+  void bind_null(int index) override { statement_.bind_null(index); }
+  bool step() override { return statement_.step(); }
+  std::string column_text(int index) const override { return statement_.column_text(index); }
+  std::int64_t column_int(int index) const override { return statement_.column_int(index); }
+  double column_double(int index) const override { return statement_.column_double(index); }
+  std::string column_blob(int index) const override { return statement_.column_blob(index); }
+  bool column_is_null(int index) const override { return statement_.column_is_null(index); }
+  void reset() override { statement_.reset(); }
+
+ private:
+  Statement statement_;
+};
+
+}  // namespace
+
+std::unique_ptr<sql::Cursor> Database::prepare(std::string_view sql) {
+  return std::make_unique<SqliteCursor>(*this, sql);
+}
+
+void Database::rollback() noexcept {
+  sqlite3_exec(db_.get(), "ROLLBACK", nullptr, nullptr, nullptr);
+}
+
 void Database::execute(const std::string& sql) {
   char* error = nullptr;
   const int rc = sqlite3_exec(db_.get(), sql.c_str(), nullptr, nullptr, &error);
@@ -95,8 +128,6 @@ std::optional<Database::Damage> Database::quick_check() {
   if (problems.empty() && !damage.not_a_database) return std::nullopt;
   return damage;
 }
-
-std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_.get()); }
 
 std::int64_t Database::total_changes() const { return sqlite3_total_changes64(db_.get()); }
 
@@ -240,19 +271,6 @@ bool Statement::column_is_null(int index) const {
 void Statement::reset() {
   sqlite3_reset(statement_.get());
   sqlite3_clear_bindings(statement_.get());
-}
-
-Transaction::Transaction(Database& db) : db_(db) { db_.execute("BEGIN IMMEDIATE"); }
-
-Transaction::~Transaction() {
-  if (done_) return;
-  // A destructor must not throw: a failed rollback leaves SQLite to roll back on close.
-  sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, nullptr);
-}
-
-void Transaction::commit() {
-  db_.execute("COMMIT");
-  done_ = true;
 }
 
 }  // namespace grasp::sqlite

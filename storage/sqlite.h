@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "sql.h"
+
 // sqlite3.h stays out of headers: callers see only these wrappers.
 struct sqlite3;
 struct sqlite3_stmt;
@@ -24,14 +26,24 @@ struct StatementFinalizer {
 
 // An open connection. Failures throw grasp::Error: busy or locked -> unavailable, full or
 // read-only or I/O -> unavailable with SQLite's message, everything else -> internal.
-// Not thread-safe: one caller at a time (SqliteConnection serializes them).
-class Database {
+// Not thread-safe: one caller at a time (StoreConnection serializes them).
+class Database : public sql::Database {
  public:
   explicit Database(const std::string& path);
-  void execute(const std::string& sql);  // one or more statements, no results
+  std::unique_ptr<sql::Cursor> prepare(std::string_view sql) override;
+  void execute(const std::string& sql) override;  // one or more statements, no results
+  void begin_write() override { execute("BEGIN IMMEDIATE"); }
+  void commit() override { execute("COMMIT"); }
+  // A failed rollback leaves SQLite to roll back on close.
+  void rollback() noexcept override;
+  int schema_version() override { return user_version(); }
+  void set_schema_version(int version) override { set_user_version(version); }
+  // total_changes() and data_version().
+  std::int64_t own_changes() const override { return total_changes(); }
+  std::int64_t others_changes() override { return data_version(); }
+
   int user_version();
   void set_user_version(int version);
-  std::int64_t last_insert_rowid() const;
   // Rows changed by this connection's own statements since it opened.
   std::int64_t total_changes() const;
   // Changes when another connection (or process) has committed since the last call.
@@ -97,20 +109,6 @@ class Statement {
   Database& db_;
   Database::Prepared statement_;
   Database::Idle* idle_;
-};
-
-// BEGIN IMMEDIATE on construction; rolls back in the destructor unless commit() ran.
-class Transaction {
- public:
-  explicit Transaction(Database& db);
-  ~Transaction();
-  Transaction(const Transaction&) = delete;
-  Transaction& operator=(const Transaction&) = delete;
-  void commit();
-
- private:
-  Database& db_;
-  bool done_ = false;
 };
 
 }  // namespace grasp::sqlite

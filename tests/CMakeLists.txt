@@ -38,7 +38,7 @@ endif()
 # server/core/fusion.cpp); api/api_*_test.cpp run the HTTP API in-process. One executable per layer;
 # each links only what the layer under test needs.
 function(grasp_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "POSTGRES" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   # ZLIB: test_images.h checksums the PNG chunks it builds by hand.
@@ -49,8 +49,25 @@ function(grasp_test name)
     GRASP_SHARED_DIR="${GRASP_SHARED_DIR}"
     GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} grasp_test_models)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_POSTGRES)
+    # Its PostgreSQL cases run on the cluster the `postgres` fixture starts, and skip without it.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+      PROPERTIES FIXTURES_REQUIRED postgres ENVIRONMENT GRASP_TEST_POSTGRES=${GRASP_TEST_POSTGRES})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
+
+# A throwaway PostgreSQL cluster for the tests that run the store on both back ends: started once
+# before them, stopped after (tests/support/postgres_cluster.sh). Without PostgreSQL's server the
+# start writes why, and those tests skip with it.
+set(GRASP_TEST_POSTGRES ${CMAKE_BINARY_DIR}/postgres)
+add_test(NAME postgres_cluster_start
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh start ${GRASP_TEST_POSTGRES})
+add_test(NAME postgres_cluster_stop
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh stop ${GRASP_TEST_POSTGRES})
+set_tests_properties(postgres_cluster_start PROPERTIES FIXTURES_SETUP postgres)
+set_tests_properties(postgres_cluster_stop PROPERTIES FIXTURES_CLEANUP postgres)
 
 grasp_test(core_tests
   SOURCES
@@ -93,11 +110,12 @@ grasp_test(storage_tests
   SOURCES
     storage/affordance_read_cache_test.cpp
     storage/reference_csv_test.cpp
-    storage/sqlite_affordance_repository_test.cpp
-    storage/sqlite_annotation_repository_test.cpp
+    storage/sql_affordance_repository_test.cpp
+    storage/sql_annotation_repository_test.cpp
     storage/sqlite_connection_test.cpp
     storage/sqlite_statement_test.cpp
-  LIBS grasp_storage SQLite::SQLite3 nlohmann_json::nlohmann_json)
+  LIBS grasp_storage SQLite::SQLite3 nlohmann_json::nlohmann_json
+  POSTGRES)
 
 grasp_test(vision_tests
   SOURCES

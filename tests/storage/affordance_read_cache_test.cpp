@@ -9,13 +9,14 @@
 #include <thread>
 
 #include "error.h"
-#include "sqlite_affordance_repository.h"
+#include "sql_affordance_repository.h"
+#include "sqlite.h"
 #include "temp_dir.h"
 
 namespace grasp {
 namespace {
 
-using Repository = SqliteAffordanceRepository;
+using Repository = SqlAffordanceRepository;
 
 ObjectChange add_counts(const std::string& name, GraspDistribution counts) {
   ObjectChange change;
@@ -83,8 +84,7 @@ TEST(AffordanceReadCache, AnotherConnectionsCommitIsSeenOnceTheRecheckIsDue) {
 
 TEST(AffordanceReadCache, AReadSeesAWriteOfAnotherRepositoryOnTheSameConnection) {
   // As the annotation store writes an object's counts through the shared connection.
-  auto connection =
-      std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{false});
+  auto connection = std::make_shared<StoreConnection>(":memory:", StoreConnection::Options{false});
   Repository reader(connection);
   Repository writer(connection);
   reader.apply(add_counts("cup", {{"tripod", 1}}));

@@ -10,7 +10,7 @@
 #include "affordance_service.h"
 #include "grasp_taxonomy.h"
 #include "seed_affordances.h"
-#include "sqlite_affordance_repository.h"
+#include "sql_affordance_repository.h"
 #include "test_paths.h"
 
 namespace grasp {
@@ -43,7 +43,7 @@ TEST_P(ReferenceCsvTest, ImportsAsItIsIntoASeededDatabase) {
   ASSERT_EQ(columns.size(), 19u);
   ASSERT_EQ(columns[0].values.size(), 12u) << "the reference files use 12 grasp types";
 
-  SqliteAffordanceRepository repository(":memory:");
+  SqlAffordanceRepository repository(":memory:");
   AffordanceService service(repository);
   const std::int64_t before = service.revision();
   const ImportSummary summary = service.import_csv(csv, false);

@@ -1,13 +1,13 @@
 // Opening a database file: a file with corrupt pages, or one that is not a database, is refused
 // at open with a message saying which file and what to do, instead of opening "healthy" and
 // failing every query later.
-#include "sqlite_connection.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "expect_error.h"
+#include "sqlite.h"
+#include "store_connection.h"
 #include "temp_dir.h"
 
 namespace grasp {
@@ -35,31 +35,31 @@ void corrupt_objects_page(const std::string& path) {
   ASSERT_TRUE(file.good());
 }
 
-TEST(SqliteConnection, AFileWithCorruptPagesIsRefusedAtOpenSayingWhatToDo) {
+TEST(StoreConnection, AFileWithCorruptPagesIsRefusedAtOpenSayingWhatToDo) {
   test::TempDir dir;
   const std::string path = dir.file("affordances.db");
-  { SqliteConnection seeded(path); }
+  { StoreConnection seeded(path); }
   corrupt_objects_page(path);
-  EXPECT_GRASP_ERROR(SqliteConnection{path}, ErrorCode::kUnavailable, path + " is corrupt");
-  EXPECT_GRASP_ERROR(SqliteConnection{path}, ErrorCode::kUnavailable, "quick_check");
-  EXPECT_GRASP_ERROR(SqliteConnection{path}, ErrorCode::kUnavailable, "restore a backup");
-  EXPECT_GRASP_ERROR(SqliteConnection{path}, ErrorCode::kUnavailable,
+  EXPECT_GRASP_ERROR(StoreConnection{path}, ErrorCode::kUnavailable, path + " is corrupt");
+  EXPECT_GRASP_ERROR(StoreConnection{path}, ErrorCode::kUnavailable, "quick_check");
+  EXPECT_GRASP_ERROR(StoreConnection{path}, ErrorCode::kUnavailable, "restore a backup");
+  EXPECT_GRASP_ERROR(StoreConnection{path}, ErrorCode::kUnavailable,
                      "sqlite3 " + path + " \".recover\"");
 }
 
-TEST(SqliteConnection, AFileThatIsNotADatabaseIsRefusedNamingIt) {
+TEST(StoreConnection, AFileThatIsNotADatabaseIsRefusedNamingIt) {
   test::TempDir dir;
   const std::string path = dir.file("notes.db");
   std::ofstream(path) << std::string(4096, 'x');
-  EXPECT_GRASP_ERROR(SqliteConnection{path}, ErrorCode::kUnavailable,
+  EXPECT_GRASP_ERROR(StoreConnection{path}, ErrorCode::kUnavailable,
                      path + " is not a SQLite database");
 }
 
-TEST(SqliteConnection, AHealthyFileOpensAgainWithItsData) {
+TEST(StoreConnection, AHealthyFileOpensAgainWithItsData) {
   test::TempDir dir;
   const std::string path = dir.file("affordances.db");
-  { SqliteConnection seeded(path); }
-  SqliteConnection again(path);
+  { StoreConnection seeded(path); }
+  StoreConnection again(path);
   EXPECT_EQ(again.integrity_check(), "ok");
 }
 

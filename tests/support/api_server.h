@@ -77,18 +77,18 @@ class ApiServer {
   }
 
   AffordanceService& affordances() { return app_.affordances(); }
-  SqliteAffordanceRepository& repository() { return app_.affordance_store(); }
+  SqlAffordanceRepository& repository() { return app_.affordance_store(); }
   const ServingModelSlot& serving() const { return app_.serving(); }
   RecognitionService& recognition() { return app_.recognition(); }
   TrainingService& training() { return app_.training(); }
-  SqliteAnnotationRepository& annotation_store() { return app_.annotation_store(); }
+  SqlAnnotationRepository& annotation_store() { return app_.annotation_store(); }
   api::HttpServer& server() { return server_; }
 
  private:
   static ApplicationParts parts(const Setup& setup) {
     ApplicationParts parts;
     parts.connection =
-        std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{setup.seed});
+        std::make_shared<StoreConnection>(":memory:", StoreConnection::Options{setup.seed});
     parts.options = setup.options;
     parts.clock = setup.clock;
     return parts;

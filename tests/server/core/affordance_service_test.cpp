@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "expect_error.h"
-#include "sqlite_affordance_repository.h"
+#include "sql_affordance_repository.h"
 
 namespace grasp {
 namespace {
@@ -30,7 +30,7 @@ class AffordanceServiceTest : public ::testing::Test {
     return service_.export_csv(AffordanceKind::kVaried) + "@" + std::to_string(service_.revision());
   }
 
-  SqliteAffordanceRepository repository_{":memory:", SqliteAffordanceRepository::Options{false}};
+  SqlAffordanceRepository repository_{":memory:", SqlAffordanceRepository::Options{false}};
   AffordanceService service_{repository_};
 };
 
@@ -194,8 +194,8 @@ TEST_F(AffordanceServiceTest, ExportThenImportRoundTrips) {
   service_.put(explicit_edit, {});
   const std::string csv = service_.export_csv(AffordanceKind::kVaried);
 
-  SqliteAffordanceRepository other_repository(":memory:",
-                                              SqliteAffordanceRepository::Options{false});
+  SqlAffordanceRepository other_repository(":memory:",
+                                              SqlAffordanceRepository::Options{false});
   AffordanceService other(other_repository);
   EXPECT_EQ(other.import_csv(csv, true).objects, 3u);
   EXPECT_EQ(other.export_csv(AffordanceKind::kVaried), csv);

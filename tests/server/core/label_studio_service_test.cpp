@@ -9,10 +9,10 @@
 
 #include "error.h"
 #include "fake_classifier.h"
-#include "sqlite_affordance_repository.h"
-#include "sqlite_annotation_repository.h"
-#include "sqlite_connection.h"
-#include "sqlite_model_repositories.h"
+#include "sql_affordance_repository.h"
+#include "sql_annotation_repository.h"
+#include "store_connection.h"
+#include "sql_model_repositories.h"
 
 namespace grasp {
 namespace {
@@ -65,11 +65,11 @@ class LabelStudioServiceTest : public ::testing::Test {
     return service_.handle(event).synced.at(0);
   }
 
-  std::shared_ptr<SqliteConnection> connection_ =
-      std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{false});
-  SqliteAffordanceRepository objects_{connection_};
-  SqliteAnnotationRepository annotation_store_{connection_};
-  SqliteLearnedHeadRepository heads_{connection_};
+  std::shared_ptr<StoreConnection> connection_ =
+      std::make_shared<StoreConnection>(":memory:", StoreConnection::Options{false});
+  SqlAffordanceRepository objects_{connection_};
+  SqlAnnotationRepository annotation_store_{connection_};
+  SqlLearnedHeadRepository heads_{connection_};
   AffordanceService affordances_{objects_};
   ServingModelSlot serving_;
   ObjectLookup lookup_{objects_};

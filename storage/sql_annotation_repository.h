@@ -3,14 +3,14 @@
 #include <memory>
 
 #include "annotation.h"
-#include "sqlite_connection.h"
+#include "store_connection.h"
 
 namespace grasp {
 
 // Annotations in the affordance database's file, so a label and its count change together.
-class SqliteAnnotationRepository : public AnnotationRepository {
+class SqlAnnotationRepository : public AnnotationRepository {
  public:
-  explicit SqliteAnnotationRepository(std::shared_ptr<SqliteConnection> connection)
+  explicit SqlAnnotationRepository(std::shared_ptr<StoreConnection> connection)
       : connection_(std::move(connection)) {}
 
   Annotation add(const Annotation& annotation) override;
@@ -24,7 +24,7 @@ class SqliteAnnotationRepository : public AnnotationRepository {
                                   const AnnotationFilter& filter) override;
 
  private:
-  std::shared_ptr<SqliteConnection> connection_;
+  std::shared_ptr<StoreConnection> connection_;
 };
 
 }  // namespace grasp

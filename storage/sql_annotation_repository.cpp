@@ -1,4 +1,4 @@
-#include "sqlite_annotation_repository.h"
+#include "sql_annotation_repository.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -13,8 +13,8 @@
 namespace grasp {
 namespace {
 
-using sqlite::Database;
-using sqlite::Statement;
+using sql::Database;
+using sql::Statement;
 namespace rows = affordance_rows;
 
 constexpr const char* kColumns =
@@ -138,10 +138,11 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
     object_id = owner->id;
     object = owner->name;
   }
-  Statement insert(db,
-                   "INSERT INTO annotations (object_id, object, grasp, subject, source, "
-                   "image_sha256, created_at, feature_model, features, classifier, image, "
-                   "purpose) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+  Statement insert(
+      db,
+      "INSERT INTO annotations (object_id, object, grasp, subject, source, "
+      "image_sha256, created_at, feature_model, features, classifier, image, "
+      "purpose) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12) RETURNING id");
   if (object_id) {
     insert.bind(1, *object_id);
   } else {
@@ -162,8 +163,8 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
     insert.bind_null(11);
   }
   insert.bind(12, std::string(to_string(annotation.purpose)));
-  insert.run();
-  const std::int64_t id = db.last_insert_rowid();
+  insert.step();
+  const std::int64_t id = insert.column_int(0);
   Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
   read.bind(1, id);
   read.step();
@@ -171,7 +172,8 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
 }
 
 // The SQL condition of an annotation that added a count to its object.
-constexpr const char* kCounted = "object_id IS NOT NULL AND purpose = 'affordance'";
+constexpr const char* kCounted =
+    "CASE WHEN object_id IS NOT NULL AND purpose = 'affordance' THEN 1 ELSE 0 END";
 
 // Inside a transaction: deletes the annotations with this source, their counts taken out.
 std::size_t erase_source(Database& db, const std::string& source, LazyRevision& revision) {
@@ -204,9 +206,9 @@ std::size_t erase_source(Database& db, const std::string& source, LazyRevision& 
 
 }  // namespace
 
-Annotation SqliteAnnotationRepository::add(const Annotation& annotation) {
+Annotation SqlAnnotationRepository::add(const Annotation& annotation) {
   return connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     LazyRevision revision(db);
     Annotation stored = insert(db, annotation, revision);
     transaction.commit();
@@ -214,9 +216,9 @@ Annotation SqliteAnnotationRepository::add(const Annotation& annotation) {
   });
 }
 
-Annotation SqliteAnnotationRepository::replace_source(const Annotation& annotation) {
+Annotation SqlAnnotationRepository::replace_source(const Annotation& annotation) {
   return connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     LazyRevision revision(db);
     erase_source(db, annotation.source, revision);
     Annotation stored = insert(db, annotation, revision);
@@ -225,9 +227,9 @@ Annotation SqliteAnnotationRepository::replace_source(const Annotation& annotati
   });
 }
 
-std::size_t SqliteAnnotationRepository::remove_source(const std::string& source) {
+std::size_t SqlAnnotationRepository::remove_source(const std::string& source) {
   return connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     // A revision only when something goes, so a repeated delete changes nothing.
     LazyRevision revision(db);
     const std::size_t removed = erase_source(db, source, revision);
@@ -237,7 +239,7 @@ std::size_t SqliteAnnotationRepository::remove_source(const std::string& source)
   });
 }
 
-std::optional<Annotation> SqliteAnnotationRepository::get(std::int64_t id) const {
+std::optional<Annotation> SqlAnnotationRepository::get(std::int64_t id) const {
   return connection_->with([&](Database& db) -> std::optional<Annotation> {
     Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
     read.bind(1, id);
@@ -246,7 +248,7 @@ std::optional<Annotation> SqliteAnnotationRepository::get(std::int64_t id) const
   });
 }
 
-std::vector<Annotation> SqliteAnnotationRepository::list(const AnnotationFilter& filter) const {
+std::vector<Annotation> SqlAnnotationRepository::list(const AnnotationFilter& filter) const {
   return connection_->with([&](Database& db) {
     const Where where = where_of(db, filter);
     std::string sql =
@@ -268,7 +270,7 @@ std::vector<Annotation> SqliteAnnotationRepository::list(const AnnotationFilter&
   });
 }
 
-std::size_t SqliteAnnotationRepository::count(const AnnotationFilter& filter) const {
+std::size_t SqlAnnotationRepository::count(const AnnotationFilter& filter) const {
   return connection_->with([&](Database& db) {
     const Where where = where_of(db, filter);
     Statement read(db, "SELECT COUNT(*) FROM annotations" + where.sql);
@@ -278,9 +280,9 @@ std::size_t SqliteAnnotationRepository::count(const AnnotationFilter& filter) co
   });
 }
 
-bool SqliteAnnotationRepository::remove(std::int64_t id) {
+bool SqlAnnotationRepository::remove(std::int64_t id) {
   return connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     Statement read(db, std::string("SELECT object_id, grasp, ") + kCounted +
                            " FROM annotations WHERE id = ?1");
     read.bind(1, id);
@@ -298,10 +300,10 @@ bool SqliteAnnotationRepository::remove(std::int64_t id) {
   });
 }
 
-ObjectAffordance SqliteAnnotationRepository::rebuild_counts(const std::string& object,
-                                                            const AnnotationFilter& filter) {
+ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& object,
+                                                         const AnnotationFilter& filter) {
   return connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     auto id = rows::written_object(db, object, WriteMatch::kExactName);
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + object + "'");
     AnnotationFilter scoped = filter;

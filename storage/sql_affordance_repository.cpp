@@ -1,4 +1,4 @@
-#include "sqlite_affordance_repository.h"
+#include "sql_affordance_repository.h"
 
 #include <set>
 
@@ -8,11 +8,11 @@
 
 namespace grasp {
 
-using sqlite::Database;
-using sqlite::Statement;
+using sql::Database;
+using sql::Statement;
 namespace rows = affordance_rows;
 
-std::optional<ObjectAffordance> SqliteAffordanceRepository::find(std::string_view name) const {
+std::optional<ObjectAffordance> SqlAffordanceRepository::find(std::string_view name) const {
   const std::string key = name_key(name);
   if (key.empty()) return std::nullopt;
   return connection_->with([&](Database& db) -> std::optional<ObjectAffordance> {
@@ -25,7 +25,7 @@ std::optional<ObjectAffordance> SqliteAffordanceRepository::find(std::string_vie
   });
 }
 
-std::optional<NameMatch> SqliteAffordanceRepository::find_name(std::string_view name) const {
+std::optional<NameMatch> SqlAffordanceRepository::find_name(std::string_view name) const {
   return connection_->with([&](Database& db) -> std::optional<NameMatch> {
     auto owner = rows::key_owner(db, name);
     if (!owner) return std::nullopt;
@@ -34,7 +34,7 @@ std::optional<NameMatch> SqliteAffordanceRepository::find_name(std::string_view 
   });
 }
 
-std::vector<ObjectAffordance> SqliteAffordanceRepository::list() const {
+std::vector<ObjectAffordance> SqlAffordanceRepository::list() const {
   return connection_->with([](Database& db) {
     std::vector<ObjectAffordance> objects;
     Statement statement(db, "SELECT id FROM objects ORDER BY key");
@@ -43,23 +43,23 @@ std::vector<ObjectAffordance> SqliteAffordanceRepository::list() const {
   });
 }
 
-std::int64_t SqliteAffordanceRepository::revision() const {
+std::int64_t SqlAffordanceRepository::revision() const {
   return connection_->with([](Database& db) { return rows::current_revision(db); });
 }
 
-WriteResult SqliteAffordanceRepository::apply(const ObjectChange& change) {
+WriteResult SqlAffordanceRepository::apply(const ObjectChange& change) {
   return connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     WriteResult result = rows::apply_change(db, change, rows::bump_revision(db));
     transaction.commit();
     return result;
   });
 }
 
-void SqliteAffordanceRepository::apply_all(const std::vector<ObjectChange>& changes,
-                                           bool replace_all) {
+void SqlAffordanceRepository::apply_all(const std::vector<ObjectChange>& changes,
+                                        bool replace_all) {
   connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     const std::int64_t revision = rows::bump_revision(db);
     std::set<std::int64_t> touched;
     for (const auto& change : changes) {
@@ -85,9 +85,9 @@ void SqliteAffordanceRepository::apply_all(const std::vector<ObjectChange>& chan
   });
 }
 
-void SqliteAffordanceRepository::remove(std::string_view name, const Precondition& precondition) {
+void SqlAffordanceRepository::remove(std::string_view name, const Precondition& precondition) {
   connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     const std::string text(name);
     auto id = rows::written_object(db, text, WriteMatch::kExactName);
     rows::check_precondition(db, precondition, id, text);

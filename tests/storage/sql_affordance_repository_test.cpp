@@ -1,4 +1,4 @@
-#include "sqlite_affordance_repository.h"
+#include "sql_affordance_repository.h"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -13,12 +13,14 @@
 #include "grasp_taxonomy.h"
 #include "migrations.h"
 #include "seed_affordances.h"
+#include "sqlite.h"
+#include "store_backends.h"
 #include "temp_dir.h"
 
 namespace grasp {
 namespace {
 
-using Repository = SqliteAffordanceRepository;
+using Repository = SqlAffordanceRepository;
 using Kind = Precondition::Kind;
 
 // Runs one query on its own connection and returns the first column of the first row.
@@ -44,6 +46,12 @@ ObjectChange counts_change(const std::string& name, GraspDistribution counts) {
 }
 
 Repository empty_memory() { return Repository(":memory:", Repository::Options{false}); }
+
+// The repository's behaviour on either back end, each test on a database of its own.
+class AffordanceStore : public test::StoreTest {
+ protected:
+  Repository open() const { return Repository(connect()); }
+};
 
 TEST(SqliteRepositorySeed, AFreshDatabaseHoldsTheSeedTable) {
   Repository repository(":memory:");
@@ -224,8 +232,8 @@ TEST(SqliteRepositoryFile, AnUnopenablePathIsUnavailable) {
                      "cannot open");
 }
 
-TEST(SqliteRepository, EveryWriteBumpsTheRevisionOnce) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, EveryWriteBumpsTheRevisionOnce) {
+  Repository repository = open();
   const WriteResult created = repository.apply(counts_change("mug", {{"medium_wrap", 1}}));
   EXPECT_TRUE(created.created);
   EXPECT_EQ(created.object.revision, 1);
@@ -245,8 +253,8 @@ TEST(SqliteRepository, EveryWriteBumpsTheRevisionOnce) {
   EXPECT_EQ(repository.revision(), 5);
 }
 
-TEST(SqliteRepository, ObservationsAccumulate) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, ObservationsAccumulate) {
+  Repository repository = open();
   ObjectChange add;
   add.name = "cup";
   add.add_counts = {{"medium_wrap", 2}};
@@ -257,8 +265,8 @@ TEST(SqliteRepository, ObservationsAccumulate) {
   EXPECT_DOUBLE_EQ(cup.counts.at("tripod"), 1.0);
 }
 
-TEST(SqliteRepository, ADistributionCanBeSetAndCleared) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, ADistributionCanBeSetAndCleared) {
+  Repository repository = open();
   ObjectChange change = counts_change("mug", {{"medium_wrap", 1}});
   change.distribution = GraspDistribution{{"tripod", 0.5}, {"lateral", 0.5}};
   EXPECT_TRUE(repository.apply(change).object.distribution);
@@ -270,8 +278,8 @@ TEST(SqliteRepository, ADistributionCanBeSetAndCleared) {
   EXPECT_EQ(mug.counts, (GraspDistribution{{"medium_wrap", 1}})) << "counts untouched";
 }
 
-TEST(SqliteRepository, FindsByAliasAndRefusesTakenNames) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, FindsByAliasAndRefusesTakenNames) {
+  Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
   mug.aliases = std::vector<std::string>{"cup", "coffee mug"};
   repository.apply(mug);
@@ -295,8 +303,8 @@ TEST(SqliteRepository, FindsByAliasAndRefusesTakenNames) {
   EXPECT_EQ(repository.revision(), before);
 }
 
-TEST(SqliteRepository, AWriteTakesOnlyAsMuchForgivenessAsItsMatchAllows) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, AWriteTakesOnlyAsMuchForgivenessAsItsMatchAllows) {
+  Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
   mug.aliases = std::vector<std::string>{"cup"};
   repository.apply(mug);
@@ -332,8 +340,8 @@ TEST(SqliteRepository, AWriteTakesOnlyAsMuchForgivenessAsItsMatchAllows) {
   EXPECT_EQ(repository.list().size(), 1u);
 }
 
-TEST(SqliteRepository, FindNameAnswersTheObjectAndTheNameThatMatched) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, FindNameAnswersTheObjectAndTheNameThatMatched) {
+  Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
   mug.aliases = std::vector<std::string>{"coffee mug"};
   repository.apply(mug);
@@ -349,8 +357,9 @@ TEST(SqliteRepository, FindNameAnswersTheObjectAndTheNameThatMatched) {
 // Name resolution asks a lookup of every word it tries; each must search the key indexes. A
 // plan, not a timing: a scan of 10k objects per word was what made an unknown name cost 507 ms.
 TEST(SqliteRepository, ANameLookupSearchesTheKeyIndexesAndScansNoTable) {
-  SqliteConnection connection(":memory:", SqliteConnection::Options{false});
-  connection.with([](sqlite::Database& db) {
+  StoreConnection connection(":memory:", StoreConnection::Options{false});
+  connection.with([](sql::Database& base) {
+    auto& db = dynamic_cast<sqlite::Database&>(base);
     sqlite::Statement plan(db, std::string("EXPLAIN QUERY PLAN ") + affordance_rows::kKeyOwnerSql);
     plan.bind(1, std::string_view("mug"));
     int searches = 0;
@@ -363,8 +372,8 @@ TEST(SqliteRepository, ANameLookupSearchesTheKeyIndexesAndScansNoTable) {
   });
 }
 
-TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, RenamesKeepAliasesAndFreeTheOldName) {
+  Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
   mug.aliases = std::vector<std::string>{"cup"};
   repository.apply(mug);
@@ -401,8 +410,8 @@ TEST(SqliteRepository, RenamesKeepAliasesAndFreeTheOldName) {
   EXPECT_GRASP_ERROR(repository.apply(rename), ErrorCode::kNotFound, "nothing");
 }
 
-TEST(SqliteRepository, PreconditionsAreCheckedInsideTheWrite) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, PreconditionsAreCheckedInsideTheWrite) {
+  Repository repository = open();
   const auto mug = repository.apply(counts_change("mug", {{"medium_wrap", 1}})).object;
   const std::int64_t before = repository.revision();
 
@@ -428,8 +437,8 @@ TEST(SqliteRepository, PreconditionsAreCheckedInsideTheWrite) {
   EXPECT_FALSE(repository.find("mug"));
 }
 
-TEST(SqliteRepository, AFailingBatchChangesNothing) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, AFailingBatchChangesNothing) {
+  Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
   mug.aliases = std::vector<std::string>{"cup"};
   repository.apply(mug);
@@ -447,8 +456,8 @@ TEST(SqliteRepository, AFailingBatchChangesNothing) {
   EXPECT_EQ(repository.find("mug")->counts, (GraspDistribution{{"medium_wrap", 1}}));
 }
 
-TEST(SqliteRepository, ReplaceAllDeletesTheObjectsNotNamed) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, ReplaceAllDeletesTheObjectsNotNamed) {
+  Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});
   mug.aliases = std::vector<std::string>{"cup"};
   repository.apply(mug);
@@ -461,14 +470,14 @@ TEST(SqliteRepository, ReplaceAllDeletesTheObjectsNotNamed) {
   EXPECT_TRUE(repository.apply(counts_change("cup", {{"tripod", 1}})).created);
 }
 
-TEST(SqliteRepository, RemovingAMissingObjectIsNotFound) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, RemovingAMissingObjectIsNotFound) {
+  Repository repository = open();
   EXPECT_GRASP_ERROR(repository.remove("ghost", {}), ErrorCode::kNotFound, "ghost");
   EXPECT_EQ(repository.revision(), 0);
 }
 
-TEST(SqliteRepository, ListsObjectsOrderedByName) {
-  Repository repository = empty_memory();
+TEST_P(AffordanceStore, ListsObjectsOrderedByName) {
+  Repository repository = open();
   for (const char* name : {"pen", "Apple", "mug"}) {
     repository.apply(counts_change(name, {{"tripod", 1}}));
   }
@@ -477,14 +486,16 @@ TEST(SqliteRepository, ListsObjectsOrderedByName) {
   EXPECT_EQ(names, (std::vector<std::string>{"Apple", "mug", "pen"}));
 }
 
-TEST(SqliteRepository, ConcurrentWritersAreSerialized) {
-  test::TempDir dir;
-  Repository repository(dir.file("db.sqlite"), Repository::Options{false});
+// Each writer on a connection of its own, as processes or replicas are: the database's write
+// lock, not the connection's mutex, is what serializes them.
+TEST_P(AffordanceStore, ConcurrentWritersAreSerialized) {
+  Repository repository = open();
   constexpr int kThreads = 4;
   constexpr int kWrites = 25;
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&repository] {
+    threads.emplace_back([this] {
+      Repository repository = open();
       ObjectChange add;
       add.name = "mug";
       add.add_counts = {{"medium_wrap", 1}};
@@ -498,6 +509,10 @@ TEST(SqliteRepository, ConcurrentWritersAreSerialized) {
   EXPECT_DOUBLE_EQ(repository.find("mug")->counts.at("medium_wrap"), kThreads * kWrites);
   EXPECT_EQ(repository.revision(), kThreads * kWrites);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, AffordanceStore,
+                         ::testing::Values(test::Backend::kSqlite, test::Backend::kPostgres),
+                         test::backend_name);
 
 }  // namespace
 }  // namespace grasp

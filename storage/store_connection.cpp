@@ -1,15 +1,17 @@
-#include "sqlite_connection.h"
+#include "store_connection.h"
 
 #include "affordance_rows.h"
 #include "error.h"
 #include "migrations.h"
 #include "name_key.h"
+#include "postgres.h"
 #include "seed_affordances.h"
+#include "sqlite.h"
 
 namespace grasp {
 namespace {
 
-void seed(sqlite::Database& db) {
+void seed(sql::Database& db) {
   const std::int64_t revision = affordance_rows::bump_revision(db);
   for (const auto& object : seed_affordances()) {
     ObjectChange change;
@@ -20,20 +22,28 @@ void seed(sqlite::Database& db) {
   }
 }
 
-void migrate(sqlite::Database& db, bool seed_new) {
-  const auto& migrations = schema_migrations();
-  const int version = db.user_version();
-  if (version > static_cast<int>(migrations.size())) {
+void check_not_newer(int version, std::size_t migrations) {
+  if (version > static_cast<int>(migrations)) {
     throw Error(ErrorCode::kUnavailable,
                 "the database has schema version " + std::to_string(version) +
-                    ", newer than this build's " + std::to_string(migrations.size()));
+                    ", newer than this build's " + std::to_string(migrations));
   }
+}
+
+// The version is read before the write lock (the usual case, nothing to do, takes no lock) and
+// again under it: another process, or a replica starting at the same time, may have migrated.
+void migrate(sql::Database& db, const std::vector<std::string>& migrations, bool seed_new) {
+  const int seen = db.schema_version();
+  check_not_newer(seen, migrations.size());
+  if (seen == static_cast<int>(migrations.size())) return;
+  sql::Transaction transaction(db);
+  const int version = db.schema_version();
+  check_not_newer(version, migrations.size());
   if (version == static_cast<int>(migrations.size())) return;
-  sqlite::Transaction transaction(db);
   for (std::size_t i = static_cast<std::size_t>(version); i < migrations.size(); ++i) {
     db.execute(migrations[i]);
   }
-  db.set_user_version(static_cast<int>(migrations.size()));
+  db.set_schema_version(static_cast<int>(migrations.size()));
   if (version == 0 && seed_new) seed(db);
   transaction.commit();
 }
@@ -61,25 +71,40 @@ void refuse_damaged(sqlite::Database& db, const std::string& path) {
                   recover + " and start with --db " + path + ".recovered");
 }
 
-}  // namespace
-
-SqliteConnection::SqliteConnection(const std::string& path, Options options) : db_(path) {
-  db_.define_function("name_key", &name_key);
-  if (path != ":memory:") refuse_damaged(db_, path);
-  db_.execute("PRAGMA foreign_keys = ON");
+std::unique_ptr<sql::Database> open_sqlite(const std::string& path) {
+  auto db = std::make_unique<sqlite::Database>(path);
+  db->define_function("name_key", &name_key);
+  if (path != ":memory:") refuse_damaged(*db, path);
+  db->execute("PRAGMA foreign_keys = ON");
   if (path != ":memory:") {
-    db_.execute("PRAGMA journal_mode = WAL");
+    db->execute("PRAGMA journal_mode = WAL");
     // FULL: a write acknowledged to a client is on disk, not only in the OS cache.
-    db_.execute("PRAGMA synchronous = FULL");
+    db->execute("PRAGMA synchronous = FULL");
   }
-  migrate(db_, options.seed);
+  return db;
 }
 
-int SqliteConnection::schema_version() { return static_cast<int>(schema_migrations().size()); }
+}  // namespace
 
-std::string SqliteConnection::integrity_check() {
-  return with([](sqlite::Database& db) {
-    sqlite::Statement statement(db, "PRAGMA integrity_check");
+StoreConnection::StoreConnection(const std::string& location, Options options) {
+  if (postgres::is_url(location)) {
+    db_ = std::make_unique<postgres::Database>(location);
+    migrate(*db_, postgres_migrations(), options.seed);
+  } else {
+    db_ = open_sqlite(location);
+    migrate(*db_, schema_migrations(), options.seed);
+  }
+}
+
+int StoreConnection::schema_version() { return static_cast<int>(schema_migrations().size()); }
+
+std::string StoreConnection::integrity_check() {
+  return with([](sql::Database& db) {
+    auto* file = dynamic_cast<sqlite::Database*>(&db);
+    if (!file)
+      throw Error(ErrorCode::kInternal,
+                  "integrity_check is SQLite's: PostgreSQL checks its own pages");
+    sqlite::Statement statement(*file, "PRAGMA integrity_check");
     std::string result;
     while (statement.step()) result += (result.empty() ? "" : "\n") + statement.column_text(0);
     return result;

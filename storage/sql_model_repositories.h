@@ -4,26 +4,26 @@
 
 #include "learned_head_repository.h"
 #include "prior_repository.h"
-#include "sqlite_connection.h"
+#include "store_connection.h"
 
 namespace grasp {
 
 // Learned heads, each version kept, in the affordance database's file.
-class SqliteLearnedHeadRepository : public LearnedHeadRepository {
+class SqlLearnedHeadRepository : public LearnedHeadRepository {
  public:
-  explicit SqliteLearnedHeadRepository(std::shared_ptr<SqliteConnection> connection)
+  explicit SqlLearnedHeadRepository(std::shared_ptr<StoreConnection> connection)
       : connection_(std::move(connection)) {}
   int save(const LearnedHead& head) override;
   std::optional<LearnedHead> latest(const std::string& base_model) const override;
 
  private:
-  std::shared_ptr<SqliteConnection> connection_;
+  std::shared_ptr<StoreConnection> connection_;
 };
 
 // Per-model p(g) overrides.
-class SqlitePriorRepository : public PriorRepository {
+class SqlPriorRepository : public PriorRepository {
  public:
-  explicit SqlitePriorRepository(std::shared_ptr<SqliteConnection> connection)
+  explicit SqlPriorRepository(std::shared_ptr<StoreConnection> connection)
       : connection_(std::move(connection)) {}
   std::optional<GraspDistribution> find(const std::string& model) const override;
   std::map<std::string, GraspDistribution> all() const override;
@@ -31,7 +31,7 @@ class SqlitePriorRepository : public PriorRepository {
   bool remove(const std::string& model) override;
 
  private:
-  std::shared_ptr<SqliteConnection> connection_;
+  std::shared_ptr<StoreConnection> connection_;
 };
 
 }  // namespace grasp

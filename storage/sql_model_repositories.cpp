@@ -1,4 +1,4 @@
-#include "sqlite_model_repositories.h"
+#include "sql_model_repositories.h"
 
 #include <sstream>
 
@@ -7,8 +7,8 @@
 namespace grasp {
 namespace {
 
-using sqlite::Database;
-using sqlite::Statement;
+using sql::Database;
+using sql::Statement;
 
 std::string join(const std::vector<std::string>& labels) {
   std::string out;
@@ -26,13 +26,14 @@ std::vector<std::string> split(const std::string& text) {
 
 }  // namespace
 
-int SqliteLearnedHeadRepository::save(const LearnedHead& head) {
+int SqlLearnedHeadRepository::save(const LearnedHead& head) {
   return connection_->with([&](Database& db) {
     Statement insert(
         db,
         "INSERT INTO learned_heads (base_model, created_at, labels, prior, mean, "
         "scale, weights, examples, l2, cv_accuracy, held_out_accuracy, "
-        "baseline_accuracy) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+        "baseline_accuracy) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12) "
+        "RETURNING version");
     insert.bind(1, head.base_model)
         .bind(2, head.created_at)
         .bind(3, join(head.labels))
@@ -45,13 +46,12 @@ int SqliteLearnedHeadRepository::save(const LearnedHead& head) {
         .bind(10, head.cv_accuracy)
         .bind(11, head.held_out_accuracy)
         .bind(12, head.baseline_accuracy)
-        .run();
-    return static_cast<int>(db.last_insert_rowid());
+        .step();
+    return static_cast<int>(insert.column_int(0));
   });
 }
 
-std::optional<LearnedHead> SqliteLearnedHeadRepository::latest(
-    const std::string& base_model) const {
+std::optional<LearnedHead> SqlLearnedHeadRepository::latest(const std::string& base_model) const {
   return connection_->with([&](Database& db) -> std::optional<LearnedHead> {
     Statement read(db,
                    "SELECT version, created_at, labels, prior, mean, scale, weights, examples, "
@@ -79,7 +79,7 @@ std::optional<LearnedHead> SqliteLearnedHeadRepository::latest(
   });
 }
 
-std::optional<GraspDistribution> SqlitePriorRepository::find(const std::string& model) const {
+std::optional<GraspDistribution> SqlPriorRepository::find(const std::string& model) const {
   return connection_->with([&](Database& db) -> std::optional<GraspDistribution> {
     Statement read(db, "SELECT grasp, probability FROM model_priors WHERE model = ?1");
     read.bind(1, model);
@@ -90,7 +90,7 @@ std::optional<GraspDistribution> SqlitePriorRepository::find(const std::string& 
   });
 }
 
-std::map<std::string, GraspDistribution> SqlitePriorRepository::all() const {
+std::map<std::string, GraspDistribution> SqlPriorRepository::all() const {
   return connection_->with([](Database& db) {
     std::map<std::string, GraspDistribution> out;
     Statement read(db, "SELECT model, grasp, probability FROM model_priors");
@@ -99,9 +99,9 @@ std::map<std::string, GraspDistribution> SqlitePriorRepository::all() const {
   });
 }
 
-void SqlitePriorRepository::put(const std::string& model, const GraspDistribution& prior) {
+void SqlPriorRepository::put(const std::string& model, const GraspDistribution& prior) {
   connection_->with([&](Database& db) {
-    sqlite::Transaction transaction(db);
+    sql::Transaction transaction(db);
     Statement(db, "DELETE FROM model_priors WHERE model = ?1").bind(1, model).run();
     Statement insert(db,
                      "INSERT INTO model_priors (model, grasp, probability) VALUES (?1, ?2, ?3)");
@@ -113,12 +113,13 @@ void SqlitePriorRepository::put(const std::string& model, const GraspDistributio
   });
 }
 
-bool SqlitePriorRepository::remove(const std::string& model) {
+bool SqlPriorRepository::remove(const std::string& model) {
   return connection_->with([&](Database& db) {
-    Statement(db, "DELETE FROM model_priors WHERE model = ?1").bind(1, model).run();
-    Statement changed(db, "SELECT changes()");
-    changed.step();
-    return changed.column_int(0) > 0;
+    Statement removed(db, "DELETE FROM model_priors WHERE model = ?1 RETURNING model");
+    removed.bind(1, model);
+    bool any = false;
+    while (removed.step()) any = true;
+    return any;
   });
 }
 

@@ -5,22 +5,22 @@
 
 #include "affordance_read_cache.h"
 #include "affordance_repository.h"
-#include "sqlite_connection.h"
+#include "store_connection.h"
 
 namespace grasp {
 
 // The affordance database in SQLite: objects, aliases, counts and explicit distributions.
-class SqliteAffordanceRepository : public AffordanceRepository {
+class SqlAffordanceRepository : public AffordanceRepository {
  public:
-  using Options = SqliteConnection::Options;
+  using Options = StoreConnection::Options;
 
-  explicit SqliteAffordanceRepository(std::shared_ptr<SqliteConnection> connection)
+  explicit SqlAffordanceRepository(std::shared_ptr<StoreConnection> connection)
       : connection_(std::move(connection)) {}
   // Opens a connection of its own (tests, and the one-shot commands).
-  SqliteAffordanceRepository(const std::string& path, Options options)
-      : connection_(std::make_shared<SqliteConnection>(path, options)) {}
-  explicit SqliteAffordanceRepository(const std::string& path)
-      : SqliteAffordanceRepository(path, Options{}) {}
+  SqlAffordanceRepository(const std::string& path, Options options)
+      : connection_(std::make_shared<StoreConnection>(path, options)) {}
+  explicit SqlAffordanceRepository(const std::string& path)
+      : SqlAffordanceRepository(path, Options{}) {}
 
   std::optional<ObjectAffordance> find(std::string_view name) const override;
   std::optional<NameMatch> find_name(std::string_view name) const override;
@@ -30,11 +30,11 @@ class SqliteAffordanceRepository : public AffordanceRepository {
   void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) override;
   void remove(std::string_view name, const Precondition& precondition) override;
 
-  static int schema_version() { return SqliteConnection::schema_version(); }
+  static int schema_version() { return StoreConnection::schema_version(); }
   std::string integrity_check() const { return connection_->integrity_check(); }
 
  private:
-  std::shared_ptr<SqliteConnection> connection_;
+  std::shared_ptr<StoreConnection> connection_;
   // find()'s answers until the database changes; used only under the connection's lock.
   mutable AffordanceReadCache cache_;
 };
