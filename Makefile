@@ -20,6 +20,8 @@ test: build models test-deps
 
 test-deps:
 	@tools/install_deps.sh tools/debian-packages-test.txt
+	@tools/install_deps.sh tools/debian-packages-replicas.txt || \
+	  echo "make test: PostgreSQL or nginx could not be installed; the tests on them will skip"
 
 deps:
 	@tools/install_deps.sh
@@ -40,9 +42,10 @@ bench: build models bench-deps
 	cmake --build $(BUILD) -j$(JOBS) --target hand_pipeline_bench http_load
 	GRASP_MODELS_DIR=$(BUILD)/models $(BUILD)/bench/hand_pipeline_bench
 	bench/run_http_bench.sh $(BUILD)
+	bench/run_replicas_bench.sh $(BUILD)
 
 bench-deps:
-	@tools/install_deps.sh tools/debian-packages-bench.txt
+	@tools/install_deps.sh tools/debian-packages-bench.txt tools/debian-packages-replicas.txt
 
 # The paper's Table I on a folder of labelled photos, through the built server's endpoints, with
 # the default model and with a head learned from each fold's training part (README, "Right on

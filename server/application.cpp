@@ -5,6 +5,7 @@
 #include "access_control.h"
 #include "log.h"
 #include "model_loader.h"
+#include "postgres.h"
 #include "wordnet_lexicon.h"
 
 namespace grasp {
@@ -12,7 +13,7 @@ namespace {
 
 std::shared_ptr<StoreConnection> open_database(const std::string& path) {
   const std::filesystem::path file(path);
-  if (path != ":memory:" && file.has_parent_path()) {
+  if (!postgres::is_url(path) && path != ":memory:" && file.has_parent_path()) {
     std::filesystem::create_directories(file.parent_path());
   }
   return std::make_shared<StoreConnection>(path);
@@ -48,17 +49,49 @@ Application::Application(const Config& config, ApplicationParts parts)
       annotation_store_(connection_),
       head_store_(connection_),
       prior_store_(connection_),
+      training_lock_(connection_),
       serving_(&prior_store_),
       objects_(affordance_store_, parts.lexicon ? std::move(parts.lexicon)
                                                 : std::make_shared<WordNetLexicon>(config.wordnet)),
       affordances_(affordance_store_),
       recognition_(serving_, objects_),
       annotations_(recognition_, annotation_store_),
-      training_(serving_, annotation_store_, head_store_),
+      training_(serving_, annotation_store_, head_store_, &training_lock_),
       priors_(serving_, prior_store_, annotation_store_),
       image_fetcher_(options_.label_studio, options_.max_body_bytes),
       label_studio_(serving_, recognition_, objects_, affordances_, annotations_, training_,
-                    image_fetcher_, options_.keep_images) {}
+                    image_fetcher_, options_.keep_images),
+      follower_(serving_, head_store_, prior_store_,
+                [this](std::string_view table) { return others_changes_of(*connection_, table); }) {
+}
+
+Application::~Application() {
+  {
+    std::lock_guard<std::mutex> lock(follow_mutex_);
+    stopping_ = true;
+  }
+  follow_stop_.notify_all();
+  if (following_.joinable()) following_.join();
+}
+
+void Application::follow_store() {
+  if (!postgres::is_url(config_.db) || following_.joinable()) return;
+  following_ = std::thread([this] {
+    std::unique_lock<std::mutex> lock(follow_mutex_);
+    while (!follow_stop_.wait_for(lock, kFollowInterval, [this] { return stopping_; })) {
+      lock.unlock();
+      try {
+        if (follower_.poll()) {
+          log_event(LogLevel::kInfo, "serving what another server stored",
+                    {{"fingerprint", serving_.require()->fingerprint}});
+        }
+      } catch (const std::exception& e) {
+        log_event(LogLevel::kWarning, std::string("following the shared store: ") + e.what());
+      }
+      lock.lock();
+    }
+  });
+}
 
 void Application::load_model() {
   ServingModel model =

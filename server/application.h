@@ -1,7 +1,10 @@
 #pragma once
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "affordance_service.h"
 #include "annotation_service.h"
@@ -10,14 +13,15 @@
 #include "inference_queue.h"
 #include "label_studio_fetcher.h"
 #include "label_studio_service.h"
+#include "model_follower.h"
 #include "object_lookup.h"
 #include "prior_service.h"
 #include "recognition_service.h"
 #include "serving_model.h"
 #include "sql_affordance_repository.h"
 #include "sql_annotation_repository.h"
-#include "store_connection.h"
 #include "sql_model_repositories.h"
+#include "store_connection.h"
 #include "training_service.h"
 
 namespace grasp {
@@ -25,9 +29,9 @@ namespace grasp {
 // What a test may put in place of what the config names.
 struct ApplicationParts {
   std::shared_ptr<StoreConnection> connection;  // nullptr: the database file config.db
-  std::shared_ptr<const Lexicon> lexicon;        // nullptr: WordNet in config.wordnet
-  std::optional<api::ServerOptions> options;     // nullopt: from the config's flags
-  InferenceQueue::Clock clock;                   // what the workers time images with
+  std::shared_ptr<const Lexicon> lexicon;       // nullptr: WordNet in config.wordnet
+  std::optional<api::ServerOptions> options;    // nullopt: from the config's flags
+  InferenceQueue::Clock clock;                  // what the workers time images with
 };
 
 // The whole server, wired once: repositories on one database, the serving model, the services,
@@ -36,6 +40,7 @@ struct ApplicationParts {
 class Application {
  public:
   explicit Application(const Config& config, ApplicationParts parts = {});
+  ~Application();
 
   Application(const Application&) = delete;
   Application& operator=(const Application&) = delete;
@@ -44,6 +49,10 @@ class Application {
   // one was accepted before and still reads them.
   void load_model();
   void serve(ServingModel model) { serving_.serve(std::move(model)); }
+  // On a database other servers share (PostgreSQL), follows what they change from now on: a head
+  // trained or a prior set through another replica is served here within kFollowInterval.
+  void follow_store();
+  static constexpr std::chrono::milliseconds kFollowInterval{200};
 
   // Starts config.threads workers behind a queue of config.queue; recognitions run on them from
   // now on (on the caller's thread before).
@@ -68,6 +77,7 @@ class Application {
   SqlAnnotationRepository annotation_store_;
   SqlLearnedHeadRepository head_store_;
   SqlPriorRepository prior_store_;
+  SqlTrainingLock training_lock_;
   ServingModelSlot serving_;
   ObjectLookup objects_;
   AffordanceService affordances_;
@@ -77,6 +87,11 @@ class Application {
   PriorService priors_;
   api::HttpImageFetcher image_fetcher_;
   LabelStudioService label_studio_;
+  ModelFollower follower_;
+  std::mutex follow_mutex_;
+  std::condition_variable follow_stop_;
+  bool stopping_ = false;
+  std::thread following_;
   std::unique_ptr<InferenceQueue> workers_;  // outlives the server, whose threads use it
   std::unique_ptr<api::HttpServer> http_;
 };

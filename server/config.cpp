@@ -97,9 +97,10 @@ const FlagSpec kFlags[] = {
      [](Config& c, const std::string& f, const std::string& v) {
        c.port = static_cast<int>(to_count(f, v, 0, 65535));
      }},
-    {"db", "PATH", Scope::kServe, "data/affordances.db", "",
-     "SQLite affordance database, created and seeded when new",
-     "SQLite database; created, migrated and seeded when new; checked at open (see below)",
+    {"db", "LOCATION", Scope::kServe, "data/affordances.db", "",
+     "SQLite file, or postgresql:// URL; created and seeded when new",
+     "SQLite file, or a `postgresql://` URL that replicas share; created, migrated and seeded "
+     "when new; a file is checked at open (see below)",
      [](Config& c, const std::string& f, const std::string& v) { c.db = v; }},
     {"models", "DIR", Scope::kServe, "build/models/default", "", "model directory with model.json",
      "model directory with `model.json`",

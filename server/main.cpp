@@ -23,6 +23,7 @@
 #include "labelled_folder.h"
 #include "log.h"
 #include "model_loader.h"
+#include "postgres.h"
 #include "warm_up_image.h"
 
 namespace grasp {
@@ -94,7 +95,7 @@ int serve(const Config& config) {
   api::HttpServer& server = app.http();
   const int port = server.bind(config.host, config.port);
   log_event(LogLevel::kInfo, "listening on http://" + config.host + ":" + std::to_string(port),
-            {{"db", config.db},
+            {{"db", postgres::redact_url(config.db)},
              {"threads", std::to_string(config.threads), true},
              {"queue", std::to_string(config.queue), true},
              {"opencv_threads", std::to_string(config.opencv_threads), true}});
@@ -122,6 +123,7 @@ int serve(const Config& config) {
     server.set_readiness(api::Readiness::kLoading, "loading the model in " + config.models);
     const auto load_start = std::chrono::steady_clock::now();
     app.load_model();
+    app.follow_store();
     server.set_model_load_seconds(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count());
     warm_up(app.recognition(), config.threads);
@@ -203,7 +205,8 @@ int import_csv(const Config& config) {
   const ImportSummary summary =
       app.affordances().import_csv(read_file(config.files[0]), config.replace);
   std::cout << "imported " << summary.objects << " objects over " << summary.grasp_types
-            << " grasp types into " << config.db << " (revision " << summary.revision << ")\n";
+            << " grasp types into " << postgres::redact_url(config.db) << " (revision "
+            << summary.revision << ")\n";
   return 0;
 }
 

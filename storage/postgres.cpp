@@ -217,6 +217,7 @@ void Database::ensure_connected() {
   execute("SET lock_timeout = '5s'");
   listen();
   ++others_changes_;  // what changed while it was down went unheard
+  ++unheard_;
 }
 
 std::string Database::prepared(std::string_view sql) {
@@ -253,7 +254,12 @@ void Database::begin_write() {
   ensure_connected();
   execute("BEGIN");
   in_transaction_ = true;
-  execute("SELECT pg_advisory_xact_lock(" + std::to_string(kWriteLock) + ")");
+  try {
+    execute("SELECT pg_advisory_xact_lock(" + std::to_string(kWriteLock) + ")");
+  } catch (...) {
+    rollback();  // no Transaction exists yet to roll it back (its constructor is what threw)
+    throw;
+  }
 }
 
 void Database::commit() {
@@ -270,7 +276,14 @@ void Database::rollback() noexcept {
 int Database::schema_version() {
   const Result exists =
       checked(connection_.get(),
-              PQexec(connection_.get(), "SELECT to_regclass('schema_version') IS NOT NULL"),
+              // A scan of the catalog under this statement's snapshot, not to_regclass(): a
+              // replica that looked before another created the table would get its cached
+              // "no such table" back inside the migration's lock, and migrate twice.
+              PQexec(connection_.get(),
+                     "SELECT CASE WHEN EXISTS (SELECT 1 FROM pg_catalog.pg_class c "
+                     "JOIN pg_catalog.pg_namespace n ON n.oid = c.relnamespace "
+                     "WHERE c.relname = 'schema_version' AND n.nspname = current_schema()) "
+                     "THEN 't' ELSE 'f' END"),
               "schema version");
   if (std::string_view(PQgetvalue(exists.get(), 0, 0)) != "t") return 0;
   const Result version =
@@ -290,13 +303,38 @@ void Database::set_schema_version(int version) {
 
 std::int64_t Database::others_changes() {
   pg_conn* connection = connection_.get();
-  if (!PQconsumeInput(connection)) return ++others_changes_;  // lost: assume anything changed
+  if (!PQconsumeInput(connection)) {  // lost: assume anything changed
+    ++unheard_;
+    return ++others_changes_;
+  }
   const int own = PQbackendPID(connection);
   while (PGnotify* notification = PQnotifies(connection)) {
-    if (notification->be_pid != own) ++others_changes_;
+    if (notification->be_pid != own) {
+      ++others_changes_;
+      ++others_changes_of_[notification->extra];
+    }
     PQfreemem(notification);
   }
   return others_changes_;
+}
+
+std::int64_t Database::others_changes_of(std::string_view table) {
+  others_changes();
+  const auto it = others_changes_of_.find(std::string(table));
+  // What went unheard while the connection was down may have changed every table.
+  return unheard_ + (it == others_changes_of_.end() ? 0 : it->second);
+}
+
+bool Database::try_lock_session(std::int64_t key) {
+  sql::Statement lock(*this, "SELECT CASE WHEN pg_try_advisory_lock(?1) THEN 1 ELSE 0 END");
+  lock.bind(1, key);
+  lock.step();
+  return lock.column_int(0) == 1;
+}
+
+void Database::unlock_session(std::int64_t key) noexcept {
+  const std::string sql = "SELECT pg_advisory_unlock(" + std::to_string(key) + ")";
+  PQclear(PQexec(connection_.get(), sql.c_str()));
 }
 
 }  // namespace grasp::postgres

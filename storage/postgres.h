@@ -50,6 +50,10 @@ class Database : public sql::Database {
   void set_schema_version(int version) override;
   std::int64_t own_changes() const override { return own_changes_; }
   std::int64_t others_changes() override;
+  std::int64_t others_changes_of(std::string_view table) override;
+  // pg_try_advisory_lock / pg_advisory_unlock, session-scoped.
+  bool try_lock_session(std::int64_t key) override;
+  void unlock_session(std::int64_t key) noexcept override;
 
   pg_conn* handle() const { return connection_.get(); }
 
@@ -67,6 +71,8 @@ class Database : public sql::Database {
   bool in_transaction_ = false;
   std::int64_t own_changes_ = 0;
   std::int64_t others_changes_ = 0;
+  std::unordered_map<std::string, std::int64_t> others_changes_of_;  // by the table notified
+  std::int64_t unheard_ = 0;  // times notifications may have been missed (connection lost)
 };
 
 }  // namespace grasp::postgres

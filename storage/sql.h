@@ -52,6 +52,12 @@ class Database {
   // others may cost a round trip, so callers ask it at most every few milliseconds.
   virtual std::int64_t own_changes() const = 0;
   virtual std::int64_t others_changes() = 0;
+  // Like others_changes(), for one table: what another server changed in it.
+  virtual std::int64_t others_changes_of(std::string_view table) = 0;
+  // A lock named by `key` that this connection holds until unlock_session() or until it closes
+  // (a server that dies lets go of it); false when another connection holds it.
+  virtual bool try_lock_session(std::int64_t key) = 0;
+  virtual void unlock_session(std::int64_t key) noexcept = 0;
 };
 
 // A statement of `db`, used as sqlite::Statement was: bind, step or run, read columns, reset.

@@ -123,4 +123,24 @@ bool SqlPriorRepository::remove(const std::string& model) {
   });
 }
 
+namespace {
+constexpr std::int64_t kTrainingLock = 0x747261696e;  // "train" in ASCII
+}  // namespace
+
+bool SqlTrainingLock::try_acquire() {
+  return connection_->with([](sql::Database& db) { return db.try_lock_session(kTrainingLock); });
+}
+
+void SqlTrainingLock::release() noexcept {
+  try {
+    connection_->with([](sql::Database& db) { db.unlock_session(kTrainingLock); });
+  } catch (...) {
+    // Only the mutex can throw here; the lock goes with the session anyway.
+  }
+}
+
+std::int64_t others_changes_of(StoreConnection& connection, std::string_view table) {
+  return connection.with([table](sql::Database& db) { return db.others_changes_of(table); });
+}
+
 }  // namespace grasp

@@ -5,6 +5,7 @@
 #include "learned_head_repository.h"
 #include "prior_repository.h"
 #include "store_connection.h"
+#include "training_lock.h"
 
 namespace grasp {
 
@@ -33,5 +34,21 @@ class SqlPriorRepository : public PriorRepository {
  private:
   std::shared_ptr<StoreConnection> connection_;
 };
+
+// One training at a time across the servers of one database: a PostgreSQL session lock, which a
+// server that dies lets go of; on an SQLite file, which one server serves, always granted.
+class SqlTrainingLock : public TrainingLock {
+ public:
+  explicit SqlTrainingLock(std::shared_ptr<StoreConnection> connection)
+      : connection_(std::move(connection)) {}
+  bool try_acquire() override;
+  void release() noexcept override;
+
+ private:
+  std::shared_ptr<StoreConnection> connection_;
+};
+
+// What other servers sharing the database changed in a table (0 on SQLite): a counter that moves.
+std::int64_t others_changes_of(StoreConnection& connection, std::string_view table);
 
 }  // namespace grasp

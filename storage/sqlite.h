@@ -41,6 +41,10 @@ class Database : public sql::Database {
   // total_changes() and data_version().
   std::int64_t own_changes() const override { return total_changes(); }
   std::int64_t others_changes() override { return data_version(); }
+  // One server serves an SQLite file: no other writes a table, no other takes a lock.
+  std::int64_t others_changes_of(std::string_view) override { return 0; }
+  bool try_lock_session(std::int64_t) override { return true; }
+  void unlock_session(std::int64_t) noexcept override {}
 
   int user_version();
   void set_user_version(int version);

@@ -81,6 +81,7 @@ grasp_test(core_tests
     server/core/recognition_service_test.cpp
     server/core/roi_test.cpp
     server/core/serving_model_test.cpp
+    server/core/model_follower_test.cpp
     server/core/sha256_test.cpp
     server/core/softmax_regression_test.cpp
     server/core/utc_time_test.cpp
@@ -114,7 +115,7 @@ grasp_test(storage_tests
     storage/sql_annotation_repository_test.cpp
     storage/sqlite_connection_test.cpp
     storage/sqlite_statement_test.cpp
-  LIBS grasp_storage SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LIBS grasp_storage SQLite::SQLite3 PkgConfig::LIBPQ nlohmann_json::nlohmann_json
   POSTGRES)
 
 grasp_test(vision_tests
@@ -180,6 +181,16 @@ grasp_binary_test(e2e.corrupt_db e2e/corrupt_db_test.sh 120)
 # SIGKILL during a stream of acknowledged writes, then integrity_check and every write present.
 grasp_binary_test(e2e.crash_recovery e2e/crash_test.sh 180)
 grasp_binary_test(e2e.evaluate_cli e2e/evaluate_cli_test.sh 120)
+# docker/compose.yaml, deploy/kubernetes/ and deploy/nginx/replicas.conf against the built server's
+# flags and nginx -t (no container engine or cluster runs here).
+add_test(NAME deploy.deployment_files
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deployment_files_test.py
+          $<TARGET_FILE:grasp-server> ${PROJECT_SOURCE_DIR})
+# Three replicas on the fixture's PostgreSQL behind nginx: edits seen across them, one SIGKILLed
+# during a stream of writes through the balancer, no acknowledged write lost.
+grasp_binary_test(e2e.replicas e2e/replicas_test.sh 240)
+set_tests_properties(e2e.replicas PROPERTIES FIXTURES_REQUIRED postgres
+  ENVIRONMENT GRASP_TEST_POSTGRES=${GRASP_TEST_POSTGRES})
 
 # Not in the sanitized build: these drive Node and Chromium (web) or train with torch (cnn) against
 # a server the e2e, API and vision tests already run sanitized; under ASan they would add minutes

@@ -26,6 +26,7 @@ add_library(grasp_core STATIC
   sha256.cpp
   softmax_regression.cpp
   training_service.cpp
+  model_follower.cpp
   utc_time.cpp
 )
 target_include_directories(grasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -103,6 +103,10 @@ TrainingStatus TrainingService::start(const TrainingRequest& request) {
     if (status_.state == TrainingStatus::State::kRunning) {
       throw Error(ErrorCode::kConflict, "a training job is already running (GET its status)");
     }
+    if (lock_ && !lock_->try_acquire()) {
+      throw Error(ErrorCode::kConflict,
+                  "a training job is running on another server that shares the database");
+    }
     finished.swap(worker_);
     status_ = TrainingStatus{};
     status_.state = TrainingStatus::State::kRunning;
@@ -122,6 +126,7 @@ TrainingStatus TrainingService::start(const TrainingRequest& request) {
       final_status.stage = "failed";
       final_status.error = e.what();
     }
+    if (lock_) lock_->release();
     std::lock_guard<std::mutex> done(mutex_);
     final_status.progress = 1.0;
     final_status.started_at = status_.started_at;

@@ -11,6 +11,7 @@
 #include "learned_head_repository.h"
 #include "serving_model.h"
 #include "softmax_regression.h"
+#include "training_lock.h"
 
 namespace grasp {
 
@@ -52,9 +53,11 @@ const char* to_string(TrainingStatus::State state);
 // it in atomically only when it beats the serving model on held-out annotations.
 class TrainingService {
  public:
+  // `lock`, when given, is held while a job runs: a job started while another server sharing the
+  // store trains is a conflict.
   TrainingService(ServingModelSlot& serving, const AnnotationRepository& annotations,
-                  LearnedHeadRepository& heads)
-      : serving_(serving), annotations_(annotations), heads_(heads) {}
+                  LearnedHeadRepository& heads, TrainingLock* lock = nullptr)
+      : serving_(serving), annotations_(annotations), heads_(heads), lock_(lock) {}
   ~TrainingService();
 
   // conflict while a job runs; unavailable while no model is loaded.
@@ -83,6 +86,7 @@ class TrainingService {
   ServingModelSlot& serving_;
   const AnnotationRepository& annotations_;
   LearnedHeadRepository& heads_;
+  TrainingLock* lock_;
   mutable std::mutex mutex_;
   TrainingStatus status_;
   std::thread worker_;

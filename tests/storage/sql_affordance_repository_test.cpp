@@ -1,8 +1,10 @@
 #include "sql_affordance_repository.h"
 
 #include <gtest/gtest.h>
+#include <libpq-fe.h>
 #include <sqlite3.h>
 
+#include <chrono>
 #include <set>
 #include <string>
 #include <thread>
@@ -510,8 +512,52 @@ TEST_P(AffordanceStore, ConcurrentWritersAreSerialized) {
   EXPECT_EQ(repository.revision(), kThreads * kWrites);
 }
 
+// Another replica's write reaches this one's cached reads through the notification, before its
+// next read: no stale answer, whenever the read comes.
+TEST_P(AffordanceStore, AWriteThroughAnotherConnectionIsSeenByTheNextRead) {
+  Repository here = open();
+  Repository there = open();
+  here.apply(counts_change("mug", {{"medium_wrap", 1}}));
+  ASSERT_EQ(there.find("mug")->counts, (GraspDistribution{{"medium_wrap", 1}}));
+  for (int i = 2; i < 12; ++i) {
+    here.apply(counts_change("mug", {{"medium_wrap", static_cast<double>(i)}}));
+    // The SQLite cache rechecks other connections' commits every 2 ms; PostgreSQL's
+    // notification may take a moment to arrive. Either way, well within the 1 s promised.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (there.find("mug")->counts.at("medium_wrap") != i &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    EXPECT_EQ(there.find("mug")->counts.at("medium_wrap"), i);
+  }
+}
+
+// A replica whose database connection was cut answers unavailable (503) once, then reconnects.
+using PostgresStore = AffordanceStore;
+
+TEST_P(PostgresStore, ACutConnectionIsUnavailableThenReopened) {
+  auto connection = connect();
+  Repository repository(connection);
+  repository.apply(counts_change("mug", {{"medium_wrap", 1}}));
+  ASSERT_TRUE(repository.find("mug"));
+  EXPECT_FALSE(repository.find("pen"));  // cached as absent
+  Repository(connect()).apply(counts_change("pen", {{"tripod", 1}}));
+  connection->with([this](sql::Database& db) {
+    const int pid = PQbackendPID(static_cast<postgres::Database&>(db).handle());
+    postgres::Database admin(location());
+    admin.execute("SELECT pg_terminate_backend(" + std::to_string(pid) + ")");
+  });
+  EXPECT_GRASP_ERROR(repository.find("mug"), ErrorCode::kUnavailable, "database unavailable");
+  ASSERT_TRUE(repository.find("mug"));
+  EXPECT_TRUE(repository.find("pen")) << "what changed while it was cut is read afresh";
+  repository.apply(counts_change("mug", {{"tripod", 2}}));
+  EXPECT_EQ(Repository(connect()).find("mug")->counts, (GraspDistribution{{"tripod", 2}}));
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, AffordanceStore,
                          ::testing::Values(test::Backend::kSqlite, test::Backend::kPostgres),
+                         test::backend_name);
+INSTANTIATE_TEST_SUITE_P(Backends, PostgresStore, ::testing::Values(test::Backend::kPostgres),
                          test::backend_name);
 
 }  // namespace

@@ -8,27 +8,14 @@
 #include "error.h"
 #include "expect_error.h"
 #include "fake_classifier.h"
+#include "memory_model_repositories.h"
 
 namespace grasp {
 namespace {
 
 const std::vector<std::string> kLabels = {"medium_wrap", "power_sphere"};
 
-class MemoryPriors : public PriorRepository {
- public:
-  std::optional<GraspDistribution> find(const std::string& model) const override {
-    auto it = priors.find(model);
-    if (it == priors.end()) return std::nullopt;
-    return it->second;
-  }
-  std::map<std::string, GraspDistribution> all() const override { return priors; }
-  void put(const std::string& model, const GraspDistribution& prior) override {
-    priors[model] = prior;
-  }
-  bool remove(const std::string& model) override { return priors.erase(model) > 0; }
-
-  std::map<std::string, GraspDistribution> priors;
-};
+using test::MemoryPriors;
 
 ServingModel fake(const std::string& fingerprint = "f00d") {
   return serving_model(std::make_shared<test::FakeClassifier>(kLabels, Probabilities{0.6, 0.4},
