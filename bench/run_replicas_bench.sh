@@ -38,7 +38,10 @@ done
 work=$(mktemp -d "${TMPDIR:-/tmp}/grasp-replicas-bench.XXXXXX")
 chmod 755 "$work"
 pids=()
+nginx_pids=()
 cleanup() {
+  # nginx's master stops its workers on TERM; a SIGKILLed master would leave them running.
+  for pid in "${nginx_pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
   wait 2>/dev/null || true
   "$src/tests/support/postgres_cluster.sh" stop "$work/pg" >/dev/null 2>&1 || true
@@ -91,7 +94,7 @@ balancer() {
     echo "    location / { proxy_pass http://grasp; proxy_http_version 1.1; proxy_set_header Connection \"\"; } } }"
   } >"$work/$name.conf"
   "$nginx" -c "$work/$name.conf" -p "$work/$name" &
-  pids+=("$!")
+  nginx_pids+=("$!")
   wait_for "http://127.0.0.1:$lb/health"
 }
 balancer one "${ports[0]}"

@@ -32,7 +32,13 @@ cluster=$(cat "$cluster_dir/url")
 work=$(mktemp -d "${TMPDIR:-/tmp}/grasp-replicas.XXXXXX")
 chmod 755 "$work"
 pids=()
+nginx_pid=
 cleanup() {
+  # nginx's master stops its workers on TERM; a SIGKILLed master would leave them running.
+  if [[ -n $nginx_pid ]]; then
+    kill -TERM "$nginx_pid" 2>/dev/null || true
+    wait "$nginx_pid" 2>/dev/null || true
+  fi
   for pid in "${pids[@]}"; do
     if kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
     wait "$pid" 2>/dev/null || true
@@ -111,7 +117,7 @@ http {
 }
 EOF
 "$nginx" -c "$work/nginx.conf" -p "$work/nginx" >"$work/nginx-stdout.log" 2>&1 &
-pids+=("$!")
+nginx_pid=$!
 wait_for "http://127.0.0.1:$balancer/health"
 
 a=http://127.0.0.1:${ports[0]}
