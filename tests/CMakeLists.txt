@@ -51,7 +51,8 @@ function(grasp_test name)
   add_dependencies(${name} grasp_test_models)
   if(ARG_POSTGRES)
     # Its PostgreSQL cases run on the cluster the `postgres` fixture starts, and skip without it.
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    # NO_PRETTY_VALUES: the back end is in the test's name (/sqlite, /postgres) already.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
       PROPERTIES FIXTURES_REQUIRED postgres ENVIRONMENT GRASP_TEST_POSTGRES=${GRASP_TEST_POSTGRES})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

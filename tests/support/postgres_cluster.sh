@@ -29,9 +29,15 @@ stop() {
   local data
   data=$(cat "$dir/data_dir")
   if [ -n "$bin" ] && [ -f "$data/postmaster.pid" ]; then
-    as_owner "$bin/pg_ctl" -D "$data" -m immediate -w stop >/dev/null 2>&1 || true
+    if ! as_owner "$bin/pg_ctl" -D "$data" -m immediate -w -t 20 stop >/dev/null 2>&1; then
+      local pid
+      pid=$(head -1 "$data/postmaster.pid" 2>/dev/null || true)
+      if [ -n "$pid" ]; then kill -KILL "$pid" 2>/dev/null || true; fi
+      sleep 1
+    fi
   fi
-  rm -rf "$data"
+  # A server process still exiting may write a file as the folder goes: try again once.
+  rm -rf "$data" 2>/dev/null || { sleep 1; rm -rf "$data"; }
   rm -f "$dir/data_dir" "$dir/url"
 }
 
