@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "error.h"
 #include "expect_error.h"
@@ -444,6 +446,33 @@ TEST_P(ModelStore, LabelsAndHeadsSurviveReopening) {
   EXPECT_EQ(SqlAnnotationRepository(connection).count({}), 1u);
   EXPECT_EQ(SqlAffordanceRepository(connection).find("widget")->counts.at("tripod"), 1.0);
   if (GetParam() == test::Backend::kSqlite) EXPECT_EQ(connection->integrity_check(), "ok");
+}
+
+// One training at a time across the servers of a PostgreSQL database; an SQLite file has one.
+TEST_P(ModelStore, OneTrainingAtATimeAcrossServers) {
+  SqlTrainingLock here(connect());
+  SqlTrainingLock there(connect());
+  ASSERT_TRUE(here.try_acquire());
+  const bool shared = GetParam() == test::Backend::kPostgres;
+  EXPECT_EQ(there.try_acquire(), !shared);
+  if (!shared) there.release();
+  here.release();
+  EXPECT_TRUE(there.try_acquire());
+  there.release();
+  {
+    auto connection = connect();
+    SqlTrainingLock gone(connection);
+    ASSERT_TRUE(gone.try_acquire());
+  }  // its connection closed, as a replica that dies closes it: the lock goes with it
+  // The server lets go as the closed session's process ends, a moment after the close.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  bool acquired = here.try_acquire();
+  while (!acquired && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    acquired = here.try_acquire();
+  }
+  EXPECT_TRUE(acquired);
+  here.release();
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, AnnotationStoreTest,
