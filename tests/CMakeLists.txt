@@ -58,6 +58,7 @@ grasp_test(core_tests
     server/core/affordance_test.cpp
     server/core/evaluation_test.cpp
     server/core/fusion_test.cpp
+    server/core/grasp_segments_test.cpp
     server/core/grasp_taxonomy_test.cpp
     server/core/inference_queue_test.cpp
     server/core/log_test.cpp
