@@ -107,6 +107,7 @@ grasp_test(vision_tests
     server/vision/opencv_errors_test.cpp
     server/vision/model_metadata_test.cpp
     server/vision/preprocessing_test.cpp
+    server/vision/video_frames_test.cpp
   LIBS grasp_vision grasp_models JPEG::JPEG)
 add_subdirectory(server/vision/hands)
 add_subdirectory(server/vision/grasp_head)

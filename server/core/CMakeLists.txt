@@ -20,6 +20,7 @@ add_library(grasp_core STATIC
   object_lookup.cpp
   object_name_resolver.cpp
   prior_service.cpp
+  grasp_classifier.cpp
   grasp_segments.cpp
   recognition_service.cpp
   roi.cpp

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -8,6 +9,7 @@
 
 #include "fusion.h"
 #include "roi.h"
+#include "video_input.h"
 
 namespace grasp {
 
@@ -96,6 +98,22 @@ class GraspClassifier {
   // The most pixels it decodes for one request, over all its images (--max-image-pixels); 0 for
   // no limit.
   virtual std::size_t max_pixels() const { return 0; }
+
+  // One sampled frame of a video, classified.
+  struct Frame {
+    std::size_t index = 0;  // in the video (or the sequence of images)
+    double time = 0.0;      // seconds
+    ClassifierOutput output;
+  };
+  // What `video` is, checked against `limits` without classifying it: unsupported_media when it
+  // is not a video it reads, too_large past a limit. Classifiers that take no video throw
+  // unsupported_media.
+  virtual VideoInfo probe_video(const VideoInput& video, const VideoLimits& limits) const;
+  // Classifies the sampled frames in order, each handed to `each` as soon as it is done; a
+  // classifier that tracks carries the hand from one frame into the next. Throws as probe_video
+  // does, and too_large when the frames decoded pass a limit the container understated.
+  virtual void classify_video(const VideoInput& video, const VideoLimits& limits,
+                              const std::function<void(Frame)>& each) const;
 };
 
 }  // namespace grasp

@@ -38,7 +38,23 @@ LearnedHeadClassifier::LearnedHeadClassifier(std::shared_ptr<const GraspClassifi
 
 ClassifierOutput LearnedHeadClassifier::classify(std::string_view encoded,
                                                  const std::optional<Roi>& roi) const {
-  ClassifierOutput out = base_->classify(encoded, roi);
+  return with_head(base_->classify(encoded, roi));
+}
+
+VideoInfo LearnedHeadClassifier::probe_video(const VideoInput& video,
+                                             const VideoLimits& limits) const {
+  return base_->probe_video(video, limits);
+}
+
+void LearnedHeadClassifier::classify_video(const VideoInput& video, const VideoLimits& limits,
+                                           const std::function<void(Frame)>& each) const {
+  base_->classify_video(video, limits, [&](Frame frame) {
+    frame.output = with_head(std::move(frame.output));
+    each(std::move(frame));
+  });
+}
+
+ClassifierOutput LearnedHeadClassifier::with_head(ClassifierOutput out) const {
   Stopwatch watch;
   if (out.features.size() == head_.model.dimensions) {
     out.probabilities = head_.model.predict(out.features);

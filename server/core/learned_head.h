@@ -35,11 +35,17 @@ class LearnedHeadClassifier : public GraspClassifier {
     return base_->declared_size(encoded);
   }
   std::size_t max_pixels() const override { return base_->max_pixels(); }
+  VideoInfo probe_video(const VideoInput& video, const VideoLimits& limits) const override;
+  void classify_video(const VideoInput& video, const VideoLimits& limits,
+                      const std::function<void(Frame)>& each) const override;
 
   const std::shared_ptr<const GraspClassifier>& base() const { return base_; }
   const LearnedHead& head() const { return head_; }
 
  private:
+  // The base's output with p(g|i) from the head, over the features the base gave.
+  ClassifierOutput with_head(ClassifierOutput out) const;
+
   std::shared_ptr<const GraspClassifier> base_;
   LearnedHead head_;
   ModelInfo info_;

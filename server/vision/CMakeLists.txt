@@ -7,6 +7,7 @@ add_library(grasp_vision STATIC
   net_pool.cpp
   opencv_errors.cpp
   preprocessing.cpp
+  video_frames.cpp
   warm_up_image.cpp
 )
 target_include_directories(grasp_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -9,6 +9,7 @@
 #include "opencv_errors.h"
 #include "preprocessing.h"
 #include "stopwatch.h"
+#include "video_frames.h"
 
 namespace grasp {
 namespace {
@@ -113,8 +114,10 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found) {
                            : crop_look ? hand.found_by.substr(0, hand.found_by.size() - 5)
                                        : std::string();
   std::string how =
-      crop_look ? "found by the " + seen + " seen whole as a hand crop, without palm detection"
-                : "found by the " + hand.found_by + " search";
+      hand.found_by == "tracked"
+          ? "tracked from the previous frame's landmarks, without palm detection"
+      : crop_look ? "found by the " + seen + " seen whole as a hand crop, without palm detection"
+                  : "found by the " + hand.found_by + " search";
   if (hand.turn_degrees != 0.0) {
     how += ", the detector's orientation turned " + format("%.0f", hand.turn_degrees) + " degrees";
   }
@@ -168,12 +171,19 @@ std::optional<ImageSize> HandLandmarkClassifier::declared_size(std::string_view 
 
 ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
                                              const std::optional<Roi>& roi) const {
+  Stopwatch watch;
+  std::optional<std::string> image_note;
+  const cv::Mat image = decode_image(encoded, max_pixels_, &image_note);
+  const double decode_ms = watch.lap_ms();
+  ClassifierOutput out = output_of(track(image, roi), roi.has_value());
+  out.image_note = std::move(image_note);
+  out.timings.insert(out.timings.begin(), {"decode", decode_ms});
+  return out;
+}
+
+ClassifierOutput HandLandmarkClassifier::output_of(const TrackResult& found, bool in_roi) const {
   ClassifierOutput out;
   Stopwatch watch;
-  const cv::Mat image = decode_image(encoded, max_pixels_, &out.image_note);
-  out.timings.emplace_back("decode", watch.lap_ms());
-  const TrackResult found = track(image, roi);
-  watch.lap_ms();
   out.timings.emplace_back("preprocess", found.preprocess_ms);
   out.timings.emplace_back("detect", found.detect_ms);
   out.timings.emplace_back("landmarks", found.landmarks_ms);
@@ -181,7 +191,7 @@ ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
                       {"landmark_model", found.landmark_forwards}};
   if (found.hands.empty()) {
     out.probabilities = head_.prior();
-    out.note = no_hand_note(found, roi.has_value());
+    out.note = no_hand_note(found, in_roi);
     out.timings.emplace_back("head", 0.0);
     return out;
   }
@@ -200,6 +210,46 @@ ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
   }
   out.timings.emplace_back("head", watch.lap_ms());
   return out;
+}
+
+VideoInfo HandLandmarkClassifier::probe_video(const VideoInput& video,
+                                              const VideoLimits& limits) const {
+  return translate_opencv_errors("reading the video",
+                                 [&] { return VideoFrames(video, limits).info(); });
+}
+
+void HandLandmarkClassifier::classify_video(const VideoInput& video, const VideoLimits& limits,
+                                            const std::function<void(Frame)>& each) const {
+  translate_opencv_errors("recognizing the video", [&] {
+    VideoFrames frames(video, limits);
+    // The hand the answer of the previous frame was about, which frames the next one's crop.
+    std::optional<TrackedHand> previous;
+    while (true) {
+      Stopwatch watch;
+      std::optional<VideoFrames::Frame> frame = frames.next();
+      if (!frame) break;
+      const double decode_ms = watch.lap_ms();
+      TrackResult found;
+      if (previous) found = tracker_.follow(frame->bgr, *previous);
+      if (found.hands.empty()) {
+        // Lost (or the first frame): the still-image search, its runs added to the failed look's.
+        TrackResult searched = track(frame->bgr, video.roi);
+        searched.landmark_forwards += found.landmark_forwards;
+        searched.preprocess_ms += found.preprocess_ms;
+        searched.landmarks_ms += found.landmarks_ms;
+        found = std::move(searched);
+      }
+      previous.reset();
+      if (!found.hands.empty()) previous = found.hands[rank_hands(found.hands).front()];
+      Frame out;
+      out.index = frame->index;
+      out.time = frame->time;
+      out.output = output_of(found, video.roi.has_value());
+      out.output.image_note = std::move(frame->note);
+      out.output.timings.insert(out.output.timings.begin(), {"decode", decode_ms});
+      each(std::move(out));
+    }
+  });
 }
 
 std::shared_ptr<const GraspClassifier> load_hand_landmark_classifier(const std::string& directory,

@@ -27,6 +27,10 @@ class HandLandmarkClassifier : public GraspClassifier {
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
   std::optional<ImageSize> declared_size(std::string_view encoded) const override;
   std::size_t max_pixels() const override { return max_pixels_; }
+  VideoInfo probe_video(const VideoInput& video, const VideoLimits& limits) const override;
+  // Tracks the hand from frame to frame (HandTracker::follow), searching only when it is lost.
+  void classify_video(const VideoInput& video, const VideoLimits& limits,
+                      const std::function<void(Frame)>& each) const override;
 
   // The search alone, on a decoded image, for measuring it.
   TrackResult track(const cv::Mat& bgr, const std::optional<Roi>& roi) const;
@@ -34,6 +38,8 @@ class HandLandmarkClassifier : public GraspClassifier {
  private:
   // classify() before its cv::Exceptions are translated.
   ClassifierOutput run(std::string_view encoded, const std::optional<Roi>& roi) const;
+  // p(g|i) and the hands from what the search found.
+  ClassifierOutput output_of(const TrackResult& found, bool in_roi) const;
 
   HandModelConfig config_;
   GraspHead head_;

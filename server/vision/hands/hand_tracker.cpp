@@ -58,6 +58,18 @@ constexpr double kMaxTiltDegrees = 45.0;
 constexpr double kFirstLookMinPresence = 0.95;
 constexpr double kMaxKeypointDisagreement = 0.1;
 
+// Tracking from frame to frame. MediaPipe keeps a tracked hand while hand_flag >= 0.5; here the
+// same 0.5, and the frame-to-frame change of the crop bounded: between two frames of a
+// demonstration (30 fps, a hand moving tens of pixels) the crop the new landmarks frame stays
+// near the old one, while a skeleton drawn onto the background after the hand left drifts or
+// collapses. Anatomy only vetoes the clearly impossible (the still-image search floors it, see
+// kAnatomyFloor).
+constexpr double kFollowMinPresence = 0.5;
+constexpr double kFollowMinAnatomy = 0.05;
+constexpr double kFollowMinFraming = 0.6;
+constexpr double kFollowMaxFraming = 1.6;
+constexpr double kFollowMaxOffset = 0.35;
+
 // The landmarks at the palm detector's keypoints: wrist, index, middle, ring and pinky MCP, thumb
 // CMC and thumb MCP.
 constexpr int kPalmKeypointLandmarks[] = {0, 5, 9, 13, 17, 1, 2};
@@ -172,6 +184,12 @@ bool first_look_suffices(const LookEvidence& e) {
   return e.keypoint_disagreement && *e.keypoint_disagreement <= kMaxKeypointDisagreement &&
          e.presence >= kFirstLookMinPresence && e.anatomy >= kTypicalAnatomy &&
          e.tilt_degrees <= kMaxTiltDegrees;
+}
+
+bool follow_holds(const LookEvidence& e) {
+  return e.presence >= kFollowMinPresence && e.anatomy >= kFollowMinAnatomy &&
+         e.tilt_degrees <= kMaxTiltDegrees && e.framing >= kFollowMinFraming &&
+         e.framing <= kFollowMaxFraming && e.offset <= kFollowMaxOffset;
 }
 
 double candidate_quality(double presence, double disagreement, const Anatomy& anatomy) {
@@ -344,6 +362,27 @@ void HandTracker::find_in(const cv::Mat& bgr, const cv::Rect& area, const std::s
       if (!result.hands.empty()) break;
     }
   }
+}
+
+TrackResult HandTracker::follow(const cv::Mat& bgr, const TrackedHand& previous) const {
+  TrackResult result;
+  Stopwatch watch;
+  std::vector<cv::Point2d> before;
+  for (const cv::Point3d& p : previous.points) before.emplace_back(p.x, p.y);
+  const HandCrop crop = hand_crop_from_landmarks(before);
+  Look seen = look(landmarks_, bgr, crop, result);
+  const Anatomy anatomy = assess_anatomy(seen.landmarks.world);
+  const LookEvidence evidence =
+      look_evidence(crop, seen.flat, seen.landmarks.presence, anatomy, nullptr);
+  if (follow_holds(evidence)) {
+    const PalmDetection palm = palm_of(seen.flat, seen.landmarks.presence);
+    TrackedHand hand = one_look_hand(std::move(seen), evidence.framed, anatomy);
+    hand.palm = palm;
+    hand.found_by = "tracked";
+    result.hands.push_back(std::move(hand));
+  }
+  result.landmarks_ms = watch.elapsed_ms() - result.preprocess_ms;
+  return result;
 }
 
 TrackResult HandTracker::track(const cv::Mat& bgr, std::optional<cv::Rect> region) const {

@@ -84,6 +84,11 @@ class HandTracker {
   // palms, and when no hand is there and the region is larger than the detector's input, a
   // centred half and four overlapping tiles of it.
   TrackResult track(const cv::Mat& bgr, std::optional<cv::Rect> region) const;
+  // The next frame of a video, as MediaPipe tracks: one landmark run through the crop the
+  // previous frame's landmarks frame (hand_crop_from_landmarks), no palm detection. Its hand,
+  // found_by "tracked", when the look still sees a hand there (follow_holds); otherwise no hand,
+  // and the caller searches with track(). Either way one landmark forward is counted.
+  TrackResult follow(const cv::Mat& bgr, const TrackedHand& previous) const;
 
   const HandTrackerOptions& options() const { return options_; }
 
@@ -135,6 +140,9 @@ LookEvidence look_evidence(const HandCrop& looked, const std::vector<cv::Point2d
 bool crop_look_suffices(const LookEvidence& e);
 // Whether a palm's first look, through the detector's own orientation, is the answer.
 bool first_look_suffices(const LookEvidence& e);
+// Whether a tracking look (follow()) still holds the hand: confident, plausible, upright in the
+// crop it was turned for, and neither shrunk, grown nor moved away from it by much.
+bool follow_holds(const LookEvidence& e);
 
 // The overlapping search areas tried when `area` shows no hand: its centred half, then its four
 // quadrants grown to 55% of each side. Empty when `area` is already near the detector's input.

@@ -15,7 +15,8 @@ gtest_discover_tests(hands_unit_tests DISCOVERY_TIMEOUT 60)
 # are absent.
 # gtest_discover_tests splits a semicolon-separated ENVIRONMENT into separate arguments (CMake
 # 3.25), so the second variable goes through ENVIRONMENT_MODIFICATION instead.
-add_executable(hands_model_tests hand_landmark_classifier_test.cpp hand_search_cost_test.cpp)
+add_executable(hands_model_tests hand_landmark_classifier_test.cpp hand_search_cost_test.cpp
+  hand_video_test.cpp)
 target_link_libraries(hands_model_tests PRIVATE grasp_models ZLIB::ZLIB GTest::gtest GTest::gtest_main)
 target_include_directories(hands_model_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 gtest_discover_tests(hands_model_tests DISCOVERY_TIMEOUT 60
