@@ -29,6 +29,10 @@ add_library(grasp_api STATIC
   recognize_request.cpp
   request_head.cpp
   static_files.cpp
+  temp_file.cpp
+  video_codec.cpp
+  video_handlers.cpp
+  video_request.cpp
 )
 target_include_directories(grasp_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_api PUBLIC grasp_core PkgConfig::HTTPLIB nlohmann_json::nlohmann_json

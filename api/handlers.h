@@ -14,6 +14,7 @@
 #include "prior_service.h"
 #include "recognition_service.h"
 #include "training_service.h"
+#include "video_recognition.h"
 
 namespace grasp::api {
 
@@ -22,6 +23,7 @@ namespace grasp::api {
 struct Context {
   const ServingModelSlot& serving;
   RecognitionService& recognition;
+  VideoRecognitionService& video;
   AffordanceService& affordances;
   AnnotationService& annotations;
   TrainingService& training;
@@ -39,6 +41,7 @@ void get_health(Context&, const httplib::Request&, httplib::Response&);
 void get_grasp_types(Context&, const httplib::Request&, httplib::Response&);
 void get_models(Context&, const httplib::Request&, httplib::Response&);
 void post_recognize(Context&, const httplib::Request&, httplib::Response&);
+void post_recognize_video(Context&, const httplib::Request&, httplib::Response&);
 void list_objects(Context&, const httplib::Request&, httplib::Response&);
 void get_object(Context&, const httplib::Request&, httplib::Response&);
 void put_object(Context&, const httplib::Request&, httplib::Response&);

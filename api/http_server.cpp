@@ -47,6 +47,7 @@ const Route kRoutes[] = {
     {"GET", "/v1/grasp-types", get_grasp_types, Access::kOpen},
     {"GET", "/v1/models", get_models, Access::kOpen},
     {"POST", "/v1/recognize", post_recognize, Access::kOpen},
+    {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen},
     {"GET", "/v1/objects", list_objects, Access::kOpen},
     {"GET", "/v1/objects/" NAME, get_object, Access::kOpen},
     {"PUT", "/v1/objects/" NAME, put_object, Access::kWrite},
@@ -296,8 +297,15 @@ class RequestStream : public httplib::Stream {
   }
   ssize_t write(const char* ptr, size_t size) override {
     if (failed_) return -1;
+    // httplib writes the head in one piece, then a chunked body a chunk at a time: a streamed
+    // answer (NDJSON frames of a video) reaches the client as each chunk is made.
+    if (!head_written_) {
+      head_written_ = true;
+      streamed_ = std::string_view(ptr, size).find("Transfer-Encoding: chunked\r\n") !=
+                  std::string_view::npos;
+    }
     pending_.append(ptr, size);
-    if (pending_.size() >= kFlushAt && !flush()) return -1;
+    if ((streamed_ || pending_.size() >= kFlushAt) && !flush()) return -1;
     return static_cast<ssize_t>(size);
   }
   void get_remote_ip_and_port(std::string& ip, int& port) const override {
@@ -326,6 +334,8 @@ class RequestStream : public httplib::Stream {
   ResponseWriter& out_;
   std::string pending_;
   bool failed_ = false;
+  bool head_written_ = false;
+  bool streamed_ = false;
 };
 
 }  // namespace
@@ -482,10 +492,10 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
 }
 
 void HttpServer::register_routes() {
-  context_.reset(new Context{services_.serving, services_.recognition, services_.affordances,
-                             services_.annotations, services_.training, services_.priors, options_,
-                             [this] { return readiness(); }, metrics_, [this] { return gauges(); },
-                             services_.label_studio});
+  context_.reset(new Context{services_.serving, services_.recognition, services_.video,
+                             services_.affordances, services_.annotations, services_.training,
+                             services_.priors, options_, [this] { return readiness(); }, metrics_,
+                             [this] { return gauges(); }, services_.label_studio});
   for (const Route& route : kRoutes) register_route(route);
   register_error_responses();
   register_request_hooks();

@@ -16,6 +16,7 @@
 #include "prior_service.h"
 #include "recognition_service.h"
 #include "training_service.h"
+#include "video_recognition.h"
 
 namespace grasp::api {
 
@@ -57,6 +58,7 @@ struct ServerOptions {
 struct Services {
   const ServingModelSlot& serving;
   RecognitionService& recognition;
+  VideoRecognitionService& video;
   AffordanceService& affordances;
   AnnotationService& annotations;
   TrainingService& training;

@@ -12,7 +12,7 @@ namespace grasp::api {
 namespace {
 
 // What an operation takes in its body.
-enum class Body { kNone, kJson, kOptionalJson, kRecognize, kAnnotate, kCsv, kOipInfer };
+enum class Body { kNone, kJson, kOptionalJson, kRecognize, kAnnotate, kCsv, kOipInfer, kVideo };
 
 // One operation of the document. `json_in` and `json_out` name schemas under components;
 // `errors` and `query` are comma-separated lists; `others` lists further non-error answers as
@@ -52,6 +52,11 @@ const Operation kOperations[] = {
      "{\"results\": [...]})",
      Body::kRecognize, "", "200", "RecognitionAnswer", "400,413,415,503",
      "object,roi,affordance,smoothing"},
+    {"recognizeVideo", "POST", "/v1/recognize/video", "recognition",
+     "A demonstration on video: each sampled frame (hand tracked from the previous one) and "
+     "the grasp segments; with Accept: application/x-ndjson, a line per frame as it is done",
+     Body::kVideo, "", "200", "VideoAnswer", "400,413,415,503",
+     "object,objects,roi,affordance,smoothing,fps,frames_fps,switch_cost", "200:ndjson"},
     {"listObjects", "GET", "/v1/objects", "affordances", "Every object with its affordance",
      Body::kNone, "", "200", "ObjectList", "", ""},
     {"getObject", "GET", "/v1/objects/{name}", "affordances",
@@ -220,6 +225,36 @@ Json request_body(const Operation& op) {
             {"image/*", {{"schema", binary}}},
             {"application/octet-stream", {{"schema", binary}}}}}};
     }
+    case Body::kVideo: {
+      Json properties = {
+          {"video", {{"type", "string"}, {"format", "binary"}}},
+          {"frame",
+           {{"type", "array"},
+            {"items", {{"type", "string"}, {"format", "binary"}}},
+            {"description", "images taken as the frames, in order, instead of a video"}}},
+          {"object", {{"type", "string"}}},
+          {"objects",
+           {{"type", "string"},
+            {"description",
+             "JSON list of {\"from\": s, \"to\": s, \"object\": name}: the object held over "
+             "each time range (the later wins where they overlap; \"object\" elsewhere)"}}},
+          {"roi", {{"type", "string"}, {"description", "x,y,w,h: where a lost hand is searched"}}},
+          {"affordance", {{"type", "string"}, {"enum", {"varied", "uniform"}}}},
+          {"smoothing", {{"type", "string"}}},
+          {"fps", {{"type", "string"}, {"description", "frames analysed per second, or \"all\""}}},
+          {"frames_fps",
+           {{"type", "string"}, {"description", "the rate \"frame\" parts were taken at"}}},
+          {"switch_cost",
+           {{"type", "string"}, {"description", "nats the temporal model pays per change (4)"}}}};
+      return {{"required", true},
+              {"description",
+               "multipart with a \"video\" part or \"frame\" parts, or the video itself as the "
+               "body (MP4/H.264, WebM, AVI/MJPEG, Ogg, MPEG) with the options in the query"},
+              {"content",
+               {{"multipart/form-data",
+                 {{"schema", {{"type", "object"}, {"properties", std::move(properties)}}}}},
+                {"video/*", {{"schema", binary}}}}}};
+    }
     case Body::kOipInfer:
       return {{"required", true},
               {"description",
@@ -235,8 +270,10 @@ Json request_body(const Operation& op) {
 // The content of an answer with the body `out`: a schema's name, "csv", "text", or "" for none.
 Json answer(const std::string& out, const std::string& description) {
   Json response = {{"description", description}};
-  if (out == "csv" || out == "text") {
-    const char* type = out == "csv" ? "text/csv" : "text/plain";
+  if (out == "csv" || out == "text" || out == "ndjson") {
+    const char* type = out == "csv"      ? "text/csv"
+                       : out == "ndjson" ? "application/x-ndjson"
+                                         : "text/plain";
     response["content"] = {{type, {{"schema", {{"type", "string"}}}}}};
   } else if (!out.empty()) {
     response["content"] = json_content(out);
@@ -470,6 +507,55 @@ Json schemas() {
       {"oneOf",
        {ref("Recognition"), object_of({{"results", array_of(ref("Recognition"))}}, {"results"})}},
       {"description", "one image: its recognition; several: {\"results\": [...]} in order"}};
+  const Json probabilities = array_of(probability);
+  const Json compact_hand = object_of(
+      {{"box", object_of({{"x", number}, {"y", number}, {"width", number}, {"height", number}})},
+       {"quality", nullable(number)},
+       {"handedness", string},
+       {"landmarks", array_of(array_of(number))},
+       {"selection", string},
+       {"grasp", string},
+       {"fused", probabilities}},
+      {"box", "landmarks"});
+  out["VideoFrame"] = object_of(
+      {{"type", string},
+       {"index", integer},
+       {"time", number},
+       {"grasp", nullable(string)},
+       {"probability", probability},
+       {"object", string},
+       {"hand", nullable(compact_hand)},
+       {"other_hands", array_of(compact_hand)},
+       {"classifier", probabilities},
+       {"affordance", probabilities},
+       {"fused", probabilities},
+       {"network_runs", {{"type", "object"}, {"additionalProperties", integer}}},
+       {"notes", strings}},
+      {"index", "time", "grasp", "hand", "classifier", "affordance", "fused", "network_runs"});
+  out["VideoSegment"] =
+      object_of({{"start", number},
+                 {"end", number},
+                 {"first_frame", integer},
+                 {"last_frame", integer},
+                 {"grasp", string},
+                 {"grasp_name", string},
+                 {"object", string},
+                 {"mean_probability", probability}},
+                {"start", "end", "first_frame", "last_frame", "grasp", "mean_probability"});
+  out["VideoAnswer"] =
+      object_of({{"model", object_of({{"name", string}, {"kind", string}, {"version", string}})},
+                 {"labels", strings},
+                 {"video", object_of({{"fps", number},
+                                      {"frames", integer},
+                                      {"sampled_frames", integer},
+                                      {"seconds", number},
+                                      {"width", integer},
+                                      {"height", integer}})},
+                 {"frames", array_of(ref("VideoFrame"))},
+                 {"frames_analysed", integer},
+                 {"network_runs", {{"type", "object"}, {"additionalProperties", integer}}},
+                 {"segments", array_of(ref("VideoSegment"))}},
+                {"labels", "video", "frames", "network_runs", "segments"});
   out["ObjectSummary"] = object_of({{"name", string},
                                     {"aliases", strings},
                                     {"affordance", distribution},

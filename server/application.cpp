@@ -20,6 +20,13 @@ std::shared_ptr<SqliteConnection> open_database(const std::string& path) {
 
 }  // namespace
 
+VideoLimits video_limits(const Config& config) {
+  VideoLimits limits;
+  limits.max_seconds = static_cast<double>(config.max_video_seconds);
+  limits.max_frames = config.max_video_frames;
+  return limits;
+}
+
 api::ServerOptions server_options(const Config& config) {
   api::ServerOptions options;
   options.api_key = config.api_key;
@@ -53,6 +60,7 @@ Application::Application(const Config& config, ApplicationParts parts)
                                                 : std::make_shared<WordNetLexicon>(config.wordnet)),
       affordances_(affordance_store_),
       recognition_(serving_, objects_),
+      video_(serving_, recognition_, video_limits(config)),
       annotations_(recognition_, annotation_store_),
       training_(serving_, annotation_store_, head_store_),
       priors_(serving_, prior_store_, annotation_store_),
@@ -87,8 +95,8 @@ void Application::start_workers() {
 api::HttpServer& Application::http() {
   if (!http_) {
     http_ = std::make_unique<api::HttpServer>(
-        api::Services{serving_, recognition_, affordances_, annotations_, training_, priors_,
-                      label_studio_},
+        api::Services{serving_, recognition_, video_, affordances_, annotations_, training_,
+                      priors_, label_studio_},
         options_);
   }
   return *http_;

@@ -19,6 +19,7 @@
 #include "sqlite_connection.h"
 #include "sqlite_model_repositories.h"
 #include "training_service.h"
+#include "video_recognition.h"
 
 namespace grasp {
 
@@ -54,6 +55,7 @@ class Application {
   const Config& config() const { return config_; }
   const ServingModelSlot& serving() const { return serving_; }
   RecognitionService& recognition() { return recognition_; }
+  VideoRecognitionService& video() { return video_; }
   AffordanceService& affordances() { return affordances_; }
   TrainingService& training() { return training_; }
   SqliteAffordanceRepository& affordance_store() { return affordance_store_; }
@@ -72,6 +74,7 @@ class Application {
   ObjectLookup objects_;
   AffordanceService affordances_;
   RecognitionService recognition_;
+  VideoRecognitionService video_;
   AnnotationService annotations_;
   TrainingService training_;
   PriorService priors_;
@@ -80,6 +83,9 @@ class Application {
   std::unique_ptr<InferenceQueue> workers_;  // outlives the server, whose threads use it
   std::unique_ptr<api::HttpServer> http_;
 };
+
+// The video limits as the config's flags set them (the pixels a frame: the model's).
+VideoLimits video_limits(const Config& config);
 
 // The server's options as the config's flags set them.
 api::ServerOptions server_options(const Config& config);

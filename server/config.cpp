@@ -145,6 +145,19 @@ const FlagSpec kFlags[] = {
      [](Config& c, const std::string& f, const std::string& v) {
        c.max_image_pixels = to_count(f, v, 1, 1'000'000'000);
      }},
+    {"max-video-seconds", "N", Scope::kServe, "120", "", "longest video to recognize, in seconds",
+     "longest video `/v1/recognize/video` takes (or frame sequence, at its `frames_fps`); refused "
+     "with 413 from the container's header when it declares more, else as the frames decode",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.max_video_seconds = to_count(f, v, 1, 86400);
+     }},
+    {"max-video-frames", "N", Scope::kServe, "3600", "",
+     "most frames analysed in one video, after sampling",
+     "most frames one video request analyses, after sampling (`fps`); over it, 413 saying to "
+     "sample fewer. Each frame also stays under `--max-image-pixels`",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.max_video_frames = to_count(f, v, 1, 1'000'000);
+     }},
     {"static", "DIR", Scope::kServe, "static", "", "web page folder served at /",
      "the web page, served at `/`",
      [](Config& c, const std::string& f, const std::string& v) { c.static_dir = v; }},
@@ -238,6 +251,10 @@ const FlagSpec kFlags[] = {
      [](Config& c, const std::string& f, const std::string& v) {
        c.smoothing = to_fraction(f, v);
      }},
+    {"fps", "N", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) {
+       c.fps = static_cast<double>(to_count(f, v, 1, 1000));
+     }},
     {"replace", "", Scope::kOneShot, "", "", "", "",
      [](Config& c, const std::string& f, const std::string& v) { c.replace = true; }},
     {"json", "", Scope::kOneShot, "", "", "", "",
@@ -285,7 +302,7 @@ void check_arguments(const Config& c) {
   const std::size_t files = c.files.size();
   switch (c.command) {
     case Command::kRecognize:
-      if (files != 1) bad("recognize takes one IMAGE file");
+      if (files != 1) bad("recognize takes one IMAGE or VIDEO file");
       break;
     case Command::kEvaluate:
       if (files != 1) bad("evaluate takes one labelled folder DIR");
@@ -423,6 +440,8 @@ usage:
   grasp-server [serve] [flags]                 run the HTTP server
   grasp-server recognize IMAGE [--object NAME] [--roi x,y,w,h] [--affordance varied|uniform]
                          [--smoothing A]       print the recognition JSON for one image
+  grasp-server recognize VIDEO [--object NAME] [--fps N] [...]
+                                               print a video's grasp segments, one a line
   grasp-server evaluate DIR [--json]           the paper's Table I on a labelled folder:
                                                DIR/labels.csv (image,object,grasp), or
                                                DIR/<grasp>/<image> with DIR/objects.csv

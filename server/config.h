@@ -35,6 +35,8 @@ struct Config {
   std::size_t opencv_threads = 0;  // threads inside each forward; 0: cores / threads when serving
   std::size_t max_body_mb = 32;
   std::size_t max_image_pixels = 40'000'000;
+  std::size_t max_video_seconds = 120;  // a video's duration, /v1/recognize/video
+  std::size_t max_video_frames = 3600;  // frames analysed in one video, after sampling
   std::string static_dir = "static";
   std::string api_key;   // the admin key: every write needs it when set
   std::string read_key;  // when set, reads need it or the api_key (/health stays open)
@@ -57,6 +59,7 @@ struct Config {
   std::optional<std::string> roi;
   AffordanceKind affordance = AffordanceKind::kVaried;
   double smoothing = 0.0;
+  double fps = 0.0;  // recognize VIDEO: frames analysed per second; 0 for every frame
   bool replace = false;
   bool json = false;  // evaluate: print JSON instead of the table
 };

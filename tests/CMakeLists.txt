@@ -139,6 +139,12 @@ grasp_test(api_tests
 target_compile_definitions(api_tests PRIVATE
   GRASP_PROTOCOL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/protocols/fixtures")
 
+# POST /v1/recognize/video on the default model and the shared photos; skips without them.
+grasp_test(api_video_tests SOURCES api/api_video_test.cpp LIBS grasp_app)
+target_include_directories(api_video_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server/vision/hands)
+# Where the test looks when GRASP_MODELS_DIR is unset (as hands_model_tests are given it).
+target_compile_definitions(api_video_tests PRIVATE GRASP_BUILD_MODELS_DIR="${GRASP_MODELS_DIR}")
+
 # The MediaPipe conversions against the shared reference files; skips without them.
 add_executable(converted_models_test converted_models_test.cpp)
 target_link_libraries(converted_models_test PRIVATE ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)

@@ -89,6 +89,14 @@ std::vector<Recognition> RecognitionService::recognize_all(
   return results;
 }
 
+void RecognitionService::run_on_workers(const std::function<void()>& job) const {
+  if (workers_ == nullptr) {
+    job();
+    return;
+  }
+  workers_->run_all({job});
+}
+
 Recognition RecognitionService::fuse(std::shared_ptr<const ServingModel> model,
                                      ClassifierOutput output,
                                      const RecognitionRequest& request) const {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -76,6 +77,10 @@ class RecognitionService {
   // under the model's prior. request.image is not read.
   Recognition fuse(std::shared_ptr<const ServingModel> model, ClassifierOutput output,
                    const RecognitionRequest& request) const;
+
+  // Runs `job` as one job of the workers (inline without them); unavailable when the queue is
+  // full, and whatever `job` throws.
+  void run_on_workers(const std::function<void()>& job) const;
 
  private:
   const ServingModelSlot& serving_;

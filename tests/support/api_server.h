@@ -32,9 +32,10 @@ class ApiServer {
     // What the workers time images with (steady_clock when empty).
     InferenceQueue::Clock clock;
     api::ServerOptions options;
+    Config config;  // the flags the server's limits come from (--max-video-frames, ...)
   };
 
-  explicit ApiServer(Setup setup) : app_(Config{}, parts(setup)), server_(app_.http()) {
+  explicit ApiServer(Setup setup) : app_(setup.config, parts(setup)), server_(app_.http()) {
     if (setup.workers) app_.start_workers();
     if (setup.model) {
       app_.serve(serving_model(setup.model, ""));

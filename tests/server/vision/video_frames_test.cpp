@@ -186,7 +186,7 @@ TEST_F(VideoFramesTest, TakesImagesAsFramesAtTheirRate) {
               while (broken.next()) {
               }
             }),
-            ErrorCode::kInvalidInput);
+            ErrorCode::kUnsupportedMedia);  // as /v1/recognize answers an unknown format
 }
 
 }  // namespace

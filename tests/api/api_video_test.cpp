@@ -1,0 +1,251 @@
+// POST /v1/recognize/video in-process: videos made here (test_videos.h), the colour test model
+// for the refusals and the default MediaPipe model (GRASP_MODELS_DIR, with the shared photos in
+// GRASP_SHARED_DIR) for tracking and segments; those tests skip, saying why, without them.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "api_server.h"
+#include "error.h"
+#include "hand_landmark_classifier.h"
+#include "shared_photos_test.h"
+#include "temp_dir.h"
+#include "test_videos.h"
+
+namespace grasp {
+namespace {
+
+using test::ApiServer;
+using test::is_error;
+using test::json_of;
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+// Frames that differ, no hand in them.
+std::vector<cv::Mat> plain_frames(int count) {
+  std::vector<cv::Mat> out;
+  for (int i = 0; i < count; ++i) {
+    cv::Mat frame(120, 160, CV_8UC3, cv::Scalar(30, 90, 150));
+    cv::circle(frame, {10 + 5 * i, 60}, 8, cv::Scalar(255, 255, 255), -1);
+    out.push_back(frame);
+  }
+  return out;
+}
+
+std::string avi_of(const std::vector<cv::Mat>& frames, double fps) {
+  test::TempDir dir;
+  const std::string path = dir.file("clip.avi");
+  if (!test::write_video(path, frames, fps, "MJPG")) return "";
+  return read_all(path);
+}
+
+httplib::Result post_video(httplib::Client& client, const std::string& video,
+                           httplib::MultipartFormDataItems fields = {},
+                           const httplib::Headers& headers = {}) {
+  fields.push_back({"video", video, "clip.avi", "video/x-msvideo"});
+  return client.Post("/v1/recognize/video", headers, fields);
+}
+
+TEST(ApiVideo, AModelThatTakesNoVideoSaysSo) {
+  ApiServer server;
+  GRASP_REQUIRE_MODEL(test::colour_model_dir());
+  const std::string video = avi_of(plain_frames(3), 10.0);
+  ASSERT_FALSE(video.empty());
+  auto client = server.client();
+  EXPECT_TRUE(
+      is_error(post_video(client, video), 415, "unsupported_media_type", "does not take videos"));
+}
+
+TEST(ApiVideo, ABodyThatIsNotAVideoIsRefusedBeforeAnyNetworkRuns) {
+  ApiServer server;
+  auto client = server.client();
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize/video", "hello", "text/plain"), 415,
+                       "unsupported_media_type", "video/*"));
+  EXPECT_TRUE(
+      is_error(client.Post("/v1/recognize/video", "", "video/mp4"), 400, "invalid_input", "empty"));
+  httplib::MultipartFormDataItems none = {{"object", "apple", "", ""}};
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize/video", none), 400, "invalid_input",
+                       "no \"video\" part"));
+  httplib::MultipartFormDataItems bad_fps = {{"fps", "fast", "", ""}};
+  EXPECT_TRUE(is_error(post_video(client, "x", bad_fps), 400, "invalid_input", "fps"));
+  httplib::MultipartFormDataItems bad_objects = {{"objects", "[{\"from\": 1}]", "", ""}};
+  EXPECT_TRUE(is_error(post_video(client, "x", bad_objects), 400, "invalid_input", "objects"));
+}
+
+TEST(ApiVideo, ABodyOverTheLimitIs413InTheErrorShape) {
+  ApiServer::Setup setup;
+  setup.options.max_body_bytes = 64 << 10;
+  ApiServer server(setup);
+  auto client = server.client();
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize/video", std::string(100 << 10, 'x'), "video/mp4"),
+                       413, "too_large"));
+}
+
+class ApiVideoHandsTest : public test::SharedPhotosTest {
+ protected:
+  static void SetUpTestSuite() {
+    // The build's models and ../shared unless the environment names others.
+    setenv("GRASP_MODELS_DIR", GRASP_BUILD_MODELS_DIR, 0);
+    setenv("GRASP_SHARED_DIR", GRASP_SHARED_DIR, 0);
+    const auto model = test::default_model_dir();
+    if (!model) return;
+    try {
+      classifier_ = load_hand_landmark_classifier(model->string(), 1, 40'000'000);
+    } catch (const Error& e) {
+      load_error_ = e.what();
+    }
+  }
+  static void TearDownTestSuite() { classifier_.reset(); }
+  void SetUp() override { require_model_and_photos(classifier_ != nullptr, load_error_); }
+
+  std::unique_ptr<ApiServer> server(Config config = {}) {
+    ApiServer::Setup setup;
+    setup.model = classifier_;
+    setup.config = config;
+    return std::make_unique<ApiServer>(setup);
+  }
+
+  cv::Mat photo(const std::string& name) {
+    const cv::Mat image = cv::imread((images_ / name).string());
+    if (image.empty()) ADD_FAILURE() << images_ / name << " is missing";
+    return image;
+  }
+  std::string apple_clip(int frames, double fps = 30.0) {
+    return avi_of(test::moving_clip(photo("apple_grasp.jpg"), {640, 480}, frames, 3, 1), fps);
+  }
+
+  static std::shared_ptr<const GraspClassifier> classifier_;
+  static std::string load_error_;
+};
+
+std::shared_ptr<const GraspClassifier> ApiVideoHandsTest::classifier_;
+std::string ApiVideoHandsTest::load_error_;
+
+TEST_F(ApiVideoHandsTest, AClipOfOneGraspGivesEveryFrameAndOneSegment) {
+  auto s = server();
+  auto client = s->client();
+  const auto result = post_video(client, apple_clip(12), {{"object", "apple", "", ""}});
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const auto body = json_of(result);
+  ASSERT_EQ(body["frames"].size(), 12u);
+  EXPECT_EQ(body["video"]["frames"], 12);
+  EXPECT_EQ(body["labels"].size(), body["frames"][0]["fused"].size());
+  for (const auto& frame : body["frames"]) {
+    EXPECT_FALSE(frame["hand"].is_null()) << frame["index"];
+    EXPECT_EQ(frame["hand"]["landmarks"].size(), 21u);
+    if (frame["index"] != 0) EXPECT_EQ(frame["network_runs"]["palm_detector"], 0) << frame["index"];
+  }
+  // The palm search ran on the first frame at most: tracking held after it.
+  EXPECT_EQ(body["network_runs"]["palm_detector"],
+            body["frames"][0]["network_runs"]["palm_detector"]);
+  ASSERT_EQ(body["segments"].size(), 1u);
+  const auto& segment = body["segments"][0];
+  EXPECT_EQ(segment["first_frame"], 0);
+  EXPECT_EQ(segment["last_frame"], 11);
+  EXPECT_EQ(segment["object"], "apple");
+  EXPECT_NEAR(segment["end"].get<double>(), 12 / 30.0, 1e-3);
+}
+
+TEST_F(ApiVideoHandsTest, ACutFromOneGraspToAnotherGivesTwoSegmentsSplitAtTheCut) {
+  // Two photos the model reads as different grasps; the clip cuts at frame 20.
+  std::vector<cv::Mat> frames = test::moving_clip(photo("apple_grasp.jpg"), {640, 480}, 20, 2, 0);
+  for (const cv::Mat& f :
+       test::moving_clip(photo("pexels-daria-shevtsova-1578238.jpg"), {640, 480}, 20, 2, 0)) {
+    frames.push_back(f);
+  }
+  auto s = server();
+  auto client = s->client();
+  const auto result = post_video(client, avi_of(frames, 20.0));
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const auto body = json_of(result);
+  ASSERT_EQ(body["segments"].size(), 2u) << body["segments"].dump();
+  EXPECT_NE(body["segments"][0]["grasp"], body["segments"][1]["grasp"]);
+  const int cut = body["segments"][1]["first_frame"];
+  EXPECT_NEAR(cut, 20, 3);
+  EXPECT_NEAR(body["segments"][1]["start"].get<double>(), cut / 20.0, 1e-3);
+}
+
+TEST_F(ApiVideoHandsTest, NdjsonStreamsAHeaderALinePerFrameAndTheSegments) {
+  auto s = server();
+  auto client = s->client();
+  const auto result = post_video(client, apple_clip(6), {{"fps", "all", "", ""}},
+                                 {{"Accept", "application/x-ndjson"}});
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  EXPECT_EQ(result->get_header_value("Content-Type"), "application/x-ndjson");
+  std::istringstream lines(result->body);
+  std::vector<nlohmann::json> parsed;
+  for (std::string line; std::getline(lines, line);) parsed.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(parsed.size(), 1u + 6u + 1u);
+  EXPECT_EQ(parsed.front()["type"], "video");
+  for (std::size_t i = 1; i <= 6; ++i) {
+    EXPECT_EQ(parsed[i]["type"], "frame");
+    EXPECT_EQ(parsed[i]["index"], i - 1);
+  }
+  EXPECT_EQ(parsed.back()["type"], "segments");
+  EXPECT_EQ(parsed.back()["segments"].size(), 1u);
+}
+
+TEST_F(ApiVideoHandsTest, SamplingAtAnFpsAnalysesThoseFramesOnly) {
+  auto s = server();
+  auto client = s->client();
+  const auto result = post_video(client, apple_clip(30), {{"fps", "10", "", ""}});
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const auto body = json_of(result);
+  ASSERT_EQ(body["frames"].size(), 10u);
+  EXPECT_EQ(body["frames"][1]["index"], 3);
+  EXPECT_NEAR(body["frames"][1]["time"].get<double>(), 0.1, 1e-6);
+}
+
+TEST_F(ApiVideoHandsTest, FramesSentAsImagesAreAVideoAtTheirRate) {
+  auto s = server();
+  auto client = s->client();
+  httplib::MultipartFormDataItems items = {{"frames_fps", "5", "", ""}};
+  for (const cv::Mat& frame : test::moving_clip(photo("apple_grasp.jpg"), {640, 480}, 4, 3, 0)) {
+    std::vector<uchar> jpeg;
+    cv::imencode(".jpg", frame, jpeg);
+    items.push_back({"frame", std::string(jpeg.begin(), jpeg.end()), "f.jpg", "image/jpeg"});
+  }
+  const auto result = client.Post("/v1/recognize/video", items);
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const auto body = json_of(result);
+  ASSERT_EQ(body["frames"].size(), 4u);
+  EXPECT_NEAR(body["frames"][3]["time"].get<double>(), 0.6, 1e-6);
+  EXPECT_EQ(body["frames"][3]["network_runs"]["palm_detector"], 0);
+}
+
+TEST_F(ApiVideoHandsTest, TooLongOrTooManyFramesIs413BeforeAnyFrameIsAnalysed) {
+  Config config;
+  config.max_video_seconds = 1;
+  config.max_video_frames = 20;
+  auto s = server(config);
+  auto client = s->client();
+  EXPECT_TRUE(
+      is_error(post_video(client, apple_clip(45)), 413, "too_large", "--max-video-seconds"));
+  EXPECT_TRUE(is_error(post_video(client, apple_clip(25)), 413, "too_large", "--max-video-frames"));
+  const auto sampled = post_video(client, apple_clip(25), {{"fps", "10", "", ""}});
+  ASSERT_TRUE(sampled);
+  EXPECT_EQ(sampled->status, 200) << sampled->body;
+  EXPECT_TRUE(is_error(post_video(client,
+                                  "RIFF\x10\x00\x00\x00"
+                                  "AVI junk junk junk"),
+                       415, "unsupported_media_type"));
+  EXPECT_TRUE(is_error(post_video(client, read_all((images_ / "apple_grasp.jpg").string())), 415,
+                       "unsupported_media_type", "not a video"));
+}
+
+}  // namespace
+}  // namespace grasp
