@@ -23,6 +23,8 @@
 #include "labelled_folder.h"
 #include "log.h"
 #include "model_loader.h"
+#include "video_codec.h"
+#include "video_frames.h"
 #include "warm_up_image.h"
 
 namespace grasp {
@@ -37,6 +39,15 @@ std::string read_file(const std::string& path) {
   std::ostringstream out;
   out << in.rdbuf();
   return out.str();
+}
+
+// Whether `path` starts like a video container the video endpoint reads.
+bool looks_like_video(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorCode::kInvalidInput, "cannot read " + path);
+  char head[16] = {};
+  in.read(head, sizeof head);
+  return video_container(std::string_view(head, static_cast<std::size_t>(in.gcount()))).has_value();
 }
 
 // One recognition per worker before the server says it is ready, so that the first clients wait
@@ -146,9 +157,45 @@ int serve(const Config& config) {
   return status;
 }
 
+// recognize VIDEO: the segments, one a line (with --json, the endpoint's whole answer).
+int recognize_video_once(const Config& config, Application& app) {
+  VideoRecognitionRequest request;
+  request.video.path = config.files[0];
+  request.video.sample_fps = config.fps;
+  if (config.roi) request.video.roi = parse_roi(*config.roi);
+  request.object = config.object;
+  request.affordance_kind = config.affordance;
+  request.smoothing = config.smoothing;
+  const VideoInfo info = app.video().check(request);
+  api::Json frames = api::Json::array();
+  const VideoRecognition result = app.video().recognize(request, [&](const FrameRecognition& f) {
+    if (config.json) frames.push_back(api::encode_video_frame(f));
+  });
+  if (config.json) {
+    std::cout << api::encode_video(result.model->info(), info, std::move(frames), result).dump(2)
+              << "\n";
+    return 0;
+  }
+  const std::vector<std::string>& labels = result.model->info().labels;
+  for (const GraspSegment& s : result.segments) {
+    char line[256];
+    std::snprintf(line, sizeof line, "%8.3f %8.3f  frames %5zu-%-5zu  %-24s p=%.3f  %s", s.start,
+                  s.end, result.frame_indices[s.first], result.frame_indices[s.last],
+                  labels[s.grasp].c_str(), s.mean_probability, s.object.c_str());
+    std::cout << line << "\n";
+  }
+  std::cout << result.segments.size() << " segments over " << result.frames << " frames ("
+            << info.seconds << " s at " << info.fps << " fps); network runs:";
+  for (const auto& [network, runs] : result.network_runs)
+    std::cout << " " << network << " " << runs;
+  std::cout << "\n";
+  return 0;
+}
+
 int recognize_once(const Config& config) {
   Application app(config);
   app.load_model();
+  if (looks_like_video(config.files[0])) return recognize_video_once(config, app);
   RecognitionRequest request;
   const std::string image = read_file(config.files[0]);
   request.image = image;

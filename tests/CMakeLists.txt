@@ -170,6 +170,16 @@ grasp_binary_test(e2e.corrupt_db e2e/corrupt_db_test.sh 120)
 # SIGKILL during a stream of acknowledged writes, then integrity_check and every write present.
 grasp_binary_test(e2e.crash_recovery e2e/crash_test.sh 180)
 grasp_binary_test(e2e.evaluate_cli e2e/evaluate_cli_test.sh 120)
+# A video through the one-shot command and the server, with the default model (skips without it
+# or the shared photos); make_test_video writes the clips it sends.
+add_executable(make_test_video e2e/make_test_video.cpp)
+target_link_libraries(make_test_video PRIVATE ${OpenCV_LIBS})
+target_include_directories(make_test_video PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(make_test_video SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_test(NAME e2e.video
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/video_test.sh $<TARGET_FILE:grasp-server>
+          $<TARGET_FILE:make_test_video> ${GRASP_MODELS_DIR} ${GRASP_SHARED_DIR})
+set_tests_properties(e2e.video PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 
 # Not in the sanitized build: these drive Node and Chromium (web) or train with torch (cnn) against
 # a server the e2e, API and vision tests already run sanitized; under ASan they would add minutes
