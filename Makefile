@@ -37,8 +37,9 @@ models: deps
 # Benchmarks, never timed tests: each prints ratios measured in one run. The HTTP one starts the
 # built server and a Python peer on 127.0.0.1 (bench/run_http_bench.sh says what it measures).
 bench: build models bench-deps
-	cmake --build $(BUILD) -j$(JOBS) --target hand_pipeline_bench http_load
+	cmake --build $(BUILD) -j$(JOBS) --target hand_pipeline_bench http_load video_bench
 	GRASP_MODELS_DIR=$(BUILD)/models $(BUILD)/bench/hand_pipeline_bench
+	GRASP_MODELS_DIR=$(BUILD)/models $(BUILD)/bench/video_bench
 	bench/run_http_bench.sh $(BUILD)
 
 bench-deps:
