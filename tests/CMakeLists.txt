@@ -68,6 +68,7 @@ grasp_test(core_tests
     server/core/sha256_test.cpp
     server/core/softmax_regression_test.cpp
     server/core/utc_time_test.cpp
+    server/core/video_recognition_test.cpp
     server/config_test.cpp
     server/config_label_studio_test.cpp
   LIBS grasp_core grasp_config nlohmann_json::nlohmann_json)
