@@ -5,10 +5,11 @@ import { initEditor, refreshObjects } from "./js/editor.js";
 import { imageFromPaste } from "./js/image_source.js";
 import { initLabel } from "./js/label.js";
 import { initRecognize } from "./js/recognize.js";
+import { initVideo } from "./js/video.js";
 import { events, setImage, state } from "./js/state.js";
 
 const $ = (id) => document.getElementById(id);
-const kViews = ["recognize", "affordances", "label"];
+const kViews = ["recognize", "affordances", "label", "video"];
 let current = "recognize";
 
 function askForKey(reason) {
@@ -66,6 +67,7 @@ events.addEventListener("edit-object", (event) => {
   editor.openObject(event.detail.name);
 });
 const label = initLabel(() => current === "label");
+initVideo();
 
 document.addEventListener("paste", async (event) => {
   if (current === "affordances") return;

@@ -34,7 +34,8 @@ add_test(NAME web_page_in_chromium
                  --artifacts ${CMAKE_BINARY_DIR}/web-artifacts
                  ${GRASP_WEB_DOCS_ARGS}
                  --default-model ${CMAKE_BINARY_DIR}/models/default
-                 --shared ${PROJECT_SOURCE_DIR}/../shared)
+                 --shared ${PROJECT_SOURCE_DIR}/../shared
+                 --make-video $<TARGET_FILE:make_test_video>)
 # Chromium and the server share two cores: run alone, so other tests' timings stay honest.
 set_tests_properties(web_page_in_chromium PROPERTIES
                      SKIP_RETURN_CODE 77 TIMEOUT 330 RUN_SERIAL TRUE)

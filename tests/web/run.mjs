@@ -5,6 +5,7 @@
 // Usage: node run.mjs --server BUILD/grasp-server --static static --python /usr/bin/python3
 //          --make-model tools/make_test_model.py --artifacts BUILD/web-artifacts
 //          [--docs docs/screenshots] [--default-model BUILD/models/default] [--shared ../shared]
+//          [--make-video BUILD/tests/make_test_video]
 // Exits 0 when every check passed, 1 when one failed, 77 (ctest's SKIP_RETURN_CODE) when the
 // browser or playwright-core cannot be had.
 import { spawn, spawnSync } from "node:child_process";
@@ -36,6 +37,7 @@ const { values: args } = parseArgs({
     docs: { type: "string" },
     "default-model": { type: "string" },
     shared: { type: "string" },
+    "make-video": { type: "string" },
   },
 });
 for (const required of ["server", "static", "make-model", "artifacts"]) {
@@ -1093,6 +1095,48 @@ async function main() {
     await page2.waitForSelector("#annotation-rows tr", { timeout: kWaitMs });
     await screenshot(page2, "label-default-model", "label");
     await page2.close();
+  });
+
+  await check(null, "video: the frames stream in, the timeline shows the segment, the slider shows a frame's hand", async () => {
+    const dir = args["default-model"];
+    if (!dir || !fs.existsSync(path.join(dir, "model.json"))) {
+      throw new CheckSkipped(`no default model at ${dir || "(none given)"}, so the video view is not checked`);
+    }
+    if (!apple) throw new CheckSkipped("../shared/data/images/apple_grasp.jpg is absent");
+    if (!args["make-video"]) throw new CheckSkipped("no --make-video tool to write the clip with");
+    const clip = path.join(temporary, "clip.avi");
+    const made = spawnSync(args["make-video"], [clip, apple, "12"], { encoding: "utf8" });
+    assert(made.status === 0, `make_test_video failed: ${made.stderr}`);
+    const real = await startServer("video", dir, 90_000);
+    const expected = await api(real.base, "POST", "/v1/recognize/video?fps=all&object=apple", {
+      body: fs.readFileSync(clip), headers: { "Content-Type": "video/x-msvideo" },
+    });
+    const page3 = await newPage(real.base);
+    await openView(page3, "video");
+    await page3.fill("#video-object", "apple");
+    await page3.fill("#video-fps", "all");
+    await page3.setInputFiles("#video-file", clip);
+    await page3.waitForSelector('#view-video[data-done="true"]', { timeout: 60_000 });
+    const shown = await page3.locator("#video-timeline .segment").evaluateAll(
+      (divs) => divs.map((d) => d.dataset.grasp));
+    assert(expected.status === 200, `the API answered ${expected.status}: ${expected.text}`);
+    const wanted = expected.json.segments.map((s) => s.grasp);
+    assert(JSON.stringify(shown) === JSON.stringify(wanted),
+      `the timeline shows ${JSON.stringify(shown)}, the API ${JSON.stringify(wanted)}`);
+    await page3.locator("#video-scrub").evaluate((el) => {
+      el.value = "5";
+      el.dispatchEvent(new Event("input"));
+    });
+    const info = await page3.textContent("#video-frame-info");
+    assert(info.includes("frame 5 ") && info.includes("palm detector 0"), `frame 5 reads: ${info}`);
+    const count = await page3.getAttribute("#video-hand", "data-landmarks");
+    assert(count === "21", `the page drew ${count} landmarks for frame 5`);
+    const top = await page3.textContent("#video-distribution li");
+    const fused5 = expected.json.frames[5].fused;
+    const percent = `${(100 * fused5[argmax(fused5)]).toFixed(1)}%`;
+    assert(top.endsWith(percent), `the top row reads "${top}", the API's largest fused is ${percent}`);
+    await screenshot(page3, "video-default-model", null);
+    await page3.close();
   });
 }
 

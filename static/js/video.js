@@ -1,0 +1,156 @@
+// The Video view: a video sent to POST /v1/recognize/video as NDJSON, its frames shown as they
+// arrive, the segments on a timeline coloured by grasp type, and a slider that shows a frame's
+// hand (its landmarks) and its fused distribution.
+import { apiKey } from "./api.js";
+import { nameOf } from "./state.js";
+
+const $ = (id) => document.getElementById(id);
+// MediaPipe's hand skeleton: the landmark pairs joined by a bone.
+const kBones = [[0, 1], [1, 2], [2, 3], [3, 4], [0, 5], [5, 6], [6, 7], [7, 8], [5, 9], [9, 10],
+  [10, 11], [11, 12], [9, 13], [13, 14], [14, 15], [15, 16], [13, 17], [0, 17], [17, 18],
+  [18, 19], [19, 20]];
+
+// A colour per grasp type, the same for a type wherever it appears.
+export function graspColour(id) {
+  let hash = 0;
+  for (const c of id) hash = (hash * 31 + c.charCodeAt(0)) >>> 0;
+  return `hsl(${hash % 360}, 60%, 42%)`;
+}
+
+// The NDJSON lines complete in `text`, and the rest (a line still arriving).
+export function splitLines(text) {
+  const end = text.lastIndexOf("\n");
+  if (end < 0) return { lines: [], rest: text };
+  return { lines: text.slice(0, end).split("\n").filter((l) => l.trim()), rest: text.slice(end + 1) };
+}
+
+const run = { header: null, frames: [], segments: [] };
+
+function say(text, kind = "") {
+  $("video-status").textContent = text;
+  $("video-status").className = "status " + kind;
+}
+
+function drawTimeline() {
+  const timeline = $("video-timeline");
+  const seconds = run.header ? Math.max(run.header.video.seconds, 1e-6) : 1;
+  const parts = run.segments.map((segment) => {
+    const div = document.createElement("div");
+    div.className = "segment";
+    div.style.left = `${(100 * segment.start) / seconds}%`;
+    div.style.width = `${(100 * (segment.end - segment.start)) / seconds}%`;
+    div.style.background = graspColour(segment.grasp);
+    div.dataset.grasp = segment.grasp;
+    div.textContent = nameOf(segment.grasp);
+    div.title = `${nameOf(segment.grasp)}, ${segment.start.toFixed(2)}–${segment.end.toFixed(2)} s, ` +
+      `mean p ${segment.mean_probability.toFixed(2)}`;
+    return div;
+  });
+  const cursor = document.createElement("div");
+  cursor.className = "cursor";
+  const frame = run.frames[Number($("video-scrub").value)];
+  cursor.style.left = frame ? `${(100 * frame.time) / seconds}%` : "0";
+  timeline.replaceChildren(...parts, cursor);
+}
+
+function showFrame(index) {
+  const frame = run.frames[index];
+  if (!frame) return;
+  const canvas = $("video-hand");
+  const context = canvas.getContext("2d");
+  context.clearRect(0, 0, canvas.width, canvas.height);
+  const video = run.header.video;
+  const scale = Math.min(canvas.width / video.width, canvas.height / video.height);
+  const hand = frame.hand;
+  canvas.dataset.landmarks = hand ? String(hand.landmarks.length) : "0";
+  if (hand) {
+    const at = (i) => [hand.landmarks[i][0] * scale, hand.landmarks[i][1] * scale];
+    context.strokeStyle = graspColour(frame.grasp || "");
+    context.lineWidth = 2;
+    for (const [a, b] of kBones) {
+      context.beginPath();
+      context.moveTo(...at(a));
+      context.lineTo(...at(b));
+      context.stroke();
+    }
+  }
+  const runs = frame.network_runs;
+  $("video-frame-info").textContent = `frame ${frame.index} at ${frame.time.toFixed(2)} s: ` +
+    (hand ? `${nameOf(frame.grasp)} (p ${frame.probability.toFixed(2)})` : "no hand") +
+    ` · palm detector ${runs.palm_detector ?? 0}, landmark model ${runs.landmark_model ?? 0}`;
+  const rows = run.header.labels.map((id, i) => ({ id, p: frame.fused[i] }))
+    .sort((a, b) => b.p - a.p).slice(0, 5);
+  $("video-distribution").replaceChildren(...rows.map((row) => {
+    const li = document.createElement("li");
+    li.textContent = `${nameOf(row.id)} ${(100 * row.p).toFixed(1)}%`;
+    return li;
+  }));
+  drawTimeline();
+}
+
+function take(line) {
+  const message = JSON.parse(line);
+  if (message.error) throw new Error(message.error.message);
+  if (message.type === "video") {
+    run.header = message;
+  } else if (message.type === "frame") {
+    run.frames.push(message);
+    const scrub = $("video-scrub");
+    scrub.max = String(run.frames.length - 1);
+    scrub.disabled = false;
+    say(`${run.frames.length} of ${run.header.video.sampled_frames || "?"} frames…`);
+    if (run.frames.length === 1) showFrame(0);
+  } else if (message.type === "segments") {
+    run.segments = message.segments;
+    drawTimeline();
+  }
+}
+
+async function send(file) {
+  Object.assign(run, { header: null, frames: [], segments: [] });
+  $("video-scrub").disabled = true;
+  $("video-timeline").replaceChildren();
+  const form = new FormData();
+  form.append("video", file, file.name);
+  const object = $("video-object").value.trim();
+  if (object) form.append("object", object);
+  const fps = $("video-fps").value.trim();
+  if (fps) form.append("fps", fps);
+  const headers = { Accept: "application/x-ndjson" };
+  if (apiKey()) headers.Authorization = `Bearer ${apiKey()}`;
+  say(`sending ${file.name}…`);
+  try {
+    const response = await fetch("/v1/recognize/video", { method: "POST", body: form, headers });
+    if (!response.ok) {
+      const body = await response.json().catch(() => null);
+      throw new Error(body && body.error ? body.error.message : `${response.status} ${response.statusText}`);
+    }
+    const reader = response.body.getReader();
+    const decoder = new TextDecoder();
+    let pending = "";
+    for (;;) {
+      const { value, done } = await reader.read();
+      pending += decoder.decode(value || new Uint8Array(), { stream: !done });
+      const { lines, rest } = splitLines(done ? pending + "\n" : pending);
+      pending = rest;
+      lines.forEach(take);
+      if (done) break;
+    }
+    say(`${run.frames.length} frames, ${run.segments.length} segment` +
+      `${run.segments.length === 1 ? "" : "s"}`, "ok");
+    document.getElementById("view-video").dataset.done = "true";
+  } catch (error) {
+    say(error.message, "error");
+  }
+}
+
+export function initVideo() {
+  $("video-file").addEventListener("change", () => {
+    const file = $("video-file").files[0];
+    if (file) {
+      document.getElementById("view-video").dataset.done = "false";
+      send(file);
+    }
+  });
+  $("video-scrub").addEventListener("input", () => showFrame(Number($("video-scrub").value)));
+}
