@@ -146,6 +146,26 @@ TEST(FallbackAreas, ZoomIntoTheCentreThenTilesCoveringTheArea) {
   EXPECT_EQ(cv::countNonZero(covered), area.area());
 }
 
+TEST(FollowHolds, WhileTheHandIsSeenNearWhereItWas) {
+  const auto with = [](auto change) {
+    LookEvidence e = confident_look();
+    change(e);
+    return follow_holds(e);
+  };
+  EXPECT_TRUE(with([](LookEvidence&) {}));
+  // MediaPipe's own threshold: a tracked hand is kept down to hand_flag 0.5.
+  EXPECT_TRUE(with([](LookEvidence& e) { e.presence = 0.6; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.presence = 0.4; }));
+  // Anatomy vetoes only the impossible; the still-image search floors it.
+  EXPECT_TRUE(with([](LookEvidence& e) { e.anatomy = 0.1; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.anatomy = 0.0; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.tilt_degrees = 90; }));  // turned away from its crop
+  EXPECT_FALSE(with([](LookEvidence& e) { e.framing = 0.4; }));      // collapsed
+  EXPECT_FALSE(with([](LookEvidence& e) { e.framing = 2.0; }));
+  EXPECT_FALSE(with([](LookEvidence& e) { e.offset = 0.5; }));  // moved off the crop
+  EXPECT_TRUE(with([](LookEvidence& e) { e.keypoint_disagreement.reset(); }));  // no detector ran
+}
+
 TEST(FallbackAreas, NoneForAnAreaTheDetectorSeesWhole) {
   EXPECT_TRUE(fallback_areas(cv::Rect(0, 0, 192, 150), 192).empty());
   EXPECT_FALSE(fallback_areas(cv::Rect(0, 0, 300, 150), 192).empty());
