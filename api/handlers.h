@@ -42,6 +42,7 @@ void get_grasp_types(Context&, const httplib::Request&, httplib::Response&);
 void get_models(Context&, const httplib::Request&, httplib::Response&);
 void post_recognize(Context&, const httplib::Request&, httplib::Response&);
 void post_recognize_video(Context&, const httplib::Request&, httplib::Response&);
+void post_annotation_video(Context&, const httplib::Request&, httplib::Response&);
 void list_objects(Context&, const httplib::Request&, httplib::Response&);
 void get_object(Context&, const httplib::Request&, httplib::Response&);
 void put_object(Context&, const httplib::Request&, httplib::Response&);

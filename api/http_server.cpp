@@ -57,6 +57,7 @@ const Route kRoutes[] = {
     {"PUT", "/v1/affordances.csv", put_affordance_csv, Access::kWrite},
     {"POST", "/v1/objects/" NAME "/rebuild", post_rebuild, Access::kWrite},
     {"POST", "/v1/annotations", post_annotation, Access::kWrite},
+    {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite},
     {"GET", "/v1/annotations", list_annotations, Access::kOpen},
     {"GET", "/v1/annotations/(\\d+)", get_annotation, Access::kOpen},
     {"DELETE", "/v1/annotations/(\\d+)", delete_annotation, Access::kWrite},

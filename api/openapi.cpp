@@ -12,7 +12,17 @@ namespace grasp::api {
 namespace {
 
 // What an operation takes in its body.
-enum class Body { kNone, kJson, kOptionalJson, kRecognize, kAnnotate, kCsv, kOipInfer, kVideo };
+enum class Body {
+  kNone,
+  kJson,
+  kOptionalJson,
+  kRecognize,
+  kAnnotate,
+  kCsv,
+  kOipInfer,
+  kVideo,
+  kVideoLabel
+};
 
 // One operation of the document. `json_in` and `json_out` name schemas under components;
 // `errors` and `query` are comma-separated lists; `others` lists further non-error answers as
@@ -84,6 +94,11 @@ const Operation kOperations[] = {
      "with the fields in the query",
      Body::kAnnotate, "", "201", "AnnotationCreated", "400,413,415,503",
      "object,grasp,subject,source,purpose,replace"},
+    {"labelVideoSegment", "POST", "/v1/annotations/video", "annotations",
+     "Label a segment of a video: each frame sampled from \"from\" to \"to\" seconds becomes "
+     "an annotation (source \"<source>#<frame index>\"; sent again, it relabels them)",
+     Body::kVideoLabel, "", "201", "SegmentLabelled", "400,413,415,503",
+     "object,objects,roi,fps,frames_fps,grasp,from,to,subject,source,purpose"},
     {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
      Body::kNone, "", "200", "AnnotationList", "400",
      "object,subject,exclude_subject,source,purpose,limit,offset"},
@@ -225,7 +240,8 @@ Json request_body(const Operation& op) {
             {"image/*", {{"schema", binary}}},
             {"application/octet-stream", {{"schema", binary}}}}}};
     }
-    case Body::kVideo: {
+    case Body::kVideo:
+    case Body::kVideoLabel: {
       Json properties = {
           {"video", {{"type", "string"}, {"format", "binary"}}},
           {"frame",
@@ -246,6 +262,15 @@ Json request_body(const Operation& op) {
            {{"type", "string"}, {"description", "the rate \"frame\" parts were taken at"}}},
           {"switch_cost",
            {{"type", "string"}, {"description", "nats the temporal model pays per change (4)"}}}};
+      if (op.body == Body::kVideoLabel) {
+        properties["grasp"] = {{"type", "string"}, {"description", "the segment's grasp type"}};
+        properties["from"] = {{"type", "string"}, {"description", "the segment's start, seconds"}};
+        properties["to"] = {{"type", "string"}, {"description", "the segment's end, seconds"}};
+        properties["subject"] = {{"type", "string"}};
+        properties["source"] = {{"type", "string"}, {"description", "\"video\" unless given"}};
+        properties["purpose"] = {{"type", "string"},
+                                 {"enum", {"affordance", "training", "evaluation"}}};
+      }
       return {{"required", true},
               {"description",
                "multipart with a \"video\" part or \"frame\" parts, or the video itself as the "
@@ -593,6 +618,9 @@ Json schemas() {
                                 {"id", "object", "grasp", "purpose", "created_at"});
   out["AnnotationCreated"] = out["Annotation"];
   out["AnnotationCreated"]["properties"]["recognition"] = ref("Recognition");
+  out["SegmentLabelled"] =
+      object_of({{"frames", integer}, {"annotations", array_of(ref("Annotation"))}},
+                {"frames", "annotations"});
   out["AnnotationList"] = object_of({{"count", integer},
                                      {"limit", integer},
                                      {"offset", integer},

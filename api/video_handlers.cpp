@@ -3,6 +3,7 @@
 #include "handlers.h"
 #include "http_errors.h"
 #include "http_util.h"
+#include "json_codec.h"
 #include "video_codec.h"
 #include "video_request.h"
 
@@ -60,6 +61,18 @@ void post_recognize_video(Context& context, const httplib::Request& request,
       decoded->request,
       [&frames](const FrameRecognition& frame) { frames.push_back(encode_video_frame(frame)); });
   send_json(response, 200, encode_video(result.model->info(), info, std::move(frames), result));
+}
+
+void post_annotation_video(Context& context, const httplib::Request& request,
+                           httplib::Response& response) {
+  const std::unique_ptr<DecodedVideo> decoded = decode_video_request(request);
+  const SegmentLabel segment = decode_segment_label(request, *decoded);
+  Json items = Json::array();
+  for (const Annotation& annotation : label_segment(context.video, context.annotations, segment)) {
+    items.push_back(encode_annotation(annotation));
+  }
+  const std::size_t frames = items.size();
+  send_json(response, 201, {{"frames", frames}, {"annotations", std::move(items)}});
 }
 
 }  // namespace grasp::api

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "error.h"
+#include "sha256.h"
 
 namespace grasp::api {
 namespace {
@@ -83,6 +84,46 @@ std::optional<std::string> query(const httplib::Request& request, const char* ke
 }
 
 }  // namespace
+
+SegmentLabel decode_segment_label(const httplib::Request& request, const DecodedVideo& decoded) {
+  const auto get = [&](const char* key) -> std::optional<std::string> {
+    if (request.is_multipart_form_data() && request.has_file(key)) {
+      return request.get_file_value(key).content;
+    }
+    return query(request, key);
+  };
+  SegmentLabel segment;
+  segment.video = decoded.request;
+  const auto seconds = [&](const char* key) {
+    const auto text = get(key);
+    if (!text) bad(std::string("a segment needs \"") + key + "\" (seconds)");
+    return number_field(*text, key);
+  };
+  segment.from = seconds("from");
+  segment.to = seconds("to");
+  const auto grasp = get("grasp");
+  if (!grasp || grasp->empty()) bad("a segment's label needs \"grasp\"");
+  segment.label.grasp = *grasp;
+  segment.label.subject = get("subject").value_or("");
+  segment.label.source = get("source").value_or("video");
+  if (auto purpose = get("purpose"); purpose && !purpose->empty()) {
+    const auto parsed = parse_annotation_purpose(*purpose);
+    if (!parsed) {
+      bad("purpose must be \"affordance\", \"training\" or \"evaluation\", not '" + *purpose + "'");
+    }
+    segment.label.purpose = *parsed;
+  }
+  std::string bytes;
+  if (!request.is_multipart_form_data()) {
+    bytes = request.body;
+  } else if (request.has_file("video")) {
+    bytes = request.get_file_value("video").content;
+  } else {
+    for (const std::string& frame : decoded.frames) bytes += sha256_hex(frame);
+  }
+  segment.video_sha256 = sha256_hex(bytes);
+  return segment;
+}
 
 bool wants_ndjson(const httplib::Request& request) {
   return request.get_header_value("Accept").find("application/x-ndjson") != std::string::npos;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "segment_labels.h"
 #include "temp_file.h"
 #include "video_recognition.h"
 
@@ -22,6 +23,12 @@ struct DecodedVideo {
 
 // invalid_input for missing or malformed fields, unsupported_media for other content types.
 std::unique_ptr<DecodedVideo> decode_video_request(const httplib::Request& request);
+
+// POST /v1/annotations/video: the video as decode_video_request() takes it, and the segment's
+// label: `grasp` (required), `from` and `to` (seconds, required), `subject`, `source` (default
+// "video"), `purpose`, as form fields or in the query. invalid_input as decode_video_request(),
+// and for a missing or malformed field.
+SegmentLabel decode_segment_label(const httplib::Request& request, const DecodedVideo& decoded);
 
 // Whether the client asked for NDJSON (Accept: application/x-ndjson).
 bool wants_ndjson(const httplib::Request& request);

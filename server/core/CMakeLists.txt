@@ -30,6 +30,7 @@ add_library(grasp_core STATIC
   training_service.cpp
   utc_time.cpp
   video_recognition.cpp
+  segment_labels.cpp
 )
 target_include_directories(grasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_core PUBLIC Threads::Threads PRIVATE OpenSSL::Crypto)

@@ -18,8 +18,7 @@ std::string validate_label_text(std::string_view text, std::string_view what) {
   return std::string(text);
 }
 
-std::pair<Annotation, Recognition> AnnotationService::prepare(
-    const AnnotationRequest& request) const {
+Annotation AnnotationService::labelled(const AnnotationRequest& request) const {
   Annotation annotation;
   annotation.purpose = request.purpose;
   // Only an observation needs its object; a training or held-out label may not know it.
@@ -30,19 +29,28 @@ std::pair<Annotation, Recognition> AnnotationService::prepare(
   annotation.grasp = std::string(resolve_grasp_type(request.grasp).id);
   annotation.subject = validate_label_text(request.subject, "subject");
   annotation.source = validate_label_text(request.source, "source");
+  return annotation;
+}
 
-  RecognitionRequest recognize;
-  recognize.image = request.image;
-  recognize.object = annotation.object;
-  Recognition recognition = recognition_.recognize(recognize);
-
-  annotation.image_sha256 = sha256_hex(request.image);
+void AnnotationService::take_recognition(Annotation& annotation, const Recognition& recognition) {
   annotation.feature_model = recognition.model->base->info().name;
   annotation.features = recognition.features;
   const auto& labels = recognition.model->info().labels;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     annotation.classifier[labels[i]] = recognition.classifier[i];
   }
+}
+
+std::pair<Annotation, Recognition> AnnotationService::prepare(
+    const AnnotationRequest& request) const {
+  Annotation annotation = labelled(request);
+  RecognitionRequest recognize;
+  recognize.image = request.image;
+  recognize.object = annotation.object;
+  Recognition recognition = recognition_.recognize(recognize);
+
+  annotation.image_sha256 = sha256_hex(request.image);
+  take_recognition(annotation, recognition);
   if (request.keep_image) annotation.image = std::string(request.image);
   return {std::move(annotation), std::move(recognition)};
 }
@@ -57,6 +65,27 @@ AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
   }
   auto [annotation, recognition] = prepare(request);
   return {repository_.add(annotation), std::move(recognition)};
+}
+
+std::vector<Annotation> AnnotationService::add_frames(const AnnotationRequest& request,
+                                                      const std::vector<FrameRecognition>& frames,
+                                                      const std::string& video_sha256) {
+  const Annotation label = labelled(request);
+  if (frames.empty()) throw Error(ErrorCode::kInvalidInput, "there are no frames to label");
+  std::vector<Annotation> prepared;
+  for (const FrameRecognition& frame : frames) {
+    Annotation annotation = label;
+    annotation.source = validate_label_text(label.source + "#" + std::to_string(frame.index),
+                                            "source and frame index");
+    annotation.image_sha256 = video_sha256;
+    take_recognition(annotation, frame.recognition);
+    prepared.push_back(std::move(annotation));
+  }
+  std::vector<Annotation> stored;
+  for (const Annotation& annotation : prepared) {
+    stored.push_back(repository_.replace_source(annotation));
+  }
+  return stored;
 }
 
 AnnotationResult AnnotationService::replace_source(const AnnotationRequest& request) {

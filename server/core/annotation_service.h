@@ -6,6 +6,7 @@
 
 #include "annotation.h"
 #include "recognition_service.h"
+#include "video_recognition.h"
 
 namespace grasp {
 
@@ -35,6 +36,16 @@ class AnnotationService {
       : recognition_(recognition), repository_(repository) {}
 
   AnnotationResult add(const AnnotationRequest& request);
+  // The frames of a video labelled as `request` says (its image unused): one annotation per
+  // frame, its features and p(g|i) from that frame's recognition, its image hash
+  // `video_sha256`, its source request.source + "#<frame index>", each replacing what that
+  // source held. So labelling a segment again relabels its frames, and a request that failed
+  // part-way can be sent again. invalid_input as add(), and for no frames.
+  std::vector<Annotation> add_frames(const AnnotationRequest& request,
+                                     const std::vector<FrameRecognition>& frames,
+                                     const std::string& video_sha256);
+  // What add() checks of a label before it recognizes anything: invalid_input when it fails.
+  void check_label(const AnnotationRequest& request) const { labelled(request); }
   // Like add(), but the new annotation takes the place of every one with request.source, in one
   // transaction; the image is recognized first, so a failure leaves them as they were.
   AnnotationResult replace_source(const AnnotationRequest& request);
@@ -51,6 +62,10 @@ class AnnotationService {
  private:
   // The annotation add() and replace_source() store, and its recognition.
   std::pair<Annotation, Recognition> prepare(const AnnotationRequest& request) const;
+  // The label's fields, validated; no image, features or p(g|i) yet.
+  Annotation labelled(const AnnotationRequest& request) const;
+  // The features and p(g|i) of `recognition` in `annotation`.
+  static void take_recognition(Annotation& annotation, const Recognition& recognition);
 
   const RecognitionService& recognition_;
   AnnotationRepository& repository_;

@@ -1,8 +1,9 @@
 // The Video view: a video sent to POST /v1/recognize/video as NDJSON, its frames shown as they
 // arrive, the segments on a timeline coloured by grasp type, and a slider that shows a frame's
-// hand (its landmarks) and its fused distribution.
-import { apiKey } from "./api.js";
-import { nameOf } from "./state.js";
+// hand (its landmarks) and its fused distribution. A segment clicked is labelled: its frames
+// are sent to POST /v1/annotations/video with the grasp chosen, each stored as an annotation.
+import { apiKey, request } from "./api.js";
+import { nameOf, state } from "./state.js";
 
 const $ = (id) => document.getElementById(id);
 // MediaPipe's hand skeleton: the landmark pairs joined by a bone.
@@ -24,7 +25,7 @@ export function splitLines(text) {
   return { lines: text.slice(0, end).split("\n").filter((l) => l.trim()), rest: text.slice(end + 1) };
 }
 
-const run = { header: null, frames: [], segments: [] };
+const run = { header: null, frames: [], segments: [], file: null, chosen: -1 };
 
 function say(text, kind = "") {
   $("video-status").textContent = text;
@@ -34,9 +35,10 @@ function say(text, kind = "") {
 function drawTimeline() {
   const timeline = $("video-timeline");
   const seconds = run.header ? Math.max(run.header.video.seconds, 1e-6) : 1;
-  const parts = run.segments.map((segment) => {
+  const parts = run.segments.map((segment, i) => {
     const div = document.createElement("div");
-    div.className = "segment";
+    div.className = i === run.chosen ? "segment chosen" : "segment";
+    div.addEventListener("click", () => choose(i));
     div.style.left = `${(100 * segment.start) / seconds}%`;
     div.style.width = `${(100 * (segment.end - segment.start)) / seconds}%`;
     div.style.background = graspColour(segment.grasp);
@@ -51,6 +53,53 @@ function drawTimeline() {
   const frame = run.frames[Number($("video-scrub").value)];
   cursor.style.left = frame ? `${(100 * frame.time) / seconds}%` : "0";
   timeline.replaceChildren(...parts, cursor);
+}
+
+// The time of the video's frame `index`, as the server sampled it.
+function timeOf(index) {
+  const frame = run.frames.find((f) => f.index === index);
+  return frame ? frame.time : null;
+}
+
+function choose(i) {
+  run.chosen = i;
+  const segment = run.segments[i];
+  const select = $("video-label-grasp");
+  select.replaceChildren(...state.graspTypes.map((type) => {
+    const option = document.createElement("option");
+    option.value = type.id;
+    option.textContent = type.name;
+    return option;
+  }));
+  select.value = segment.grasp;
+  $("video-label-segment").textContent = `frames ${segment.first_frame}–${segment.last_frame} ` +
+    `(${segment.start.toFixed(2)}–${segment.end.toFixed(2)} s), read as ${nameOf(segment.grasp)}:`;
+  $("video-label").hidden = false;
+  drawTimeline();
+}
+
+async function labelSegment() {
+  const segment = run.segments[run.chosen];
+  if (!segment || !run.file) return;
+  const form = new FormData();
+  form.append("video", run.file, run.file.name);
+  const object = $("video-object").value.trim();
+  if (object) form.append("object", object);
+  const fps = $("video-fps").value.trim();
+  if (fps) form.append("fps", fps);
+  form.append("grasp", $("video-label-grasp").value);
+  form.append("from", String(timeOf(segment.first_frame) ?? segment.start));
+  form.append("to", String(timeOf(segment.last_frame) ?? segment.end));
+  form.append("subject", $("video-label-subject").value.trim());
+  form.append("source", `video:${run.file.name}`);
+  say(`labelling frames ${segment.first_frame}–${segment.last_frame}…`);
+  try {
+    const { body } = await request("POST", "/v1/annotations/video", { body: form });
+    say(`stored ${body.frames} annotation${body.frames === 1 ? "" : "s"} of ` +
+      `${nameOf($("video-label-grasp").value)} (source video:${run.file.name}#frame)`, "ok");
+  } catch (error) {
+    say(error.message, "error");
+  }
 }
 
 function showFrame(index) {
@@ -107,7 +156,8 @@ function take(line) {
 }
 
 async function send(file) {
-  Object.assign(run, { header: null, frames: [], segments: [] });
+  Object.assign(run, { header: null, frames: [], segments: [], file, chosen: -1 });
+  $("video-label").hidden = true;
   $("video-scrub").disabled = true;
   $("video-timeline").replaceChildren();
   const form = new FormData();
@@ -153,4 +203,5 @@ export function initVideo() {
     }
   });
   $("video-scrub").addEventListener("input", () => showFrame(Number($("video-scrub").value)));
+  $("video-label-send").addEventListener("click", labelSegment);
 }

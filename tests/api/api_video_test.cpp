@@ -247,5 +247,47 @@ TEST_F(ApiVideoHandsTest, TooLongOrTooManyFramesIs413BeforeAnyFrameIsAnalysed) {
                        "unsupported_media_type", "not a video"));
 }
 
+// A segment labelled through the page's Label segment button: each frame sampled in it is an
+// annotation of the video's object, and labelling it again relabels those frames.
+TEST_F(ApiVideoHandsTest, ALabelledSegmentStoresItsFramesAndRelabelsThemWhenSentAgain) {
+  auto s = server();
+  auto client = s->client();
+  const std::string clip = apple_clip(12);  // frames at i / 30 s
+  const auto label = [&](const std::string& grasp, const std::string& from, const std::string& to) {
+    httplib::MultipartFormDataItems fields = {
+        {"object", "apple", "", ""}, {"fps", "all", "", ""},
+        {"grasp", grasp, "", ""},    {"from", from, "", ""},
+        {"to", to, "", ""},          {"subject", "alice", "", ""},
+        {"source", "demo", "", ""},  {"video", clip, "clip.avi", "video/x-msvideo"}};
+    return client.Post("/v1/annotations/video", fields);
+  };
+  ASSERT_EQ(client.Get("/v1/objects/apple")->status, 404) << "the labels create the object";
+  const auto first = label("power_sphere", "0.1", "0.3");
+  ASSERT_TRUE(first);
+  ASSERT_EQ(first->status, 201) << first->body;
+  const auto body = json_of(first);
+  ASSERT_EQ(body["frames"], 7) << "frames 3 to 9";
+  EXPECT_EQ(body["annotations"][0]["source"], "demo#3");
+  EXPECT_EQ(body["annotations"][6]["source"], "demo#9");
+  for (const auto& annotation : body["annotations"]) {
+    EXPECT_EQ(annotation["object"], "apple");
+    EXPECT_EQ(annotation["grasp"], "power_sphere");
+    EXPECT_GT(annotation["features"].get<int>(), 0) << "the frame's features are kept";
+  }
+  const auto after = json_of(client.Get("/v1/objects/apple"))["counts"];
+  EXPECT_EQ(after, (nlohmann::json{{"power_sphere", 7.0}}));
+  // Relabelled: the same seven frames, now another grasp; the old counts go back out.
+  const auto again = label("medium_wrap", "0.1", "0.3");
+  ASSERT_EQ(again->status, 201) << again->body;
+  const auto relabelled = json_of(client.Get("/v1/objects/apple"))["counts"];
+  EXPECT_EQ(relabelled, (nlohmann::json{{"medium_wrap", 7.0}}));
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);
+  // Refused before anything is stored: a range with no frame, an unknown grasp, from > to.
+  EXPECT_TRUE(is_error(label("medium_wrap", "5", "6"), 400, "invalid_input", "no sampled frame"));
+  EXPECT_TRUE(is_error(label("pinch of salt", "0", "0.3"), 400, "invalid_input", "pinch"));
+  EXPECT_TRUE(is_error(label("medium_wrap", "0.3", "0.1"), 400, "invalid_input", "from"));
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);
+}
+
 }  // namespace
 }  // namespace grasp

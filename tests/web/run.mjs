@@ -1097,7 +1097,7 @@ async function main() {
     await page2.close();
   });
 
-  await check(null, "video: the frames stream in, the timeline shows the segment, the slider shows a frame's hand", async () => {
+  await check(null, "video: the frames stream in, the timeline shows the segment, the slider shows a frame's hand, a segment is labelled", async () => {
     const dir = args["default-model"];
     if (!dir || !fs.existsSync(path.join(dir, "model.json"))) {
       throw new CheckSkipped(`no default model at ${dir || "(none given)"}, so the video view is not checked`);
@@ -1136,6 +1136,22 @@ async function main() {
     const percent = `${(100 * fused5[argmax(fused5)]).toFixed(1)}%`;
     assert(top.endsWith(percent), `the top row reads "${top}", the API's largest fused is ${percent}`);
     await screenshot(page3, "video-default-model", null);
+    // A segment clicked and labelled: its frames become annotations, as the API stored them.
+    await page3.click("#video-timeline .segment >> nth=0");
+    await page3.waitForSelector("#video-label:not([hidden])");
+    assert(await page3.inputValue("#video-label-grasp") === wanted[0],
+      `the grasp offered is ${await page3.inputValue("#video-label-grasp")}, the segment's ${wanted[0]}`);
+    await page3.selectOption("#video-label-grasp", "medium_wrap");
+    await page3.fill("#video-label-subject", "web-video");
+    await page3.click("#video-label-send");
+    await answerKeyPrompt(page3);  // a write: the page asks for the key once
+    await page3.waitForSelector("#video-status.ok >> text=stored", { timeout: 60_000 });
+    const first = expected.json.segments[0];
+    const listed = await api(real.base, "GET", "/v1/annotations?subject=web-video");
+    assert(listed.json.count === first.last_frame - first.first_frame + 1,
+      `${listed.json.count} annotations stored for frames ${first.first_frame}-${first.last_frame}`);
+    assert(listed.json.annotations.every((a) => a.grasp === "medium_wrap" && a.object === "apple"),
+      `the annotations read ${JSON.stringify(listed.json.annotations.map((a) => [a.grasp, a.object]))}`);
     await page3.close();
   });
 }
