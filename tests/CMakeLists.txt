@@ -76,6 +76,7 @@ grasp_test(core_tests
     server/core/affordance_test.cpp
     server/core/evaluation_test.cpp
     server/core/fusion_test.cpp
+    server/core/grasp_segments_test.cpp
     server/core/grasp_taxonomy_test.cpp
     server/core/inference_queue_test.cpp
     server/core/log_test.cpp
@@ -86,6 +87,7 @@ grasp_test(core_tests
     server/core/sha256_test.cpp
     server/core/softmax_regression_test.cpp
     server/core/utc_time_test.cpp
+    server/core/video_recognition_test.cpp
     server/config_test.cpp
     server/config_label_studio_test.cpp
   LIBS grasp_core grasp_config nlohmann_json::nlohmann_json)
@@ -126,6 +128,7 @@ grasp_test(vision_tests
     server/vision/opencv_errors_test.cpp
     server/vision/model_metadata_test.cpp
     server/vision/preprocessing_test.cpp
+    server/vision/video_frames_test.cpp
   LIBS grasp_vision grasp_models JPEG::JPEG)
 add_subdirectory(server/vision/hands)
 add_subdirectory(server/vision/grasp_head)
@@ -156,6 +159,12 @@ grasp_test(api_tests
 # Label Studio's requests as its clients send them (protocols/fixtures/README.md).
 target_compile_definitions(api_tests PRIVATE
   GRASP_PROTOCOL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/protocols/fixtures")
+
+# POST /v1/recognize/video on the default model and the shared photos; skips without them.
+grasp_test(api_video_tests SOURCES api/api_video_test.cpp LIBS grasp_app)
+target_include_directories(api_video_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server/vision/hands)
+# Where the test looks when GRASP_MODELS_DIR is unset (as hands_model_tests are given it).
+target_compile_definitions(api_video_tests PRIVATE GRASP_BUILD_MODELS_DIR="${GRASP_MODELS_DIR}")
 
 # The MediaPipe conversions against the shared reference files; skips without them.
 add_executable(converted_models_test converted_models_test.cpp)
@@ -192,6 +201,16 @@ add_test(NAME deploy.deployment_files
 grasp_binary_test(e2e.replicas e2e/replicas_test.sh 240)
 set_tests_properties(e2e.replicas PROPERTIES FIXTURES_REQUIRED postgres
   ENVIRONMENT GRASP_TEST_POSTGRES=${GRASP_TEST_POSTGRES})
+# A video through the one-shot command and the server, with the default model (skips without it
+# or the shared photos); make_test_video writes the clips it sends.
+add_executable(make_test_video e2e/make_test_video.cpp)
+target_link_libraries(make_test_video PRIVATE ${OpenCV_LIBS})
+target_include_directories(make_test_video PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(make_test_video SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_test(NAME e2e.video
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/video_test.sh $<TARGET_FILE:grasp-server>
+          $<TARGET_FILE:make_test_video> ${GRASP_MODELS_DIR} ${GRASP_SHARED_DIR})
+set_tests_properties(e2e.video PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 
 # Not in the sanitized build: these drive Node and Chromium (web) or train with torch (cnn) against
 # a server the e2e, API and vision tests already run sanitized; under ASan they would add minutes

@@ -20,6 +20,8 @@ add_library(grasp_core STATIC
   object_lookup.cpp
   object_name_resolver.cpp
   prior_service.cpp
+  grasp_classifier.cpp
+  grasp_segments.cpp
   recognition_service.cpp
   roi.cpp
   serving_model.cpp
@@ -28,6 +30,8 @@ add_library(grasp_core STATIC
   training_service.cpp
   model_follower.cpp
   utc_time.cpp
+  video_recognition.cpp
+  segment_labels.cpp
 )
 target_include_directories(grasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_core PUBLIC Threads::Threads PRIVATE OpenSSL::Crypto)
