@@ -26,9 +26,11 @@ void claim_key(Database& db, const std::string& key, std::int64_t id, const std:
 }
 
 void replace_values(Database& db, const char* table, const char* column, std::int64_t id,
-                    const GraspDistribution& values) {
-  Statement(db, std::string("DELETE FROM ") + table + " WHERE object_id = ?1").bind(1, id).run();
-  Statement insert(db, std::string("INSERT INTO ") + table + " (object_id, grasp, " + column +
+                    const GraspDistribution& values, const char* owner = "object_id") {
+  Statement(db, std::string("DELETE FROM ") + table + " WHERE " + owner + " = ?1")
+      .bind(1, id)
+      .run();
+  Statement insert(db, std::string("INSERT INTO ") + table + " (" + owner + ", grasp, " + column +
                            ") VALUES (?1, ?2, ?3)");
   for (const auto& [grasp, value] : values) {
     if (!(value > 0.0)) continue;
@@ -100,7 +102,119 @@ ObjectAffordance load(Database& db, std::int64_t id) {
   GraspDistribution distribution =
       load_values(db, "SELECT grasp, probability FROM distributions WHERE object_id = ?1", id);
   if (!distribution.empty()) object.distribution = std::move(distribution);
+  Statement tasks(db, "SELECT id, name, revision FROM tasks WHERE object_id = ?1 ORDER BY key");
+  tasks.bind(1, id);
+  while (tasks.step()) {
+    TaskAffordance task;
+    const std::int64_t task_id = tasks.column_int(0);
+    task.name = tasks.column_text(1);
+    task.revision = tasks.column_int(2);
+    task.counts =
+        load_values(db, "SELECT grasp, count FROM task_counts WHERE task_id = ?1", task_id);
+    GraspDistribution values = load_values(
+        db, "SELECT grasp, probability FROM task_distributions WHERE task_id = ?1", task_id);
+    if (!values.empty()) task.distribution = std::move(values);
+    object.tasks.push_back(std::move(task));
+  }
   return object;
+}
+
+std::optional<std::int64_t> written_task(Database& db, std::int64_t object_id,
+                                         const std::string& object, const std::string& task) {
+  Statement statement(db, "SELECT id, name FROM tasks WHERE object_id = ?1 AND key = ?2");
+  statement.bind(1, object_id).bind(2, name_key(task));
+  if (!statement.step()) return std::nullopt;
+  const std::string stored = statement.column_text(1);
+  if (stored != task) {
+    throw Error(ErrorCode::kConflict, "'" + task + "' is another spelling of the task '" + stored +
+                                          "'; write to /v1/objects/" + object + "/tasks/" + stored);
+  }
+  return statement.column_int(0);
+}
+
+void check_task_precondition(Database& db, const Precondition& precondition,
+                             const std::optional<std::int64_t>& id, const std::string& name) {
+  using Kind = Precondition::Kind;
+  const auto fail = [&](const std::string& why) {
+    throw Error(ErrorCode::kPreconditionFailed, "task '" + name + "' " + why);
+  };
+  switch (precondition.kind) {
+    case Kind::kNone:
+      return;
+    case Kind::kExists:
+      if (!id) fail("does not exist (If-Match)");
+      return;
+    case Kind::kAbsent:
+      if (id) fail("already exists (If-None-Match)");
+      return;
+    case Kind::kRevision: {
+      if (!id) fail("does not exist (If-Match)");
+      Statement row(db, "SELECT revision FROM tasks WHERE id = ?1");
+      row.bind(1, *id);
+      row.step();
+      if (row.column_int(0) != precondition.revision) {
+        fail("has changed since revision " + std::to_string(precondition.revision) +
+             ": reload it and try again");
+      }
+      return;
+    }
+  }
+}
+
+TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::int64_t revision) {
+  const std::optional<std::int64_t> object_id =
+      written_object(db, change.object, WriteMatch::kExactName);
+  if (!object_id) throw Error(ErrorCode::kNotFound, "no object named '" + change.object + "'");
+  std::optional<std::int64_t> id = written_task(db, *object_id, change.object, change.task);
+  check_task_precondition(db, change.precondition, id, change.task);
+  TaskWriteResult result;
+  if (!id) {
+    if (!change.create_if_missing) {
+      throw Error(ErrorCode::kNotFound,
+                  "'" + change.object + "' has no task named '" + change.task + "'");
+    }
+    Statement(db, "INSERT INTO tasks (object_id, key, name, revision) VALUES (?1, ?2, ?3, ?4)")
+        .bind(1, *object_id)
+        .bind(2, name_key(change.task))
+        .bind(3, change.task)
+        .bind(4, revision)
+        .run();
+    id = db.last_insert_rowid();
+    result.created = true;
+  }
+  if (change.counts) replace_values(db, "task_counts", "count", *id, *change.counts, "task_id");
+  if (change.distribution) {
+    replace_values(db, "task_distributions", "probability", *id,
+                   change.distribution->value_or(GraspDistribution{}), "task_id");
+  }
+  Statement add(db,
+                "INSERT INTO task_counts (task_id, grasp, count) VALUES (?1, ?2, ?3) "
+                "ON CONFLICT (task_id, grasp) DO UPDATE SET count = count + excluded.count");
+  for (const auto& [grasp, count] : change.add_counts) {
+    add.bind(1, *id).bind(2, grasp).bind(3, count).run();
+    add.reset();
+  }
+  Statement(db, "UPDATE tasks SET revision = ?1 WHERE id = ?2")
+      .bind(1, revision)
+      .bind(2, *id)
+      .run();
+  touch(db, *object_id, revision);
+  result.object = load(db, *object_id);
+  for (const TaskAffordance& task : result.object.tasks) {
+    if (task.name == change.task) result.task = task;
+  }
+  return result;
+}
+
+void remove_task(Database& db, const std::string& object, const std::string& task,
+                 const Precondition& precondition, std::int64_t revision) {
+  const std::optional<std::int64_t> object_id = written_object(db, object, WriteMatch::kExactName);
+  if (!object_id) throw Error(ErrorCode::kNotFound, "no object named '" + object + "'");
+  const std::optional<std::int64_t> id = written_task(db, *object_id, object, task);
+  check_task_precondition(db, precondition, id, task);
+  if (!id) throw Error(ErrorCode::kNotFound, "'" + object + "' has no task named '" + task + "'");
+  Statement(db, "DELETE FROM tasks WHERE id = ?1").bind(1, *id).run();
+  touch(db, *object_id, revision);
 }
 
 std::int64_t current_revision(Database& db) {

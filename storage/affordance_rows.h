@@ -39,6 +39,17 @@ WriteResult apply_change(sqlite::Database& db, const ObjectChange& change, std::
 // Adds `delta` (may be negative) to a count; a count that reaches zero is removed.
 void add_count(sqlite::Database& db, std::int64_t object_id, const std::string& grasp,
                double delta);
+// The task of the object `object_id` with the key of `task`; nullopt when it has none; conflict
+// when its stored name is another spelling (`object` names the object in the message).
+std::optional<std::int64_t> written_task(sqlite::Database& db, std::int64_t object_id,
+                                         const std::string& object, const std::string& task);
+// Applies one task change, stamping the task and its object with `revision`.
+TaskWriteResult apply_task_change(sqlite::Database& db, const TaskChange& change,
+                                  std::int64_t revision);
+// Deletes the task, stamping its object with `revision`; not_found, conflict and
+// precondition_failed as the repository's remove_task says.
+void remove_task(sqlite::Database& db, const std::string& object, const std::string& task,
+                 const Precondition& precondition, std::int64_t revision);
 // Marks the object as written at `revision`.
 void touch(sqlite::Database& db, std::int64_t object_id, std::int64_t revision);
 

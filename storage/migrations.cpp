@@ -139,6 +139,30 @@ const std::vector<std::string>& schema_migrations() {
           FROM annotations)
         WHERE id = converted_id AND json_valid(converted);
       )sql",
+      // 7: affordances per task of an object (p(g|o,t)): the same counts and distributions as the
+      // object's own, under a task name unique within the object by its key.
+      R"sql(
+        CREATE TABLE tasks (
+          id INTEGER PRIMARY KEY,
+          object_id INTEGER NOT NULL REFERENCES objects (id) ON DELETE CASCADE,
+          key TEXT NOT NULL,
+          name TEXT NOT NULL,
+          revision INTEGER NOT NULL,
+          UNIQUE (object_id, key)
+        );
+        CREATE TABLE task_counts (
+          task_id INTEGER NOT NULL REFERENCES tasks (id) ON DELETE CASCADE,
+          grasp TEXT NOT NULL,
+          count REAL NOT NULL CHECK (count > 0),
+          PRIMARY KEY (task_id, grasp)
+        );
+        CREATE TABLE task_distributions (
+          task_id INTEGER NOT NULL REFERENCES tasks (id) ON DELETE CASCADE,
+          grasp TEXT NOT NULL,
+          probability REAL NOT NULL CHECK (probability > 0),
+          PRIMARY KEY (task_id, grasp)
+        );
+      )sql",
   };
   return kMigrations;
 }

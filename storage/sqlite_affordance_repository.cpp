@@ -98,4 +98,23 @@ void SqliteAffordanceRepository::remove(std::string_view name, const Preconditio
   });
 }
 
+TaskWriteResult SqliteAffordanceRepository::apply_task(const TaskChange& change) {
+  return connection_->with([&](Database& db) {
+    sqlite::Transaction transaction(db);
+    TaskWriteResult result = rows::apply_task_change(db, change, rows::bump_revision(db));
+    transaction.commit();
+    return result;
+  });
+}
+
+void SqliteAffordanceRepository::remove_task(std::string_view object, std::string_view task,
+                                             const Precondition& precondition) {
+  connection_->with([&](Database& db) {
+    sqlite::Transaction transaction(db);
+    rows::remove_task(db, std::string(object), std::string(task), precondition,
+                      rows::bump_revision(db));
+    transaction.commit();
+  });
+}
+
 }  // namespace grasp

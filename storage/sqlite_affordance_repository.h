@@ -29,6 +29,9 @@ class SqliteAffordanceRepository : public AffordanceRepository {
   WriteResult apply(const ObjectChange& change) override;
   void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) override;
   void remove(std::string_view name, const Precondition& precondition) override;
+  TaskWriteResult apply_task(const TaskChange& change) override;
+  void remove_task(std::string_view object, std::string_view task,
+                   const Precondition& precondition) override;
 
   static int schema_version() { return SqliteConnection::schema_version(); }
   std::string integrity_check() const { return connection_->integrity_check(); }

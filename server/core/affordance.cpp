@@ -1,6 +1,7 @@
 #include "affordance.h"
 
 #include "grasp_taxonomy.h"
+#include "name_key.h"
 
 namespace grasp {
 namespace {
@@ -24,6 +25,13 @@ GraspDistribution uniform_over_support(const GraspDistribution& values) {
   return normalized_map(support);
 }
 
+GraspDistribution affordance_from(const GraspDistribution& counts,
+                                  const std::optional<GraspDistribution>& distribution,
+                                  AffordanceKind kind) {
+  const GraspDistribution& source = distribution ? *distribution : counts;
+  return kind == AffordanceKind::kVaried ? normalized_map(source) : uniform_over_support(source);
+}
+
 }  // namespace
 
 const char* to_string(AffordanceKind kind) {
@@ -38,12 +46,28 @@ std::optional<AffordanceKind> parse_affordance_kind(std::string_view text) {
 }
 
 GraspDistribution affordance_of(const ObjectAffordance& object, AffordanceKind kind) {
-  const GraspDistribution& source = object.distribution ? *object.distribution : object.counts;
-  return kind == AffordanceKind::kVaried ? normalized_map(source) : uniform_over_support(source);
+  return affordance_from(object.counts, object.distribution, kind);
 }
 
 const char* affordance_source(const ObjectAffordance& object) {
   return object.distribution ? "distribution" : "counts";
+}
+
+GraspDistribution affordance_of(const TaskAffordance& task, AffordanceKind kind) {
+  return affordance_from(task.counts, task.distribution, kind);
+}
+
+const char* affordance_source(const TaskAffordance& task) {
+  return task.distribution ? "distribution" : "counts";
+}
+
+const TaskAffordance* find_task(const ObjectAffordance& object, std::string_view task) {
+  const std::string key = name_key(task);
+  if (key.empty()) return nullptr;
+  for (const TaskAffordance& candidate : object.tasks) {
+    if (name_key(candidate.name) == key) return &candidate;
+  }
+  return nullptr;
 }
 
 }  // namespace grasp

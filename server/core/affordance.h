@@ -20,6 +20,15 @@ const char* to_string(AffordanceKind kind);
 // nullopt for anything but "varied" or "uniform" (compared forgivingly).
 std::optional<AffordanceKind> parse_affordance_kind(std::string_view text);
 
+// What an object affords for one named task ("drink", "hang"): the same counts and explicit
+// distribution as the object's own, kept apart from them.
+struct TaskAffordance {
+  std::string name;                               // as first written; lookups compare name_key()s
+  GraspDistribution counts;                       // observations per grasp id; only entries > 0
+  std::optional<GraspDistribution> distribution;  // takes precedence over counts while set
+  std::int64_t revision = 0;                      // the database revision of this task's last write
+};
+
 // One object of the affordance database.
 struct ObjectAffordance {
   std::string name;  // as first written; lookups compare name_key()s
@@ -27,7 +36,8 @@ struct ObjectAffordance {
   GraspDistribution counts;  // observations per grasp id; only entries > 0
   // Set by an explicit PUT or a CSV import; takes precedence over counts while set.
   std::optional<GraspDistribution> distribution;
-  std::int64_t revision = 0;  // the database revision of this object's last write
+  std::int64_t revision = 0;          // the database revision of this object's last write
+  std::vector<TaskAffordance> tasks;  // ordered by name_key()
 };
 
 // What p(g|o) is for this object: the explicit distribution when set, else normalized counts
@@ -37,5 +47,12 @@ GraspDistribution affordance_of(const ObjectAffordance& object, AffordanceKind k
 
 // "distribution" or "counts": which of the two affordance_of used.
 const char* affordance_source(const ObjectAffordance& object);
+
+// p(g|o,t), as affordance_of: the task's distribution when set, else its counts.
+GraspDistribution affordance_of(const TaskAffordance& task, AffordanceKind kind);
+const char* affordance_source(const TaskAffordance& task);
+
+// The object's task whose name has the name_key() of `task`; nullptr if none.
+const TaskAffordance* find_task(const ObjectAffordance& object, std::string_view task);
 
 }  // namespace grasp

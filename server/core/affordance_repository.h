@@ -52,6 +52,23 @@ struct WriteResult {
   bool created = false;
 };
 
+// One validated change to one task of one object. Fields left unset are kept as they are.
+struct TaskChange {
+  std::string object;  // the object's exact name (WriteMatch::kExactName); it must exist
+  std::string task;    // the task to change, or to create; another spelling is a conflict
+  std::optional<GraspDistribution> counts;                       // replaces all counts
+  std::optional<std::optional<GraspDistribution>> distribution;  // sets, or clears with nullopt
+  GraspDistribution add_counts;  // observations added after the replacements above
+  bool create_if_missing = true;
+  Precondition precondition;  // on the task: its revision, its existence
+};
+
+struct TaskWriteResult {
+  ObjectAffordance object;  // with all its tasks
+  TaskAffordance task;      // as written
+  bool created = false;
+};
+
 // Persistence for the affordance database. Implementations make every call atomic and bump the
 // database revision once per successful write call.
 class AffordanceRepository {
@@ -78,6 +95,14 @@ class AffordanceRepository {
   // Deletes the object whose name is exactly `name` (kExactName); not_found, conflict and
   // precondition_failed as for apply.
   virtual void remove(std::string_view name, const Precondition& precondition) = 0;
+
+  // Applies a task change, or nothing: not_found when the object is missing, or the task is and
+  // may not be created; conflict when either name matches only more forgivingly than exactly;
+  // precondition_failed as for apply, on the task. The object's revision moves with its task's.
+  virtual TaskWriteResult apply_task(const TaskChange& change) = 0;
+  // Deletes the task named exactly `task` of the object named exactly `object`; errors as above.
+  virtual void remove_task(std::string_view object, std::string_view task,
+                           const Precondition& precondition) = 0;
 };
 
 }  // namespace grasp

@@ -29,6 +29,27 @@ std::vector<std::string> validate_aliases(const std::vector<std::string>& aliase
   return out;
 }
 
+GraspDistribution validate_observations(const std::vector<Observation>& observations) {
+  if (observations.empty()) throw Error(ErrorCode::kInvalidInput, "no observations given");
+  NamedValues values;
+  for (const auto& observation : observations) {
+    if (!(observation.count > 0.0)) {
+      throw Error(ErrorCode::kInvalidInput, "an observation's count must be above zero");
+    }
+    values.emplace_back(observation.grasp, observation.count);
+  }
+  return validate_grasp_values(values, "observations");
+}
+
+std::string task_names(const ObjectAffordance& object) {
+  if (object.tasks.empty()) return "it has none";
+  std::string out = "its tasks: ";
+  for (std::size_t i = 0; i < object.tasks.size(); ++i) {
+    out += (i ? ", " : "") + object.tasks[i].name;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string validate_object_name(std::string_view name, std::string_view what) {
@@ -50,6 +71,8 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
   }
   return trimmed;
 }
+
+std::string validate_task_name(std::string_view task) { return validate_object_name(task, "task"); }
 
 GraspDistribution validate_grasp_values(const NamedValues& values, std::string_view what) {
   const std::string field(what);
@@ -119,17 +142,9 @@ WriteResult AffordanceService::put(const ObjectEdit& edit, const Precondition& p
 WriteResult AffordanceService::add_observations(std::string_view name,
                                                 const std::vector<Observation>& observations,
                                                 const Precondition& precondition) {
-  if (observations.empty()) throw Error(ErrorCode::kInvalidInput, "no observations given");
-  NamedValues values;
-  for (const auto& observation : observations) {
-    if (!(observation.count > 0.0)) {
-      throw Error(ErrorCode::kInvalidInput, "an observation's count must be above zero");
-    }
-    values.emplace_back(observation.grasp, observation.count);
-  }
   ObjectChange change;
   change.name = validate_object_name(name);
-  change.add_counts = validate_grasp_values(values, "observations");
+  change.add_counts = validate_observations(observations);
   change.precondition = precondition;
   return repository_.apply(change);
 }
@@ -156,6 +171,55 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
 
 std::string AffordanceService::export_csv(AffordanceKind kind) const {
   return format_affordance_csv(repository_.list(), kind);
+}
+
+std::pair<ObjectAffordance, TaskAffordance> AffordanceService::get_task(
+    std::string_view object_name, std::string_view task) const {
+  ObjectAffordance object = get(object_name);
+  const TaskAffordance* found = find_task(object, task);
+  if (!found) {
+    throw Error(ErrorCode::kNotFound, "'" + object.name + "' has no task named '" +
+                                          std::string(task) + "' (" + task_names(object) + ")");
+  }
+  TaskAffordance copy = *found;
+  return {std::move(object), std::move(copy)};
+}
+
+TaskWriteResult AffordanceService::put_task(const TaskEdit& edit,
+                                            const Precondition& precondition) {
+  TaskChange change;
+  change.object = validate_object_name(edit.object);
+  change.task = validate_task_name(edit.task);
+  change.precondition = precondition;
+  if (edit.counts) change.counts = validate_grasp_values(*edit.counts, "counts");
+  if (edit.distribution) {
+    change.distribution.emplace();
+    if (*edit.distribution)
+      *change.distribution = validate_grasp_values(**edit.distribution, "affordance");
+  }
+  // A new task must say what it affords; an existing one may have its distribution cleared.
+  change.create_if_missing =
+      (change.counts && !change.counts->empty()) || (change.distribution && *change.distribution);
+  if (!change.create_if_missing && !change.counts && !change.distribution) {
+    throw Error(ErrorCode::kInvalidInput, "nothing to change: send \"counts\" or \"affordance\"");
+  }
+  return repository_.apply_task(change);
+}
+
+TaskWriteResult AffordanceService::add_task_observations(
+    std::string_view object, std::string_view task, const std::vector<Observation>& observations,
+    const Precondition& precondition) {
+  TaskChange change;
+  change.object = validate_object_name(object);
+  change.task = validate_task_name(task);
+  change.add_counts = validate_observations(observations);
+  change.precondition = precondition;
+  return repository_.apply_task(change);
+}
+
+void AffordanceService::remove_task(std::string_view object, std::string_view task,
+                                    const Precondition& precondition) {
+  repository_.remove_task(validate_object_name(object), validate_task_name(task), precondition);
 }
 
 }  // namespace grasp

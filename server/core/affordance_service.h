@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "affordance_csv.h"
@@ -17,6 +18,14 @@ struct ObjectEdit {
   std::string name;
   std::optional<std::string> rename_to;
   std::optional<std::vector<std::string>> aliases;
+  std::optional<NamedValues> counts;
+  std::optional<std::optional<NamedValues>> distribution;  // nullopt inside clears it
+};
+
+// An edit of one task of one object, as a client asked for it. Unset fields are kept.
+struct TaskEdit {
+  std::string object;
+  std::string task;
   std::optional<NamedValues> counts;
   std::optional<std::optional<NamedValues>> distribution;  // nullopt inside clears it
 };
@@ -60,6 +69,19 @@ class AffordanceService {
   ImportSummary import_csv(std::string_view csv, bool replace_all);
   std::string export_csv(AffordanceKind kind) const;
 
+  // The object (any name or alias) and its task (by name_key()); not_found naming the object's
+  // tasks when it has no such task.
+  std::pair<ObjectAffordance, TaskAffordance> get_task(std::string_view object,
+                                                       std::string_view task) const;
+  // The task writes name the object and the task exactly, as put does the object; the object
+  // must exist (not_found otherwise), a task that does not is created.
+  TaskWriteResult put_task(const TaskEdit& edit, const Precondition& precondition);
+  TaskWriteResult add_task_observations(std::string_view object, std::string_view task,
+                                        const std::vector<Observation>& observations,
+                                        const Precondition& precondition);
+  void remove_task(std::string_view object, std::string_view task,
+                   const Precondition& precondition);
+
  private:
   AffordanceRepository& repository_;
 };
@@ -68,6 +90,9 @@ class AffordanceService {
 // kMaxNameBytes, has control characters or is only spaces and punctuation (its name_key() is
 // empty).
 std::string validate_object_name(std::string_view name, std::string_view what = "object name");
+
+// The trimmed task name, checked as validate_object_name checks names (the field is "task").
+std::string validate_task_name(std::string_view task);
 
 // Resolves grasp names to ids and checks values: finite, non-negative, not all zero, each grasp
 // once. `what` names the field in error messages ("counts", "affordance").

@@ -52,6 +52,10 @@ class MemoryRepository : public AffordanceRepository {
   WriteResult apply(const ObjectChange&) override { throw unsupported(); }
   void apply_all(const std::vector<ObjectChange>&, bool) override { throw unsupported(); }
   void remove(std::string_view, const Precondition&) override { throw unsupported(); }
+  TaskWriteResult apply_task(const TaskChange&) override { throw unsupported(); }
+  void remove_task(std::string_view, std::string_view, const Precondition&) override {
+    throw unsupported();
+  }
 
  private:
   static Error unsupported() { return Error(ErrorCode::kInternal, "read-only test repository"); }
