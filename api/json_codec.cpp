@@ -117,6 +117,11 @@ Json encode_recognition(const Recognition& r) {
                    {"distance", r.object.distance},
                    {"alternatives", r.object.alternatives},
                    {"reason", r.object.reason}};
+  out["task"] = r.task.empty() ? Json(nullptr) : Json(r.task);
+  out["affordance_source"] = {
+      {"object", r.affordance_used && r.object.name ? Json(*r.object.name) : Json(nullptr)},
+      {"task", r.affordance_task ? Json(*r.affordance_task) : Json(nullptr)}};
+  out["instruction"] = r.instruction ? encode_instruction(*r.instruction) : Json(nullptr);
   out["affordance_used"] = r.affordance_used;
   out["affordance_conflict"] = r.affordance_conflict;
   out["notes"] = r.notes;
@@ -139,22 +144,79 @@ Json encode_recognition(const Recognition& r) {
   return out;
 }
 
+double total(const GraspDistribution& counts) {
+  double sum = 0.0;
+  for (const auto& [grasp, count] : counts) sum += count;
+  return sum;
+}
+
+namespace {
+
+Json encode_mention(const InstructionObject& mention) {
+  const ObjectResolution& r = mention.resolved;
+  return {{"name", r.name ? Json(*r.name) : Json(nullptr)},
+          {"phrase", mention.phrase},
+          {"words", mention.words},
+          {"role", mention.role},
+          {"method", to_string(r.method)},
+          {"path", r.path},
+          {"reason", r.reason}};
+}
+
+}  // namespace
+
+Json encode_instruction(const InstructionParse& parse) {
+  Json alternatives = Json::array();
+  for (const auto& other : parse.alternatives) alternatives.push_back(encode_mention(other));
+  return {{"instruction", parse.instruction},
+          {"object", parse.object ? encode_mention(*parse.object) : Json(nullptr)},
+          {"task", parse.task ? Json(*parse.task) : Json(nullptr)},
+          {"task_words", parse.task ? Json(parse.task_words) : Json(nullptr)},
+          {"alternatives", alternatives},
+          {"evidence", parse.evidence}};
+}
+
 Json encode_object_summary(const ObjectAffordance& object) {
+  Json tasks = Json::array();
+  for (const TaskAffordance& task : object.tasks) tasks.push_back(task.name);
   return {{"name", object.name},
           {"aliases", object.aliases},
           {"affordance", distribution(affordance_of(object, AffordanceKind::kVaried))},
           {"source", affordance_source(object)},
-          {"revision", object.revision}};
+          {"revision", object.revision},
+          {"tasks", tasks}};
+}
+
+namespace {
+
+Json task_body(const TaskAffordance& task) {
+  return {{"task", task.name},
+          {"affordance", distribution(affordance_of(task, AffordanceKind::kVaried))},
+          {"uniform", distribution(affordance_of(task, AffordanceKind::kUniform))},
+          {"source", affordance_source(task)},
+          {"counts", distribution(task.counts)},
+          {"observations", total(task.counts)},
+          {"distribution", task.distribution ? distribution(*task.distribution) : Json(nullptr)},
+          {"revision", task.revision}};
+}
+
+}  // namespace
+
+Json encode_task(const ObjectAffordance& object, const TaskAffordance& task) {
+  Json out = {{"object", object.name}};
+  out.update(task_body(task));
+  return out;
 }
 
 Json encode_object(const ObjectAffordance& object) {
-  double observations = 0.0;
-  for (const auto& [grasp, count] : object.counts) observations += count;
   Json out = encode_object_summary(object);
   out["uniform"] = distribution(affordance_of(object, AffordanceKind::kUniform));
   out["counts"] = distribution(object.counts);
-  out["observations"] = observations;
+  out["observations"] = total(object.counts);
   out["distribution"] = object.distribution ? distribution(*object.distribution) : Json(nullptr);
+  Json tasks = Json::array();
+  for (const TaskAffordance& task : object.tasks) tasks.push_back(task_body(task));
+  out["task_affordances"] = tasks;
   return out;
 }
 
@@ -343,6 +405,27 @@ ObjectEdit decode_object_edit(const std::string& name, const json& body) {
   if (!edit.rename_to && !edit.aliases && !edit.counts && !edit.distribution) {
     bad("nothing to change: send \"counts\", \"affordance\", \"aliases\" or \"name\"");
   }
+  return edit;
+}
+
+TaskEdit decode_task_edit(const std::string& object, const std::string& task, const json& body) {
+  for (const auto& [key, unused] : body.items()) {
+    if (key != "counts" && key != "affordance") {
+      bad("unknown field \"" + key + "\" (known: counts, affordance)");
+    }
+  }
+  TaskEdit edit;
+  edit.object = object;
+  edit.task = task;
+  if (body.contains("counts")) edit.counts = named_values(body["counts"], "counts");
+  if (body.contains("affordance")) {
+    edit.distribution.emplace();
+    if (!body["affordance"].is_null()) {
+      *edit.distribution = named_values(body["affordance"], "affordance");
+    }
+  }
+  if (!edit.counts && !edit.distribution)
+    bad("nothing to change: send \"counts\" or \"affordance\"");
   return edit;
 }
 

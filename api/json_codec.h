@@ -18,6 +18,10 @@ using Json = nlohmann::ordered_json;
 Json encode_recognition(const Recognition& recognition);
 Json encode_object(const ObjectAffordance& object);          // the full object
 Json encode_object_summary(const ObjectAffordance& object);  // a row of the list
+// One task of an object: GET/PUT /v1/objects/{name}/tasks/{task}.
+Json encode_task(const ObjectAffordance& object, const TaskAffordance& task);
+// What an instruction names: POST /v1/instructions/parse, and a recognition's "instruction".
+Json encode_instruction(const InstructionParse& parse);
 Json encode_grasp_types();
 Json encode_model(const ModelInfo& info);
 Json encode_model(const ServingModel& model);  // with its fingerprint
@@ -36,6 +40,11 @@ nlohmann::json parse_json_object(const std::string& body);
 // PUT /v1/objects/{name}: {"counts": {...}} and/or {"affordance": {...} | null}, "aliases",
 // "name" (a rename). Unknown fields are an error, so a typo never passes silently.
 ObjectEdit decode_object_edit(const std::string& name, const nlohmann::json& body);
+
+// PUT /v1/objects/{name}/tasks/{task}: {"counts": {...}} and/or {"affordance": {...} | null};
+// unknown fields are an error.
+TaskEdit decode_task_edit(const std::string& object, const std::string& task,
+                          const nlohmann::json& body);
 
 // {"prior": {"grasp": p, ...}}: the values of an explicit p(g).
 NamedValues decode_prior(const nlohmann::json& body);

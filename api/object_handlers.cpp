@@ -7,6 +7,8 @@ namespace {
 
 // The {name} of /v1/objects/{name}..., URL-decoded by httplib before matching.
 std::string object_name(const httplib::Request& request) { return request.matches[1].str(); }
+// The {task} of /v1/objects/{name}/tasks/{task}...
+std::string task_name(const httplib::Request& request) { return request.matches[2].str(); }
 
 AffordanceKind kind_of(const httplib::Request& request) {
   const std::string text = query_or(request, "affordance", "varied");
@@ -23,6 +25,20 @@ void send_write(httplib::Response& response, const WriteResult& result) {
   if (result.created)
     response.set_header("Location", "/v1/objects/" + encode_path_segment(result.object.name));
   send_object(response, result.created ? 201 : 200, result.object);
+}
+
+void send_task(httplib::Response& response, int status, const ObjectAffordance& object,
+               const TaskAffordance& task) {
+  response.set_header("ETag", etag(task.revision));
+  send_json(response, status, encode_task(object, task));
+}
+
+void send_task_write(httplib::Response& response, const TaskWriteResult& result) {
+  if (result.created) {
+    response.set_header("Location", "/v1/objects/" + encode_path_segment(result.object.name) +
+                                        "/tasks/" + encode_path_segment(result.task.name));
+  }
+  send_task(response, result.created ? 201 : 200, result.object, result.task);
 }
 
 }  // namespace
@@ -87,6 +103,37 @@ void put_affordance_csv(Context& context, const httplib::Request& request,
              {"grasp_types", summary.grasp_types},
              {"replaced", replace == "true"},
              {"revision", summary.revision}});
+}
+
+void get_task(Context& context, const httplib::Request& request, httplib::Response& response) {
+  const auto [object, task] =
+      context.affordances.get_task(object_name(request), task_name(request));
+  if (request.get_header_value("If-None-Match") == etag(task.revision)) {
+    response.status = 304;
+    response.set_header("ETag", etag(task.revision));
+    return;
+  }
+  send_task(response, 200, object, task);
+}
+
+void put_task(Context& context, const httplib::Request& request, httplib::Response& response) {
+  const TaskEdit edit =
+      decode_task_edit(object_name(request), task_name(request), parse_json_object(request.body));
+  send_task_write(response, context.affordances.put_task(edit, precondition_of(request)));
+}
+
+void delete_task(Context& context, const httplib::Request& request, httplib::Response& response) {
+  context.affordances.remove_task(object_name(request), task_name(request),
+                                  precondition_of(request));
+  response.status = 204;
+}
+
+void post_task_observations(Context& context, const httplib::Request& request,
+                            httplib::Response& response) {
+  const auto observations = decode_observations(parse_json_object(request.body));
+  send_task_write(
+      response, context.affordances.add_task_observations(object_name(request), task_name(request),
+                                                          observations, precondition_of(request)));
 }
 
 }  // namespace grasp::api

@@ -51,7 +51,7 @@ const Operation kOperations[] = {
      "p(g|i,o): the image classified, the object's affordance fused in (several images: "
      "{\"results\": [...]})",
      Body::kRecognize, "", "200", "RecognitionAnswer", "400,413,415,503",
-     "object,roi,affordance,smoothing"},
+     "object,task,instruction,roi,affordance,smoothing"},
     {"listObjects", "GET", "/v1/objects", "affordances", "Every object with its affordance",
      Body::kNone, "", "200", "ObjectList", "", ""},
     {"getObject", "GET", "/v1/objects/{name}", "affordances",
@@ -66,6 +66,22 @@ const Operation kOperations[] = {
     {"addObservations", "POST", "/v1/objects/{name}/observations", "affordances",
      "Add observed grasps to an object's counts (201 when that creates the object)", Body::kJson,
      "Observations", "200", "AffordanceObject", "400,409,412,415", "", "201:AffordanceObject"},
+    {"getTask", "GET", "/v1/objects/{name}/tasks/{task}", "affordances",
+     "One task of an object, p(g|o,t) (with an ETag; 304 for a matching If-None-Match)",
+     Body::kNone, "", "200", "TaskAffordance", "404", "", "304:"},
+    {"putTask", "PUT", "/v1/objects/{name}/tasks/{task}", "affordances",
+     "Create or replace a task's counts or explicit distribution (If-Match, If-None-Match: *)",
+     Body::kJson, "TaskEdit", "200", "TaskAffordance", "400,404,409,412,415", "",
+     "201:TaskAffordance"},
+    {"deleteTask", "DELETE", "/v1/objects/{name}/tasks/{task}", "affordances",
+     "Delete a task of an object (If-Match)", Body::kNone, "", "204", "", "404,409,412", ""},
+    {"addTaskObservations", "POST", "/v1/objects/{name}/tasks/{task}/observations", "affordances",
+     "Add observations of grasps for the task (the task is created if new)", Body::kJson,
+     "Observations", "200", "TaskAffordance", "400,404,409,412,415", "", "201:TaskAffordance"},
+    {"parseInstruction", "POST", "/v1/instructions/parse", "recognition",
+     "The object and the task an English instruction names, with the words and rules behind "
+     "each choice",
+     Body::kJson, "InstructionRequest", "200", "InstructionParse", "400,415", ""},
     {"exportAffordances", "GET", "/v1/affordances.csv", "affordances",
      "Export in the reference CSV layout", Body::kNone, "", "200", "csv", "400", "affordance"},
     {"importAffordances", "PUT", "/v1/affordances.csv", "affordances",
@@ -177,6 +193,10 @@ Json purpose_schema() {
 Json multipart_form(bool annotation) {
   const Json binary = {{"type", "string"}, {"format", "binary"}};
   Json properties = {{"image", binary}, {"object", {{"type", "string"}}}};
+  if (!annotation) {
+    properties["task"] = {{"type", "string"}};
+    properties["instruction"] = {{"type", "string"}};
+  }
   if (annotation) {
     properties["grasp"] = {{"type", "string"}};
     properties["subject"] = {{"type", "string"}};
@@ -266,10 +286,11 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   Json out = {{"operationId", op.id}, {"tags", {op.tag}}, {"summary", op.summary}};
   Json parameters = Json::array();
   const std::string path = op.path;
-  for (const char* name : {"name", "id", "version"}) {
+  for (const char* name : {"name", "task", "id", "version"}) {
     if (path.find(std::string("{") + name + "}") == std::string::npos) continue;
-    Json schema = std::string(name) == "name" ? Json{{"type", "string"}}
-                                              : Json{{"type", "string"}, {"pattern", "^[0-9]+$"}};
+    const bool text = std::string(name) == "name" || std::string(name) == "task";
+    Json schema =
+        text ? Json{{"type", "string"}} : Json{{"type", "string"}, {"pattern", "^[0-9]+$"}};
     parameters.push_back({{"name", name}, {"in", "path"}, {"required", true}, {"schema", schema}});
   }
   for (const auto& name : split(op.query)) {
@@ -415,6 +436,8 @@ Json schemas() {
   out["ImageJson"] = object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
                                 {"images", strings},
                                 {"object", string},
+                                {"task", string},
+                                {"instruction", string},
                                 {"roi", object},
                                 {"affordance", string},
                                 {"smoothing", number}});
@@ -437,6 +460,24 @@ Json schemas() {
                                {"classifier", distribution},
                                {"fused", distribution}},
                               {"box"});
+  const Json mention = object_of({{"name", nullable(string)},
+                                  {"phrase", string},
+                                  {"words", string},
+                                  {"role", string},
+                                  {"method", string},
+                                  {"path", strings},
+                                  {"reason", string}},
+                                 {"name", "phrase", "words", "role", "method"});
+  const Json instruction_parse =
+      object_of({{"instruction", string},
+                 {"object", nullable(mention)},
+                 {"task", nullable(string)},
+                 {"task_words", nullable(string)},
+                 {"alternatives", array_of(mention)},
+                 {"evidence", strings}},
+                {"instruction", "object", "task", "alternatives", "evidence"});
+  out["InstructionParse"] = instruction_parse;
+  out["InstructionRequest"] = object_of({{"instruction", string}}, {"instruction"});
   // OpenAPI 3.0 ignores a $ref's siblings, so the nullable hand is written out in place.
   out["Hand"] = hand;
   out["Recognition"] = object_of(
@@ -451,6 +492,10 @@ Json schemas() {
         object_of(
             {{"query", string}, {"name", nullable(string)}, {"known", boolean}, {"method", string}},
             {"known"})},
+       {"task", nullable(string)},
+       {"affordance_source",
+        object_of({{"object", nullable(string)}, {"task", nullable(string)}}, {"object", "task"})},
+       {"instruction", nullable(instruction_parse)},
        {"affordance_used", boolean},
        {"affordance_conflict", boolean},
        {"notes", strings},
@@ -470,11 +515,21 @@ Json schemas() {
       {"oneOf",
        {ref("Recognition"), object_of({{"results", array_of(ref("Recognition"))}}, {"results"})}},
       {"description", "one image: its recognition; several: {\"results\": [...]} in order"}};
+  const Json task_affordance = object_of({{"task", string},
+                                          {"affordance", distribution},
+                                          {"uniform", distribution},
+                                          {"source", string},
+                                          {"counts", counts},
+                                          {"observations", number},
+                                          {"distribution", nullable(distribution)},
+                                          {"revision", integer}},
+                                         {"task", "affordance", "counts", "revision"});
   out["ObjectSummary"] = object_of({{"name", string},
                                     {"aliases", strings},
                                     {"affordance", distribution},
                                     {"source", string},
-                                    {"revision", integer}},
+                                    {"revision", integer},
+                                    {"tasks", strings}},
                                    {"name", "aliases", "affordance", "revision"});
   out["ObjectList"] = object_of(
       {{"revision", integer}, {"count", integer}, {"objects", array_of(ref("ObjectSummary"))}},
@@ -487,8 +542,15 @@ Json schemas() {
                                        {"counts", counts},
                                        {"observations", number},
                                        {"distribution", nullable(distribution)},
-                                       {"revision", integer}},
+                                       {"revision", integer},
+                                       {"tasks", strings},
+                                       {"task_affordances", array_of(task_affordance)}},
                                       {"name", "aliases", "affordance", "counts", "revision"});
+  out["TaskAffordance"] = task_affordance;
+  out["TaskAffordance"]["properties"]["object"] = string;
+  out["TaskAffordance"]["required"].push_back("object");
+  out["TaskEdit"] = object_of({{"counts", counts}, {"affordance", nullable(distribution)}});
+  out["TaskEdit"]["additionalProperties"] = false;
   out["ObjectEdit"] = object_of(
       {{"counts", counts}, {"affordance", distribution}, {"aliases", strings}, {"name", string}});
   out["Observations"] =
@@ -614,7 +676,10 @@ std::string path_template(const std::string& pattern) {
     std::string segment = pattern.substr(start, end - start);
     if (segment == "([^/]+)" || segment == "(\\d+)") {
       const bool digits = segment == "(\\d+)";
-      segment = previous == "versions" ? "{version}" : digits ? "{id}" : "{name}";
+      segment = previous == "versions" ? "{version}"
+                : previous == "tasks"  ? "{task}"
+                : digits               ? "{id}"
+                                       : "{name}";
     }
     out += "/" + segment;
     previous = segment;

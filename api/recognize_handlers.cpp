@@ -1,3 +1,4 @@
+#include "error.h"
 #include "handlers.h"
 #include "http_util.h"
 #include "recognize_request.h"
@@ -14,6 +15,23 @@ void post_recognize(Context& context, const httplib::Request& request,
     results.push_back(encode_recognition(recognition));
   }
   send_json(response, 200, decoded.batch ? Json{{"results", results}} : results.at(0));
+}
+
+void post_parse_instruction(Context& context, const httplib::Request& request,
+                            httplib::Response& response) {
+  const nlohmann::json body = parse_json_object(request.body);
+  for (const auto& [key, unused] : body.items()) {
+    if (key != "instruction")
+      throw Error(ErrorCode::kInvalidInput, "unknown field \"" + key + "\" (known: instruction)");
+  }
+  if (!body.contains("instruction") || !body["instruction"].is_string()) {
+    throw Error(ErrorCode::kInvalidInput, "send {\"instruction\": \"English text\"}");
+  }
+  const std::string instruction = body["instruction"].get<std::string>();
+  if (instruction.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw Error(ErrorCode::kInvalidInput, "instruction is empty");
+  }
+  send_json(response, 200, encode_instruction(context.recognition.parse(instruction)));
 }
 
 }  // namespace grasp::api

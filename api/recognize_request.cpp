@@ -42,6 +42,8 @@ template <typename Get>
 RecognitionRequest options_from_text(const Get& get) {
   RecognitionRequest out;
   if (auto object = get("object")) out.object = *object;
+  if (auto task = get("task")) out.task = *task;
+  if (auto instruction = get("instruction")) out.instruction = *instruction;
   if (auto roi = get("roi")) out.roi = parse_roi(*roi);
   if (auto kind = get("affordance")) set_affordance(out, *kind);
   if (auto smoothing = get("smoothing")) set_smoothing(out, smoothing_from_text(*smoothing));
@@ -82,6 +84,11 @@ RecognitionRequest options_from_json(const nlohmann::json& body, const httplib::
   if (body.contains("object")) {
     if (!body["object"].is_string()) wrong_type("object");
     out.object = body["object"].get<std::string>();
+  }
+  for (const char* key : {"task", "instruction"}) {
+    if (!body.contains(key)) continue;
+    if (!body[key].is_string()) wrong_type(key);
+    (std::string(key) == "task" ? out.task : out.instruction) = body[key].get<std::string>();
   }
   if (body.contains("roi")) {
     const auto& roi = body["roi"];

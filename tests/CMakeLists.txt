@@ -89,6 +89,16 @@ grasp_test(lexicon_tests
     server/lexicon/wordnet_lexicon_test.cpp
   LIBS grasp_lexicon grasp_storage)
 
+# The instruction parser with a fake lexicon, and on the written instruction set with the seed
+# database and Debian's WordNet (that test skips, and says why, when WordNet is not installed);
+# the task-conditioned fusion on a generated demonstration set.
+grasp_test(instruction_tests
+  SOURCES
+    server/core/instruction_parser_test.cpp
+    server/core/instruction_set_test.cpp
+    server/core/task_fusion_test.cpp
+  LIBS grasp_lexicon grasp_storage)
+
 grasp_test(storage_tests
   SOURCES
     storage/affordance_read_cache_test.cpp
@@ -124,6 +134,7 @@ grasp_test(api_tests
     api/api_overload_test.cpp
     api/api_recognize_test.cpp
     api/api_security_test.cpp
+    api/api_tasks_test.cpp
     api/codec_test.cpp
     api/label_config_test.cpp
     api/label_studio_fetcher_test.cpp

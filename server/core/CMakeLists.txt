@@ -13,6 +13,8 @@ add_library(grasp_core STATIC
   fusion.cpp
   grasp_taxonomy.cpp
   inference_queue.cpp
+  instruction_parser.cpp
+  instruction_rules.cpp
   label_studio_service.cpp
   learned_head.cpp
   log.cpp

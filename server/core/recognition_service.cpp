@@ -3,6 +3,7 @@
 #include <functional>
 
 #include "error.h"
+#include "fusion.h"
 #include "grasp_taxonomy.h"
 #include "name_key.h"
 #include "stopwatch.h"
@@ -40,6 +41,48 @@ void check_pixels(const GraspClassifier& model, const std::vector<RecognitionReq
                                         ": send fewer or smaller images");
 }
 
+// What the instruction named, and which of it the request's own fields overrode.
+std::string instruction_note(const InstructionParse& parse, const RecognitionRequest& request) {
+  std::string note = "the instruction names ";
+  note += parse.object
+              ? "the object '" + *parse.object->resolved.name + "' ('" + parse.object->phrase + "')"
+              : std::string("no known object");
+  note += parse.task ? " and the task '" + *parse.task + "'" : std::string(" and no task");
+  if (!request.object.empty() && parse.object)
+    note += "; the object field '" + request.object + "' is used";
+  if (!request.task.empty() && parse.task)
+    note += "; the task field '" + request.task + "' is used";
+  return note;
+}
+
+// p(g|o,t) over the model's labels when the object has the task; nullopt (and a note saying
+// p(g|o) is used instead) when no task was asked for, or the object lacks it.
+std::optional<Probabilities> task_affordance(const ObjectAffordance& object, Recognition& result,
+                                             AffordanceKind kind,
+                                             const std::vector<std::string>& labels) {
+  if (result.task.empty()) return std::nullopt;
+  const TaskAffordance* task = find_task(object, result.task);
+  if (!task) {
+    std::string known;
+    for (const TaskAffordance& each : object.tasks)
+      known += (known.empty() ? "" : ", ") + each.name;
+    result.notes.push_back("'" + object.name + "' has no task '" + result.task + "' (" +
+                           (known.empty() ? "it has none" : "its tasks: " + known) +
+                           "): its affordance for every task, p(g|o), is used");
+    return std::nullopt;
+  }
+  auto affordance = over_labels(affordance_of(*task, kind), labels);
+  if (!affordance) {
+    result.notes.push_back("the affordance of '" + object.name + "' for '" + task->name +
+                           "' puts no weight on this model's labels: p(g|o) is used");
+    return std::nullopt;
+  }
+  result.affordance_task = task->name;
+  result.notes.push_back("the affordance of '" + object.name + "' for the task '" + task->name +
+                         "', p(g|o,t), is used");
+  return affordance;
+}
+
 }  // namespace
 
 Recognition RecognitionService::recognize(const RecognitionRequest& request) const {
@@ -60,6 +103,8 @@ std::vector<Recognition> RecognitionService::recognize_all(
       throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
     }
     check_name_length(request.object, "object");  // before any network runs
+    check_name_length(request.task, "task");
+    check_instruction(request.instruction);
   }
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");
   check_pixels(*current->classifier, requests);
@@ -108,14 +153,27 @@ Recognition RecognitionService::fuse(std::shared_ptr<const ServingModel> model,
   result.prior = result.model->prior;
 
   Stopwatch database;
-  auto [resolution, object] = objects_.resolve(request.object);
+  std::string object_query = request.object;
+  result.task = request.task;
+  if (!request.instruction.empty()) {
+    InstructionParse parse = parse_instruction(request.instruction, objects_);
+    if (object_query.empty() && parse.object) object_query = parse.object->words;
+    if (result.task.empty() && parse.task) result.task = *parse.task;
+    result.notes.push_back(instruction_note(parse, request));
+    result.instruction = std::move(parse);
+  }
+  auto [resolution, object] = objects_.resolve(object_query);
   result.object = std::move(resolution);
   result.timings.emplace_back("database", database.lap_ms());
 
   Stopwatch fusing;
   std::optional<Probabilities> affordance;
-  if (request.object.empty()) {
-    result.notes.push_back("no object given: the affordance is the prior, so fused = classifier");
+  if (object_query.empty()) {
+    result.notes.push_back(
+        request.instruction.empty()
+            ? "no object given: the affordance is the prior, so fused = classifier"
+            : "the instruction names no known object: the affordance is the "
+              "prior, so fused = classifier");
   } else if (!object) {
     result.notes.push_back(result.object.reason +
                            ": the affordance is the prior, so fused = classifier");
@@ -125,7 +183,10 @@ Recognition RecognitionService::fuse(std::shared_ptr<const ServingModel> model,
         result.object.method == ObjectMatch::kHeadNoun) {
       result.notes.push_back(result.object.reason);
     }
-    affordance = over_labels(affordance_of(*object, request.affordance_kind), info.labels);
+    affordance = task_affordance(*object, result, request.affordance_kind, info.labels);
+    if (!affordance) {
+      affordance = over_labels(affordance_of(*object, request.affordance_kind), info.labels);
+    }
     if (!affordance) {
       result.notes.push_back("the affordance of '" + object->name +
                              "' puts no weight on this model's labels: it is taken as the prior");

@@ -10,6 +10,7 @@
 #include "affordance_repository.h"
 #include "grasp_classifier.h"
 #include "inference_queue.h"
+#include "instruction_parser.h"
 #include "object_lookup.h"
 #include "serving_model.h"
 
@@ -18,6 +19,10 @@ namespace grasp {
 struct RecognitionRequest {
   std::string_view image;  // encoded bytes
   std::string object;      // as the client wrote it; may be empty
+  std::string task;        // what the object is grasped for ("drink"); may be empty
+  // English text naming the object and the task ("pick up the mug and pour"); the object and task
+  // fields, when given, take precedence over what it names.
+  std::string instruction;
   std::optional<Roi> roi;
   AffordanceKind affordance_kind = AffordanceKind::kVaried;
   double smoothing = 0.0;  // weight of uniform mixed into the affordance, in [0, 1]
@@ -39,6 +44,10 @@ struct Recognition {
   Probabilities fused;                        // p(g|i,o)
   std::size_t best = 0;                       // argmax of fused
   ObjectResolution object;
+  std::string task;  // the task asked for (given, or named by the instruction); may be empty
+  // The task whose p(g|o,t) was used; nullopt when the object's own p(g|o) was (or none).
+  std::optional<std::string> affordance_task;
+  std::optional<InstructionParse> instruction;  // when the request had one
   bool affordance_used = false;
   bool affordance_conflict = false;
   std::vector<std::string> notes;  // plain-language remarks on what happened
@@ -71,6 +80,12 @@ class RecognitionService {
   // As above, with `model` rather than the snapshot serving now.
   std::vector<Recognition> recognize_all(std::shared_ptr<const ServingModel> model,
                                          const std::vector<RecognitionRequest>& requests) const;
+
+  // What an instruction names, resolved against the affordance database; invalid_input as
+  // parse_instruction says.
+  InstructionParse parse(std::string_view instruction) const {
+    return parse_instruction(instruction, objects_);
+  }
 
   // The second half of recognize(): given p(g|i) from `model`, resolves the object and fuses
   // under the model's prior. request.image is not read.

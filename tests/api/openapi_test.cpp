@@ -89,8 +89,10 @@ TEST(OpenApiTest, EveryOperationDeclaresItsPathParametersAndItsErrorShape) {
         if (p["in"] == "path") declared.insert(p["name"].get<std::string>());
       }
       std::set<std::string> in_path;
-      for (const char* name : {"name", "id", "version"}) {
-        if (path.find(std::string("{") + name + "}") != std::string::npos) in_path.insert(name);
+      for (auto open = path.find('{'); open != std::string::npos; open = path.find('{', open)) {
+        const auto close = path.find('}', open);
+        in_path.insert(path.substr(open + 1, close - open - 1));
+        open = close;
       }
       EXPECT_EQ(declared, in_path);
       const std::string error = path.rfind("/v2", 0) == 0 ? "#/components/responses/OipError"

@@ -143,7 +143,7 @@ inline bool fits(const std::string& path_template, const std::string& path) {
   const auto got = segments(path);
   if (want.size() != got.size()) return false;
   for (std::size_t i = 0; i < want.size(); ++i) {
-    if (want[i] == "{name}") {
+    if (want[i] == "{name}" || want[i] == "{task}") {
       if (got[i].empty()) return false;
     } else if (want[i] == "{id}" || want[i] == "{version}") {
       if (got[i].empty() || got[i].find_first_not_of("0123456789") != std::string::npos) {

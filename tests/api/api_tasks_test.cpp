@@ -1,0 +1,222 @@
+// Task-conditioned affordances over HTTP (/v1/objects/{name}/tasks/{task}), recognition with a
+// task or an instruction, and POST /v1/instructions/parse.
+#include <gtest/gtest.h>
+
+#include "api_server.h"
+#include "test_images.h"
+
+namespace grasp {
+namespace {
+
+using nlohmann::json;
+using test::is_error;
+using test::json_of;
+
+std::string png(const cv::Scalar& colour) {
+  return test::encode(test::solid(32, 32, colour), ".png");
+}
+
+class TasksApiTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(server_.running());
+    ObjectEdit mug;
+    mug.name = "mug";
+    mug.aliases = std::vector<std::string>{"cup"};
+    mug.counts = NamedValues{{"medium_wrap", 3}, {"lateral_tripod", 1}};
+    server_.affordances().put(mug, {});
+  }
+
+  httplib::Result put(const std::string& path, const json& body, httplib::Headers headers = {}) {
+    return server_.client().Put(path.c_str(), headers, body.dump(), "application/json");
+  }
+  httplib::Result post(const std::string& path, const json& body) {
+    return server_.client().Post(path.c_str(), body.dump(), "application/json");
+  }
+
+  test::ApiServer server_;
+};
+
+TEST_F(TasksApiTest, PutCreatesATaskThatGetReturnsAndTheObjectLists) {
+  const auto created = put("/v1/objects/mug/tasks/hang", {{"counts", {{"prismatic_2_finger", 4}}}});
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  EXPECT_EQ(created->get_header_value("Location"), "/v1/objects/mug/tasks/hang");
+  const json body = json_of(created);
+  EXPECT_EQ(body["object"], "mug");
+  EXPECT_EQ(body["task"], "hang");
+  EXPECT_EQ(body["affordance"], (json{{"prismatic_2_finger", 1.0}}));
+  EXPECT_EQ(body["observations"], 4.0);
+  EXPECT_EQ(created->get_header_value("ETag"),
+            "\"r" + std::to_string(body["revision"].get<int>()) + "\"");
+
+  // Read back forgivingly, as object names are: another case, spacing, through an alias.
+  const auto read = server_.client().Get("/v1/objects/cup/tasks/Hang");
+  ASSERT_EQ(read->status, 200) << read->body;
+  EXPECT_EQ(json_of(read)["task"], "hang");
+  const json object = json_of(server_.client().Get("/v1/objects/mug"));
+  EXPECT_EQ(object["tasks"], (json{"hang"}));
+  ASSERT_EQ(object["task_affordances"].size(), 1u);
+  EXPECT_EQ(object["task_affordances"][0]["counts"], (json{{"prismatic_2_finger", 4.0}}));
+  // The object's own affordance is untouched.
+  EXPECT_EQ(object["counts"], (json{{"medium_wrap", 3.0}, {"lateral_tripod", 1.0}}));
+}
+
+TEST_F(TasksApiTest, WritesFollowTheObjectsETagAndNamingRules) {
+  const auto created = put("/v1/objects/mug/tasks/drink", {{"counts", {{"medium_wrap", 2}}}});
+  ASSERT_EQ(created->status, 201);
+  const std::string tag = created->get_header_value("ETag");
+  const auto same = server_.client().Get("/v1/objects/mug/tasks/drink", {{"If-None-Match", tag}});
+  EXPECT_EQ(same->status, 304);
+  const auto updated = put("/v1/objects/mug/tasks/drink", {{"affordance", {{"lateral_tripod", 1}}}},
+                           {{"If-Match", tag}});
+  ASSERT_EQ(updated->status, 200) << updated->body;
+  EXPECT_EQ(json_of(updated)["source"], "distribution");
+  // The old tag no longer holds; nothing is written.
+  EXPECT_TRUE(is_error(
+      put("/v1/objects/mug/tasks/drink", {{"counts", {{"medium_wrap", 9}}}}, {{"If-Match", tag}}),
+      412, "precondition_failed", "has changed"));
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/drink", {{"counts", {{"medium_wrap", 9}}}},
+                           {{"If-None-Match", "*"}}),
+                       412, "precondition_failed", "already exists"));
+  // A write names the object and the task exactly.
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/Drink", {{"counts", {{"medium_wrap", 1}}}}), 409,
+                       "conflict", "another spelling of the task 'drink'"));
+  EXPECT_TRUE(is_error(put("/v1/objects/cup/tasks/drink", {{"counts", {{"medium_wrap", 1}}}}), 409,
+                       "conflict", "an alias of 'mug'"));
+  EXPECT_TRUE(is_error(put("/v1/objects/teapot/tasks/drink", {{"counts", {{"medium_wrap", 1}}}}),
+                       404, "not_found", "no object named 'teapot'"));
+  const json after = json_of(server_.client().Get("/v1/objects/mug/tasks/drink"));
+  EXPECT_EQ(after["distribution"], (json{{"lateral_tripod", 1.0}}));
+  EXPECT_EQ(after["counts"], (json{{"medium_wrap", 2.0}}));
+}
+
+TEST_F(TasksApiTest, BadBodiesAreRefusedWithNothingWritten) {
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/pour", {{"counts", {{"no_such_grasp", 1}}}}), 400,
+                       "invalid_input"));
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/pour", {{"counts", {{"medium_wrap", -1}}}}), 400,
+                       "invalid_input", "negative"));
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/pour", {{"aliases", json::array()}}), 400,
+                       "invalid_input", "unknown field \"aliases\""));
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/pour", json::object()), 400, "invalid_input",
+                       "nothing to change"));
+  EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/%20", {{"counts", {{"medium_wrap", 1}}}}), 400,
+                       "invalid_input", "task is empty"));
+  EXPECT_TRUE(is_error(server_.client().Get("/v1/objects/mug/tasks/pour"), 404, "not_found",
+                       "'mug' has no task named 'pour' (it has none)"));
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug"))["tasks"], json::array());
+}
+
+TEST_F(TasksApiTest, ObservationsAddToATaskAndDeleteRemovesIt) {
+  const auto first = post("/v1/objects/mug/tasks/hang/observations", {{"grasp", "distal_type"}});
+  ASSERT_EQ(first->status, 201) << first->body;
+  const auto second = post("/v1/objects/mug/tasks/hang/observations",
+                           {{"observations", {{{"grasp", "distal_type"}, {"count", 2}}}}});
+  ASSERT_EQ(second->status, 200) << second->body;
+  EXPECT_EQ(json_of(second)["counts"], (json{{"distal_type", 3.0}}));
+  const auto stale = server_.client().Delete("/v1/objects/mug/tasks/hang",
+                                             {{"If-Match", first->get_header_value("ETag")}});
+  EXPECT_TRUE(is_error(stale, 412, "precondition_failed"));
+  const auto removed = server_.client().Delete("/v1/objects/mug/tasks/hang");
+  ASSERT_EQ(removed->status, 204);
+  EXPECT_TRUE(is_error(server_.client().Delete("/v1/objects/mug/tasks/hang"), 404, "not_found"));
+  // Deleting the object deletes its tasks with it.
+  ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"distal_type", 1}}}})->status, 201);
+  ASSERT_EQ(server_.client().Delete("/v1/objects/mug")->status, 204);
+  EXPECT_TRUE(is_error(server_.client().Get("/v1/objects/mug/tasks/hang"), 404, "not_found"));
+}
+
+TEST_F(TasksApiTest, RecognitionUsesTheTasksAffordanceAndSaysWhich) {
+  GRASP_REQUIRE_MODEL(test::colour_model_dir());
+  ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"prismatic_2_finger", 1}}}})->status,
+            201);
+  const auto with_task = server_.client().Post(
+      "/v1/recognize",
+      httplib::MultipartFormDataItems{{"image", png(test::kRed), "r.png", "image/png"},
+                                      {"object", "mug", "", ""},
+                                      {"task", "hang", "", ""}});
+  ASSERT_EQ(with_task->status, 200) << with_task->body;
+  const json body = json_of(with_task);
+  EXPECT_EQ(body["task"], "hang");
+  EXPECT_EQ(body["affordance_source"], (json{{"object", "mug"}, {"task", "hang"}}));
+  EXPECT_EQ(body["affordance"]["prismatic_2_finger"], 1.0);
+  EXPECT_EQ(body["grasp"], "prismatic_2_finger");
+
+  // A task the object lacks falls back to p(g|o), and says so.
+  const auto missing =
+      post("/v1/recognize",
+           {{"image", test::base64(png(test::kRed))}, {"object", "mug"}, {"task", "throw"}});
+  ASSERT_EQ(missing->status, 200) << missing->body;
+  const json fallback = json_of(missing);
+  EXPECT_EQ(fallback["affordance_source"], (json{{"object", "mug"}, {"task", nullptr}}));
+  EXPECT_EQ(fallback["affordance"]["medium_wrap"], 0.75);
+  bool noted = false;
+  for (const auto& note : fallback["notes"]) {
+    noted |= note.get<std::string>().find("'mug' has no task 'throw' (its tasks: hang)") !=
+             std::string::npos;
+  }
+  EXPECT_TRUE(noted) << fallback["notes"].dump();
+}
+
+TEST_F(TasksApiTest, RecognitionReadsTheObjectAndTaskFromAnInstruction) {
+  GRASP_REQUIRE_MODEL(test::colour_model_dir());
+  ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"prismatic_2_finger", 1}}}})->status,
+            201);
+  const auto result = post("/v1/recognize", {{"image", test::base64(png(test::kRed))},
+                                             {"instruction", "Pick up the cup and hang it up"}});
+  ASSERT_EQ(result->status, 200) << result->body;
+  const json body = json_of(result);
+  EXPECT_EQ(body["object"]["name"], "mug");
+  EXPECT_EQ(body["object"]["query"], "cup");
+  EXPECT_EQ(body["task"], "hang");
+  EXPECT_EQ(body["affordance_source"]["task"], "hang");
+  EXPECT_EQ(body["instruction"]["object"]["phrase"], "cup");
+  // The object field wins over the instruction's.
+  const auto form = server_.client().Post(
+      "/v1/recognize",
+      httplib::MultipartFormDataItems{{"image", png(test::kRed), "r.png", "image/png"},
+                                      {"instruction", "hand me the zorblax", "", ""},
+                                      {"object", "mug", "", ""}});
+  ASSERT_EQ(form->status, 200) << form->body;
+  EXPECT_EQ(json_of(form)["object"]["name"], "mug");
+  EXPECT_EQ(json_of(form)["task"], "hand_over");
+  EXPECT_EQ(json_of(form)["affordance_source"]["task"], nullptr);
+  EXPECT_TRUE(is_error(
+      post("/v1/recognize", {{"image", test::base64(png(test::kRed))}, {"instruction", 7}}), 400,
+      "invalid_input", "\"instruction\" has the wrong type"));
+  EXPECT_TRUE(is_error(post("/v1/recognize", {{"image", test::base64(png(test::kRed))},
+                                              {"instruction", std::string(1001, 'a')}}),
+                       400, "invalid_input", "longer than 1000 bytes"));
+}
+
+TEST_F(TasksApiTest, ParseNamesTheObjectTheTaskAndTheEvidence) {
+  const auto result = post("/v1/instructions/parse",
+                           {{"instruction", "pour the water from the cup into the bowl"}});
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const json body = json_of(result);
+  EXPECT_EQ(body["object"]["name"], "mug");
+  EXPECT_EQ(body["object"]["words"], "cup");
+  EXPECT_EQ(body["object"]["method"], "alias");
+  EXPECT_EQ(body["object"]["role"], "'from' of 'pour'");
+  EXPECT_EQ(body["task"], "pour");
+  EXPECT_EQ(body["task_words"], "pour");
+  EXPECT_FALSE(body["evidence"].empty());
+
+  const json none =
+      json_of(post("/v1/instructions/parse", {{"instruction", "pick up the zorblax"}}));
+  EXPECT_EQ(none["object"], nullptr);
+  EXPECT_EQ(none["task"], nullptr);
+
+  EXPECT_TRUE(is_error(post("/v1/instructions/parse", json::object()), 400, "invalid_input",
+                       "send {\"instruction\""));
+  EXPECT_TRUE(is_error(post("/v1/instructions/parse", {{"instruction", " "}}), 400, "invalid_input",
+                       "instruction is empty"));
+  EXPECT_TRUE(is_error(post("/v1/instructions/parse", {{"instruction", "a"}, {"object", "b"}}), 400,
+                       "invalid_input", "unknown field \"object\""));
+  EXPECT_TRUE(is_error(post("/v1/instructions/parse", {{"instruction", "pick\x01up"}}), 400,
+                       "invalid_input", "control character"));
+}
+
+}  // namespace
+}  // namespace grasp

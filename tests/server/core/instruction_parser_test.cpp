@@ -1,0 +1,111 @@
+#include "instruction_parser.h"
+
+#include <gtest/gtest.h>
+
+#include "expect_error.h"
+#include "fake_lexicon.h"
+#include "memory_repository.h"
+
+namespace grasp {
+namespace {
+
+class InstructionParserTest : public ::testing::Test {
+ protected:
+  InstructionParserTest() {
+    for (const auto& [name, aliases] :
+         std::vector<std::pair<std::string, std::vector<std::string>>>{
+             {"mug", {"cup", "coffee mug"}},
+             {"pitcher", {"kettle", "jug"}},
+             {"bowl", {}},
+             {"knife", {}},
+             {"handle", {}},
+             {"spray bottle", {}}}) {
+      ObjectAffordance object;
+      object.name = name;
+      object.aliases = aliases;
+      object.counts = {{"medium_wrap", 1}};
+      repository_.add(object);
+    }
+    // WordNet's shape: a teacup is a kind of cup.
+    lexicon_->add({"container"}, {}).add({"cup"}, {"container"}).add({"teacup"}, {"cup"});
+  }
+
+  InstructionParse parse(const std::string& text) const { return parse_instruction(text, lookup_); }
+  static std::string object_of(const InstructionParse& p) {
+    return p.object ? *p.object->resolved.name : "-";
+  }
+
+  test::MemoryRepository repository_;
+  std::shared_ptr<test::FakeLexicon> lexicon_ = std::make_shared<test::FakeLexicon>();
+  ObjectLookup lookup_{repository_, lexicon_};
+};
+
+TEST_F(InstructionParserTest, TheVerbOfTakingHoldGovernsTheObjectAndTheNextVerbTheTask) {
+  const InstructionParse p = parse("pick up the mug and pour the water into the bowl");
+  EXPECT_EQ(object_of(p), "mug");
+  EXPECT_EQ(p.object->role, "object of 'pick'");
+  EXPECT_EQ(p.task, "pour");
+  EXPECT_EQ(p.task_words, "pour");
+  ASSERT_EQ(p.alternatives.size(), 1u);
+  EXPECT_EQ(*p.alternatives[0].resolved.name, "bowl");
+}
+
+TEST_F(InstructionParserTest, PouringHoldsTheSourceNotTheDestination) {
+  const InstructionParse p = parse("pour the water from the kettle into the cup");
+  EXPECT_EQ(object_of(p), "pitcher");
+  EXPECT_EQ(p.object->words, "kettle");
+  EXPECT_EQ(p.object->role, "'from' of 'pour'");
+  EXPECT_EQ(p.task, "pour");
+  // The destination alone is never the held object: the soup is the contents.
+  EXPECT_EQ(object_of(parse("pour the soup into the bowl")), "-");
+}
+
+TEST_F(InstructionParserTest, ANameTheDatabaseLacksResolvesThroughTheLexicon) {
+  const InstructionParse p = parse("drink from the teacup");
+  EXPECT_EQ(object_of(p), "mug");
+  EXPECT_EQ(p.object->resolved.method, ObjectMatch::kWordNetHypernym);
+  EXPECT_EQ(p.object->resolved.path, (std::vector<std::string>{"teacup", "cup"}));
+  EXPECT_EQ(p.task, "drink");
+}
+
+TEST_F(InstructionParserTest, GivingToSomeoneIsHandOver) {
+  const InstructionParse p = parse("Could you hand me the knife, please?");
+  EXPECT_EQ(object_of(p), "knife");
+  EXPECT_EQ(p.task, "hand_over");
+  EXPECT_EQ(p.task_words, "hand me");
+  EXPECT_EQ(parse("bring the knife to me").task, "hand_over");
+  EXPECT_EQ(parse("bring the knife to the bowl").task, std::nullopt);
+}
+
+TEST_F(InstructionParserTest, AdjectivesPluralsAndPossessivesReachTheObject) {
+  EXPECT_EQ(object_of(parse("pick up the big blue coffee mug")), "mug");
+  EXPECT_EQ(object_of(parse("take the knives")), "knife");
+  EXPECT_EQ(object_of(parse("take the cups")), "mug");
+  EXPECT_EQ(object_of(parse("grab the mug's handle")), "mug");  // a part of the mug
+  EXPECT_EQ(object_of(parse("hold the handle of the kettle")), "pitcher");
+  EXPECT_EQ(object_of(parse("take the cup by its handle")), "mug");
+  EXPECT_EQ(object_of(parse("shake the spray bottle")), "spray bottle");
+}
+
+TEST_F(InstructionParserTest, UnknownWordsAreReportedNotGuessed) {
+  const InstructionParse p = parse("pick up the zorblax");
+  EXPECT_FALSE(p.object);
+  EXPECT_FALSE(p.task);
+  EXPECT_NE(std::find(p.evidence.begin(), p.evidence.end(), "'zorblax' names no known object"),
+            p.evidence.end());
+  EXPECT_FALSE(parse("").object);
+  EXPECT_FALSE(parse("!!! ... ???").object);
+}
+
+TEST_F(InstructionParserTest, AnOverlongInstructionOrAControlCharacterIsInvalidInput) {
+  EXPECT_GRASP_ERROR(parse(std::string(kMaxInstructionBytes + 1, 'a')), ErrorCode::kInvalidInput,
+                     "longer than 1000 bytes");
+  EXPECT_GRASP_ERROR(parse("pick up\x01 the mug"), ErrorCode::kInvalidInput, "control character");
+  // A phrase of many words is never too long a name: it is tried in pieces.
+  std::string long_phrase = "pick up the";
+  for (int i = 0; i < 60; ++i) long_phrase += " red";
+  EXPECT_EQ(object_of(parse(long_phrase + " mug")), "mug");
+}
+
+}  // namespace
+}  // namespace grasp
