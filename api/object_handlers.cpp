@@ -85,10 +85,14 @@ void get_affordance_csv(Context& context, const httplib::Request& request,
                         httplib::Response& response) {
   // Decoded first: an error must not go out with the download's headers.
   const AffordanceKind kind = kind_of(request);
+  const std::string layout = query_or(request, "layout", "reference");
+  if (layout != "reference" && layout != "tasks") {
+    throw Error(ErrorCode::kInvalidInput, "layout must be \"reference\" or \"tasks\"");
+  }
   response.status = 200;
   response.set_header("ETag", etag(context.affordances.revision()));
   response.set_header("Content-Disposition", "attachment; filename=\"affordances.csv\"");
-  response.set_content(context.affordances.export_csv(kind), "text/csv");
+  response.set_content(context.affordances.export_csv(kind, layout == "tasks"), "text/csv");
 }
 
 void put_affordance_csv(Context& context, const httplib::Request& request,
@@ -100,6 +104,7 @@ void put_affordance_csv(Context& context, const httplib::Request& request,
   const ImportSummary summary = context.affordances.import_csv(request.body, replace == "true");
   send_json(response, 200,
             {{"imported_objects", summary.objects},
+             {"imported_tasks", summary.tasks},
              {"grasp_types", summary.grasp_types},
              {"replaced", replace == "true"},
              {"revision", summary.revision}});

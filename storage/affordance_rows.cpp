@@ -120,12 +120,13 @@ ObjectAffordance load(Database& db, std::int64_t id) {
 }
 
 std::optional<std::int64_t> written_task(Database& db, std::int64_t object_id,
-                                         const std::string& object, const std::string& task) {
+                                         const std::string& object, const std::string& task,
+                                         bool exact) {
   Statement statement(db, "SELECT id, name FROM tasks WHERE object_id = ?1 AND key = ?2");
   statement.bind(1, object_id).bind(2, name_key(task));
   if (!statement.step()) return std::nullopt;
   const std::string stored = statement.column_text(1);
-  if (stored != task) {
+  if (exact && stored != task) {
     throw Error(ErrorCode::kConflict, "'" + task + "' is another spelling of the task '" + stored +
                                           "'; write to /v1/objects/" + object + "/tasks/" + stored);
   }
@@ -162,10 +163,16 @@ void check_task_precondition(Database& db, const Precondition& precondition,
 }
 
 TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::int64_t revision) {
-  const std::optional<std::int64_t> object_id =
-      written_object(db, change.object, WriteMatch::kExactName);
-  if (!object_id) throw Error(ErrorCode::kNotFound, "no object named '" + change.object + "'");
-  std::optional<std::int64_t> id = written_task(db, *object_id, change.object, change.task);
+  const std::optional<std::int64_t> object_id = written_object(db, change.object, change.match);
+  if (!object_id) {
+    throw Error(ErrorCode::kNotFound,
+                "no object named '" + change.object + "'" +
+                    (change.match == WriteMatch::kExactName
+                         ? std::string()
+                         : ": give it a column of its own, with no task, before its tasks"));
+  }
+  std::optional<std::int64_t> id = written_task(db, *object_id, change.object, change.task,
+                                                change.match == WriteMatch::kExactName);
   check_task_precondition(db, change.precondition, id, change.task);
   TaskWriteResult result;
   if (!id) {
@@ -201,7 +208,7 @@ TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::i
   touch(db, *object_id, revision);
   result.object = load(db, *object_id);
   for (const TaskAffordance& task : result.object.tasks) {
-    if (task.name == change.task) result.task = task;
+    if (name_key(task.name) == name_key(change.task)) result.task = task;
   }
   return result;
 }

@@ -39,10 +39,12 @@ WriteResult apply_change(sqlite::Database& db, const ObjectChange& change, std::
 // Adds `delta` (may be negative) to a count; a count that reaches zero is removed.
 void add_count(sqlite::Database& db, std::int64_t object_id, const std::string& grasp,
                double delta);
-// The task of the object `object_id` with the key of `task`; nullopt when it has none; conflict
-// when its stored name is another spelling (`object` names the object in the message).
+// The task of the object `object_id` with the key of `task`; nullopt when it has none; when
+// `exact`, conflict when its stored name is another spelling (`object` names the object in the
+// message).
 std::optional<std::int64_t> written_task(sqlite::Database& db, std::int64_t object_id,
-                                         const std::string& object, const std::string& task);
+                                         const std::string& object, const std::string& task,
+                                         bool exact = true);
 // Applies one task change, stamping the task and its object with `revision`.
 TaskWriteResult apply_task_change(sqlite::Database& db, const TaskChange& change,
                                   std::int64_t revision);

@@ -58,6 +58,12 @@ WriteResult SqliteAffordanceRepository::apply(const ObjectChange& change) {
 
 void SqliteAffordanceRepository::apply_all(const std::vector<ObjectChange>& changes,
                                            bool replace_all) {
+  import_all(changes, {}, replace_all);
+}
+
+void SqliteAffordanceRepository::import_all(const std::vector<ObjectChange>& changes,
+                                            const std::vector<TaskChange>& tasks,
+                                            bool replace_all) {
   connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
     const std::int64_t revision = rows::bump_revision(db);
@@ -71,7 +77,31 @@ void SqliteAffordanceRepository::apply_all(const std::vector<ObjectChange>& chan
                                               name + "): nothing was imported");
       }
     }
+    std::set<std::int64_t> touched_tasks;
+    for (const auto& task : tasks) {
+      const TaskWriteResult written = rows::apply_task_change(db, task, revision);
+      const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
+      touched.insert(object_id);
+      const std::int64_t task_id =
+          *rows::written_task(db, object_id, written.object.name, written.task.name);
+      if (!touched_tasks.insert(task_id).second) {
+        throw Error(ErrorCode::kConflict, "'" + task.object + "' with task '" + task.task +
+                                              "' names the same task as an earlier column (" +
+                                              written.object.name + ", " + written.task.name +
+                                              "): nothing was imported");
+      }
+    }
     if (replace_all) {
+      Statement all_tasks(db, "SELECT id FROM tasks");
+      std::vector<std::int64_t> stale_tasks;
+      while (all_tasks.step()) {
+        if (touched_tasks.count(all_tasks.column_int(0)) == 0) {
+          stale_tasks.push_back(all_tasks.column_int(0));
+        }
+      }
+      for (std::int64_t id : stale_tasks) {
+        Statement(db, "DELETE FROM tasks WHERE id = ?1").bind(1, id).run();
+      }
       Statement all(db, "SELECT id FROM objects");
       std::vector<std::int64_t> stale;
       while (all.step()) {

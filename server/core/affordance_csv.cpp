@@ -134,6 +134,10 @@ std::string format_number(double value) {
   return buffer;
 }
 
+// Both layouts: with_tasks adds the "task" row and a column per task.
+std::string format_columns(const std::vector<ObjectAffordance>& objects, AffordanceKind kind,
+                           bool with_tasks);
+
 }  // namespace
 
 std::vector<CsvColumn> parse_affordance_csv(std::string_view text) {
@@ -144,20 +148,35 @@ std::vector<CsvColumn> parse_affordance_csv(std::string_view text) {
 
   const auto& header = records[0].cells;
   if (header.size() < 2) fail(1, "the header needs an empty cell, then one object name per column");
+  // The task layout's second row; "task" is no grasp type's name, so the layouts cannot be mixed
+  // up.
+  const bool tasks = records.size() > 1 && !records[1].cells.empty() &&
+                     name_key(trim(records[1].cells[0])) == "task";
+  if (tasks && records[1].cells.size() != header.size()) {
+    fail(records[1].line, "has " + std::to_string(records[1].cells.size()) +
+                              " cells, the header has " + std::to_string(header.size()));
+  }
   std::vector<CsvColumn> columns;
   std::set<std::string> seen_objects;
   for (std::size_t c = 1; c < header.size(); ++c) {
     const std::string name = unguard_formula(trim(header[c]));
     if (name_key(name).empty()) fail(1, "column " + std::to_string(c + 1) + " has no object name");
-    if (!seen_objects.insert(name_key(name)).second) {
-      fail(1, "object '" + name + "' appears twice");
+    const std::string task = tasks ? unguard_formula(trim(records[1].cells[c])) : "";
+    if (!task.empty() && name_key(task).empty()) {
+      fail(records[1].line, "column " + std::to_string(c + 1) + ": task '" + task +
+                                "' is only spaces and punctuation");
     }
-    columns.push_back({name, {}});
+    if (!seen_objects.insert(name_key(name) + "\n" + name_key(task)).second) {
+      fail(1, "object '" + name + "'" + (task.empty() ? "" : " with task '" + task + "'") +
+                  " appears twice");
+    }
+    columns.push_back({name, {}, task});
   }
-  if (records.size() < 2) fail(2, "no grasp rows after the header");
+  const std::size_t first_row = tasks ? 2 : 1;
+  if (records.size() <= first_row) fail(first_row + 1, "no grasp rows after the header");
 
   std::set<std::string> seen_grasps;
-  for (std::size_t r = 1; r < records.size(); ++r) {
+  for (std::size_t r = first_row; r < records.size(); ++r) {
     const auto& record = records[r].cells;
     const std::size_t line = records[r].line;
     if (blank(records[r])) fail(line, "an empty row");
@@ -178,24 +197,50 @@ std::vector<CsvColumn> parse_affordance_csv(std::string_view text) {
   for (const auto& column : columns) {
     double sum = 0.0;
     for (const auto& [grasp, value] : column.values) sum += value;
-    if (!(sum > 0.0)) fail(1, "object '" + column.object + "' has only zeros");
+    if (!(sum > 0.0)) {
+      fail(1, "object '" + column.object + "'" +
+                  (column.task.empty() ? "" : " with task '" + column.task + "'") +
+                  " has only zeros");
+    }
   }
   return columns;
 }
 
 std::string format_affordance_csv(const std::vector<ObjectAffordance>& objects,
                                   AffordanceKind kind) {
+  return format_columns(objects, kind, false);
+}
+
+std::string format_task_affordance_csv(const std::vector<ObjectAffordance>& objects,
+                                       AffordanceKind kind) {
+  return format_columns(objects, kind, true);
+}
+
+namespace {
+
+std::string format_columns(const std::vector<ObjectAffordance>& objects, AffordanceKind kind,
+                           bool with_tasks) {
   std::vector<GraspDistribution> affordances;
   std::set<std::string> used;
-  std::string out;
-  for (const auto& object : objects) {
-    GraspDistribution affordance = affordance_of(object, kind);
-    if (affordance.empty()) continue;  // nothing observed yet: a column of zeros would not import
+  std::string out = with_tasks ? "object" : "";
+  std::string task_row = "task";
+  const auto add = [&](const std::string& object, const std::string& task,
+                       GraspDistribution affordance) {
+    if (affordance.empty()) return;  // nothing observed yet: a column of zeros would not import
     for (const auto& [grasp, p] : affordance) used.insert(grasp);
     affordances.push_back(std::move(affordance));
-    out += "," + quote_if_needed(guard_formula(object.name));
+    out += "," + quote_if_needed(guard_formula(object));
+    task_row += "," + quote_if_needed(guard_formula(task));
+  };
+  for (const auto& object : objects) {
+    add(object.name, "", affordance_of(object, kind));
+    if (!with_tasks) continue;
+    for (const TaskAffordance& task : object.tasks) {
+      add(object.name, task.name, affordance_of(task, kind));
+    }
   }
   out += "\n";
+  if (with_tasks) out += task_row + "\n";
   // Rows in taxonomy order, so exports of the same data are identical.
   for (const auto& type : grasp_taxonomy()) {
     const std::string id(type.id);
@@ -209,5 +254,7 @@ std::string format_affordance_csv(const std::vector<ObjectAffordance>& objects,
   }
   return out;
 }
+
+}  // namespace
 
 }  // namespace grasp

@@ -54,8 +54,11 @@ struct WriteResult {
 
 // One validated change to one task of one object. Fields left unset are kept as they are.
 struct TaskChange {
-  std::string object;  // the object's exact name (WriteMatch::kExactName); it must exist
-  std::string task;    // the task to change, or to create; another spelling is a conflict
+  std::string object;  // the object's name; it must exist
+  std::string task;    // the task to change, or to create
+  // How `object` must match (as ObjectChange::match); unless kExactName, `task` may also be
+  // another spelling of a stored task (a CSV column), which is otherwise a conflict.
+  WriteMatch match = WriteMatch::kExactName;
   std::optional<GraspDistribution> counts;                       // replaces all counts
   std::optional<std::optional<GraspDistribution>> distribution;  // sets, or clears with nullopt
   GraspDistribution add_counts;  // observations added after the replacements above
@@ -92,6 +95,10 @@ class AffordanceRepository {
   virtual WriteResult apply(const ObjectChange& change) = 0;
   // Applies all changes in one transaction; with replace_all, objects not named are deleted.
   virtual void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) = 0;
+  // Like apply_all, then the task changes, in the same transaction; with replace_all, tasks not
+  // named are deleted too. An (object, task) pair named twice is a conflict.
+  virtual void import_all(const std::vector<ObjectChange>& changes,
+                          const std::vector<TaskChange>& tasks, bool replace_all) = 0;
   // Deletes the object whose name is exactly `name` (kExactName); not_found, conflict and
   // precondition_failed as for apply.
   virtual void remove(std::string_view name, const Precondition& precondition) = 0;

@@ -156,7 +156,18 @@ void AffordanceService::remove(std::string_view name, const Precondition& precon
 ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_all) {
   const std::vector<CsvColumn> columns = parse_affordance_csv(csv);
   std::vector<ObjectChange> changes;
+  std::vector<TaskChange> tasks;
   for (const auto& column : columns) {
+    if (!column.task.empty()) {
+      TaskChange task;
+      task.object = validate_object_name(column.object);
+      task.task = validate_task_name(column.task);
+      task.match = WriteMatch::kSameSpelling;
+      task.distribution = validate_grasp_values(
+          column.values, "column '" + column.object + "', task '" + column.task + "'");
+      tasks.push_back(std::move(task));
+      continue;
+    }
     ObjectChange change;
     change.name = validate_object_name(column.object);
     // The paper's files say "Mug" where the seed says "mug", and import as they are; a column
@@ -165,12 +176,13 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
     change.distribution = validate_grasp_values(column.values, "column '" + column.object + "'");
     changes.push_back(std::move(change));
   }
-  repository_.apply_all(changes, replace_all);
-  return {columns.size(), columns.front().values.size(), repository_.revision()};
+  repository_.import_all(changes, tasks, replace_all);
+  return {changes.size(), tasks.size(), columns.front().values.size(), repository_.revision()};
 }
 
-std::string AffordanceService::export_csv(AffordanceKind kind) const {
-  return format_affordance_csv(repository_.list(), kind);
+std::string AffordanceService::export_csv(AffordanceKind kind, bool with_tasks) const {
+  return with_tasks ? format_task_affordance_csv(repository_.list(), kind)
+                    : format_affordance_csv(repository_.list(), kind);
 }
 
 std::pair<ObjectAffordance, TaskAffordance> AffordanceService::get_task(

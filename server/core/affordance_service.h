@@ -36,7 +36,8 @@ struct Observation {
 };
 
 struct ImportSummary {
-  std::size_t objects = 0;
+  std::size_t objects = 0;  // columns of an object's own affordance
+  std::size_t tasks = 0;    // columns of a task
   std::size_t grasp_types = 0;
   std::int64_t revision = 0;
 };
@@ -65,9 +66,12 @@ class AffordanceService {
   // Each CSV column becomes the object's explicit distribution. A column may spell an object's
   // name differently ("Mug" for "mug"), as the reference implementation's files do, but a column
   // that is an alias is a conflict. Without replace_all the other objects are kept; with it they
-  // are deleted.
+  // are deleted. A task column (the task layout) becomes the task's explicit distribution; its
+  // object must have a column of its own or already exist; with replace_all tasks not named are
+  // deleted.
   ImportSummary import_csv(std::string_view csv, bool replace_all);
-  std::string export_csv(AffordanceKind kind) const;
+  // The reference layout, or with_tasks the task layout (affordance_csv.h).
+  std::string export_csv(AffordanceKind kind, bool with_tasks = false) const;
 
   // The object (any name or alias) and its task (by name_key()); not_found naming the object's
   // tasks when it has no such task.

@@ -284,6 +284,7 @@ TEST_F(ObjectsApiTest, CsvImportMergesOrReplaces) {
   ASSERT_TRUE(merged);
   ASSERT_EQ(merged->status, 200) << merged->body;
   EXPECT_EQ(json_of(merged), (json{{"imported_objects", 2},
+                                   {"imported_tasks", 0},
                                    {"grasp_types", 2},
                                    {"replaced", false},
                                    {"revision", before + 1}}));

@@ -126,6 +126,52 @@ TEST_F(TasksApiTest, ObservationsAddToATaskAndDeleteRemovesIt) {
   EXPECT_TRUE(is_error(server_.client().Get("/v1/objects/mug/tasks/hang"), 404, "not_found"));
 }
 
+TEST_F(TasksApiTest, TheTaskCsvLayoutExportsAndImportsTasksAllOrNothing) {
+  ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"fixed_hook", 1}}}})->status, 201);
+  const auto exported = server_.client().Get("/v1/affordances.csv?layout=tasks");
+  ASSERT_EQ(exported->status, 200) << exported->body;
+  EXPECT_EQ(exported->body,
+            "object,mug,mug\ntask,,hang\nmedium_wrap,0.75,0\nfixed_hook,0,1\n"
+            "lateral_tripod,0.25,0\n");
+  // The reference layout is as before: no tasks.
+  EXPECT_EQ(server_.client().Get("/v1/affordances.csv")->body,
+            ",mug\nmedium_wrap,0.75\nlateral_tripod,0.25\n");
+  EXPECT_TRUE(is_error(server_.client().Get("/v1/affordances.csv?layout=wide"), 400,
+                       "invalid_input", "layout must be"));
+
+  const auto imported =
+      server_.client().Put("/v1/affordances.csv",
+                           "object,Mug,mug,knife,knife\ntask,,Drink,,cut\ntripod,1,0,0,0\n"
+                           "medium_wrap,0,1,1,0\nindex_finger_extension,0,0,0,1\n",
+                           "text/csv");
+  ASSERT_EQ(imported->status, 200) << imported->body;
+  EXPECT_EQ(json_of(imported)["imported_objects"], 2);
+  EXPECT_EQ(json_of(imported)["imported_tasks"], 2);
+  const json mug = json_of(server_.client().Get("/v1/objects/mug"));
+  EXPECT_EQ(mug["tasks"], (json{"Drink", "hang"}));
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/knife/tasks/cut"))["affordance"],
+            (json{{"index_finger_extension", 1.0}}));
+
+  // A task of an object the file and the database lack: nothing is imported.
+  const std::int64_t before = json_of(server_.client().Get("/v1/objects"))["revision"];
+  EXPECT_TRUE(
+      is_error(server_.client().Put("/v1/affordances.csv",
+                                    "object,mug,whisk\ntask,,stir\ntripod,1,1\n", "text/csv"),
+               404, "not_found", "no object named 'whisk'"));
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects"))["revision"], before);
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug"))["affordance"],
+            (json{{"tripod", 1.0}}));
+
+  // Replacing deletes the tasks the file does not name.
+  ASSERT_EQ(server_.client()
+                .Put("/v1/affordances.csv?replace=true", "object,mug,mug\ntask,,hang\ntripod,1,1\n",
+                     "text/csv")
+                ->status,
+            200);
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug"))["tasks"], (json{"hang"}));
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects"))["count"], 1);
+}
+
 TEST_F(TasksApiTest, RecognitionUsesTheTasksAffordanceAndSaysWhich) {
   GRASP_REQUIRE_MODEL(test::colour_model_dir());
   ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"prismatic_2_finger", 1}}}})->status,

@@ -51,6 +51,9 @@ class MemoryRepository : public AffordanceRepository {
   int find_name_calls() const { return find_name_calls_; }
   WriteResult apply(const ObjectChange&) override { throw unsupported(); }
   void apply_all(const std::vector<ObjectChange>&, bool) override { throw unsupported(); }
+  void import_all(const std::vector<ObjectChange>&, const std::vector<TaskChange>&, bool) override {
+    throw unsupported();
+  }
   void remove(std::string_view, const Precondition&) override { throw unsupported(); }
   TaskWriteResult apply_task(const TaskChange&) override { throw unsupported(); }
   void remove_task(std::string_view, std::string_view, const Precondition&) override {

@@ -177,3 +177,48 @@ TEST(ParseAffordanceCsv, DropsTheGuardApostropheOnlyBeforeAFormulaCharacter) {
 
 }  // namespace
 }  // namespace grasp
+
+namespace grasp {
+namespace {
+
+TEST(ParseAffordanceCsv, TheTaskLayoutHasATaskRowUnderTheObjects) {
+  const auto columns = parse_affordance_csv(
+      "object,mug,mug,Mug\ntask,,drink,hang\nmedium_wrap,3,1,0\nfixed_hook,1,0,2\n");
+  ASSERT_EQ(columns.size(), 3u);
+  EXPECT_EQ(columns[0].object, "mug");
+  EXPECT_EQ(columns[0].task, "");
+  EXPECT_EQ(columns[1].task, "drink");
+  EXPECT_EQ(columns[2].object, "Mug");
+  EXPECT_EQ(columns[2].task, "hang");
+  EXPECT_EQ(columns[1].values, (NamedValues{{"medium_wrap", 1}, {"fixed_hook", 0}}));
+  // The reference layout reads as before: no column has a task.
+  for (const auto& column : parse_affordance_csv(",mug,pen\ntripod,1,2\n")) {
+    EXPECT_EQ(column.task, "");
+  }
+}
+
+TEST(ParseAffordanceCsv, ATaskLayoutProblemNamesItsLine) {
+  expect_error("object,mug,mug\ntask,drink,Drink\ntripod,1,1\n", "1",
+               "object 'mug' with task 'Drink' appears twice");
+  expect_error("object,mug\ntask,drink,x\ntripod,1\n", "2", "has 3 cells");
+  expect_error("object,mug\ntask,drink\n", "3", "no grasp rows");
+  expect_error("object,mug\ntask,drink\ntripod,0\n", "1",
+               "object 'mug' with task 'drink' has only zeros");
+}
+
+TEST(FormatAffordanceCsv, TheTaskLayoutWritesEachTaskBesideItsObjectAndReadsBack) {
+  ObjectAffordance mug;
+  mug.name = "mug";
+  mug.counts = {{"medium_wrap", 1}};
+  mug.tasks.push_back({"hang", {{"fixed_hook", 2}}, std::nullopt, 1});
+  const std::string csv = format_task_affordance_csv({mug}, AffordanceKind::kVaried);
+  EXPECT_EQ(csv, "object,mug,mug\ntask,,hang\nmedium_wrap,1,0\nfixed_hook,0,1\n");
+  const auto columns = parse_affordance_csv(csv);
+  ASSERT_EQ(columns.size(), 2u);
+  EXPECT_EQ(columns[1].task, "hang");
+  // The reference layout leaves tasks out.
+  EXPECT_EQ(format_affordance_csv({mug}, AffordanceKind::kVaried), ",mug\nmedium_wrap,1\n");
+}
+
+}  // namespace
+}  // namespace grasp
