@@ -30,6 +30,7 @@ void fields(const httplib::Request& request, const Get& get, AnnotationRequest& 
   out.grasp = field("grasp");
   out.subject = field("subject");
   out.source = field("source");
+  out.task = field("task");
   if (out.grasp.empty()) bad("no \"grasp\": name the grasp type the image shows");
   const std::string replace = field("replace");
   if (!replace.empty() && replace != "true" && replace != "false") {

@@ -262,6 +262,7 @@ Json encode_annotation(const Annotation& a) {
           {"subject", a.subject},
           {"source", a.source},
           {"purpose", to_string(a.purpose)},
+          {"task", a.task.empty() ? Json(nullptr) : Json(a.task)},
           {"image_sha256", a.image_sha256},
           {"image_stored", a.image.has_value()},
           {"created_at", a.created_at},

@@ -95,7 +95,7 @@ const Operation kOperations[] = {
      "Label an image with the grasp seen: multipart, JSON (base64 image) or the image itself "
      "with the fields in the query",
      Body::kAnnotate, "", "201", "AnnotationCreated", "400,413,415,503",
-     "object,grasp,subject,source,purpose,replace"},
+     "object,task,grasp,subject,source,purpose,replace"},
     {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
      Body::kNone, "", "200", "AnnotationList", "400",
      "object,subject,exclude_subject,source,purpose,limit,offset"},
@@ -203,6 +203,7 @@ Json multipart_form(bool annotation) {
     properties["subject"] = {{"type", "string"}};
     properties["source"] = {{"type", "string"}};
     properties["purpose"] = purpose_schema();
+    properties["task"] = {{"type", "string"}};
     properties["replace"] = {{"type", "string"},
                              {"enum", {"true", "false"}},
                              {"description",
@@ -448,6 +449,7 @@ Json schemas() {
                                      {"subject", string},
                                      {"source", string},
                                      {"purpose", purpose_schema()},
+                                     {"task", string},
                                      {"replace", boolean}},
                                     {"image", "grasp"});
   const Json hand = object_of({{"box", object},
@@ -562,6 +564,7 @@ Json schemas() {
                                  {"subject", string},
                                  {"source", string},
                                  {"purpose", purpose_schema()},
+                                 {"task", nullable(string)},
                                  {"image_stored", boolean},
                                  {"created_at", string},
                                  {"feature_model", string},

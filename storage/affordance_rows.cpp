@@ -338,6 +338,25 @@ void add_count(Database& db, std::int64_t object_id, const std::string& grasp, d
       .run();
 }
 
+void add_task_count(Database& db, std::int64_t object_id, const std::string& task,
+                    const std::string& grasp, double delta) {
+  if (task.empty()) return;
+  Statement find(db, "SELECT id FROM tasks WHERE object_id = ?1 AND key = ?2");
+  find.bind(1, object_id).bind(2, name_key(task));
+  if (!find.step()) return;
+  const std::int64_t id = find.column_int(0);
+  Statement(db, "DELETE FROM task_counts WHERE task_id = ?1 AND grasp = ?2 AND count + ?3 < 1e-9")
+      .bind(1, id)
+      .bind(2, grasp)
+      .bind(3, delta)
+      .run();
+  Statement(db, "UPDATE task_counts SET count = count + ?3 WHERE task_id = ?1 AND grasp = ?2")
+      .bind(1, id)
+      .bind(2, grasp)
+      .bind(3, delta)
+      .run();
+}
+
 void touch(Database& db, std::int64_t object_id, std::int64_t revision) {
   Statement(db, "UPDATE objects SET revision = ?1 WHERE id = ?2")
       .bind(1, revision)

@@ -52,6 +52,10 @@ TaskWriteResult apply_task_change(sqlite::Database& db, const TaskChange& change
 // precondition_failed as the repository's remove_task says.
 void remove_task(sqlite::Database& db, const std::string& object, const std::string& task,
                  const Precondition& precondition, std::int64_t revision);
+// As add_count, for the object's task keyed as `task`; nothing when it has no such task (or
+// `task` is empty).
+void add_task_count(sqlite::Database& db, std::int64_t object_id, const std::string& task,
+                    const std::string& grasp, double delta);
 // Marks the object as written at `revision`.
 void touch(sqlite::Database& db, std::int64_t object_id, std::int64_t revision);
 

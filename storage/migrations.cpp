@@ -163,6 +163,11 @@ const std::vector<std::string>& schema_migrations() {
           PRIMARY KEY (task_id, grasp)
         );
       )sql",
+      // 8: the task an annotation was grasped for ('' for none); a counted one adds to that task's
+      // counts as well as its object's.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN task TEXT NOT NULL DEFAULT '';
+      )sql",
   };
   return kMigrations;
 }

@@ -19,7 +19,7 @@ namespace rows = affordance_rows;
 
 constexpr const char* kColumns =
     "id, object, grasp, subject, source, image_sha256, created_at, feature_model, features, "
-    "classifier, image, purpose";
+    "classifier, image, purpose, task";
 
 // p(g|i) as a JSON object, {"tripod":0.75}: doubles round-trip exactly.
 std::string encode_distribution(const GraspDistribution& distribution) {
@@ -59,6 +59,7 @@ Annotation read_row(const Statement& s) {
   if (!s.column_is_null(10)) a.image = s.column_blob(10);
   // The column's CHECK admits only the three names.
   a.purpose = parse_annotation_purpose(s.column_text(11)).value_or(AnnotationPurpose::kAffordance);
+  a.task = s.column_text(12);
   return a;
 }
 
@@ -127,6 +128,7 @@ class LazyRevision {
 Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revision) {
   std::optional<std::int64_t> object_id;
   std::string object = annotation.object;
+  std::string task = annotation.task;
   if (annotation.purpose == AnnotationPurpose::kAffordance) {
     ObjectChange change;
     change.name = annotation.object;
@@ -134,14 +136,23 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
     change.add_counts[annotation.grasp] = 1.0;
     object = rows::apply_change(db, change, revision.get()).object.name;
     object_id = rows::owner_of(db, name_key(object));
+    if (!task.empty()) {
+      TaskChange counted;
+      counted.object = object;
+      counted.task = task;
+      counted.match = WriteMatch::kSameSpelling;  // "Drink" counts toward "drink"
+      counted.add_counts[annotation.grasp] = 1.0;
+      task = rows::apply_task_change(db, counted, revision.get()).task.name;
+    }
   } else if (auto owner = rows::key_owner(db, annotation.object)) {
     object_id = owner->id;
     object = owner->name;
   }
-  Statement insert(db,
-                   "INSERT INTO annotations (object_id, object, grasp, subject, source, "
-                   "image_sha256, created_at, feature_model, features, classifier, image, "
-                   "purpose) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
+  Statement insert(
+      db,
+      "INSERT INTO annotations (object_id, object, grasp, subject, source, "
+      "image_sha256, created_at, feature_model, features, classifier, image, "
+      "purpose, task) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)");
   if (object_id) {
     insert.bind(1, *object_id);
   } else {
@@ -162,6 +173,7 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
     insert.bind_null(11);
   }
   insert.bind(12, std::string(to_string(annotation.purpose)));
+  insert.bind(13, task);
   insert.run();
   const std::int64_t id = db.last_insert_rowid();
   Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
@@ -179,22 +191,24 @@ std::size_t erase_source(Database& db, const std::string& source, LazyRevision& 
     std::int64_t id;
     std::optional<std::int64_t> counted_object;
     std::string grasp;
+    std::string task;
   };
   std::vector<Row> found;
   {
     Statement read(db, std::string("SELECT id, object_id, grasp, ") + kCounted +
-                           " FROM annotations WHERE source = ?1");
+                           ", task FROM annotations WHERE source = ?1");
     read.bind(1, source);
     while (read.step()) {
       found.push_back(
           {read.column_int(0),
            read.column_int(3) ? std::optional<std::int64_t>(read.column_int(1)) : std::nullopt,
-           read.column_text(2)});
+           read.column_text(2), read.column_text(4)});
     }
   }
   for (const Row& row : found) {
     if (row.counted_object) {
       rows::add_count(db, *row.counted_object, row.grasp, -1.0);
+      rows::add_task_count(db, *row.counted_object, row.task, row.grasp, -1.0);
       rows::touch(db, *row.counted_object, revision.get());
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, row.id).run();
@@ -282,14 +296,16 @@ bool SqliteAnnotationRepository::remove(std::int64_t id) {
   return connection_->with([&](Database& db) {
     sqlite::Transaction transaction(db);
     Statement read(db, std::string("SELECT object_id, grasp, ") + kCounted +
-                           " FROM annotations WHERE id = ?1");
+                           ", task FROM annotations WHERE id = ?1");
     read.bind(1, id);
     if (!read.step()) return false;
     const bool counted = read.column_int(2) != 0;
     const std::int64_t object_id = read.column_int(0);
     const std::string grasp = read.column_text(1);
+    const std::string task = read.column_text(3);
     if (counted) {
       rows::add_count(db, object_id, grasp, -1.0);
+      rows::add_task_count(db, object_id, task, grasp, -1.0);
       rows::touch(db, object_id, rows::bump_revision(db));
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, id).run();

@@ -37,6 +37,7 @@ struct Annotation {
   std::string grasp;   // grasp id
   std::string subject;
   std::string source;
+  std::string task;  // what the object was grasped for, as the object's task is named; may be empty
   std::string image_sha256;
   std::string created_at;     // UTC, ISO 8601
   std::string feature_model;  // the model that computed `features` and `classifier`

@@ -30,10 +30,14 @@ std::pair<Annotation, Recognition> AnnotationService::prepare(
   annotation.grasp = std::string(resolve_grasp_type(request.grasp).id);
   annotation.subject = validate_label_text(request.subject, "subject");
   annotation.source = validate_label_text(request.source, "source");
+  if (request.task.find_first_not_of(" \t") != std::string::npos) {
+    annotation.task = validate_task_name(request.task);
+  }
 
   RecognitionRequest recognize;
   recognize.image = request.image;
   recognize.object = annotation.object;
+  recognize.task = annotation.task;
   Recognition recognition = recognition_.recognize(recognize);
 
   annotation.image_sha256 = sha256_hex(request.image);

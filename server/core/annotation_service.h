@@ -15,6 +15,8 @@ struct AnnotationRequest {
   std::string grasp;  // any name the taxonomy resolves
   std::string subject;
   std::string source;
+  // The task the grasp served ("drink"); an affordance label then also counts toward it.
+  std::string task;
   bool keep_image = false;
   AnnotationPurpose purpose = AnnotationPurpose::kAffordance;  // annotation.h says what each does
   // One annotation per source: the one already stored under `source` (and its count) is

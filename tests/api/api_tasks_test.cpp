@@ -172,6 +172,39 @@ TEST_F(TasksApiTest, TheTaskCsvLayoutExportsAndImportsTasksAllOrNothing) {
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects"))["count"], 1);
 }
 
+TEST_F(TasksApiTest, AnAnnotationWithATaskCountsTowardTheTaskUntilItIsDeleted) {
+  GRASP_REQUIRE_MODEL(test::colour_model_dir());
+  const auto added = post("/v1/annotations", {{"image", test::base64(png(test::kRed))},
+                                              {"object", "cup"},
+                                              {"task", "hang"},
+                                              {"grasp", "fixed_hook"}});
+  ASSERT_EQ(added->status, 201) << added->body;
+  EXPECT_EQ(json_of(added)["task"], "hang");
+  EXPECT_EQ(json_of(added)["object"], "mug");
+  const json task = json_of(server_.client().Get("/v1/objects/mug/tasks/hang"));
+  EXPECT_EQ(task["counts"], (json{{"fixed_hook", 1.0}}));
+  // The object's own counts take the observation too: p(g|o) is over every task.
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug"))["counts"]["fixed_hook"], 1.0);
+  // A second label for another spelling of the task counts toward the same task.
+  ASSERT_EQ(post("/v1/annotations", {{"image", test::base64(png(test::kRed))},
+                                     {"object", "mug"},
+                                     {"task", "Hang"},
+                                     {"grasp", "fixed_hook"}})
+                ->status,
+            201);
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug/tasks/hang"))["counts"],
+            (json{{"fixed_hook", 2.0}}));
+  const std::string id = std::to_string(json_of(added)["id"].get<int>());
+  ASSERT_EQ(server_.client().Delete(("/v1/annotations/" + id).c_str())->status, 204);
+  EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug/tasks/hang"))["counts"],
+            (json{{"fixed_hook", 1.0}}));
+  EXPECT_TRUE(is_error(post("/v1/annotations", {{"image", test::base64(png(test::kRed))},
+                                                {"object", "mug"},
+                                                {"task", "\u0001"},
+                                                {"grasp", "fixed_hook"}}),
+                       400, "invalid_input", "task has a control character"));
+}
+
 TEST_F(TasksApiTest, RecognitionUsesTheTasksAffordanceAndSaysWhich) {
   GRASP_REQUIRE_MODEL(test::colour_model_dir());
   ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"prismatic_2_finger", 1}}}})->status,
