@@ -197,10 +197,17 @@ class GraspClient:
             time.sleep(interval)
         return False
 
-    def recognize(self, image, object=None, roi=None, affordance=None, smoothing=None):
+    def recognize(self, image, object=None, roi=None, affordance=None, smoothing=None, task=None,
+                  instruction=None):
         """p(g|i,o) for one image (a path or the encoded bytes) and an optional object name.
-        roi is (x, y, width, height) in pixels."""
+        roi is (x, y, width, height) in pixels. task ("drink") uses the object's affordance for
+        that task when it has one; instruction (English text) names the object and the task when
+        object and task are not given."""
         fields = [("object", object)] if object else []
+        if task:
+            fields.append(("task", task))
+        if instruction:
+            fields.append(("instruction", instruction))
         if roi is not None:
             fields.append(("roi", ",".join(str(int(v)) for v in roi)))
         if affordance is not None:
@@ -248,7 +255,35 @@ class GraspClient:
         return self._json("POST", "/v1/objects/%s/observations" % self._segment(name),
                           {"grasp": grasp, "count": count})
 
-    def annotate(self, image, object, grasp, subject=None, source=None, purpose=None):
+    def _task_path(self, name, task):
+        return "/v1/objects/%s/tasks/%s" % (self._segment(name), self._segment(task))
+
+    def get_task(self, name, task):
+        """One task's affordance of an object, p(g|o,t); its ETag is in ["etag"]."""
+        status, response, data = self.request("GET", self._task_path(name, task))
+        out = json.loads(data)
+        out["etag"] = response.getheader("ETag")
+        return out
+
+    def put_task(self, name, task, counts=None, affordance=None, if_match=None):
+        """Creates or edits a task of an existing object, as put_object does the object."""
+        payload = {}
+        if counts is not None:
+            payload["counts"] = counts
+        if affordance is not None:
+            payload["affordance"] = affordance
+        headers = {"If-Match": if_match} if if_match else None
+        return self._json("PUT", self._task_path(name, task), payload, headers=headers)
+
+    def delete_task(self, name, task, if_match=None):
+        headers = {"If-Match": if_match} if if_match else None
+        self.request("DELETE", self._task_path(name, task), headers=headers)
+
+    def parse_instruction(self, instruction):
+        """The object and task an English instruction names, with the evidence."""
+        return self._json("POST", "/v1/instructions/parse", {"instruction": instruction})
+
+    def annotate(self, image, object, grasp, subject=None, source=None, purpose=None, task=None):
         """Labels an image with the grasp a person used.
 
         purpose: "affordance" (the server's default: the object's counts move by one, and it is a
@@ -262,6 +297,8 @@ class GraspClient:
             fields.append(("source", source))
         if purpose:
             fields.append(("purpose", purpose))
+        if task:
+            fields.append(("task", task))
         body, content_type = _multipart(fields, [("image", "image", _read_image(image))])
         status, response, data = self.request("POST", "/v1/annotations", body, content_type)
         return json.loads(data)
