@@ -90,6 +90,10 @@ function recognizeForm(image, region) {
   data.append("image", image.blob, image.name);
   asking.sentObject = $("object").value.trim();
   data.append("object", asking.sentObject);
+  const task = $("task").value.trim();
+  if (task) data.append("task", task);
+  const instruction = $("instruction").value.trim();
+  if (instruction) data.append("instruction", instruction);
   data.append("affordance", $("affordance-kind").value);
   const smoothing = Number($("smoothing").value);
   if (smoothing > 0) data.append("smoothing", String(smoothing));
@@ -111,7 +115,8 @@ async function recognize() {
   }
   const form = $("recognize-form");
   // One question, one request: Enter in the object field both changes it and submits.
-  const question = JSON.stringify([$("object").value.trim(), $("affordance-kind").value,
+  const question = JSON.stringify([$("object").value.trim(), $("task").value.trim(),
+    $("instruction").value.trim(), $("affordance-kind").value,
     $("smoothing").value, $("roi").value.trim()]);
   if (state.image === asking.askedImage && question === asking.asked && form.hasAttribute("aria-busy")) return;
   asking.asked = question;
@@ -193,8 +198,9 @@ function renderCharts(result) {
   for (const name of ["classifier", "affordance", "fused"]) {
     renderChart($(`chart-${name}`).querySelector("ol"), { distribution: result[name], rows, nameOf });
   }
+  const task = result.affordance_source && result.affordance_source.task;
   $("affordance-caption").textContent = result.affordance_used
-    ? `· ${result.object.name}` : "· the prior (no affordance)";
+    ? `· ${result.object.name}${task ? ` for ${task}` : ""}` : "· the prior (no affordance)";
   $("chart-scope").textContent = `Over the model's ${labels} grasp types` +
     (rows.length < labels ? `; showing ${rows.length}` : "") + ".";
   const toggle = $("show-all-rows");

@@ -132,6 +132,28 @@ class GraspClientAgainstTheServer(unittest.TestCase):
             self.client.get_object("client test jar")
         self.assertEqual((gone.exception.status, gone.exception.code), (404, "not_found"))
 
+    def test_tasks_and_instructions(self):
+        self.client.put_object("client test kettle", counts={"medium_wrap": 3})
+        created = self.client.put_task("client test kettle", "pour", counts={"lateral_tripod": 2})
+        self.assertEqual(created["task"], "pour")
+        fetched = self.client.get_task("client test kettle", "pour")
+        self.assertEqual(fetched["counts"], {"lateral_tripod": 2})
+        with self.assertRaises(GraspError) as stale:
+            self.client.put_task("client test kettle", "pour", counts={"lateral_tripod": 1},
+                                 if_match='"r0"')
+        self.assertEqual(stale.exception.status, 412)
+        result = self.client.recognize(self.image, instruction="pour from the client test kettle")
+        self.assertEqual(result["object"]["name"], "client test kettle")
+        self.assertEqual(result["affordance_source"], {"object": "client test kettle",
+                                                      "task": "pour"})
+        parsed = self.client.parse_instruction("hand me the client test kettle")
+        self.assertEqual(parsed["task"], "hand_over")
+        self.client.delete_task("client test kettle", "pour")
+        with self.assertRaises(GraspError) as gone:
+            self.client.get_task("client test kettle", "pour")
+        self.assertEqual(gone.exception.status, 404)
+        self.client.delete_object("client test kettle")
+
     def test_annotate_moves_the_counts(self):
         before = self.client.get_object("mug")["counts"].get("power_sphere", 0)
         made = self.client.annotate(self.image, "mug", "Sphere_4-finger", subject="client-test")

@@ -1047,6 +1047,31 @@ async function main() {
     }
   });
 
+  await check(page, "recognize: the instruction and the task go with the image, and the caption names the task", async () => {
+    const task = await api(base, "PUT", "/v1/objects/bottle/tasks/hang", {
+      key: true, headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ counts: { medium_wrap: 1 } }),
+    });
+    assert(task.status === 201 || task.status === 200, `PUT the bottle's task answered ${task.status}: ${task.text}`);
+    await openView(page, "recognize");
+    await setObject(page, "");
+    await page.fill("#instruction", "pick up the water bottle and hang it on the hook");
+    await deliverFile(page, red, "drop");
+    // The object the page shows is the one the server read from the instruction.
+    await waitForResult(page, { image: "red.png", object: "water bottle" });
+    const caption = await page.textContent("#affordance-caption");
+    assert(caption.includes("bottle for hang"), `the caption does not name the task: '${caption}'`);
+    await page.fill("#instruction", "");
+    await page.fill("#task", "hang");
+    await setObject(page, "bottle");
+    await deliverFile(page, blue, "drop");
+    await waitForResult(page, { image: "blue.png", object: "bottle" });
+    const byTask = await page.textContent("#affordance-caption");
+    assert(byTask.includes("bottle for hang"), `the task field was not used: '${byTask}'`);
+    await page.fill("#task", "");
+    await api(base, "DELETE", "/v1/objects/bottle/tasks/hang", { key: true });
+  });
+
   await check(page, "narrow screen: every view fits 390 px without sideways scrolling", async () => {
     await page.setViewportSize({ width: 390, height: 844 });
     try {
