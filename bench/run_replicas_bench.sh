@@ -71,7 +71,7 @@ ports=()
 for i in 0 1; do
   ports[i]=$(free_port)
   "$build/grasp-server" --host 127.0.0.1 --port "${ports[i]}" --db "$db" --models "$models" \
-    --static "$work/no-static" --threads 1 >"$work/replica$i.log" 2>&1 &
+    --static "$work/no-static" --threads 1 --opencv-threads 1 >"$work/replica$i.log" 2>&1 &
   pids+=("$!")
 done
 for i in 0 1; do wait_for "http://127.0.0.1:${ports[i]}/health"; done
@@ -83,7 +83,7 @@ balancer() {
   lb=$(free_port)
   mkdir -p "$work/$name"
   {
-    echo "worker_processes 1; daemon off; pid $work/$name/nginx.pid; error_log $work/$name.log warn;"
+    echo "worker_processes auto; daemon off; pid $work/$name/nginx.pid; error_log $work/$name.log warn;"
     echo "events { worker_connections 512; }"
     echo "http { access_log off; client_body_temp_path $work/$name/body; proxy_temp_path $work/$name/proxy;"
     echo "  fastcgi_temp_path $work/$name/f; uwsgi_temp_path $work/$name/u; scgi_temp_path $work/$name/s;"

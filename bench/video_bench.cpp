@@ -31,8 +31,8 @@
 #include "landmark_model.h"
 #include "model_loader.h"
 #include "preprocessing.h"
-#include "sqlite_connection.h"
 #include "stopwatch.h"
+#include "store_connection.h"
 #include "test_videos.h"
 
 namespace fs = std::filesystem;
@@ -84,8 +84,7 @@ int main(int argc, char** argv) {
   config.threads = 1;
   config.max_video_frames = static_cast<std::size_t>(frames);
   ApplicationParts parts;
-  parts.connection =
-      std::make_shared<SqliteConnection>(":memory:", SqliteConnection::Options{true});
+  parts.connection = std::make_shared<StoreConnection>(":memory:", StoreConnection::Options{true});
   Application app(config, parts);
   app.start_workers();
   auto classifier = load_hand_landmark_classifier(models.string(), 1, 40'000'000);

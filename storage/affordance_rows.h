@@ -38,6 +38,23 @@ void check_precondition(sql::Database& db, const Precondition& precondition,
 WriteResult apply_change(sql::Database& db, const ObjectChange& change, std::int64_t revision);
 // Adds `delta` (may be negative) to a count; a count that reaches zero is removed.
 void add_count(sql::Database& db, std::int64_t object_id, const std::string& grasp, double delta);
+// The task of the object `object_id` with the key of `task`; nullopt when it has none; when
+// `exact`, conflict when its stored name is another spelling (`object` names the object in the
+// message).
+std::optional<std::int64_t> written_task(sql::Database& db, std::int64_t object_id,
+                                         const std::string& object, const std::string& task,
+                                         bool exact = true);
+// Applies one task change, stamping the task and its object with `revision`.
+TaskWriteResult apply_task_change(sql::Database& db, const TaskChange& change,
+                                  std::int64_t revision);
+// Deletes the task, stamping its object with `revision`; not_found, conflict and
+// precondition_failed as the repository's remove_task says.
+void remove_task(sql::Database& db, const std::string& object, const std::string& task,
+                 const Precondition& precondition, std::int64_t revision);
+// As add_count, for the object's task keyed as `task`; nothing when it has no such task (or
+// `task` is empty).
+void add_task_count(sql::Database& db, std::int64_t object_id, const std::string& task,
+                    const std::string& grasp, double delta);
 // Marks the object as written at `revision`.
 void touch(sql::Database& db, std::int64_t object_id, std::int64_t revision);
 

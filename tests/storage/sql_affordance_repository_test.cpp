@@ -533,6 +533,39 @@ TEST_P(AffordanceStore, AWriteThroughAnotherConnectionIsSeenByTheNextRead) {
 }
 
 // A replica whose database connection was cut answers unavailable (503) once, then reconnects.
+// Affordances per task, on either back end: written, read with the object, guarded by their
+// revision, moved by an annotation that names the task, deleted with nothing else.
+TEST_P(AffordanceStore, TasksAreStoredWithTheirObjectAndGuardedByTheirRevision) {
+  Repository repository = open();
+  repository.apply(counts_change("mug", {{"medium_wrap", 3}}));
+  TaskChange hang;
+  hang.object = "mug";
+  hang.task = "hang";
+  hang.counts = GraspDistribution{{"hook", 2}};
+  const TaskWriteResult created = repository.apply_task(hang);
+  EXPECT_TRUE(created.created);
+  EXPECT_EQ(created.task.counts, (GraspDistribution{{"hook", 2}}));
+  EXPECT_EQ(created.object.revision, created.task.revision) << "the object moves with its task";
+  hang.counts.reset();
+  hang.add_counts = {{"hook", 1}};
+  hang.precondition = {Precondition::Kind::kRevision, created.task.revision};
+  const TaskWriteResult added = repository.apply_task(hang);
+  EXPECT_EQ(added.task.counts, (GraspDistribution{{"hook", 3}}));
+  EXPECT_GRASP_ERROR(repository.apply_task(hang), ErrorCode::kPreconditionFailed, "changed");
+  TaskChange spelled = hang;
+  spelled.task = "Hang";
+  spelled.precondition = {};
+  EXPECT_GRASP_ERROR(repository.apply_task(spelled), ErrorCode::kConflict, "another spelling");
+  const auto mug = Repository(connect()).find("mug");
+  ASSERT_TRUE(mug);
+  ASSERT_EQ(mug->tasks.size(), 1u);
+  EXPECT_EQ(mug->tasks[0].name, "hang");
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"medium_wrap", 3}})) << "the object's own stay";
+  repository.remove_task("mug", "hang", {});
+  EXPECT_TRUE(repository.find("mug")->tasks.empty());
+  EXPECT_GRASP_ERROR(repository.remove_task("mug", "hang", {}), ErrorCode::kNotFound, "hang");
+}
+
 using PostgresStore = AffordanceStore;
 
 TEST_P(PostgresStore, ACutConnectionIsUnavailableThenReopened) {

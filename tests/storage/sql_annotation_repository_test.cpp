@@ -449,6 +449,25 @@ TEST_P(ModelStore, LabelsAndHeadsSurviveReopening) {
 }
 
 // One training at a time across the servers of a PostgreSQL database; an SQLite file has one.
+TEST_P(AnnotationStoreTest, AnAnnotationForATaskCountsTowardTheTaskAndItsObject) {
+  Annotation a = label("mug", "medium_wrap", "alice");
+  a.task = "drink";
+  const Annotation stored = annotations_->add(a);
+  EXPECT_EQ(annotations_->get(stored.id)->task, "drink");
+  auto mug = objects_->find("mug");
+  ASSERT_TRUE(mug);
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"medium_wrap", 1}}));
+  ASSERT_EQ(mug->tasks.size(), 1u);
+  EXPECT_EQ(mug->tasks[0].name, "drink");
+  EXPECT_EQ(mug->tasks[0].counts, (GraspDistribution{{"medium_wrap", 1}}));
+  ASSERT_TRUE(annotations_->remove(stored.id));
+  mug = objects_->find("mug");
+  EXPECT_TRUE(mug->counts.empty());
+  for (const TaskAffordance& task : mug->tasks) {
+    EXPECT_TRUE(task.counts.empty()) << "its count goes back out of the task too";
+  }
+}
+
 TEST_P(ModelStore, OneTrainingAtATimeAcrossServers) {
   SqlTrainingLock here(connect());
   SqlTrainingLock there(connect());
