@@ -39,6 +39,38 @@ void replace_values(Database& db, const char* table, const char* column, std::in
   }
 }
 
+// precondition_failed, naming `what`, when `precondition` does not hold for the row `id` of
+// `table` (objects or tasks; nullopt: missing). The revision is read alone, not with the row's
+// aliases, counts and tasks.
+void check_row_precondition(Database& db, const Precondition& precondition,
+                            const std::optional<std::int64_t>& id, const char* table,
+                            const std::string& what) {
+  using Kind = Precondition::Kind;
+  const auto fail = [&](const std::string& why) {
+    throw Error(ErrorCode::kPreconditionFailed, what + " " + why);
+  };
+  switch (precondition.kind) {
+    case Kind::kNone:
+      return;
+    case Kind::kExists:
+      if (!id) fail("does not exist (If-Match)");
+      return;
+    case Kind::kAbsent:
+      if (id) fail("already exists (If-None-Match)");
+      return;
+    case Kind::kRevision: {
+      if (!id) fail("does not exist (If-Match)");
+      Statement row(db, std::string("SELECT revision FROM ") + table + " WHERE id = ?1");
+      row.bind(1, *id);
+      if (!row.step() || row.column_int(0) != precondition.revision) {
+        fail("has changed since revision " + std::to_string(precondition.revision) +
+             ": reload it and try again");
+      }
+      return;
+    }
+  }
+}
+
 }  // namespace
 
 std::optional<std::int64_t> owner_of(Database& db, const std::string& key) {
@@ -135,31 +167,7 @@ std::optional<std::int64_t> written_task(Database& db, std::int64_t object_id,
 
 void check_task_precondition(Database& db, const Precondition& precondition,
                              const std::optional<std::int64_t>& id, const std::string& name) {
-  using Kind = Precondition::Kind;
-  const auto fail = [&](const std::string& why) {
-    throw Error(ErrorCode::kPreconditionFailed, "task '" + name + "' " + why);
-  };
-  switch (precondition.kind) {
-    case Kind::kNone:
-      return;
-    case Kind::kExists:
-      if (!id) fail("does not exist (If-Match)");
-      return;
-    case Kind::kAbsent:
-      if (id) fail("already exists (If-None-Match)");
-      return;
-    case Kind::kRevision: {
-      if (!id) fail("does not exist (If-Match)");
-      Statement row(db, "SELECT revision FROM tasks WHERE id = ?1");
-      row.bind(1, *id);
-      row.step();
-      if (row.column_int(0) != precondition.revision) {
-        fail("has changed since revision " + std::to_string(precondition.revision) +
-             ": reload it and try again");
-      }
-      return;
-    }
-  }
+  check_row_precondition(db, precondition, id, "tasks", "task '" + name + "'");
 }
 
 TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::int64_t revision) {
@@ -240,27 +248,7 @@ std::int64_t bump_revision(Database& db) {
 
 void check_precondition(Database& db, const Precondition& precondition,
                         const std::optional<std::int64_t>& id, const std::string& name) {
-  using Kind = Precondition::Kind;
-  const auto fail = [&](const std::string& why) {
-    throw Error(ErrorCode::kPreconditionFailed, "'" + name + "' " + why);
-  };
-  switch (precondition.kind) {
-    case Kind::kNone:
-      return;
-    case Kind::kExists:
-      if (!id) fail("does not exist (If-Match)");
-      return;
-    case Kind::kAbsent:
-      if (id) fail("already exists (If-None-Match)");
-      return;
-    case Kind::kRevision:
-      if (!id) fail("does not exist (If-Match)");
-      if (load(db, *id).revision != precondition.revision) {
-        fail("has changed since revision " + std::to_string(precondition.revision) +
-             ": reload it and try again");
-      }
-      return;
-  }
+  check_row_precondition(db, precondition, id, "objects", "'" + name + "'");
 }
 
 WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t revision) {
