@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "benchmark_frames.h"
 #include "error.h"
 #include "hand_landmark_classifier.h"
@@ -43,16 +44,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path from_env(const char* variable, const char* fallback) {
-  const char* value = std::getenv(variable);
-  return value != nullptr && *value != '\0' ? fs::path(value) : fs::path(fallback);
-}
-
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
+using grasp::bench_util::from_env;
+using grasp::bench_util::median;
 
 // Loaded once; nullptr members and `problem` set when something is missing.
 // One image a request sends, and what its recognition costs.

@@ -25,6 +25,7 @@
 #include <thread>
 
 #include "application.h"
+#include "bench_util.h"
 #include "hand_crop.h"
 #include "hand_landmark_classifier.h"
 #include "hand_model_config.h"
@@ -40,16 +41,8 @@ using namespace grasp;
 
 namespace {
 
-fs::path from_env(const char* variable, const char* fallback) {
-  const char* value = std::getenv(variable);
-  return value != nullptr && *value != '\0' ? fs::path(value) : fs::path(fallback);
-}
-
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
+using grasp::bench_util::from_env;
+using grasp::bench_util::median;
 
 std::string read_all(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
