@@ -42,14 +42,24 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
  && strip /build/grasp-server
 
 # What runs: the runtime libraries (tools/debian-packages-runtime.txt), a system user without a
-# home, the database on a volume. OpenCV's core package depends on libglx0, which brings Mesa's
-# GPU drivers and the LLVM they compile shaders with (160 MB); a server without a display never
-# loads them (the binary does not link them; the smoke test's ldd proves it), so dpkg leaves
-# those files out.
+# home, the database on a volume. OpenCV's packages bring files no library links, which only a
+# program using what the server never uses would open; dpkg leaves them out (the smoke test's ldd
+# and its video recognition prove nothing needed went):
+#   - libglx0's Mesa GPU drivers and the LLVM they compile shaders with (160 MB): no display;
+#   - FFmpeg's Intel Quick Sync runtime and its plugins (25 MB), which libmfx loads only to
+#     decode on an Intel GPU;
+#   - GDAL's and PROJ's map projection data, DICOM dictionaries and gphoto2's camera drivers
+#     (30 MB): imgcodecs' GDAL and DICOM readers and videoio's camera capture are never used;
+#   - ISO code tables (3 MB), which GStreamer reads to name languages, and glibc's converters
+#     for legacy character sets (8 MB), which only FFmpeg's subtitle and teletext decoders ask
+#     for (UTF-8, UTF-16 and Latin-1 are built into glibc).
 FROM ${BASE} AS runtime
 COPY tools/install_deps.sh tools/debian-packages-runtime.txt /tmp/tools/
-RUN printf '%s\n' 'path-exclude /usr/lib/*/dri/*' 'path-exclude /usr/lib/*/libLLVM-*.so*' \
-      'path-exclude /usr/lib/*/libz3.so*' >/etc/dpkg/dpkg.cfg.d/grasp-server-no-gpu-drivers \
+RUN printf 'path-exclude %s\n' '/usr/lib/*/dri/*' '/usr/lib/*/libLLVM-*.so*' '/usr/lib/*/libz3.so*' \
+      '/usr/lib/*/libmfxhw64.so*' '/usr/lib/*/mfx/*' '/usr/share/proj/*' '/usr/share/gdal/*' \
+      '/usr/share/gdcm-3.0/*' '/usr/lib/*/libgphoto2/*' \
+      '/usr/share/iso-codes/*' '/usr/share/xml/iso-codes/*' '/usr/lib/*/gconv/*' \
+      >/etc/dpkg/dpkg.cfg.d/grasp-server-unused-files \
  && /tmp/tools/install_deps.sh /tmp/tools/debian-packages-runtime.txt \
  && rm -rf /var/lib/apt/lists/* /tmp/tools \
  && useradd --system --user-group --no-create-home --home-dir /nonexistent \

@@ -102,6 +102,35 @@ wait_healthy() {
   fail "/health did not answer within 90 s"
 }
 
+# video_smoke_test PHOTO: a one-second clip of PHOTO through POST /v1/recognize/video, so that
+# FFmpeg's decoder is proven to load and run without the files dpkg left out. The clip is written
+# by the host's OpenCV (python3-opencv, which make test installs); without it this step says so.
+video_smoke_test() {
+  local clip="${WORK}/clip.avi" code
+  if ! /usr/bin/python3 - "$1" "${clip}" <<'EOF' 2>/dev/null; then
+import sys
+import cv2
+frame = cv2.resize(cv2.imread(sys.argv[1]), (320, 240))
+out = cv2.VideoWriter(sys.argv[2], cv2.VideoWriter_fourcc(*"MJPG"), 10, (320, 240))
+for _ in range(10):
+    out.write(frame)
+out.release()
+EOF
+    log "no python3-opencv on the host: the video recognition is not smoke-tested"
+    return
+  fi
+  code="$(curl -s -o "${WORK}/video.json" -w '%{http_code}' \
+    -F "video=@${clip};type=video/x-msvideo" -F object=apple "${BASE_URL}/v1/recognize/video")"
+  [[ "${code}" == 200 ]] || fail "recognize/video answered ${code}: $(cat "${WORK}/video.json")"
+  python3 - "${WORK}/video.json" <<'EOF' || fail "the video recognition is not what the server answers"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["frames_analysed"] >= 1 and len(j["frames"]) == j["frames_analysed"], j["frames_analysed"]
+print("image: recognized a clip: %d frames, %d segment(s)" % (j["frames_analysed"], len(j["segments"])),
+      file=sys.stderr)
+EOF
+}
+
 smoke_test() {
   local port
   port="$(free_port)"
@@ -146,6 +175,8 @@ assert j["grasp"] == max(j["fused"], key=j["fused"].get)
 print("image: recognized %s: %s (hand found: %s)" % (j["object"]["name"], j["grasp"],
       j.get("hand") is not None), file=sys.stderr)
 EOF
+
+  video_smoke_test "${photo}"
 
   code="$(curl -s -o "${WORK}/put.json" -w '%{http_code}' -X PUT -H 'Content-Type: application/json' \
     -d '{"counts": {"lateral_tripod": 3}}' "${BASE_URL}/v1/objects/smoke%20test%20teapot")"
