@@ -4,7 +4,8 @@
 # machine's cores. Prints, each as a ratio measured in this run with its target:
 #   - recognitions of apple_grasp.jpg through the balancer, k = 1 and 2, against k x one
 #     replica's own throughput measured directly (>= 0.9);
-#   - affordance reads (GET /v1/objects/apple) through the balancer against directly (>= 0.8);
+#   - affordance reads (GET /v1/objects/apple) through the balancer against directly, each at
+#     its peak over 8, 32 and 64 connections (>= 0.8);
 #   - edit-to-visible latency across replicas: a PUT through replica A, then B polled until it
 #     answers the new counts; p50 and p99 over BENCH_EDITS edits (p99 <= 1 s).
 #
@@ -89,7 +90,9 @@ balancer() {
     echo "  fastcgi_temp_path $work/$name/f; uwsgi_temp_path $work/$name/u; scgi_temp_path $work/$name/s;"
     echo "  upstream grasp {"
     for port in "$@"; do echo "    server 127.0.0.1:$port;"; done
-    echo "    keepalive 32; }"
+    # The idle pool must hold a connection for each request in flight (the load's 64 at most):
+    # past it, nginx opens and closes a connection to the replica for every request.
+    echo "    keepalive 128; }"
     echo "  server { listen 127.0.0.1:$lb; client_max_body_size 64m;"
     echo "    location / { proxy_pass http://grasp; proxy_http_version 1.1; proxy_set_header Connection \"\"; } } }"
   } >"$work/$name.conf"
@@ -113,14 +116,26 @@ rps() {
 }
 recognize() { rps "http://127.0.0.1:$1/v1/recognize?object=apple" "$2" "$seconds" \
   --body "$photo" --content-type image/jpeg; }
-read_apple() { rps "http://127.0.0.1:$1/v1/objects/apple" 8 "$affordance_seconds"; }
+# read_peak PORT: the affordance read's throughput where it peaks, "RPS CONNECTIONS": each path
+# is driven at several concurrencies and compared at its best (at 8 connections the extra hop's
+# latency, not the cores, bounds the balancer).
+read_peak() {
+  local best=0 at=0 c r
+  for c in 8 32 64; do
+    r=$(rps "http://127.0.0.1:$1/v1/objects/apple" "$c" "$affordance_seconds")
+    [[ $r == errors ]] && { echo "run_replicas_bench: affordance reads on $1 failed" >&2; exit 1; }
+    echo "  affordance reads on :$1 with $c connections: $r /s" >&2
+    if "$python" -c "import sys; sys.exit(0 if $r > $best else 1)"; then best=$r at=$c; fi
+  done
+  echo "$best $at"
+}
 
 echo "replicas: 2 on $(nproc) cores, 1 inference worker each, PostgreSQL $(psql -tA "$cluster" -c 'SHOW server_version')"
 direct=$(recognize "${ports[0]}" 2)
 one=$(recognize "$lb_one" 2)
 two=$(recognize "$lb_two" 4)
-read_direct=$(read_apple "${ports[0]}")
-read_lb=$(read_apple "$lb_two")
+read_direct=$(read_peak "${ports[0]}")
+read_lb=$(read_peak "$lb_two")
 
 curl -sf -X PUT "http://127.0.0.1:${ports[0]}/v1/objects/bench-edit" -H 'Content-Type: application/json' \
   -d '{"counts": {"tripod": 1}}' >/dev/null
@@ -148,7 +163,8 @@ PY
 
 "$python" - "$direct" "$one" "$two" "$read_direct" "$read_lb" "$latency" <<'PY'
 import sys
-direct, one, two, read_direct, read_lb = (float(v) for v in sys.argv[1:6])
+direct, one, two = (float(v) for v in sys.argv[1:4])
+(read_direct, direct_at), (read_lb, lb_at) = (map(float, v.split()) for v in sys.argv[4:6])
 p50, p99 = (float(v) for v in sys.argv[6].split())
 def line(what, value, target, ok):
     print("  %-62s %s  (target %s)%s" % (what, value, target, "" if ok else "  NOT MET"))
@@ -156,7 +172,8 @@ print("  one replica directly: %.1f recognitions/s" % direct)
 line("k=1 through nginx / 1 x direct", "%.2f" % (one / direct), ">= 0.90", one / direct >= 0.9)
 line("k=2 through nginx / 2 x direct", "%.2f" % (two / (2 * direct)), ">= 0.90",
      two / (2 * direct) >= 0.9)
-line("affordance reads through nginx / direct (%.0f vs %.0f /s)" % (read_lb, read_direct),
+line("affordance reads at peak, nginx / direct (%.0f at %d vs %.0f at %d)"
+     % (read_lb, lb_at, read_direct, direct_at),
      "%.2f" % (read_lb / read_direct), ">= 0.80", read_lb / read_direct >= 0.8)
 line("edit on A visible on B: p50 %.1f ms, p99" % p50, "%.1f ms" % p99, "<= 1000 ms", p99 <= 1000)
 PY
