@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "affordance_rows.h"
@@ -217,6 +218,51 @@ std::size_t erase_source(Database& db, const std::string& source, LazyRevision& 
   return found.size();
 }
 
+// Inside rebuild_counts' transaction, after the object's own counts: each task's counts become the
+// histogram of the matching labels that carry it (its explicit distribution cleared, a task new to
+// the object created), as the object's did. A task no matching label names loses its counts, which
+// the labels no longer support, but keeps an explicit distribution; left with neither, it is gone.
+void rebuild_task_counts(Database& db, const ObjectAffordance& object, const Where& where,
+                         std::int64_t revision) {
+  struct Rebuilt {
+    std::string name;  // the first spelling the labels use
+    GraspDistribution counts;
+  };
+  std::map<std::string, Rebuilt> by_key;
+  Statement histogram(db, "SELECT task, grasp, COUNT(*) FROM annotations" + where.sql +
+                              " AND task <> '' GROUP BY task, grasp ORDER BY task, grasp");
+  bind_all(histogram, where);
+  while (histogram.step()) {
+    const std::string task = histogram.column_text(0);
+    Rebuilt& rebuilt = by_key.try_emplace(name_key(task), Rebuilt{task, {}}).first->second;
+    rebuilt.counts[histogram.column_text(1)] += static_cast<double>(histogram.column_int(2));
+  }
+  for (const TaskAffordance& held : object.tasks) {
+    TaskChange change;
+    change.object = object.name;
+    change.task = held.name;
+    change.create_if_missing = false;
+    if (auto found = by_key.find(name_key(held.name)); found != by_key.end()) {
+      change.counts = std::move(found->second.counts);
+      change.distribution.emplace();
+      by_key.erase(found);
+    } else if (held.distribution) {
+      change.counts.emplace();
+    } else {
+      rows::remove_task(db, object.name, held.name, {}, revision);
+      continue;
+    }
+    rows::apply_task_change(db, change, revision);
+  }
+  for (auto& [key, rebuilt] : by_key) {
+    TaskChange change;
+    change.object = object.name;
+    change.task = rebuilt.name;
+    change.counts = std::move(rebuilt.counts);
+    rows::apply_task_change(db, change, revision);
+  }
+}
+
 }  // namespace
 
 Annotation SqlAnnotationRepository::add(const Annotation& annotation) {
@@ -351,9 +397,11 @@ ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& obje
     // The rebuilt counts are the affordance now, so an explicit distribution no longer applies.
     change.distribution.emplace();
     change.create_if_missing = false;
-    const WriteResult written = rows::apply_change(db, change, rows::bump_revision(db));
+    const std::int64_t revision = rows::bump_revision(db);
+    const WriteResult written = rows::apply_change(db, change, revision);
+    rebuild_task_counts(db, written.object, where, revision);
     transaction.commit();
-    return written.object;
+    return rows::load(db, *id);
   });
 }
 

@@ -84,6 +84,9 @@ class AnnotationRepository {
   // Replaces the object's counts by the histogram of the matching kAffordance annotations of that
   // object (a filter naming only other purposes matches none) and
   // clears its explicit distribution. `object` is its exact name (WriteMatch::kExactName).
+  // Its tasks likewise, in the same transaction and revision: a task the matching labels carry
+  // gets their histogram (created if new, its distribution cleared); one they do not carry loses
+  // its counts but keeps an explicit distribution, and is deleted when left with neither.
   // not_found when the object does not exist; conflict, with nothing changed, when the name is only
   // an alias or another spelling, or when no annotation matches.
   virtual ObjectAffordance rebuild_counts(const std::string& object,

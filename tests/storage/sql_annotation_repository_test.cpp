@@ -468,6 +468,71 @@ TEST_P(AnnotationStoreTest, AnAnnotationForATaskCountsTowardTheTaskAndItsObject)
   }
 }
 
+Annotation for_task(Annotation a, const std::string& task) {
+  a.task = task;
+  return a;
+}
+
+const TaskAffordance* task_of(const ObjectAffordance& object, const std::string& name) {
+  for (const TaskAffordance& task : object.tasks) {
+    if (task.name == name) return &task;
+  }
+  return nullptr;
+}
+
+// A rebuild that left the tasks alone would keep what the excluded subject taught each task.
+TEST_P(AnnotationStoreTest, ARebuildRecountsEachTaskFromTheLabelsThatCarryIt) {
+  annotations_->add(for_task(label("mug", "medium_wrap", "alice"), "drink"));
+  annotations_->add(for_task(label("mug", "tripod", "bob"), "drink"));
+  annotations_->add(for_task(label("mug", "tripod", "bob"), "Drink"));
+  annotations_->add(for_task(label("mug", "hook", "alice"), "pour"));
+  annotations_->add(label("mug", "lateral", "bob"));
+  annotations_->add(for_task(
+      with_purpose(label("mug", "power_sphere", "bob"), AnnotationPurpose::kEvaluation), "hang"));
+  TaskChange drink;
+  drink.object = "mug";
+  drink.task = "drink";
+  drink.distribution = GraspDistribution{{"power_sphere", 1.0}};
+  objects_->apply_task(drink);
+  TaskChange display;
+  display.object = "mug";
+  display.task = "display";
+  display.counts = GraspDistribution{{"tripod", 2.0}};
+  display.distribution = GraspDistribution{{"lateral", 1.0}};
+  objects_->apply_task(display);
+  annotations_->add(for_task(label("mug", "medium_wrap", "carol"), "wash"));
+  const std::int64_t revision = objects_->revision();
+
+  AnnotationFilter others;
+  others.exclude_subjects = {"alice", "carol"};
+  const ObjectAffordance rebuilt = annotations_->rebuild_counts("mug", others);
+  EXPECT_EQ(objects_->revision(), revision + 1) << "one transaction, one revision";
+  EXPECT_EQ(rebuilt.counts, (GraspDistribution{{"tripod", 2.0}, {"lateral", 1.0}}));
+  ASSERT_TRUE(task_of(rebuilt, "drink"));
+  EXPECT_EQ(task_of(rebuilt, "drink")->counts, (GraspDistribution{{"tripod", 2.0}}))
+      << "both spellings count toward the one task";
+  EXPECT_FALSE(task_of(rebuilt, "drink")->distribution) << "the labels are its affordance now";
+  EXPECT_EQ(task_of(rebuilt, "drink")->revision, rebuilt.revision);
+  EXPECT_FALSE(task_of(rebuilt, "pour")) << "only the excluded subject taught it";
+  EXPECT_FALSE(task_of(rebuilt, "wash"));
+  EXPECT_FALSE(task_of(rebuilt, "hang")) << "a held-out label is no observation";
+  ASSERT_TRUE(task_of(rebuilt, "display"));
+  EXPECT_TRUE(task_of(rebuilt, "display")->counts.empty());
+  EXPECT_EQ(task_of(rebuilt, "display")->distribution, (GraspDistribution{{"lateral", 1.0}}))
+      << "a distribution set by hand is not the labels' to replace";
+  const auto stored = objects_->find("mug");
+  ASSERT_TRUE(stored);
+  ASSERT_EQ(stored->tasks.size(), rebuilt.tasks.size());
+  EXPECT_EQ(stored->revision, rebuilt.revision);
+
+  // Rebuilt from every label again, a task the object lost comes back, counted.
+  const ObjectAffordance all = annotations_->rebuild_counts("mug", {});
+  ASSERT_TRUE(task_of(all, "pour"));
+  EXPECT_EQ(task_of(all, "pour")->counts, (GraspDistribution{{"hook", 1.0}}));
+  EXPECT_EQ(task_of(all, "drink")->counts,
+            (GraspDistribution{{"medium_wrap", 1.0}, {"tripod", 2.0}}));
+}
+
 TEST_P(ModelStore, OneTrainingAtATimeAcrossServers) {
   SqlTrainingLock here(connect());
   SqlTrainingLock there(connect());
