@@ -118,6 +118,7 @@ grasp_test(instruction_tests
     server/core/instruction_parser_test.cpp
     server/core/instruction_set_test.cpp
     server/core/task_fusion_test.cpp
+    server/core/task_verb_resolver_test.cpp
   LIBS grasp_lexicon grasp_storage)
 
 grasp_test(storage_tests

@@ -28,6 +28,7 @@ add_library(grasp_core STATIC
   roi.cpp
   serving_model.cpp
   sha256.cpp
+  task_verb_resolver.cpp
   softmax_regression.cpp
   training_service.cpp
   model_follower.cpp

@@ -1,10 +1,12 @@
 #include "instruction_parser.h"
 
 #include <cctype>
+#include <map>
 
 #include "error.h"
 #include "instruction_rules.h"
 #include "name_key.h"
+#include "task_verb_resolver.h"
 
 namespace grasp {
 namespace {
@@ -20,8 +22,9 @@ struct Token {
 // A verb as it stands in the instruction.
 struct VerbUse {
   const rules::VerbRule* rule = nullptr;
-  std::string word;       // as written ("pouring")
-  std::string recipient;  // "me", "to Anna": set when it gives to someone
+  std::string word;                           // as written ("pouring")
+  std::string recipient;                      // "me", "to Anna": set when it gives to someone
+  std::optional<TaskVerbResolution> through;  // how the lexicon read a verb the rules lack
 };
 
 // A noun phrase and where it stands: the verb before it and the preposition it follows.
@@ -136,9 +139,17 @@ bool is_content(const std::vector<Token>& tokens, std::size_t i) {
          !rules::is_recipient(w) && !rules::is_particle(w) && w != "it";
 }
 
+// Words of the closed classes, which are never a verb the lexicon reads.
+bool is_function_word(const std::string& w) {
+  return rules::is_determiner(w) || rules::is_preposition(w) || rules::is_filler(w) ||
+         rules::is_particle(w) || rules::is_recipient(w) || rules::is_pronoun(w) ||
+         rules::is_boundary(w) || rules::is_part(w) || w == "it" || w == "them" || w == "not";
+}
+
 class Reader {
  public:
-  explicit Reader(std::vector<Token> tokens) : tokens_(std::move(tokens)) {}
+  Reader(std::vector<Token> tokens, const ObjectLookup& objects)
+      : tokens_(std::move(tokens)), objects_(objects) {}
 
   void read() {
     for (i_ = 0; i_ < tokens_.size(); ++i_) step();
@@ -169,6 +180,30 @@ class Reader {
     open_ = true;
   }
 
+  // The lexicon's reading of a word as a verb near a rule verb with a task; nullopt for a word of
+  // a closed class or a database name or alias ("mug" is also a verb).
+  const std::optional<TaskVerbResolution>& lexicon_verb(const std::string& w) {
+    if (auto it = lexicon_verbs_.find(w); it != lexicon_verbs_.end()) return it->second;
+    std::optional<TaskVerbResolution>& found = lexicon_verbs_[w];
+    const Lexicon* lexicon = objects_.lexicon();
+    if (!lexicon || w.size() < 3 || is_function_word(w) || w.size() > kMaxNameBytes) return found;
+    found = resolve_task_verb(w, *lexicon);
+    if (found) {
+      const ObjectMatch method = objects_.resolve(w).first.method;
+      if (method == ObjectMatch::kName || method == ObjectMatch::kAlias) found.reset();
+    }
+    return found;
+  }
+
+  void push_verb(const rules::VerbRule* rule, const std::string& w,
+                 std::optional<TaskVerbResolution> through = std::nullopt) {
+    close();
+    verbs.push_back({rule, w, "", std::move(through)});
+    preposition_.clear();
+    just_verb_ = true;
+    clause_has_verb_ = true;
+  }
+
   void step() {
     const Token& token = tokens_[i_];
     const std::string& w = token.text;
@@ -179,13 +214,15 @@ class Reader {
       if (!(w == "that" && is_content(tokens_, i_ + 1))) {
         close();
         preposition_.clear();
+        clause_has_verb_ = false;
         return;
       }
     }
     const bool forced = force_verb_;
     force_verb_ = false;
     const std::string& next = at(i_ + 1).text;
-    if (w == "to" && verb_rule(next)) {  // "to drink": an infinitive, even after a phrase
+    // "to drink": an infinitive, even after a phrase.
+    if (w == "to" && (verb_rule(next) || (!next.empty() && lexicon_verb(next)))) {
       close();
       force_verb_ = true;
       return;
@@ -207,11 +244,15 @@ class Reader {
     const bool after_determiner = open_ && current_.words.empty();
     if (forced || (!after_determiner && !token.possessive && !(open_ && !current_.words.empty()))) {
       if (const rules::VerbRule* rule = verb_rule(w)) {
-        close();
-        verbs.push_back({rule, w, ""});
-        preposition_.clear();
-        just_verb_ = true;
+        push_verb(rule, w);
         return;
+      }
+      // A verb the rules lack, where a verb stands: first in its clause, or after "to".
+      if ((forced || !clause_has_verb_) && !token.possessive) {
+        if (const auto& through = lexicon_verb(w)) {
+          push_verb(rules::find_verb(through->verb), w, through);
+          return;
+        }
       }
     }
     if ((w == "over" || w == "off" || w == "out") && was_after_verb &&
@@ -272,6 +313,9 @@ class Reader {
   }
 
   std::vector<Token> tokens_;
+  const ObjectLookup& objects_;
+  std::map<std::string, std::optional<TaskVerbResolution>> lexicon_verbs_;
+  bool clause_has_verb_ = false;  // since the last boundary
   std::size_t i_ = 0;
   bool open_ = false;
   bool just_verb_ = false;
@@ -360,7 +404,7 @@ InstructionParse parse_instruction(std::string_view instruction, const ObjectLoo
   check_instruction(instruction);
   InstructionParse out;
   out.instruction = std::string(instruction);
-  Reader reader(tokenize(instruction));
+  Reader reader(tokenize(instruction), objects);
   reader.read();
   const std::vector<VerbUse>& verbs = reader.verbs;
   std::vector<Phrase> phrases = reader.phrases;
@@ -481,7 +525,13 @@ InstructionParse parse_instruction(std::string_view instruction, const ObjectLoo
     if (verbs[v].rule->task.empty()) continue;
     out.task = std::string(verbs[v].rule->task);
     out.task_words = verbs[v].word;
-    out.evidence.push_back("task '" + *out.task + "': the verb '" + verbs[v].word + "'");
+    if (const auto& through = verbs[v].through) {
+      out.task_path = through->path;
+      out.evidence.push_back("task '" + *out.task + "': the verb '" + verbs[v].word +
+                             "', through WordNet: " + describe(*through));
+    } else {
+      out.evidence.push_back("task '" + *out.task + "': the verb '" + verbs[v].word + "'");
+    }
   }
   if (!out.task) {
     out.evidence.push_back(verbs.empty() ? "no task: no verb the rules know"

@@ -24,7 +24,10 @@ struct InstructionParse {
   std::vector<InstructionObject> alternatives;  // the other known objects mentioned, in order
   std::optional<std::string> task;              // "pour", "hand_over"; nullopt when none is named
   std::string task_words;                       // the words that named it ("drink", "hand me")
-  std::vector<std::string> evidence;            // one line per decision, in order
+  // The lexicon's words from a verb the rules do not know to the one that names the task
+  // ("decant", "pour"); empty when a rule verb named it.
+  std::vector<std::string> task_path;
+  std::vector<std::string> evidence;  // one line per decision, in order
 };
 
 // The longest instruction taken, in bytes: a few sentences, far more than a request needs.
@@ -36,7 +39,10 @@ constexpr std::size_t kMaxInstructionBytes = 1000;
 // WordNet). The held object is the one a verb of taking governs ("pick up the mug and pour it"),
 // else the one a task verb holds ("pour ... from the kettle", "cut ... with the knife"), else the
 // first known one not only a destination ("into the bowl"). The task is hand_over for a verb of
-// giving or one with a recipient ("bring me"), else the first task verb's. Never throws for
+// giving or one with a recipient ("bring me"), else the first task verb's. A word the rules do
+// not know, first in its clause or after "to", is a verb when the lookup's lexicon reads it as one
+// near a rule verb with a task (resolve_task_verb: "decant the wine" pours), unless it is a
+// database name or alias. Never throws for
 // words it does not know; invalid_input for an instruction longer than kMaxInstructionBytes or
 // with control characters.
 // invalid_input when the instruction is longer than kMaxInstructionBytes or has a control

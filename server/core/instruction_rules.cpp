@@ -96,6 +96,12 @@ const VerbRule* find_verb(std::string_view verb) {
   return it == kByVerb.end() ? nullptr : it->second;
 }
 
+bool lexicon_may_reach(std::string_view verb) {
+  static const Words kTooGeneral = {"turn",  "draw", "drive", "call", "phone", "open", "twist",
+                                    "offer", "give", "pass",  "sign", "flip",  "fill", "mix"};
+  return !in(kTooGeneral, verb);
+}
+
 bool is_light_verb(std::string_view verb) { return verb == "take" || verb == "have"; }
 
 std::string_view irregular_base(std::string_view word) {

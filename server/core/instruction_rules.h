@@ -27,6 +27,11 @@ struct VerbRule {
 const std::vector<VerbRule>& verb_rules();
 // The rule of `verb` (a base form); nullptr when there is none.
 const VerbRule* find_verb(std::string_view verb);
+// Whether a verb the rules do not know may take this rule verb's task through the lexicon:
+// false for verbs whose senses reach far beyond the task ("turn" is also to change state, "draw"
+// to pull, "give" and "offer" almost anything, "pass" to guide): "empty" or "scrape" would
+// otherwise open, write or hand over.
+bool lexicon_may_reach(std::string_view verb);
 // Verbs that take a verbal noun as their object: "take a sip", "have a bite".
 bool is_light_verb(std::string_view verb);
 // The base form of an irregular inflection ("drank" -> "drink"); empty when it is not one.

@@ -48,6 +48,9 @@ class ObjectLookup {
   // it is longer than kMaxNameBytes.
   std::pair<ObjectResolution, std::optional<ObjectAffordance>> resolve(
       const std::string& query) const;
+  // The lexicon it resolves names through; nullptr when there is none. The instruction parser
+  // reads the verbs it does not know from it too.
+  const Lexicon* lexicon() const { return lexicon_.get(); }
 
  private:
   const AffordanceRepository& affordances_;

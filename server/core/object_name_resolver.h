@@ -41,6 +41,11 @@ class Lexicon {
   virtual std::optional<LexicalSense> sense(std::string_view id) const = 0;
   // The senses that bound what may be matched; empty lists when the lexicon has none.
   virtual ObjectScope object_scope() const = 0;
+  // The verb entry for a word as written, inflected or not ("decanted"); nullopt if there is none
+  // (and always for a lexicon of nouns alone). Verb senses have ids of their own: look them up with
+  // verb_sense, whose hypernyms are verb senses ("sip" is a way to "drink").
+  virtual std::optional<LexicalEntry> find_verb(std::string_view) const { return std::nullopt; }
+  virtual std::optional<LexicalSense> verb_sense(std::string_view) const { return std::nullopt; }
 };
 
 // The lexicon of a server that has none: every dictionary step says so.

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "error.h"
 
@@ -144,64 +145,80 @@ std::size_t to_count(const std::string& token, int base, const std::string& file
 
 WordNetLexicon::WordNetLexicon(std::string directory, std::size_t cache_capacity)
     : directory_(std::move(directory)), cache_capacity_(cache_capacity) {
-  auto open_file = [this](const char* name, File& file) {
+  nouns_.name = "noun";
+  nouns_.pos = 'n';
+  verbs_.name = "verb";
+  verbs_.pos = 'v';
+  unavailable_ = open_part(nouns_);
+  // The verbs only name tasks: without them the nouns still resolve objects.
+  verbs_unavailable_ = unavailable_ ? unavailable_ : open_part(verbs_);
+  if (unavailable_) return;
+  // Found by name, not by a WordNet 3.0 offset, so another release keeps the scope.
+  if (auto root = entry_for(nouns_, "physical_entity"); root && !root->sense_ids.empty()) {
+    object_scope_.inside.push_back(root->sense_ids.front());
+  }
+  if (auto root = entry_for(nouns_, "living_thing"); root && !root->sense_ids.empty()) {
+    object_scope_.outside.push_back(root->sense_ids.front());
+  }
+}
+
+std::optional<std::string> WordNetLexicon::open_part(Part& part) {
+  std::optional<std::string> missing;
+  auto open_file = [&](const std::string& name, File& file) {
     const std::string path = directory_ + "/" + name;
     file.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     struct stat info {};
     if (file.fd < 0 || ::fstat(file.fd, &info) != 0 || info.st_size == 0) {
-      if (!unavailable_) {
-        unavailable_ =
-            "WordNet not installed: cannot read " + path + " (apt-get install wordnet-base)";
+      if (!missing) {
+        missing = "WordNet not installed: cannot read " + path + " (apt-get install wordnet-base)";
       }
       return;
     }
     file.size = static_cast<long long>(info.st_size);
   };
-  open_file("index.noun", index_);
-  open_file("data.noun", data_);
-  if (unavailable_) return;
+  open_file("index." + part.name, part.index);
+  open_file("data." + part.name, part.data);
+  if (missing) return missing;
 
   // The licence header: lines that start with two spaces.
-  while (index_begin_ < index_.size && read_at(index_.fd, index_begin_, 2) == "  ") {
-    index_begin_ = line_start_from(index_.fd, index_begin_ + 1, index_.size);
+  while (part.index_begin < part.index.size &&
+         read_at(part.index.fd, part.index_begin, 2) == "  ") {
+    part.index_begin = line_start_from(part.index.fd, part.index_begin + 1, part.index.size);
   }
-  std::ifstream exceptions(directory_ + "/noun.exc");
+  std::ifstream exceptions(directory_ + "/" + part.name + ".exc");
   for (std::string line; std::getline(exceptions, line);) {
     auto tokens = split(line);
     if (tokens.size() < 2) continue;
-    auto& bases = exceptions_[tokens[0]];
+    auto& bases = part.exceptions[tokens[0]];
     bases.assign(tokens.begin() + 1, tokens.end());
   }
-  // Found by name, not by a WordNet 3.0 offset, so another release keeps the scope.
-  if (auto root = entry_for("physical_entity"); root && !root->sense_ids.empty()) {
-    object_scope_.inside.push_back(root->sense_ids.front());
-  }
-  if (auto root = entry_for("living_thing"); root && !root->sense_ids.empty()) {
-    object_scope_.outside.push_back(root->sense_ids.front());
-  }
+  return std::nullopt;
 }
 
 WordNetLexicon::~WordNetLexicon() {
-  if (index_.fd >= 0) ::close(index_.fd);
-  if (data_.fd >= 0) ::close(data_.fd);
+  for (const Part* part : {&nouns_, &verbs_}) {
+    if (part->index.fd >= 0) ::close(part->index.fd);
+    if (part->data.fd >= 0) ::close(part->data.fd);
+  }
 }
 
 std::optional<std::string> WordNetLexicon::unavailable_reason() const { return unavailable_; }
 
 ObjectScope WordNetLexicon::object_scope() const { return object_scope_; }
 
-std::optional<std::string> WordNetLexicon::index_line(const std::string& lemma) const {
+std::optional<std::string> WordNetLexicon::index_line(const Part& part,
+                                                      const std::string& lemma) const {
   // Invariant: every line that starts in [lo, hi) may still be the one; lo is a line start.
-  long long lo = index_begin_;
-  long long hi = index_.size;
+  long long lo = part.index_begin;
+  long long hi = part.index.size;
   while (lo < hi) {
     const long long mid = lo + (hi - lo) / 2;
-    const long long start = line_start_from(index_.fd, mid, index_.size);
+    const long long start = line_start_from(part.index.fd, mid, part.index.size);
     if (start >= hi) {
       hi = mid;
       continue;
     }
-    std::string line = line_at(index_.fd, start, index_.size);
+    std::string line = line_at(part.index.fd, start, part.index.size);
     const std::string_view key = std::string_view(line).substr(0, line.find(' '));
     const int order = key.compare(lemma);
     if (order == 0) return line;
@@ -214,16 +231,18 @@ std::optional<std::string> WordNetLexicon::index_line(const std::string& lemma) 
   return std::nullopt;
 }
 
-std::optional<LexicalEntry> WordNetLexicon::entry_for(const std::string& lemma) const {
-  const auto line = index_line(lemma);
+std::optional<LexicalEntry> WordNetLexicon::entry_for(const Part& part,
+                                                      const std::string& lemma) const {
+  const auto line = index_line(part, lemma);
   if (!line) return std::nullopt;
+  const std::string file = "index." + part.name;
   // lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt synset_offset...
   const auto tokens = split(*line);
-  if (tokens.size() < 4) malformed("index.noun", *line);
-  const std::size_t synsets = to_count(tokens[2], 10, "index.noun", *line);
-  const std::size_t pointers = to_count(tokens[3], 10, "index.noun", *line);
+  if (tokens.size() < 4) malformed(file, *line);
+  const std::size_t synsets = to_count(tokens[2], 10, file, *line);
+  const std::size_t pointers = to_count(tokens[3], 10, file, *line);
   const std::size_t first = 4 + pointers + 2;
-  if (tokens.size() != first + synsets) malformed("index.noun", *line);
+  if (tokens.size() != first + synsets) malformed(file, *line);
   LexicalEntry entry;
   entry.lemma = spaced(tokens[0]);
   entry.sense_ids.assign(tokens.begin() + static_cast<std::ptrdiff_t>(first), tokens.end());
@@ -231,67 +250,97 @@ std::optional<LexicalEntry> WordNetLexicon::entry_for(const std::string& lemma) 
 }
 
 std::optional<LexicalEntry> WordNetLexicon::find_noun(std::string_view word) const {
-  if (unavailable_ || word.size() > kMaxWordLength) return std::nullopt;
+  if (unavailable_) return std::nullopt;
+  return find_in(nouns_, word);
+}
+
+std::optional<LexicalEntry> WordNetLexicon::find_verb(std::string_view word) const {
+  if (verbs_unavailable_) return std::nullopt;
+  return find_in(verbs_, word);
+}
+
+std::optional<LexicalEntry> WordNetLexicon::find_in(const Part& part, std::string_view word) const {
+  if (word.size() > kMaxWordLength) return std::nullopt;
   const std::string form = wordnet_form(word);
   if (form.empty()) return std::nullopt;
   const auto forms = spellings(form);
   for (const auto& candidate : forms) {
-    if (auto entry = entry_for(candidate)) return entry;
+    if (auto entry = entry_for(part, candidate)) return entry;
   }
-  // WordNet's morphy for nouns: the exception list, then suffix rules, on the last word.
-  static constexpr std::pair<std::string_view, std::string_view> kSuffixes[] = {
+  // WordNet's morphy: the exception list, then the part's suffix rules, on the last word.
+  static constexpr std::pair<std::string_view, std::string_view> kNounSuffixes[] = {
       {"s", ""},      {"ses", "s"},   {"xes", "x"},   {"zes", "z"},
       {"ches", "ch"}, {"shes", "sh"}, {"men", "man"}, {"ies", "y"},
   };
+  static constexpr std::pair<std::string_view, std::string_view> kVerbSuffixes[] = {
+      {"s", ""},   {"ies", "y"}, {"es", "e"},  {"es", ""},
+      {"ed", "e"}, {"ed", ""},   {"ing", "e"}, {"ing", ""},
+  };
+  const bool nouns = part.pos == 'n';
   for (const auto& candidate : forms) {
-    if (auto it = exceptions_.find(candidate); it != exceptions_.end()) {
+    if (auto it = part.exceptions.find(candidate); it != part.exceptions.end()) {
       for (const auto& base : it->second) {
-        if (auto entry = entry_for(base)) return entry;
+        if (auto entry = entry_for(part, base)) return entry;
       }
     }
-    if (ends_with(candidate, "ss")) continue;  // "glass" is not a plural
-    for (const auto& [suffix, ending] : kSuffixes) {
+    if (nouns && ends_with(candidate, "ss")) continue;  // "glass" is not a plural
+    const auto* first = nouns ? std::begin(kNounSuffixes) : std::begin(kVerbSuffixes);
+    const auto* last = nouns ? std::end(kNounSuffixes) : std::end(kVerbSuffixes);
+    for (const auto* rule = first; rule != last; ++rule) {
+      const auto& [suffix, ending] = *rule;
       if (!ends_with(candidate, suffix)) continue;
       std::string base = candidate.substr(0, candidate.size() - suffix.size());
       base += ending;
-      if (auto entry = entry_for(base)) return entry;
+      if (auto entry = entry_for(part, base)) return entry;
     }
   }
   return std::nullopt;
 }
 
 std::optional<LexicalSense> WordNetLexicon::sense(std::string_view id) const {
-  if (unavailable_ || id.size() != 8) return std::nullopt;
+  if (unavailable_) return std::nullopt;
+  return sense_in(nouns_, id);
+}
+
+std::optional<LexicalSense> WordNetLexicon::verb_sense(std::string_view id) const {
+  if (verbs_unavailable_) return std::nullopt;
+  return sense_in(verbs_, id);
+}
+
+std::optional<LexicalSense> WordNetLexicon::sense_in(const Part& part, std::string_view id) const {
+  if (id.size() != 8) return std::nullopt;
   for (char c : id) {
     if (c < '0' || c > '9') return std::nullopt;
   }
   const std::string key(id);
+  const std::string cache_key = part.pos + key;
   {
     std::lock_guard<std::mutex> lock(cache_mutex_);
-    if (auto it = cache_.find(key); it != cache_.end()) {
+    if (auto it = cache_.find(cache_key); it != cache_.end()) {
       cache_order_.splice(cache_order_.begin(), cache_order_, it->second);
-      return *it->second;
+      return it->second->second;
     }
   }
   const long long offset = std::stoll(key);
-  if (offset >= data_.size) return std::nullopt;
-  const std::string line = line_at(data_.fd, offset, data_.size);
+  if (offset >= part.data.size) return std::nullopt;
+  const std::string file = "data." + part.name;
+  const std::string line = line_at(part.data.fd, offset, part.data.size);
   // synset_offset lex_filenum ss_type w_cnt word lex_id [word lex_id...] p_cnt [ptr...] | gloss
   const auto bar = line.find(" | ");
   const auto tokens = split(std::string_view(line).substr(0, bar));
   if (tokens.empty() || tokens[0] != key) return std::nullopt;  // not the start of a synset
-  if (tokens.size() < 4) malformed("data.noun", line);
+  if (tokens.size() < 4) malformed(file, line);
   LexicalSense sense;
   sense.id = key;
-  const std::size_t words = to_count(tokens[3], 16, "data.noun", line);
+  const std::size_t words = to_count(tokens[3], 16, file, line);
   std::size_t at = 4;
-  if (tokens.size() < at + 2 * words + 1) malformed("data.noun", line);
+  if (tokens.size() < at + 2 * words + 1) malformed(file, line);
   for (std::size_t w = 0; w < words; ++w, at += 2) sense.lemmas.push_back(spaced(tokens[at]));
-  const std::size_t pointers = to_count(tokens[at++], 10, "data.noun", line);
-  if (tokens.size() < at + 4 * pointers) malformed("data.noun", line);
+  const std::size_t pointers = to_count(tokens[at++], 10, file, line);
+  if (tokens.size() < at + 4 * pointers) malformed(file, line);
   for (std::size_t p = 0; p < pointers; ++p, at += 4) {
     const std::string& symbol = tokens[at];
-    if ((symbol == "@" || symbol == "@i") && tokens[at + 2] == "n") {
+    if ((symbol == "@" || symbol == "@i") && tokens[at + 2] == std::string(1, part.pos)) {
       sense.hypernyms.push_back(tokens[at + 1]);
     }
   }
@@ -301,11 +350,11 @@ std::optional<LexicalSense> WordNetLexicon::sense(std::string_view id) const {
   }
 
   std::lock_guard<std::mutex> lock(cache_mutex_);
-  if (cache_capacity_ > 0 && cache_.count(key) == 0) {
-    cache_order_.push_front(sense);
-    cache_[key] = cache_order_.begin();
+  if (cache_capacity_ > 0 && cache_.count(cache_key) == 0) {
+    cache_order_.emplace_front(cache_key, sense);
+    cache_[cache_key] = cache_order_.begin();
     if (cache_.size() > cache_capacity_) {
-      cache_.erase(cache_order_.back().id);
+      cache_.erase(cache_order_.back().first);
       cache_order_.pop_back();
     }
   }

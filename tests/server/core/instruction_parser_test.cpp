@@ -107,5 +107,39 @@ TEST_F(InstructionParserTest, AnOverlongInstructionOrAControlCharacterIsInvalidI
   EXPECT_EQ(object_of(parse(long_phrase + " mug")), "mug");
 }
 
+// Verbs the rules lack are read through the lexicon where a verb stands, never in a noun phrase.
+TEST_F(InstructionParserTest, AVerbTheRulesLackNamesItsTaskThroughTheLexicon) {
+  lexicon_->add_verb({"act"}, {})
+      .add_verb({"decant", "pour"}, {"act"})
+      .add_verb({"drink"}, {"act"})
+      .add_verb({"slurp"}, {"drink"})
+      .add_verb({"mug", "drink"}, {"act"})
+      .add_verb({"water", "drink"}, {"act"});
+  const InstructionParse decant = parse("decant the wine from the jug into the bowl");
+  EXPECT_EQ(decant.task, "pour");
+  EXPECT_EQ(decant.task_words, "decant");
+  EXPECT_EQ(decant.task_path, (std::vector<std::string>{"decant", "pour"}));
+  EXPECT_EQ(object_of(decant), "pitcher") << "pour's source, as for 'pour ... from'";
+  EXPECT_EQ(decant.evidence.back(),
+            "task 'pour': the verb 'decant', through WordNet: decant -> pour (a WordNet synonym)");
+
+  const InstructionParse slurp = parse("pick up the cup and slurp the tea");
+  EXPECT_EQ(object_of(slurp), "mug");
+  EXPECT_EQ(slurp.task, "drink");
+  EXPECT_EQ(slurp.task_path, (std::vector<std::string>{"slurp", "drink"}));
+  EXPECT_EQ(parse("grab the bowl to slurp from it").task, "drink") << "after 'to'";
+
+  // A database name is the object, whatever else the lexicon says it is.
+  const InstructionParse mug = parse("mug on the table, please");
+  EXPECT_FALSE(mug.task);
+  EXPECT_EQ(object_of(mug), "mug");
+  // After the clause's verb a word is in its phrase: "water" is what is poured, not a verb.
+  const InstructionParse pour = parse("pour water into the bowl");
+  EXPECT_EQ(pour.task, "pour");
+  EXPECT_TRUE(pour.task_path.empty()) << "a rule verb named it";
+  // A rule verb is never read through the lexicon.
+  EXPECT_TRUE(parse("drink from the mug").task_path.empty());
+}
+
 }  // namespace
 }  // namespace grasp

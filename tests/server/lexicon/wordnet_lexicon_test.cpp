@@ -16,6 +16,7 @@
 
 #include "error.h"
 #include "seed_affordances.h"
+#include "task_verb_resolver.h"
 
 namespace grasp {
 namespace {
@@ -256,6 +257,16 @@ TEST(WordNetLexicon, AMissingDatabaseMakesItUnavailableNotAnError) {
   EXPECT_EQ(result.reason, *lexicon.unavailable_reason());
 }
 
+// The verbs only name tasks: a database without them still resolves objects.
+TEST(WordNetLexicon, MissingVerbFilesLeaveTheNounsAvailable) {
+  MiniWordNet wordnet = kitchen();
+  const WordNetLexicon lexicon(wordnet.write());  // index.noun and data.noun alone
+  EXPECT_FALSE(lexicon.unavailable_reason());
+  EXPECT_TRUE(lexicon.find_noun("teacup"));
+  EXPECT_FALSE(lexicon.find_verb("cup"));
+  EXPECT_FALSE(lexicon.verb_sense(wordnet.id("cup"))) << "a noun offset is no verb sense";
+}
+
 // Debian's wordnet-base, as the server uses it.
 class RealWordNet : public ::testing::Test {
  protected:
@@ -399,6 +410,44 @@ TEST_F(RealWordNet, AnswersAlikeFromManyThreadsWithATinyCache) {
     for (std::size_t i = 0; i < answer.size(); ++i) {
       EXPECT_EQ(answer[i], expected[i % queries.size()]);
     }
+  }
+}
+
+// The verbs, read from data.verb by the same reader: inflections through verb.exc and the
+// suffix rules, hypernyms as verb pointers, and the tasks the brief names reached through them.
+TEST_F(RealWordNet, VerbsReachTheTasksOfTheRuleVerbs) {
+  const auto drank = lexicon_->find_verb("drank");
+  ASSERT_TRUE(drank);
+  EXPECT_EQ(drank->lemma, "drink");
+  ASSERT_TRUE(lexicon_->find_verb("decanted"));
+  EXPECT_EQ(lexicon_->find_verb("decanted")->lemma, "decant");
+  EXPECT_EQ(lexicon_->find_verb("carving")->lemma, "carve");
+  const auto sip = lexicon_->verb_sense(lexicon_->find_verb("sip")->sense_ids.front());
+  ASSERT_TRUE(sip);
+  ASSERT_FALSE(sip->hypernyms.empty());
+  const auto up = lexicon_->verb_sense(sip->hypernyms.front());
+  ASSERT_TRUE(up);
+  EXPECT_EQ(up->lemmas.front(), "drink");
+  EXPECT_FALSE(lexicon_->sense(sip->id) && lexicon_->sense(sip->id)->lemmas == sip->lemmas)
+      << "verb and noun offsets are apart";
+
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"decant", "pour"},  {"sip", "drink"},    {"gulp", "drink"},    {"guzzle", "drink"},
+      {"slice", "cut"},    {"carve", "cut"},    {"dice", "cut"},      {"deliver", "hand"},
+      {"dribble", "pour"}, {"suspend", "hang"}, {"scribble", "write"}};
+  for (const auto& [word, verb] : expected) {
+    const auto found = resolve_task_verb(word, *lexicon_);
+    ASSERT_TRUE(found) << word;
+    EXPECT_EQ(found->verb, verb) << word << ": " << describe(*found);
+  }
+  EXPECT_EQ(describe(*resolve_task_verb("decant", *lexicon_)),
+            "decant -> pour (a WordNet synonym)");
+  EXPECT_EQ(describe(*resolve_task_verb("sip", *lexicon_)),
+            "sip -> drink (WordNet: a way to 'drink', 1 step)");
+  // Too general or too far: no task rather than a wrong one.
+  for (const char* word : {"empty", "think", "exist", "tip"}) {
+    const auto found = resolve_task_verb(word, *lexicon_);
+    EXPECT_FALSE(found) << word << ": " << describe(*found);
   }
 }
 
