@@ -172,6 +172,7 @@ Json encode_instruction(const InstructionParse& parse) {
           {"object", parse.object ? encode_mention(*parse.object) : Json(nullptr)},
           {"task", parse.task ? Json(*parse.task) : Json(nullptr)},
           {"task_words", parse.task ? Json(parse.task_words) : Json(nullptr)},
+          {"task_path", parse.task_path},
           {"alternatives", alternatives},
           {"evidence", parse.evidence}};
 }

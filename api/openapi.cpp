@@ -538,6 +538,7 @@ Json schemas() {
                  {"object", nullable(mention)},
                  {"task", nullable(string)},
                  {"task_words", nullable(string)},
+                 {"task_path", strings},
                  {"alternatives", array_of(mention)},
                  {"evidence", strings}},
                 {"instruction", "object", "task", "alternatives", "evidence"});

@@ -205,6 +205,36 @@ TEST_F(TasksApiTest, AnAnnotationWithATaskCountsTowardTheTaskUntilItIsDeleted) {
                        400, "invalid_input", "task has a control character"));
 }
 
+TEST_F(TasksApiTest, ARebuildRecountsTheTasksFromTheirLabelsInTheSameRevision) {
+  GRASP_REQUIRE_MODEL(test::colour_model_dir());
+  const auto label = [&](const std::string& task, const std::string& grasp,
+                         const std::string& subject) {
+    return post("/v1/annotations", {{"image", test::base64(png(test::kRed))},
+                                    {"object", "mug"},
+                                    {"task", task},
+                                    {"grasp", grasp},
+                                    {"subject", subject}})
+        ->status;
+  };
+  ASSERT_EQ(label("hang", "fixed_hook", "alice"), 201);
+  ASSERT_EQ(label("drink", "medium_wrap", "bob"), 201);
+  ASSERT_EQ(label("drink", "lateral_tripod", "alice"), 201);
+  // Set by hand since: the rebuild's labels replace it, as they replace the object's own.
+  ASSERT_EQ(put("/v1/objects/mug/tasks/drink", {{"affordance", {{"power_sphere", 1}}}})->status,
+            200);
+  const auto rebuilt = post("/v1/objects/mug/rebuild", {{"exclude_subjects", {"alice"}}});
+  ASSERT_EQ(rebuilt->status, 200) << rebuilt->body;
+  const json object = json_of(rebuilt);
+  EXPECT_EQ(object["tasks"], (json{"drink"})) << "only alice taught it to hang";
+  const auto drink = server_.client().Get("/v1/objects/mug/tasks/drink");
+  ASSERT_EQ(drink->status, 200);
+  EXPECT_EQ(json_of(drink)["counts"], (json{{"medium_wrap", 1.0}}));
+  EXPECT_EQ(json_of(drink)["source"], "counts");
+  EXPECT_EQ(json_of(drink)["revision"], object["revision"]);
+  EXPECT_EQ(drink->get_header_value("ETag"), rebuilt->get_header_value("ETag"));
+  EXPECT_EQ(server_.client().Get("/v1/objects/mug/tasks/hang")->status, 404);
+}
+
 TEST_F(TasksApiTest, RecognitionUsesTheTasksAffordanceAndSaysWhich) {
   GRASP_REQUIRE_MODEL(test::colour_model_dir());
   ASSERT_EQ(put("/v1/objects/mug/tasks/hang", {{"counts", {{"prismatic_2_finger", 1}}}})->status,
@@ -280,6 +310,7 @@ TEST_F(TasksApiTest, ParseNamesTheObjectTheTaskAndTheEvidence) {
   EXPECT_EQ(body["object"]["role"], "'from' of 'pour'");
   EXPECT_EQ(body["task"], "pour");
   EXPECT_EQ(body["task_words"], "pour");
+  EXPECT_EQ(body["task_path"], json::array()) << "a rule verb named it, not the lexicon";
   EXPECT_FALSE(body["evidence"].empty());
 
   const json none =
