@@ -1,9 +1,11 @@
 // The affordance editor: every object by grasp type, one object's distribution or counts edited
 // with sliders and numbers (a distribution stays normalized as you go), renames, aliases, deletes,
 // CSV import and export. Writes carry the object's ETag, so a stale edit gets 412 and a prompt.
+// Its tasks have tabs of their own (task_editor.js).
 import { ApiError, get, objectUrl, request } from "./api.js";
 import { normalize, rebalance, sum } from "./distribution.js";
 import { emit, events, nameOf, state } from "./state.js";
+import { initTaskEditor } from "./task_editor.js";
 
 const $ = (id) => document.getElementById(id);
 const el = (tag, props = {}, ...children) => {
@@ -47,6 +49,7 @@ export async function refreshObjects() {
 // in progress ({name, aliases, mode: "distribution" | "counts", values: {id: number}}), and the
 // server's version after a 412, for "keep mine".
 const editing = { original: null, etag: null, draft: null, theirs: null };
+let taskTabs = null;
 
 const say = (node, text, kind = "") => {
   node.textContent = text;
@@ -228,6 +231,21 @@ function renderPanel() {
   $("delete-name").textContent = editing.original ? editing.original.name : "";
   renderSummary();
   renderTable();
+  taskTabs.showTasks(editing.original);
+}
+
+// A task write moved the object's revision: its new ETag, so the next save of the object's own
+// fields is not refused as stale, with the edit in progress kept.
+async function taskWritten() {
+  const name = editing.original.name;
+  const { body, etag } = await get(objectUrl(name));
+  const edited = changed();
+  editing.original = body;
+  editing.etag = etag;
+  if (!edited) editing.draft = draftFrom(body);
+  await refreshObjects();
+  renderPanel();
+  emit("affordances-changed", { name });
 }
 
 async function openObject(name, message) {
@@ -397,6 +415,7 @@ function wirePanelButtons() {
   $("close-panel").addEventListener("click", () => {
     $("object-panel").hidden = true;
     editing.original = null;
+    taskTabs.showTasks(null);
     renderTable();
   });
   $("delete-object").addEventListener("click", () => {
@@ -456,6 +475,7 @@ function wireTableTools() {
 }
 
 export function initEditor() {
+  taskTabs = initTaskEditor(taskWritten);
   wireSaving();
   wireDraftFields();
   wirePanelButtons();

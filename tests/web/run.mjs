@@ -851,6 +851,78 @@ async function main() {
     await expectNoKeyPrompt(page);
   });
 
+  await check(page, "editor: a task tab adds a task, edits it under its ETag, shows a stale edit, deletes it", async () => {
+    // This check asks for the key itself, as a first write in a new tab would.
+    await page.evaluate(() => sessionStorage.removeItem("grasp.apiKey"));
+    await openObjectInEditor(page, "mug");
+    const before = await api(base, "GET", "/v1/objects/mug");
+    assert(before.json.tasks.length === 0, `the mug starts with tasks ${JSON.stringify(before.json.tasks)}`);
+    await page.click("#task-tab-add");
+    await page.fill("#task-new-name", "drink");
+    await page.press("#task-new-name", "Enter");
+    await page.waitForSelector("#task-form:not([hidden])", { timeout: kWaitMs });
+    assert(await page.isHidden("#save-object"), "the object's own Save shows on a task tab");
+    await page.selectOption("#task-add-grasp", "medium_wrap");
+    await page.selectOption("#task-add-grasp", "lateral");
+    await page.fill('#task-rows [data-grasp="medium_wrap"] input[type=number]', "3");
+    await page.fill('#task-rows [data-grasp="lateral"] input[type=number]', "1");
+    await page.click("#task-save");
+    await answerKeyPrompt(page);
+    await page.waitForSelector("#task-status.ok", { timeout: kWaitMs });
+    const created = await api(base, "GET", "/v1/objects/mug/tasks/drink");
+    assert(created.status === 200 && Object.keys(created.json.counts).length === 2 &&
+      created.json.counts.medium_wrap === 3 && created.json.counts.lateral === 1,
+      `after adding, the server serves ${created.status} ${created.text}`);
+    assert(await page.getAttribute('#task-tabs [data-task="drink"]', "aria-selected") === "true", "no selected drink tab");
+    // The object moved with its task: the general editor holds its new revision.
+    const object = await api(base, "GET", "/v1/objects/mug");
+    assert(await page.textContent("#panel-revision") === `r${object.json.revision}`,
+      `the panel shows ${await page.textContent("#panel-revision")}, the object is r${object.json.revision}`);
+
+    // An edit as a distribution, sent with the task's ETag.
+    await page.check('input[name=task-mode][value="distribution"]');
+    await page.fill('#task-rows [data-grasp="lateral"] input[type=number]', "0.5");
+    await page.fill('#task-rows [data-grasp="medium_wrap"] input[type=number]', "0.5");
+    await page.click("#task-save");
+    await page.waitForFunction(() => /explicit distribution/.test(document.getElementById("task-source").textContent),
+      null, { timeout: kWaitMs });
+    const edited = await api(base, "GET", "/v1/objects/mug/tasks/drink");
+    assert(edited.json.source === "distribution" && Math.abs(edited.json.affordance.lateral - 0.5) < 1e-9 &&
+      edited.etag !== created.etag, `after the edit the server serves ${edited.etag} ${edited.text}`);
+
+    // Changed behind the page: the stale save is refused with 412 and said so.
+    const behind = await api(base, "PUT", "/v1/objects/mug/tasks/drink", {
+      key: true, headers: { "Content-Type": "application/json", "If-Match": edited.etag },
+      body: JSON.stringify({ counts: { power_sphere: 7 }, affordance: null }),
+    });
+    assert(behind.status === 200, `the edit behind the page got ${behind.status} ${behind.text}`);
+    await page.fill('#task-rows [data-grasp="lateral"] input[type=number]', "0.9");
+    await page.click("#task-save");
+    await page.waitForSelector("#task-conflict:not([hidden])", { timeout: kWaitMs });
+    const text = await page.textContent("#task-conflict-text");
+    assert(/changed the task “drink” of “mug”/.test(text) && new RegExp(`r${behind.json.revision}`).test(text),
+      `the conflict reads '${text}'`);
+    const kept = await api(base, "GET", "/v1/objects/mug/tasks/drink");
+    assert(Object.keys(kept.json.counts).length === 1 && kept.json.counts.power_sphere === 7,
+      `the stale save wrote ${kept.text}`);
+    await page.click("#task-reload");
+    await page.waitForSelector('#task-rows [data-grasp="power_sphere"]', { timeout: kWaitMs });
+    assert(await page.isHidden("#task-conflict"), "the conflict stays after reloading");
+
+    // Deleted from its tab: gone from the server and the tabs, the object's own affordance kept.
+    await page.click("#task-delete");
+    await page.click("#task-confirm-yes");
+    await page.waitForFunction(() => /Deleted the task drink/.test(document.getElementById("panel-status").textContent),
+      null, { timeout: kWaitMs });
+    assert((await api(base, "GET", "/v1/objects/mug/tasks/drink")).status === 404, "the deleted task still answers");
+    assert(!(await page.isVisible('#task-tabs [data-task="drink"]')), "the deleted task keeps its tab");
+    assert(await page.isVisible("#save-object"), "the object's own editor is not back");
+    const after = await api(base, "GET", "/v1/objects/mug");
+    assert(JSON.stringify(after.json.affordance) === JSON.stringify(before.json.affordance),
+      `the mug's own affordance changed: ${JSON.stringify(after.json.affordance)}`);
+    await expectNoKeyPrompt(page);
+  });
+
   await check(page, "editor: import a CSV in the reference layout, then export", async () => {
     let csv = referenceCsv;
     if (!csv) {
