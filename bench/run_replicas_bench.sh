@@ -4,8 +4,8 @@
 # machine's cores. Prints, each as a ratio measured in this run with its target:
 #   - recognitions of apple_grasp.jpg through the balancer, k = 1 and 2, against k x one
 #     replica's own throughput measured directly (>= 0.9);
-#   - affordance reads (GET /v1/objects/apple) through the balancer against directly, each at
-#     its peak over 8, 32 and 64 connections (>= 0.8);
+#   - affordance reads (GET /v1/objects/apple) through the balancer, k = 1 and 2, against one
+#     replica directly, each at its peak over 8, 32 and 64 connections (>= 0.8);
 #   - edit-to-visible latency across replicas: a PUT through replica A, then B polled until it
 #     answers the new counts; p50 and p99 over BENCH_EDITS edits (p99 <= 1 s).
 #
@@ -135,7 +135,8 @@ direct=$(recognize "${ports[0]}" 2)
 one=$(recognize "$lb_one" 2)
 two=$(recognize "$lb_two" 4)
 read_direct=$(read_peak "${ports[0]}")
-read_lb=$(read_peak "$lb_two")
+read_one=$(read_peak "$lb_one")
+read_two=$(read_peak "$lb_two")
 
 curl -sf -X PUT "http://127.0.0.1:${ports[0]}/v1/objects/bench-edit" -H 'Content-Type: application/json' \
   -d '{"counts": {"tripod": 1}}' >/dev/null
@@ -161,19 +162,20 @@ print("%.1f %.1f" % (samples[len(samples) // 2], samples[min(len(samples) - 1, i
 PY
 )
 
-"$python" - "$direct" "$one" "$two" "$read_direct" "$read_lb" "$latency" <<'PY'
+"$python" - "$direct" "$one" "$two" "$read_direct" "$read_one" "$read_two" "$latency" <<'PY'
 import sys
 direct, one, two = (float(v) for v in sys.argv[1:4])
-(read_direct, direct_at), (read_lb, lb_at) = (map(float, v.split()) for v in sys.argv[4:6])
-p50, p99 = (float(v) for v in sys.argv[6].split())
+(read_direct, direct_at), *reads = (list(map(float, v.split())) for v in sys.argv[4:7])
+p50, p99 = (float(v) for v in sys.argv[7].split())
 def line(what, value, target, ok):
     print("  %-62s %s  (target %s)%s" % (what, value, target, "" if ok else "  NOT MET"))
 print("  one replica directly: %.1f recognitions/s" % direct)
 line("k=1 through nginx / 1 x direct", "%.2f" % (one / direct), ">= 0.90", one / direct >= 0.9)
 line("k=2 through nginx / 2 x direct", "%.2f" % (two / (2 * direct)), ">= 0.90",
      two / (2 * direct) >= 0.9)
-line("affordance reads at peak, nginx / direct (%.0f at %d vs %.0f at %d)"
-     % (read_lb, lb_at, read_direct, direct_at),
-     "%.2f" % (read_lb / read_direct), ">= 0.80", read_lb / read_direct >= 0.8)
+print("  affordance reads directly: %.0f /s at peak (%d connections)" % (read_direct, direct_at))
+for k, (read, at) in enumerate(reads, 1):
+    line("k=%d affordance reads through nginx / direct (%.0f /s at %d)" % (k, read, at),
+         "%.2f" % (read / read_direct), ">= 0.80", read / read_direct >= 0.8)
 line("edit on A visible on B: p50 %.1f ms, p99" % p50, "%.1f ms" % p99, "<= 1000 ms", p99 <= 1000)
 PY
