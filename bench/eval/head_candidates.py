@@ -259,6 +259,9 @@ CANDIDATES = collections.OrderedDict([
     ("MLP 64, engineered + 39", mlp("eng+39")),
     ("kNN, engineered + 39", knn("eng+39")),
     ("kNN, PCA32 of all", knn("all", pca=32)),
+    ("current head (C++ replica) on engineered + all",
+     ("eng+all", lambda x, y, k, g: cpp_current(x, y, k, g))),
+    ("ensemble: logistic all + logistic engineered", ensemble(logistic("all"), logistic("eng"))),
     ("ensemble: logistic all + MLP all", ensemble(logistic("all"), mlp("all"))),
     ("ensemble: logistic eng+all + MLP eng+all",
      ensemble(logistic("eng+all"), mlp("eng+all"))),
@@ -268,7 +271,7 @@ CANDIDATES = collections.OrderedDict([
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("features")
-    parser.add_argument("--only", default="", help="comma-separated substrings of names")
+    parser.add_argument("--only", default="", help="substrings of names, separated by |")
     args = parser.parse_args(argv)
     data = np.load(args.features)
     x_all, y_all, fold = data["features"].astype(np.float64), data["labels"], data["fold"]
@@ -279,10 +282,11 @@ def main(argv=None):
     group_of = np.zeros(len(photos), int)
     for gi, group in enumerate(grasp_split.make_groups(photos)):
         group_of[group.members] = gi
+    objects = [str(o).strip().lower() for o in data["objects"]]
     has_hand = np.isfinite(x_all).all(1)
     x_views = views(np.nan_to_num(x_all))
     chosen = [c for c in CANDIDATES if not args.only or
-              any(s in c for s in args.only.split(","))]
+              any(s in c for s in args.only.split("|"))]
     print("%d photos, %d with a hand, %d features; %d outer folds" % (
         len(y_all), has_hand.sum(), x_all.shape[1], fold.max() + 1))
     for name in chosen:
@@ -290,6 +294,7 @@ def main(argv=None):
         started = time.time()
         correct, nll, notes = 0, 0.0, []
         confidences, rights = [], []
+        fused_right, known = 0, 0
         for f in range(fold.max() + 1):
             train = np.flatnonzero((fold != f) & has_hand)
             test = np.flatnonzero(fold == f)
@@ -306,14 +311,26 @@ def main(argv=None):
                 p[has_hand[test]] = predict(zs)
             correct += (p.argmax(1) == y_all[test]).sum()
             nll -= np.log(np.maximum(p[np.arange(len(test)), y_all[test]], 1e-12)).sum()
+            # Table I: p(g|i) / prior x p(g|o), p(g|o) the training part's counts of the object.
+            counts = collections.defaultdict(lambda: np.zeros(k))
+            for i in np.flatnonzero(fold != f):
+                if objects[i]:
+                    counts[objects[i]][y_all[i]] += 1
+            for row, i in zip(p, test):
+                if objects[i] and objects[i] in counts:
+                    with np.errstate(divide="ignore"):
+                        fused = np.log(row) - np.log(prior) + np.log(counts[objects[i]])
+                    known += 1
+                    fused_right += int(fused.argmax() == y_all[i])
             confidences += list(p.max(1))
             rights += list(p.argmax(1) == y_all[test])
         confidences, rights = np.array(confidences), np.array(rights)
         bins = np.minimum((confidences * 10).astype(int), 9)
         ece = sum(abs(confidences[bins == b].mean() - rights[bins == b].mean()) *
                   (bins == b).mean() for b in range(10) if (bins == b).any())
-        print("%-58s acc %.3f  nll %.3f  ece %.3f  (%.0f s)  %s" % (
-            name, correct / len(y_all), nll / len(y_all), ece, time.time() - started,
+        print("%-58s acc %.3f  nll %.3f  ece %.3f  fused %.3f of %d  (%.0f s)  %s" % (
+            name, correct / len(y_all), nll / len(y_all), ece, fused_right / max(known, 1), known,
+            time.time() - started,
             " | ".join(notes)), flush=True)
     return 0
 
