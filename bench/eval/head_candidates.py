@@ -216,11 +216,11 @@ def logistic(view, weight=None, pca=None):
     return view, fit
 
 
-def mlp(view, hidden=64):
+def mlp(view, hidden=64, alphas=(1e-1, 1.0, 10.0)):
     def fit(x, y, k, groups):
         return calibrated(lambda alpha: Scaled(MLPClassifier(
             hidden_layer_sizes=(hidden,), alpha=alpha, max_iter=600, early_stopping=False,
-            random_state=0)), (1e-1, 1.0, 10.0), x, y, groups, k)
+            random_state=0)), alphas, x, y, groups, k)
     return view, fit
 
 
@@ -257,6 +257,8 @@ CANDIDATES = collections.OrderedDict([
     ("MLP 64, all", mlp("all")),
     ("MLP 64, engineered + all", mlp("eng+all")),
     ("MLP 64, engineered + 39", mlp("eng+39")),
+    # Added after the first run: inner CV chose the grid's strongest penalty, 10, every time.
+    ("MLP 64, engineered + 39, penalties 10-100", mlp("eng+39", alphas=(10.0, 30.0, 100.0))),
     ("kNN, engineered + 39", knn("eng+39")),
     ("kNN, PCA32 of all", knn("all", pca=32)),
     ("current head (C++ replica) on engineered + all",
