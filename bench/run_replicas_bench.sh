@@ -5,7 +5,8 @@
 #   - recognitions of apple_grasp.jpg through the balancer, k = 1 and 2, against k x one
 #     replica's own throughput measured directly (>= 0.9);
 #   - affordance reads (GET /v1/objects/apple) through the balancer, k = 1 and 2, against one
-#     replica directly, each at its peak over 8, 32 and 64 connections (>= 0.8);
+#     replica directly, each at the better of 32 and 64 connections, in alternating rounds
+#     (>= 0.8);
 #   - edit-to-visible latency across replicas: a PUT through replica A, then B polled until it
 #     answers the new counts; p50 and p99 over BENCH_EDITS edits (p99 <= 1 s).
 #
@@ -13,7 +14,7 @@
 # (make bench makes them), PostgreSQL's server and nginx (tools/debian-packages-replicas.txt).
 #
 # Usage: bench/run_replicas_bench.sh [BUILD]
-# Environment: BENCH_SECONDS per recognition phase (8), BENCH_AFFORDANCE_SECONDS (4),
+# Environment: BENCH_SECONDS per recognition phase (4), BENCH_AFFORDANCE_SECONDS per read (2),
 # BENCH_EDITS (200).
 set -euo pipefail
 
@@ -22,8 +23,8 @@ build=$(cd "${1:-$src/build}" && pwd)
 models=$build/models/default
 shared=${GRASP_SHARED_DIR:-$src/../shared}
 photo=$shared/data/images/apple_grasp.jpg
-seconds=${BENCH_SECONDS:-8}
-affordance_seconds=${BENCH_AFFORDANCE_SECONDS:-4}
+seconds=${BENCH_SECONDS:-4}
+affordance_seconds=${BENCH_AFFORDANCE_SECONDS:-2}
 edits=${BENCH_EDITS:-200}
 python=/usr/bin/python3
 load=$build/bench/http_load
@@ -116,27 +117,25 @@ rps() {
 }
 recognize() { rps "http://127.0.0.1:$1/v1/recognize?object=apple" "$2" "$seconds" \
   --body "$photo" --content-type image/jpeg; }
-# read_peak PORT: the affordance read's throughput where it peaks, "RPS CONNECTIONS": each path
-# is driven at several concurrencies and compared at its best (at 8 connections the extra hop's
-# latency, not the cores, bounds the balancer).
-read_peak() {
-  local best=0 at=0 c r
-  for c in 8 32 64; do
-    r=$(rps "http://127.0.0.1:$1/v1/objects/apple" "$c" "$affordance_seconds")
-    [[ $r == errors ]] && { echo "run_replicas_bench: affordance reads on $1 failed" >&2; exit 1; }
-    echo "  affordance reads on :$1 with $c connections: $r /s" >&2
-    if "$python" -c "import sys; sys.exit(0 if $r > $best else 1)"; then best=$r at=$c; fi
-  done
-  echo "$best $at"
+# read_best PORT: affordance reads per second at the better of 32 and 64 connections (at 8, the
+# extra hop's latency, not the cores, bounds the balancer).
+read_best() {
+  local url="http://127.0.0.1:$1/v1/objects/apple" a b
+  a=$(rps "$url" 32 "$affordance_seconds")
+  b=$(rps "$url" 64 "$affordance_seconds")
+  [[ $a != errors && $b != errors ]] || { echo "run_replicas_bench: reads on :$1 failed" >&2; exit 1; }
+  "$python" -c "print(max($a, $b))"
 }
-
 echo "replicas: 2 on $(nproc) cores, 1 inference worker each, PostgreSQL $(psql -tA "$cluster" -c 'SHOW server_version')"
-direct=$(recognize "${ports[0]}" 2)
-one=$(recognize "$lb_one" 2)
-two=$(recognize "$lb_two" 4)
-read_direct=$(read_peak "${ports[0]}")
-read_one=$(read_peak "$lb_one")
-read_two=$(read_peak "$lb_two")
+# Rounds of direct, k=1 and k=2 one after another, so that a shared machine's drift between
+# phases falls on every path of a round alike; each ratio is the median over the rounds.
+recognitions=() reads=()
+for _ in 1 2 3; do
+  recognitions+=("$(recognize "${ports[0]}" 2) $(recognize "$lb_one" 2) $(recognize "$lb_two" 4)")
+done
+for _ in 1 2 3; do
+  reads+=("$(read_best "${ports[0]}") $(read_best "$lb_one") $(read_best "$lb_two")")
+done
 
 curl -sf -X PUT "http://127.0.0.1:${ports[0]}/v1/objects/bench-edit" -H 'Content-Type: application/json' \
   -d '{"counts": {"tripod": 1}}' >/dev/null
@@ -162,20 +161,24 @@ print("%.1f %.1f" % (samples[len(samples) // 2], samples[min(len(samples) - 1, i
 PY
 )
 
-"$python" - "$direct" "$one" "$two" "$read_direct" "$read_one" "$read_two" "$latency" <<'PY'
-import sys
-direct, one, two = (float(v) for v in sys.argv[1:4])
-(read_direct, direct_at), *reads = (list(map(float, v.split())) for v in sys.argv[4:7])
-p50, p99 = (float(v) for v in sys.argv[7].split())
+"$python" - "$latency" "${recognitions[@]}" "${reads[@]}" <<'PY'
+import statistics, sys
+p50, p99 = (float(v) for v in sys.argv[1].split())
+recognitions = [[float(v) for v in r.split()] for r in sys.argv[2:5]]
+rounds = [[float(v) for v in r.split()] for r in sys.argv[5:8]]
 def line(what, value, target, ok):
     print("  %-62s %s  (target %s)%s" % (what, value, target, "" if ok else "  NOT MET"))
-print("  one replica directly: %.1f recognitions/s" % direct)
-line("k=1 through nginx / 1 x direct", "%.2f" % (one / direct), ">= 0.90", one / direct >= 0.9)
-line("k=2 through nginx / 2 x direct", "%.2f" % (two / (2 * direct)), ">= 0.90",
-     two / (2 * direct) >= 0.9)
-print("  affordance reads directly: %.0f /s at peak (%d connections)" % (read_direct, direct_at))
-for k, (read, at) in enumerate(reads, 1):
-    line("k=%d affordance reads through nginx / direct (%.0f /s at %d)" % (k, read, at),
-         "%.2f" % (read / read_direct), ">= 0.80", read / read_direct >= 0.8)
+print("  recognitions /s per round (direct, k=1, k=2): %s"
+      % "; ".join(", ".join("%.1f" % v for v in r) for r in recognitions))
+for k in (1, 2):
+    ratio = statistics.median(r[k] / (k * r[0]) for r in recognitions)
+    line("k=%d recognitions through nginx / %d x direct (median of rounds)" % (k, k),
+         "%.2f" % ratio, ">= 0.90", ratio >= 0.9)
+print("  affordance reads /s per round (direct, k=1, k=2): %s"
+      % "; ".join(", ".join("%.0f" % v for v in r) for r in rounds))
+for k in (1, 2):
+    ratio = statistics.median(r[k] / r[0] for r in rounds)
+    line("k=%d affordance reads through nginx / direct (median of rounds)" % k, "%.2f" % ratio,
+         ">= 0.80", ratio >= 0.8)
 line("edit on A visible on B: p50 %.1f ms, p99" % p50, "%.1f ms" % p99, "<= 1000 ms", p99 <= 1000)
 PY
