@@ -94,7 +94,7 @@ balancer() {
     # The idle pool must hold a connection for each request in flight (the load's 64 at most):
     # past it, nginx opens and closes a connection to the replica for every request.
     echo "    keepalive 128; }"
-    echo "  server { listen 127.0.0.1:$lb; client_max_body_size 64m;"
+    echo "  server { listen 127.0.0.1:$lb; client_max_body_size 64m; client_body_buffer_size 1m;"
     echo "    location / { proxy_pass http://grasp; proxy_http_version 1.1; proxy_set_header Connection \"\"; } } }"
   } >"$work/$name.conf"
   "$nginx" -c "$work/$name.conf" -p "$work/$name" &
