@@ -194,8 +194,7 @@ TEST_F(AffordanceServiceTest, ExportThenImportRoundTrips) {
   service_.put(explicit_edit, {});
   const std::string csv = service_.export_csv(AffordanceKind::kVaried);
 
-  SqlAffordanceRepository other_repository(":memory:",
-                                              SqlAffordanceRepository::Options{false});
+  SqlAffordanceRepository other_repository(":memory:", SqlAffordanceRepository::Options{false});
   AffordanceService other(other_repository);
   EXPECT_EQ(other.import_csv(csv, true).objects, 3u);
   EXPECT_EQ(other.export_csv(AffordanceKind::kVaried), csv);

@@ -11,8 +11,8 @@
 #include "fake_classifier.h"
 #include "sql_affordance_repository.h"
 #include "sql_annotation_repository.h"
-#include "store_connection.h"
 #include "sql_model_repositories.h"
+#include "store_connection.h"
 
 namespace grasp {
 namespace {
