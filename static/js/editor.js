@@ -3,6 +3,7 @@
 // CSV import and export. Writes carry the object's ETag, so a stale edit gets 412 and a prompt.
 // Its tasks have tabs of their own (task_editor.js).
 import { ApiError, get, objectUrl, request } from "./api.js";
+import { confirmFirst } from "./confirm.js";
 import { normalize, rebalance, sum } from "./distribution.js";
 import { emit, events, nameOf, state } from "./state.js";
 import { initTaskEditor } from "./task_editor.js";
@@ -418,15 +419,7 @@ function wirePanelButtons() {
     taskTabs.showTasks(null);
     renderTable();
   });
-  $("delete-object").addEventListener("click", () => {
-    $("confirm-delete").hidden = false;
-    $("confirm-delete-no").focus();
-  });
-  $("confirm-delete-no").addEventListener("click", () => {
-    $("confirm-delete").hidden = true;
-    $("delete-object").focus();
-  });
-  $("confirm-delete-yes").addEventListener("click", remove);
+  confirmFirst($("delete-object"), $("confirm-delete"), $("confirm-delete-no"), $("confirm-delete-yes"), remove);
   $("reload-object").addEventListener("click", async () => {
     const name = editing.original.name;
     try {

@@ -3,6 +3,7 @@
 // /v1/objects/{name}/tasks/{task} with its own ETag, so a stale edit gets 412 and a prompt, as the
 // object's do; a write moves the object's revision too, which the editor is told of.
 import { ApiError, get, objectUrl, request } from "./api.js";
+import { confirmFirst } from "./confirm.js";
 import { normalize, sum } from "./distribution.js";
 import { nameOf, state } from "./state.js";
 
@@ -251,15 +252,7 @@ function wire() {
     });
   }
   $("task-reload").addEventListener("click", () => openTask(tabs.task, "Reloaded: this is the current version."));
-  $("task-delete").addEventListener("click", () => {
-    $("task-confirm-delete").hidden = false;
-    $("task-confirm-no").focus();
-  });
-  $("task-confirm-no").addEventListener("click", () => {
-    $("task-confirm-delete").hidden = true;
-    $("task-delete").focus();
-  });
-  $("task-confirm-yes").addEventListener("click", remove);
+  confirmFirst($("task-delete"), $("task-confirm-delete"), $("task-confirm-no"), $("task-confirm-yes"), remove);
 }
 
 // onObjectChanged() re-reads the object after a task write (its revision moved) and calls
