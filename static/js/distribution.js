@@ -53,6 +53,19 @@ export function without(values, id) {
   return normalize(rest);
 }
 
+// A draft's values with type `id` added: weight 1 when it is the first, else 0 until edited.
+export function withType(values, id) {
+  return { ...values, [id]: Object.keys(values).length === 0 ? 1 : 0 };
+}
+
+// A draft's values on switching to `mode`: a distribution is the values normalized; counts are
+// the saved counts when there are some, else the distribution read as percentages.
+export function valuesForMode(mode, values, savedCounts) {
+  if (mode === "distribution") return normalize(values);
+  if (savedCounts && Object.keys(savedCounts).length) return { ...savedCounts };
+  return Object.fromEntries(Object.entries(values).map(([id, p]) => [id, Math.round(p * 100)]));
+}
+
 // The ids to draw, in one order shared by every chart: by fused probability, then classifier.
 // Keeps at most `limit` rows but never hides the winner of any chart.
 export function chartRows(result, limit) {

@@ -4,7 +4,7 @@
 // Its tasks have tabs of their own (task_editor.js).
 import { ApiError, get, objectUrl, request } from "./api.js";
 import { confirmFirst } from "./confirm.js";
-import { normalize, rebalance, sum } from "./distribution.js";
+import { normalize, rebalance, sum, valuesForMode, withType } from "./distribution.js";
 import { emit, events, nameOf, state } from "./state.js";
 import { initTaskEditor } from "./task_editor.js";
 
@@ -381,21 +381,14 @@ function wireDraftFields() {
     radio.addEventListener("change", () => {
       if (!radio.checked || radio.value === editing.draft.mode) return;
       editing.draft.mode = radio.value;
-      if (editing.draft.mode === "distribution") {
-        editing.draft.values = normalize(editing.draft.values);
-      } else {
-        const counts = editing.original && Object.keys(editing.original.counts).length ? editing.original.counts : null;
-        editing.draft.values = counts ? { ...counts } : Object.fromEntries(
-          Object.entries(editing.draft.values).map(([id, p]) => [id, Math.round(p * 100)]));
-      }
+      editing.draft.values = valuesForMode(radio.value, editing.draft.values, editing.original?.counts);
       renderPanel();
     });
   }
   $("add-grasp").addEventListener("change", () => {
     const id = $("add-grasp").value;
     if (!id) return;
-    const empty = Object.keys(editing.draft.values).length === 0;
-    editing.draft.values = { ...editing.draft.values, [id]: empty ? 1 : 0 };
+    editing.draft.values = withType(editing.draft.values, id);
     renderPanel();
     const row = $("grasp-rows").querySelector(`[data-grasp="${id}"] input`);
     if (row) row.focus();

@@ -4,7 +4,7 @@
 // object's do; a write moves the object's revision too, which the editor is told of.
 import { ApiError, get, objectUrl, request } from "./api.js";
 import { confirmFirst } from "./confirm.js";
-import { normalize, sum } from "./distribution.js";
+import { normalize, sum, valuesForMode, withType } from "./distribution.js";
 import { nameOf, state } from "./state.js";
 
 const $ = (id) => document.getElementById(id);
@@ -235,8 +235,7 @@ function wire() {
   $("task-add-grasp").addEventListener("change", () => {
     const id = $("task-add-grasp").value;
     if (!id) return;
-    const empty = Object.keys(tabs.draft.values).length === 0;
-    tabs.draft.values = { ...tabs.draft.values, [id]: empty ? 1 : 0 };
+    tabs.draft.values = withType(tabs.draft.values, id);
     renderRows();
     const input = $("task-rows").querySelector(`[data-grasp="${id}"] input`);
     if (input) input.focus();
@@ -245,9 +244,7 @@ function wire() {
     radio.addEventListener("change", () => {
       if (!radio.checked || radio.value === tabs.draft.mode) return;
       tabs.draft.mode = radio.value;
-      tabs.draft.values = radio.value === "distribution" ? normalize(tabs.draft.values)
-        : tabs.original && Object.keys(tabs.original.counts).length ? { ...tabs.original.counts }
-          : Object.fromEntries(Object.entries(tabs.draft.values).map(([id, p]) => [id, Math.round(p * 100)]));
+      tabs.draft.values = valuesForMode(radio.value, tabs.draft.values, tabs.original?.counts);
       renderRows();
     });
   }

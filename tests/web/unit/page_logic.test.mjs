@@ -2,7 +2,9 @@
 import assert from "node:assert/strict";
 import test from "node:test";
 
-import { chartRows, likeliest, normalize, rebalance, sum, uniqueMax, without } from "../../../static/js/distribution.js";
+import {
+  chartRows, likeliest, normalize, rebalance, sum, uniqueMax, valuesForMode, withType, without,
+} from "../../../static/js/distribution.js";
 import { cellText, changeNote, fractionalCount } from "../../../static/js/editor.js";
 import { forPeople } from "../../../static/js/api.js";
 import { nearestName } from "../../../static/js/names.js";
@@ -208,4 +210,13 @@ test("nearestName suggests a near miss, and nothing when two are as near or none
   assert.equal(nearestName("mug", names), null, "a known name needs no suggestion");
   assert.equal(nearestName("mux", ["mug", "mud"]), null, "a tie suggests nothing");
   assert.equal(nearestName("xylophone", names), null);
+});
+
+test("a draft's added type and its values on switching mode", () => {
+  assert.deepEqual(withType({}, "tripod"), { tripod: 1 });
+  assert.deepEqual(withType({ tripod: 1 }, "power_sphere"), { tripod: 1, power_sphere: 0 });
+  close(valuesForMode("distribution", { a: 3, b: 1 }, { a: 3, b: 1 }), { a: 0.75, b: 0.25 });
+  assert.deepEqual(valuesForMode("counts", { a: 0.75, b: 0.25 }, { a: 6, b: 2 }), { a: 6, b: 2 });
+  assert.deepEqual(valuesForMode("counts", { a: 0.756, b: 0.244 }, {}), { a: 76, b: 24 });
+  assert.deepEqual(valuesForMode("counts", { a: 0.5, b: 0.5 }, undefined), { a: 50, b: 50 });
 });
