@@ -4,17 +4,11 @@
 // Its tasks have tabs of their own (task_editor.js).
 import { ApiError, get, objectUrl, request } from "./api.js";
 import { confirmFirst } from "./confirm.js";
+import { $, el, fixed, say } from "./dom.js";
 import { normalize, rebalance, sum, valuesForMode, withType } from "./distribution.js";
 import { emit, events, nameOf, state } from "./state.js";
 import { initTaskEditor } from "./task_editor.js";
 
-const $ = (id) => document.getElementById(id);
-const el = (tag, props = {}, ...children) => {
-  const node = Object.assign(document.createElement(tag), props);
-  node.append(...children);
-  return node;
-};
-const fixed = (value, digits = 3) => (Math.round(value * 10 ** digits) / 10 ** digits).toFixed(digits);
 // Blank for zero, so the types an object allows stand out; "<.01" for a trace.
 export const cellText = (p) => (p <= 0 ? "" : p < 0.005 ? "<.01" : p.toFixed(2));
 const aliasText = (aliases) => aliases.join(", ");
@@ -52,10 +46,6 @@ export async function refreshObjects() {
 const editing = { original: null, etag: null, draft: null, theirs: null };
 let taskTabs = null;
 
-const say = (node, text, kind = "") => {
-  node.textContent = text;
-  node.className = "status " + kind;
-};
 const taxonomyOrder = (ids) =>
   state.graspTypes.map((t) => t.id).filter((id) => ids.includes(id));
 

@@ -4,21 +4,11 @@
 // object's do; a write moves the object's revision too, which the editor is told of.
 import { ApiError, get, objectUrl, request } from "./api.js";
 import { confirmFirst } from "./confirm.js";
+import { $, el, fixed, say } from "./dom.js";
 import { normalize, sum, valuesForMode, withType } from "./distribution.js";
 import { nameOf, state } from "./state.js";
 
-const $ = (id) => document.getElementById(id);
-const el = (tag, props = {}, ...children) => {
-  const node = Object.assign(document.createElement(tag), props);
-  node.append(...children);
-  return node;
-};
-const fixed = (value, digits = 3) => (Math.round(value * 10 ** digits) / 10 ** digits).toFixed(digits);
 const taskUrl = (object, task) => `${objectUrl(object)}/tasks/${encodeURIComponent(task)}`;
-const say = (node, text, kind = "") => {
-  node.textContent = text;
-  node.className = "status " + kind;
-};
 
 // The object whose tasks are shown, the task open (null: the object's own affordance), the task
 // as the server last sent it (null while adding one), its ETag, and the edit in progress
