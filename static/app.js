@@ -2,13 +2,13 @@
 // routes pasted images, and asks for the API key when a write is refused.
 import { apiKey, forgetKey, get, onKeyChange, setKeyPrompt } from "./js/api.js";
 import { initEditor, refreshObjects } from "./js/editor.js";
+import { $ } from "./js/dom.js";
 import { imageFromPaste } from "./js/image_source.js";
 import { initLabel } from "./js/label.js";
 import { initRecognize } from "./js/recognize.js";
 import { initVideo } from "./js/video.js";
 import { events, setImage, state } from "./js/state.js";
 
-const $ = (id) => document.getElementById(id);
 const kViews = ["recognize", "affordances", "label", "video"];
 let current = "recognize";
 

@@ -1,4 +1,4 @@
-// The page's small DOM helpers, shared by the object and task editors.
+// The page's small DOM helpers, shared by its views.
 
 export const $ = (id) => document.getElementById(id);
 

@@ -4,10 +4,10 @@
 import { ApiError, get, request } from "./api.js";
 import { likeliest } from "./distribution.js";
 import { acceptImages } from "./image_source.js";
+import { $ } from "./dom.js";
 import { drawScene, fitScale, sizeCanvas } from "./overlay.js";
 import { emit, events, nameOf, setImage, state } from "./state.js";
 
-const $ = (id) => document.getElementById(id);
 const kShortcuts = 9;
 const kSubjectStorage = "grasp.subject";
 const kPurposeStorage = "grasp.purpose";

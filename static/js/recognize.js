@@ -4,6 +4,7 @@ import { request, ApiError } from "./api.js";
 import { chartRows } from "./distribution.js";
 import { answerDoubt, headline } from "./doubt.js";
 import { nearestName } from "./names.js";
+import { $ } from "./dom.js";
 import { explainFusion } from "./explain.js";
 import { renderChart } from "./charts.js";
 import { acceptImages, Webcam } from "./image_source.js";
@@ -11,7 +12,6 @@ import { clampZoom, drawScene, fitScale, kWholeImage, sizeCanvas, zoomAbout } fr
 import { emit, events, nameOf, setImage, setResult, state } from "./state.js";
 
 const kRowsShown = 8;
-const $ = (id) => document.getElementById(id);
 
 export function parseRoi(text) {
   const parts = text.split(",").map((part) => Number(part.trim()));

@@ -3,13 +3,10 @@
 // hand (its landmarks) and its fused distribution. A segment clicked is labelled: its frames
 // are sent to POST /v1/annotations/video with the grasp chosen, each stored as an annotation.
 import { apiKey, request } from "./api.js";
+import { $ } from "./dom.js";
+import { kHandConnections } from "./overlay.js";
 import { nameOf, state } from "./state.js";
 
-const $ = (id) => document.getElementById(id);
-// MediaPipe's hand skeleton: the landmark pairs joined by a bone.
-const kBones = [[0, 1], [1, 2], [2, 3], [3, 4], [0, 5], [5, 6], [6, 7], [7, 8], [5, 9], [9, 10],
-  [10, 11], [11, 12], [9, 13], [13, 14], [14, 15], [15, 16], [13, 17], [0, 17], [17, 18],
-  [18, 19], [19, 20]];
 
 // A colour per grasp type, the same for a type wherever it appears.
 export function graspColour(id) {
@@ -116,7 +113,7 @@ function showFrame(index) {
     const at = (i) => [hand.landmarks[i][0] * scale, hand.landmarks[i][1] * scale];
     context.strokeStyle = graspColour(frame.grasp || "");
     context.lineWidth = 2;
-    for (const [a, b] of kBones) {
+    for (const [a, b] of kHandConnections) {
       context.beginPath();
       context.moveTo(...at(a));
       context.lineTo(...at(b));
