@@ -8,6 +8,7 @@
 #include "base64.h"
 #include "error.h"
 #include "json_codec.h"
+#include "number_text.h"
 
 namespace grasp::api {
 namespace {
@@ -29,11 +30,9 @@ void set_smoothing(RecognitionRequest& out, double smoothing) {
 }
 
 double smoothing_from_text(const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size())
-    bad("smoothing must be a number from 0 to 1");
-  return value;
+  const std::optional<double> value = finite_number(text);
+  if (!value) bad("smoothing must be a number from 0 to 1");
+  return *value;
 }
 
 // The options of the text forms (multipart fields, query parameters): `get` returns a field's

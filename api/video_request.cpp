@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "error.h"
+#include "number_text.h"
 #include "sha256.h"
 
 namespace grasp::api {
@@ -16,12 +17,9 @@ namespace {
 }
 
 double number_field(const std::string& text, const char* field) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
-    bad(std::string(field) + " must be a number, not '" + text + "'");
-  }
-  return value;
+  const std::optional<double> value = finite_number(text);
+  if (!value) bad(std::string(field) + " must be a number, not '" + text + "'");
+  return *value;
 }
 
 // [{"from": s, "to": s, "object": "name"}, ...]: the object held over each time range.

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "error.h"
+#include "number_text.h"
 
 namespace grasp {
 namespace {
@@ -31,12 +32,11 @@ std::size_t to_count(const std::string& flag, const std::string& text, std::size
 }
 
 double to_fraction(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !(value >= 0.0 && value <= 1.0)) {
+  const std::optional<double> value = finite_number(text);
+  if (!value || *value < 0.0 || *value > 1.0) {
     bad(flag + " must be a number from 0 to 1, not '" + text + "'");
   }
-  return value;
+  return *value;
 }
 
 // "HOST[:PORT]": letters, digits, dots and dashes, and a port from 1 to 65535.

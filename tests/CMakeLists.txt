@@ -80,6 +80,7 @@ grasp_test(core_tests
     server/core/grasp_taxonomy_test.cpp
     server/core/inference_queue_test.cpp
     server/core/learned_head_test.cpp
+    server/core/number_text_test.cpp
     server/core/log_test.cpp
     server/core/recognition_service_test.cpp
     server/core/roi_test.cpp

@@ -19,6 +19,7 @@ add_library(grasp_core STATIC
   learned_head.cpp
   log.cpp
   name_key.cpp
+  number_text.cpp
   object_lookup.cpp
   object_name_resolver.cpp
   prior_service.cpp

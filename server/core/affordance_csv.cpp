@@ -8,6 +8,7 @@
 
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "number_text.h"
 
 namespace grasp {
 namespace {
@@ -88,12 +89,10 @@ double parse_number(const std::string& cell, std::size_t line, std::size_t colum
   const std::string text = trim(cell);
   const auto where = [&] { return "column " + std::to_string(column) + ": "; };
   if (text.empty()) fail(line, where() + "an empty cell (write 0 for a grasp never seen)");
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size()) fail(line, where() + "'" + text + "' is not a number");
-  if (!std::isfinite(value)) fail(line, where() + "'" + text + "' is not finite");
-  if (value < 0.0) fail(line, where() + "'" + text + "' is negative");
-  return value;
+  const std::optional<double> value = finite_number(text);
+  if (!value) fail(line, where() + "'" + text + "' is not a finite number");
+  if (*value < 0.0) fail(line, where() + "'" + text + "' is negative");
+  return *value;
 }
 
 // A spreadsheet runs a cell that starts with one of these as a formula (OWASP, CSV injection).

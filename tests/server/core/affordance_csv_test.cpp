@@ -78,13 +78,13 @@ TEST(ParseAffordanceCsv, EveryMalformedFileNamesTheLine) {
   expect_error(",Mug\ntripod,1\n\nlateral,1\n", "3", "empty row");
   expect_error(",Mug\nSpock Grip,1\n", "2", "unknown grasp type 'Spock Grip'");
   expect_error(",Mug\nMediumWrap,1\nmedium_wrap,2\n", "3", "appears twice");
-  expect_error(",Mug\ntripod,abc\n", "2", "column 2: 'abc' is not a number");
-  expect_error(",Mug\ntripod,1x\n", "2", "is not a number");
+  expect_error(",Mug\ntripod,abc\n", "2", "column 2: 'abc' is not a finite number");
+  expect_error(",Mug\ntripod,1x\n", "2", "is not a finite number");
   expect_error(",Mug\ntripod, \n", "2", "an empty cell");
   expect_error(",Mug\ntripod,-0.5\n", "2", "negative");
-  expect_error(",Mug\ntripod,nan\n", "2", "not finite");
-  expect_error(",Mug\ntripod,inf\n", "2", "not finite");
-  expect_error(",Mug\ntripod,1e999\n", "2", "not finite");
+  expect_error(",Mug\ntripod,nan\n", "2", "is not a finite number");
+  expect_error(",Mug\ntripod,inf\n", "2", "is not a finite number");
+  expect_error(",Mug\ntripod,1e999\n", "2", "is not a finite number");
   expect_error(",Mug,Cup\ntripod,1,0\nlateral,2,0\n", "1", "'Cup' has only zeros");
   expect_error(",Mug\ntri\"pod,1\n", "2", "quote inside an unquoted cell");
   expect_error(",Mug\n\"tripod\"x,1\n", "2", "text after a closing quote");
@@ -93,7 +93,7 @@ TEST(ParseAffordanceCsv, EveryMalformedFileNamesTheLine) {
 
 TEST(ParseAffordanceCsv, LineNumbersCountNewlinesInsideQuotedCells) {
   // The header's quoted cell spans two lines, so the bad row is the file's third line.
-  expect_error(",\"Mug\nlarge\"\ntripod,x\n", "3", "not a number");
+  expect_error(",\"Mug\nlarge\"\ntripod,x\n", "3", "not a finite number");
 }
 
 TEST(FormatAffordanceCsv, WritesTheReferenceLayoutInTaxonomyOrder) {
