@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <future>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -88,6 +89,86 @@ TEST(ApiVideo, ABodyOverTheLimitIs413InTheErrorShape) {
   auto client = server.client();
   EXPECT_TRUE(is_error(client.Post("/v1/recognize/video", std::string(100 << 10, 'x'), "video/mp4"),
                        413, "too_large"));
+}
+
+// A video model whose first frame is done at once and whose others wait until the test lets
+// them go (or 20 s pass): the NDJSON line of a done frame must reach the client while later
+// frames are still being recognized.
+class HeldVideoClassifier : public GraspClassifier {
+ public:
+  HeldVideoClassifier() {
+    info_.name = "held";
+    info_.kind = "fake";
+    info_.version = "1";
+    info_.labels = {"medium_wrap", "power_sphere"};
+    info_.prior = {0.5, 0.5};
+  }
+  const ModelInfo& info() const override { return info_; }
+  ClassifierOutput classify(std::string_view, const std::optional<Roi>&) const override {
+    ClassifierOutput out;
+    out.probabilities = {0.7, 0.3};
+    return out;
+  }
+  VideoInfo probe_video(const VideoInput&, const VideoLimits&) const override {
+    return {10.0, 3, 3, 0.3, 160, 120};
+  }
+  void classify_video(const VideoInput&, const VideoLimits&,
+                      const std::function<void(Frame)>& each) const override {
+    each({0, 0.0, classify("", std::nullopt)});
+    held_back_ =
+        released_.get_future().wait_for(std::chrono::seconds(20)) != std::future_status::ready;
+    for (std::size_t i = 1; i < 3; ++i) each({i, 0.1 * static_cast<double>(i), classify("", {})});
+  }
+  void release() const { released_.set_value(); }
+  // True when the frames after the first waited the whole 20 s, unreleased.
+  bool timed_out() const { return held_back_; }
+
+ private:
+  ModelInfo info_;
+  mutable std::promise<void> released_;
+  mutable bool held_back_ = false;
+};
+
+TEST(ApiVideo, EachFramesNdjsonLineReachesTheClientBeforeTheNextFrameIsDone) {
+  auto model = std::make_shared<HeldVideoClassifier>();
+  ApiServer::Setup setup;
+  setup.model = model;
+  ApiServer server(setup);
+  const std::string video = avi_of(plain_frames(3), 10.0);
+  ASSERT_FALSE(video.empty());
+
+  httplib::Request request;
+  request.method = "POST";
+  request.path = "/v1/recognize/video?fps=all";
+  request.headers = {{"Accept", "application/x-ndjson"}, {"Content-Type", "video/x-msvideo"}};
+  request.body = video;
+  std::string received;
+  bool released = false;
+  std::vector<std::string> lines_before_release;
+  request.content_receiver = [&](const char* data, std::size_t size, std::uint64_t, std::uint64_t) {
+    received.append(data, size);
+    if (!released && received.find("\"type\":\"frame\"") != std::string::npos) {
+      std::istringstream lines(received);
+      for (std::string line; std::getline(lines, line);) lines_before_release.push_back(line);
+      released = true;
+      model->release();
+    }
+    return true;
+  };
+  auto client = server.client();
+  client.set_read_timeout(60, 0);
+  const auto result = client.send(request);
+  ASSERT_TRUE(result) << httplib::to_string(result.error());
+  ASSERT_EQ(result->status, 200) << received;
+  EXPECT_TRUE(released) << "no frame line arrived while the other frames were held: " << received;
+  EXPECT_FALSE(model->timed_out()) << "the first frame's line was held back until the end";
+  ASSERT_GE(lines_before_release.size(), 2U) << received;
+  EXPECT_EQ(nlohmann::json::parse(lines_before_release[0])["type"], "video");
+  EXPECT_EQ(nlohmann::json::parse(lines_before_release[1])["index"], 0);
+  std::istringstream all(received);
+  std::size_t count = 0;
+  for (std::string line; std::getline(all, line);) ++count;
+  EXPECT_EQ(count, 1U + 3U + 1U) << received;
 }
 
 class ApiVideoHandsTest : public test::SharedPhotosTest {
