@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "learned_heads.h"
+
 namespace grasp {
 namespace {
 
@@ -52,23 +54,10 @@ class FeatureBase : public GraspClassifier {
   ModelInfo info_;
 };
 
-// p(medium_wrap) = sigmoid(2x) over one standardized feature x.
-LearnedHead one_feature_head() {
-  LearnedHead head;
-  head.version = 4;
-  head.base_model = "base";
-  head.labels = kLabels;
-  head.prior = {0.75, 0.25};
-  head.model.classes = 2;
-  head.model.dimensions = 1;
-  head.model.mean = {0.0};
-  head.model.scale = {1.0};
-  head.model.weights = {1.0, 0.0, -1.0, 0.0};
-  return head;
-}
-
+// p(medium_wrap) = sigmoid(2x) over the base's one feature x.
 LearnedHeadClassifier classifier() {
-  return LearnedHeadClassifier(std::make_shared<FeatureBase>(), one_feature_head());
+  return LearnedHeadClassifier(std::make_shared<FeatureBase>(),
+                               test::one_feature_head(4, "base", kLabels));
 }
 
 TEST(LearnedHeadTest, ItsLabelsAndPriorAreTheHeadsAndItsNameSaysWhatItIsBuiltOn) {

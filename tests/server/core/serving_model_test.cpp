@@ -8,6 +8,7 @@
 #include "error.h"
 #include "expect_error.h"
 #include "fake_classifier.h"
+#include "learned_heads.h"
 #include "memory_model_repositories.h"
 
 namespace grasp {
@@ -23,19 +24,7 @@ ServingModel fake(const std::string& fingerprint = "f00d") {
                        fingerprint);
 }
 
-LearnedHead head(int version) {
-  LearnedHead head;
-  head.version = version;
-  head.base_model = "fake";
-  head.labels = kLabels;
-  head.prior = {0.75, 0.25};
-  head.model.classes = 2;
-  head.model.dimensions = 1;
-  head.model.mean = {0.0};
-  head.model.scale = {1.0};
-  head.model.weights = {1.0, 0.0, -1.0, 0.0};
-  return head;
-}
+LearnedHead head(int version) { return test::one_feature_head(version, "fake", kLabels); }
 
 TEST(ServingModelTest, NothingIsServedUntilAModelIs) {
   const ServingModelSlot slot;
