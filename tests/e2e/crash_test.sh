@@ -11,42 +11,19 @@ set -euo pipefail
 
 server_bin=$1
 model_dir=$2
-python=/usr/bin/python3
-[[ -f $model_dir/model.json ]] || { echo "SKIP: no test model in $model_dir"; exit 77; }
-
-work=$(mktemp -d "${TMPDIR:-/tmp}/grasp-crash.XXXXXX")
-server_pid=
+work_name=crash
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 client_pid=
-cleanup() {
-  for pid in $client_pid $server_pid; do
-    if kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
-    wait "$pid" 2>/dev/null || true
-  done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-fail() {
-  echo "FAIL: $*" >&2
-  [[ -f $work/server.log ]] && { echo "--- server log (tail) ---" >&2; tail -n 30 "$work/server.log" >&2; }
-  exit 1
-}
 
 db=$work/data/affordances.db
-port=$("$python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+port=$(free_port)
 
 start_server() {
   "$server_bin" --host 127.0.0.1 --port "$port" --db "$db" --models "$model_dir" \
     --static "$work/no-static" --threads 2 --drain-seconds 5 >>"$work/server.log" 2>&1 &
   server_pid=$!
-  for _ in $(seq 1 600); do
-    kill -0 "$server_pid" 2>/dev/null || fail "the server exited while starting"
-    if "$python" -c "import urllib.request, sys; urllib.request.urlopen('http://127.0.0.1:$port/health', timeout=1)" 2>/dev/null; then
-      return 0
-    fi
-    sleep 0.05
-  done
-  fail "/health did not answer 200 within 30 s"
+  wait_until_ready "http://127.0.0.1:$port/health" 30
 }
 
 # The client: at most LIMIT writes with PREFIX, one connection each; every acknowledged write is
@@ -122,6 +99,7 @@ start_server
 touch "$work/acked-kill"
 "$python" "$work/client.py" "$port" kill 20000 "$work/acked-kill" killed &
 client_pid=$!
+pids+=("$client_pid")
 # Kill once at least 100 writes were acknowledged (or after 30 s: each write waits for fsync,
 # which a busy disk makes slow).
 for _ in $(seq 1 600); do
@@ -143,6 +121,7 @@ echo "== SIGTERM during a stream of writes: drained, exit 0"
 touch "$work/acked-term"
 "$python" "$work/client.py" "$port" term 20000 "$work/acked-term" &
 client_pid=$!
+pids+=("$client_pid")
 for _ in $(seq 1 200); do
   (( $(wc -l <"$work/acked-term") >= 50 )) && break
   sleep 0.05

@@ -15,8 +15,6 @@ set -euo pipefail
 
 server_bin=$1
 model_dir=$2
-python=/usr/bin/python3
-[[ -f $model_dir/model.json ]] || { echo "SKIP: no test model in $model_dir"; exit 77; }
 nginx=$(command -v nginx || echo /usr/sbin/nginx)
 [[ -x $nginx ]] || { echo "SKIP: nginx is not installed (apt-get install nginx)"; exit 77; }
 command -v psql >/dev/null || { echo "SKIP: psql is not installed (apt-get install postgresql)"; exit 77; }
@@ -29,43 +27,11 @@ if [[ -z $cluster_dir || ! -f $cluster_dir/url ]]; then
 fi
 cluster=$(cat "$cluster_dir/url")
 
-work=$(mktemp -d "${TMPDIR:-/tmp}/grasp-replicas.XXXXXX")
+work_name=replicas
+# shellcheck source=lib.sh
+source "$(dirname "$0")/lib.sh"
 chmod 755 "$work"
-pids=()
-nginx_pid=
-cleanup() {
-  # nginx's master stops its workers on TERM; a SIGKILLed master would leave them running.
-  if [[ -n $nginx_pid ]]; then
-    kill -TERM "$nginx_pid" 2>/dev/null || true
-    wait "$nginx_pid" 2>/dev/null || true
-  fi
-  for pid in "${pids[@]}"; do
-    if kill -0 "$pid" 2>/dev/null; then kill -KILL "$pid" 2>/dev/null || true; fi
-    wait "$pid" 2>/dev/null || true
-  done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-fail() {
-  echo "FAIL: $*" >&2
-  for log in "$work"/*.log; do
-    [[ -f $log ]] && { echo "--- $log (tail) ---" >&2; tail -n 20 "$log" >&2; }
-  done
-  exit 1
-}
-
-free_port() {
-  "$python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
-}
 status_of() { curl -s -o /dev/null -w '%{http_code}' "$@"; }
-wait_for() {
-  for _ in $(seq 1 400); do
-    [[ $(status_of "$1") == 200 ]] && return 0
-    sleep 0.05
-  done
-  fail "$1 did not answer 200 within 20 s"
-}
 
 database="replicas_$$"
 psql -q "$cluster" -c "CREATE DATABASE $database" || fail "cannot create a database on $cluster"
@@ -117,7 +83,7 @@ http {
 }
 EOF
 "$nginx" -c "$work/nginx.conf" -p "$work/nginx" >"$work/nginx-stdout.log" 2>&1 &
-nginx_pid=$!
+term_pids+=("$!")
 wait_for "http://127.0.0.1:$balancer/health"
 
 a=http://127.0.0.1:${ports[0]}

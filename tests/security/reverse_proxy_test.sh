@@ -15,12 +15,6 @@ nginx=$(command -v nginx || echo /usr/sbin/nginx)
 command -v openssl >/dev/null || { echo "SKIP: openssl is not installed"; exit 77; }
 # shellcheck source=../e2e/lib.sh
 source "$(dirname "$0")/../e2e/lib.sh"
-nginx_pid=
-stop_nginx() {
-  [[ -n $nginx_pid ]] && kill "$nginx_pid" 2>/dev/null && wait "$nginx_pid" 2>/dev/null
-  cleanup
-}
-trap stop_nginx EXIT
 write_red_png "$work/red.png"
 
 port=$(free_port)
@@ -56,7 +50,7 @@ EOF
 "$nginx" -p "$work" -c "$work/nginx.conf" -t >"$work/nginx-check.log" 2>&1 ||
   fail "nginx refuses the site file: $(cat "$work/nginx-check.log")"
 "$nginx" -p "$work" -c "$work/nginx.conf" -g 'daemon off;' >>"$work/nginx-error.log" 2>&1 &
-nginx_pid=$!
+term_pids+=("$!")
 base=https://127.0.0.1:$proxy_port
 for _ in $(seq 1 100); do
   [[ $(curl -sk -o /dev/null -w '%{http_code}' "$base/health") == 200 ]] && break
