@@ -18,21 +18,14 @@
 
 namespace grasp::api {
 
-// What every handler may use. Handlers decode the request, call a service, encode the result;
-// they never catch: errors propagate to the one exception handler in http_server.cpp.
-struct Context {
-  const ServingModelSlot& serving;
-  RecognitionService& recognition;
-  VideoRecognitionService& video;
-  AffordanceService& affordances;
-  AnnotationService& annotations;
-  TrainingService& training;
-  PriorService& priors;
+// What every handler may use: the services, and what the server itself knows. Handlers decode
+// the request, call a service, encode the result; they never catch: errors propagate to the one
+// exception handler in http_server.cpp.
+struct Context : Services {
   const ServerOptions& options;
   std::function<std::pair<Readiness, std::string>()> readiness;
   Metrics& metrics;
   std::function<Metrics::Gauges()> gauges;  // read at scrape time
-  LabelStudioService& label_studio;
 };
 
 using Handler = void (*)(Context&, const httplib::Request&, httplib::Response&);

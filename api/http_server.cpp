@@ -499,10 +499,8 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
 }
 
 void HttpServer::register_routes() {
-  context_.reset(new Context{services_.serving, services_.recognition, services_.video,
-                             services_.affordances, services_.annotations, services_.training,
-                             services_.priors, options_, [this] { return readiness(); }, metrics_,
-                             [this] { return gauges(); }, services_.label_studio});
+  context_.reset(new Context{services_, options_, [this] { return readiness(); }, metrics_,
+                             [this] { return gauges(); }});
   for (const Route& route : kRoutes) register_route(route);
   register_error_responses();
   register_request_hooks();
