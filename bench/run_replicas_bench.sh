@@ -137,6 +137,29 @@ for _ in 1 2 3; do
   reads+=("$(read_best "${ports[0]}") $(read_best "$lb_one") $(read_best "$lb_two")")
 done
 
+# Where a read's CPU goes, through k=1 at 64 connections: the load generator's own figure, and the
+# replica's and nginx's (master and workers) user + system ticks over the same run. All three share
+# the cores, so reads through the balancer can reach at most (client + replica) / (client +
+# replica + nginx) of the direct rate.
+ticks() {
+  local pid total=0 stat fields
+  for pid in "$@"; do
+    stat=$(<"/proc/$pid/stat")
+    read -r -a fields <<<"${stat##*) }"
+    total=$((total + fields[11] + fields[12]))
+  done
+  echo "$total"
+}
+mapfile -t nginx_one < <(pgrep -P "${nginx_pids[0]}")
+nginx_one+=("${nginx_pids[0]}")
+read_url="http://127.0.0.1:$lb_one/v1/objects/apple"
+"$load" --url "$read_url" --connections 64 --requests 256 --seconds 600 >/dev/null
+replica_before=$(ticks "${pids[0]}")
+nginx_before=$(ticks "${nginx_one[@]}")
+"$load" --url "$read_url" --connections 64 --seconds "$affordance_seconds" --requests 100000000 \
+  >"$work/split.json"
+cpu_split="$(($(ticks "${pids[0]}") - replica_before)) $(($(ticks "${nginx_one[@]}") - nginx_before)) $(getconf CLK_TCK)"
+
 curl -sf -X PUT "http://127.0.0.1:${ports[0]}/v1/objects/bench-edit" -H 'Content-Type: application/json' \
   -d '{"counts": {"tripod": 1}}' >/dev/null
 latency=$("$python" - "${ports[0]}" "${ports[1]}" "$edits" <<'PY'
@@ -161,11 +184,13 @@ print("%.1f %.1f" % (samples[len(samples) // 2], samples[min(len(samples) - 1, i
 PY
 )
 
-"$python" - "$latency" "${recognitions[@]}" "${reads[@]}" <<'PY'
-import statistics, sys
+"$python" - "$latency" "${recognitions[@]}" "${reads[@]}" "$cpu_split" "$work/split.json" <<'PY'
+import json, statistics, sys
 p50, p99 = (float(v) for v in sys.argv[1].split())
 recognitions = [[float(v) for v in r.split()] for r in sys.argv[2:5]]
 rounds = [[float(v) for v in r.split()] for r in sys.argv[5:8]]
+replica_ticks, nginx_ticks, hz = (int(v) for v in sys.argv[8].split())
+split = json.load(open(sys.argv[9]))
 def line(what, value, target, ok):
     print("  %-62s %s  (target %s)%s" % (what, value, target, "" if ok else "  NOT MET"))
 print("  recognitions /s per round (direct, k=1, k=2): %s"
@@ -180,5 +205,13 @@ for k in (1, 2):
     ratio = statistics.median(r[k] / r[0] for r in rounds)
     line("k=%d affordance reads through nginx / direct (median of rounds)" % k, "%.2f" % ratio,
          ">= 0.80", ratio >= 0.8)
+if split["requests"] and split["errors"] == 0:
+    per = 1e6 / hz / split["requests"]
+    client, replica, nginx = (split["client_cpu_us_per_request"], replica_ticks * per,
+                              nginx_ticks * per)
+    print("  CPU per read through k=1 (%d reads): load generator %.0f us, replica %.0f us, "
+          "nginx %.0f us;" % (split["requests"], client, replica, nginx))
+    print("    on shared cores the balancer's share bounds k=1 reads at %.2f of direct"
+          % ((client + replica) / (client + replica + nginx)))
 line("edit on A visible on B: p50 %.1f ms, p99" % p50, "%.1f ms" % p99, "<= 1000 ms", p99 <= 1000)
 PY
