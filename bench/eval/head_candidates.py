@@ -270,6 +270,51 @@ CANDIDATES = collections.OrderedDict([
 ])
 
 
+def outer_folds(fit, rows, y_all, fold, has_hand, group_of, objects, k):
+    """One candidate under the protocol: for each outer fold, `fit` on the training part's
+    photos with a hand (`rows(indices)` is what fit and its predict take for those photos), then
+    p(g|i) for every test photo (no hand: the training part's prior). Returns image-only accuracy,
+    NLL and ECE over all photos, each fold's accuracy, and the fused accuracy on Table I's photos:
+    argmax of log p(g|i) - log prior + log (the object's counts in the training part)."""
+    correct, nll, notes, per_fold = 0, 0.0, [], []
+    confidences, rights = [], []
+    fused_right, known = 0, 0
+    for f in range(fold.max() + 1):
+        train = np.flatnonzero((fold != f) & has_hand)
+        test = np.flatnonzero(fold == f)
+        prior = np.bincount(y_all[fold != f], minlength=k) + 1.0
+        prior /= prior.sum()
+        predict, note = fit(rows(train), y_all[train], k, group_of[train])
+        notes.append(note)
+        p = np.tile(prior, (len(test), 1))
+        tested = test[has_hand[test]]
+        if len(tested):
+            p[has_hand[test]] = predict(rows(tested))
+        right = p.argmax(1) == y_all[test]
+        correct += right.sum()
+        per_fold.append(right.mean())
+        nll -= np.log(np.maximum(p[np.arange(len(test)), y_all[test]], 1e-12)).sum()
+        counts = collections.defaultdict(lambda: np.zeros(k))
+        for i in np.flatnonzero(fold != f):
+            if objects[i]:
+                counts[objects[i]][y_all[i]] += 1
+        for row, i in zip(p, test):
+            if objects[i] and objects[i] in counts:
+                with np.errstate(divide="ignore"):
+                    fused = np.log(row) - np.log(prior) + np.log(counts[objects[i]])
+                known += 1
+                fused_right += int(fused.argmax() == y_all[i])
+        confidences += list(p.max(1))
+        rights += list(right)
+    confidences, rights = np.array(confidences), np.array(rights)
+    bins = np.minimum((confidences * 10).astype(int), 9)
+    ece = sum(abs(confidences[bins == b].mean() - rights[bins == b].mean()) *
+              (bins == b).mean() for b in range(10) if (bins == b).any())
+    return {"acc": correct / len(y_all), "nll": nll / len(y_all), "ece": ece,
+            "fused": fused_right / max(known, 1), "known": known, "per_fold": per_fold,
+            "notes": " | ".join(notes)}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("features")
@@ -294,46 +339,16 @@ def main(argv=None):
     for name in chosen:
         view, fit = CANDIDATES[name]
         started = time.time()
-        correct, nll, notes = 0, 0.0, []
-        confidences, rights = [], []
-        fused_right, known = 0, 0
-        for f in range(fold.max() + 1):
-            train = np.flatnonzero((fold != f) & has_hand)
-            test = np.flatnonzero(fold == f)
-            prior = np.bincount(y_all[fold != f], minlength=k) + 1.0
-            prior /= prior.sum()
-            xs = x_views if view == "*" else x_views[view]
-            sub = {v: a[train] for v, a in x_views.items()} if view == "*" else xs[train]
-            predict, note = fit(sub, y_all[train], k, group_of[train])
-            notes.append(note)
-            p = np.tile(prior, (len(test), 1))
-            tested = test[has_hand[test]]
-            if len(tested):
-                zs = {v: a[tested] for v, a in x_views.items()} if view == "*" else xs[tested]
-                p[has_hand[test]] = predict(zs)
-            correct += (p.argmax(1) == y_all[test]).sum()
-            nll -= np.log(np.maximum(p[np.arange(len(test)), y_all[test]], 1e-12)).sum()
-            # Table I: p(g|i) / prior x p(g|o), p(g|o) the training part's counts of the object.
-            counts = collections.defaultdict(lambda: np.zeros(k))
-            for i in np.flatnonzero(fold != f):
-                if objects[i]:
-                    counts[objects[i]][y_all[i]] += 1
-            for row, i in zip(p, test):
-                if objects[i] and objects[i] in counts:
-                    with np.errstate(divide="ignore"):
-                        fused = np.log(row) - np.log(prior) + np.log(counts[objects[i]])
-                    known += 1
-                    fused_right += int(fused.argmax() == y_all[i])
-            confidences += list(p.max(1))
-            rights += list(p.argmax(1) == y_all[test])
-        confidences, rights = np.array(confidences), np.array(rights)
-        bins = np.minimum((confidences * 10).astype(int), 9)
-        ece = sum(abs(confidences[bins == b].mean() - rights[bins == b].mean()) *
-                  (bins == b).mean() for b in range(10) if (bins == b).any())
+        if view == "*":
+            def rows(idx):
+                return {v: a[idx] for v, a in x_views.items()}
+        else:
+            def rows(idx, xs=x_views[view]):
+                return xs[idx]
+        r = outer_folds(fit, rows, y_all, fold, has_hand, group_of, objects, k)
         print("%-58s acc %.3f  nll %.3f  ece %.3f  fused %.3f of %d  (%.0f s)  %s" % (
-            name, correct / len(y_all), nll / len(y_all), ece, fused_right / max(known, 1), known,
-            time.time() - started,
-            " | ".join(notes)), flush=True)
+            name, r["acc"], r["nll"], r["ece"], r["fused"], r["known"], time.time() - started,
+            r["notes"]), flush=True)
     return 0
 
 
