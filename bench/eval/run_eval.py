@@ -25,7 +25,9 @@ What it does (README, "Right on real photos", says why):
    Then stops the server (SIGTERM; it must exit 0) and removes its folder.
 3. Pools the predictions (each photo is predicted once per model and source, by a fold that did
    not train on it) and prints the report; writes it as report.md and every number in
-   report.json, and the reliability plot as reliability.png, in --out.
+   report.json, and the reliability plot as reliability.png, in --out. Beside the default model
+   as served it reports it recalibrated out of fold (recalibration.py): a temperature and prior
+   mix fitted on the other folds' photos, applied after the server answered.
 
 Metrics are over the dataset's own types (grasp_metrics.py). Only the timings differ between two
 runs on the same folder.
@@ -54,6 +56,7 @@ import affordance_tables  # noqa: E402
 import grasp_metrics as gm  # noqa: E402
 import grasp_split  # noqa: E402
 import labelled_photos  # noqa: E402
+import recalibration  # noqa: E402
 from grasp_client import GraspClient, GraspError  # noqa: E402
 from report_format import Report, number  # noqa: E402
 from reliability_plot import write_reliability_png  # noqa: E402
@@ -215,6 +218,7 @@ def record(answer, types):
     return {"classifier": gm.restrict(answer["classifier"], types),
             "affordance": gm.restrict(answer["affordance"], types),
             "fused": gm.restrict(answer["fused"], types),
+            "prior": gm.restrict(answer["prior"], types),
             "hand": answer.get("hand") is not None,
             "affordance_used": bool(answer.get("affordance_used")),
             "object_known": bool(answer.get("object", {}).get("known")),
@@ -456,6 +460,20 @@ def majority_baseline(photos, types, fold_of, folds, known_sets):
     return out
 
 
+def recalibrated_default(result, args, preds):
+    """The default model's p(g|i) with a temperature and prior mix fitted out of fold
+    (recalibration.py): its calibration and Table I beside the model as served."""
+    photos, types, fold_of = result["photos"], result["types"], result["fold_of"]
+    served = preds["default"]
+    truths = {i: types.index(photos[i].grasp) for i in served["training_part"]}
+    rows, params = {}, None
+    for source in SOURCES:
+        rows[source], params = recalibration.recalibrated(
+            served[source], served["training_part"], truths, fold_of, args.folds)
+    return {"params": [{"temperature": p[0], "prior_mix": p[1]} if p else None for p in params],
+            "metrics": model_metrics(photos, types, rows, args.bins)}
+
+
 def evaluate_targets(models):
     d, l = models["default"], models["learned"]
     tp = "training_part"
@@ -645,6 +663,7 @@ def build_report(result, args, phases, plot_note):
             table_one(report, types, s, "Table I, %d photos with a known object" % s["known"])
             confusions(report, types, s)
 
+    recalibrated_section(report, result)
     report.heading("Targets (the issue's; printed, not tuned to)", 2)
     report.para("Image-only targets are on all photos; comparisons of the three methods on the "
                 "photos whose object the training part knows (the first source); ECE and hands "
@@ -658,6 +677,31 @@ def build_report(result, args, phases, plot_note):
                  [["total", "%.1f" % sum(phases.seconds.values())]])
     report.para("Reliability plot: %s." % plot_note)
     return report
+
+
+def recalibrated_section(report, result):
+    served, again = result["models"]["default"], result["recalibrated"]["metrics"]
+    report.heading("The default model recalibrated out of fold (a measurement, not in the server)", 2)
+    report.para("For each fold a temperature T and a prior mix m, p'(g|i) = (1 - m) p(g|i)^(1/T) "
+                "/ Z + m p(g) over the dataset's types, are fitted by log-likelihood on the other "
+                "folds' photos and applied to the fold's; fused is then p'(g|i) p(g|o) / p(g), "
+                "as the server fuses. Fitted: %s. Nothing fitted here is kept." % "; ".join(
+                    "fold %d T %.2f m %.2f" % (f, p["temperature"], p["prior_mix"]) if p
+                    else "fold %d none" % f
+                    for f, p in enumerate(result["recalibrated"]["params"])))
+
+    def table_i(m, method):
+        return number(m["sources"]["training_part"]["methods"][method]["accuracy"])
+    rows = []
+    for name, m in (("as served", served), ("recalibrated", again)):
+        cal = m["calibration"]
+        rows.append([name, number(cal["ece"]), number(cal["nll"]),
+                     number(m["image_only_all"]["accuracy"]), table_i(m, "classifier"),
+                     table_i(m, "affordance"), table_i(m, "fused")])
+    report.table(["default model", "ECE", "NLL", "image only, all", "Table I: image",
+                  "affordance", "fused"], rows,
+                 "calibration and Table I (%d photos with a known object)"
+                 % served["sources"]["training_part"]["known"])
 
 
 def split_summary(photos, types, fold_of, groups, folds):
@@ -722,6 +766,7 @@ def main(argv=None):
         preds = result["predictions"]
         models = {m: model_metrics(photos, types, preds[m], args.bins)
                   for m in ("default", "learned")}
+        result["recalibrated"] = recalibrated_default(result, args, preds)
         known_sets = {s: sorted(i for i, r in preds["default"][s].items() if r["known"])
                       for s in SOURCES}
         result["majority"] = majority_baseline(photos, types, fold_of, args.folds, known_sets)
@@ -760,6 +805,7 @@ def main(argv=None):
         "split": result["split"], "model": result["model_name"],
         "varied": {"table": result["varied_note"], "matches": matches, "unmatched": unmatched},
         "majority": result["majority"], "models": models, "training": result["folds"],
+        "default_recalibrated": result["recalibrated"],
         "targets": result["targets"], "photos": photo_rows,
         "run": {"started": started.isoformat(timespec="seconds"),
                 "timings_s": {p: round(phases.seconds[p], 3) for p in phases.order},

@@ -12,6 +12,7 @@ endfunction()
 eval_python_test(split test_grasp_split)
 eval_python_test(metrics test_grasp_metrics)
 eval_python_test(inputs test_eval_inputs)
+eval_python_test(recalibration test_recalibration)
 
 # The driver against the built binary and the default model, on 12 shared photos; skips without
 # the models (make models) or ../shared.

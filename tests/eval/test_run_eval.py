@@ -193,6 +193,17 @@ class DriverOnTwelvePhotos(unittest.TestCase):
             with open(png, "rb") as f:
                 self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
 
+    def test_the_default_model_is_also_reported_recalibrated_out_of_fold(self):
+        again = self.report["default_recalibrated"]
+        self.assertEqual(len(again["params"]), 3)
+        for fitted in again["params"]:
+            self.assertGreater(fitted["temperature"], 0.0)
+            self.assertTrue(0.0 <= fitted["prior_mix"] < 1.0)
+        cal = again["metrics"]["calibration"]
+        self.assertEqual(cal["photos"], len(PHOTOS))
+        self.assertTrue(0.0 <= cal["ece"] <= 1.0)
+        self.assertIn("recalibrated out of fold", self.stdout)
+
     def test_the_cost_of_each_photo_is_counted_in_network_runs(self):
         for name, model in self.report["models"].items():
             cost = model["cost"]
