@@ -5,6 +5,7 @@ Run with Debian's interpreter (numpy only):
 
     /usr/bin/python3 tools/train_grasp_head.py \
         [--out models/grasp_head/grasp_head.json] [--write-fixture tests/server/vision/grasp_head/fixture.json]
+        [--renders FEATURES.npz [--render-use calibrate|train] [--render-weight 10]]
 
 There are no labelled photos of all 33 types, so the head learns from synthetic hands: a kinematic
 skeleton (adult bone lengths, per-finger MCP flexion/abduction, PIP, DIP; thumb CMC flexion,
@@ -35,6 +36,16 @@ mixes 10% of the prior in (`prior_mix`): real landmarks are further from the sim
 synthetic split, and a p(g|i) near 0 would veto a grasp the affordance supports. The floor also
 caps any type's probability at ~0.9.
 
+Rendered hands (optional, `--renders`): what the real landmark model reads from images of a
+rigged hand posed by this sampler (tools/render_grasp_hands.py renders them,
+tools/read_render_features.py reads them through the built server). Their rows are split, by
+their own seed, into a training part (half), a calibration part and a test part (a quarter
+each). `--render-use calibrate` fits the temperature and chooses the prior mix (from
+RENDER_PRIOR_MIXES, by NLL) on the rendered calibration part instead of the synthetic one;
+`train` also adds the training part to the synthetic training split, each row repeated
+`--render-weight` times. Both report the test part beside the simulator-only head. Without
+`--renders` nothing changes: the same file as before, byte for byte.
+
 Everything is seeded; the same numpy gives the same file byte for byte.
 """
 
@@ -53,6 +64,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 VERSION = "grasp-head-synthetic-1"
+VERSION_RENDERED = "grasp-head-synthetic-rendered-1"  # with --renders
 SEED = 20240611
 DEG = math.pi / 180.0
 
@@ -241,6 +253,7 @@ NOISE = {
 # hand's noise factor from this range, so the temperature is fitted to a spread of difficulty.
 NOISE_RANGE = (1.0, 1.5)
 PRIOR_MIX = 0.10  # share of the prior mixed into p(g|i); see the module docstring
+RENDER_PRIOR_MIXES = (0.10, 0.20, 0.30, 0.50)  # on rendered hands; never under 0.10, the ~0.9 cap
 
 # ---------------------------------------------------------------------------------------------
 # Kinematics
@@ -716,7 +729,7 @@ def report_groups(r):
 # Output
 
 
-def description(metrics):
+def description(metrics, prior_mix=PRIOR_MIX):
     singles = [members[0] for _, members in GROUPS if len(members) == 1]
     shared = [f"{{{', '.join(members)}}}" for _, members in GROUPS if len(members) > 1]
     by_accuracy = sorted(metrics["groups"].items(), key=lambda kv: -kv[1]["accuracy"])
@@ -730,7 +743,7 @@ def description(metrics):
         "which fingers take part are not visible in landmarks). Held-out synthetic: group top-1 "
         f"{metrics['group_top1']:.2f} (best {best}; worst {worst}), type top-5 "
         f"{metrics['top5']:.2f}, ECE {metrics['ece']:.3f}. Real images are harder; a "
-        f"{PRIOR_MIX:.0%} prior mix keeps every type possible."
+        f"{prior_mix:.0%} prior mix keeps every type possible."
     )
 
 
@@ -738,7 +751,7 @@ def rounded(a, digits=9):
     return [float(f"{v:.{digits}g}") for v in np.asarray(a).ravel()]
 
 
-def export(params, mean, scale, group_index, temperature, prior_mix, metrics):
+def export(params, mean, scale, group_index, temperature, prior_mix, metrics, rendered=None):
     sizes = np.bincount(group_index)
     layers = []
     if "w1" in params:
@@ -748,10 +761,17 @@ def export(params, mean, scale, group_index, temperature, prior_mix, metrics):
     b2 = params["b2"][group_index] - temperature * np.log(sizes[group_index])
     w2 = np.array(rounded(w2)).reshape(w2.shape)
     layers.append({"activation": "linear", "weights": w2.tolist(), "bias": rounded(b2)})
-    return {
+    text = description(metrics, prior_mix)
+    if rendered is not None:
+        text = text.replace("trained on synthetic kinematic hands", "trained on synthetic "
+                            "kinematic hands and rendered hands read by the landmark model"
+                            if rendered["use"] == "train" else "trained on synthetic kinematic "
+                            "hands, calibrated on rendered hands read by the landmark model")
+        text = text.replace(VERSION, VERSION_RENDERED)
+    model = {
         "format": "grasp_head",
-        "version": VERSION,
-        "description": description(metrics),
+        "version": VERSION if rendered is None else VERSION_RENDERED,
+        "description": text,
         "labels": TAXONOMY,
         "prior": [1.0 / len(TAXONOMY)] * len(TAXONOMY),
         "feature_names": FEATURE_NAMES,
@@ -768,6 +788,9 @@ def export(params, mean, scale, group_index, temperature, prior_mix, metrics):
             "held_out_groups": {k: round(v["accuracy"], 4) for k, v in metrics["groups"].items()},
         },
     }
+    if rendered is not None:
+        model["training"]["rendered"] = rendered
+    return model
 
 
 def model_from_json(model):
@@ -838,6 +861,48 @@ def write_fixture(path, model, rng):
         out.write("\n")
 
 
+def load_renders(path, rng):
+    """Rendered hands' features split into (train, calibration, test) parts of (x, y)."""
+    data = np.load(path)
+    x = data["features"][:, :len(FEATURE_NAMES)].astype(float)
+    y = np.asarray(data["labels"])
+    found = np.isfinite(x).all(axis=1)
+    x, y = x[found], y[found]
+    order = rng.permutation(len(y))
+    a, b = len(y) // 2, len(y) // 2 + len(y) // 4
+    return [(x[rows], y[rows]) for rows in (order[:a], order[a:b], order[b:])]
+
+
+def choose_prior_mix(params, mean, scale, x, y, group_index, temperature):
+    """The mix of RENDER_PRIOR_MIXES with the lowest NLL on x, y (rendered hands)."""
+    def nll(mix):
+        p = predict_labels(params, mean, scale, x, group_index, temperature, mix)
+        return -np.mean(np.log(p[np.arange(len(y)), y]))
+    return min(RENDER_PRIOR_MIXES, key=nll)
+
+
+def report_render_groups(title, r):
+    shown = ("large_cylinder", "parallel_extension", "sphere_disk", "medium_cylinder",
+             "small_cylinder")
+    print(f"  {title} per group: " + ", ".join(
+        f"{name} {r['groups'][name]['accuracy']:.2f}" for name in shown))
+
+
+def compare_on_renders(baseline_path, use, renders, chosen, group_index):
+    """The rendered test part's figures under the baseline file (today's head) and the new one."""
+    x_test, y_test = renders[2]
+    with open(baseline_path) as f:
+        before = evaluate(predict_from_json(json.load(f), x_test), y_test, group_index)
+    params, mean, scale, temperature, prior_mix = chosen
+    after = evaluate(predict_labels(params, mean, scale, x_test, group_index, temperature,
+                                    prior_mix), y_test, group_index)
+    report(f"rendered test ({len(y_test)}), {os.path.basename(baseline_path)}", before)
+    report_render_groups("baseline", before)
+    report(f"rendered test ({len(y_test)}), {use} on renders", after)
+    report_render_groups(f"{use} on renders", after)
+    return after
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="models/grasp_head/grasp_head.json")
@@ -847,6 +912,16 @@ def main():
     parser.add_argument("--compare-linear", action="store_true",
                         help="also train softmax regression and report it (the model choice)")
     parser.add_argument("--per-type", type=int, default=900, help="training hands per type")
+    parser.add_argument("--renders", metavar="FEATURES.npz",
+                        help="rendered hands read by the landmark model "
+                             "(tools/read_render_features.py); see the module docstring")
+    parser.add_argument("--render-use", choices=("calibrate", "train"), default="train",
+                        help="calibrate on rendered hands only, or also train on them")
+    parser.add_argument("--render-weight", type=int, default=10,
+                        help="times each rendered training row is repeated")
+    parser.add_argument("--baseline", default=os.path.join(
+        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "models", "grasp_head",
+        "grasp_head.json"), help="the head the rendered test part is compared with")
     args = parser.parse_args()
 
     start = time.time()
@@ -861,6 +936,17 @@ def main():
     x_hard, y_hard = make_split(200, rng, (1.5, 1.5))
     print(f"synthetic hands: train {len(y_train)}, calibration {len(y_calib)}, "
           f"test {len(y_test)}, slices {len(y_easy)} + {len(y_hard)} ({time.time() - start:.1f}s)")
+
+    renders = None
+    if args.renders:
+        renders = load_renders(args.renders, np.random.default_rng(SEED + 101))
+        (xr_train, yr_train), (xr_calib, yr_calib), (xr_test, yr_test) = renders
+        print(f"rendered hands: train {len(yr_train)}, calibration {len(yr_calib)}, "
+              f"test {len(yr_test)} ({args.render_use})")
+        if args.render_use == "train":
+            x_train = np.concatenate([x_train] + [xr_train] * args.render_weight)
+            y_train = np.concatenate([y_train] + [yr_train] * args.render_weight)
+        x_calib, y_calib = xr_calib, yr_calib
 
     mean = x_train.mean(0)
     scale = x_train.std(0) + 1e-6
@@ -878,6 +964,10 @@ def main():
         # with memory alignment) move the search's last digits; 4 digits keep the file stable.
         temperature = float(f"{temperature:.4g}")
         print(f"{name}: trained ({time.time() - start:.1f}s), temperature {temperature:.3f}")
+        if renders is not None:
+            prior_mix = choose_prior_mix(params, mean, scale, x_calib, y_calib, group_index,
+                                         temperature)
+            print(f"  prior mix {prior_mix:.2f}, chosen on rendered hands")
 
         def run(x, mix):
             return predict_labels(params, mean, scale, x, group_index, temperature, mix)
@@ -891,7 +981,14 @@ def main():
             report_groups(metrics)
 
     params, temperature, metrics = chosen
-    model = export(params, mean, scale, group_index, temperature, prior_mix, metrics)
+    rendered = None
+    if renders is not None:
+        test = compare_on_renders(args.baseline, args.render_use, renders,
+                                  (params, mean, scale, temperature, prior_mix), group_index)
+        rendered = {"use": args.render_use, "weight": args.render_weight,
+                    "rows": [len(part[1]) for part in renders],
+                    "test": {k: round(v, 4) for k, v in test.items() if isinstance(v, float)}}
+    model = export(params, mean, scale, group_index, temperature, prior_mix, metrics, rendered)
     check = predict_from_json(model, x_test)
     p_direct = predict_labels(params, mean, scale, x_test, group_index, temperature, prior_mix)
     assert np.max(np.abs(check - p_direct)) < 1e-6, "exported model disagrees with the trained one"
