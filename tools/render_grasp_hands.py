@@ -1,4 +1,4 @@
-"""Renders a rigged hand posed per grasp type, for the grasp head to learn what the landmark model sees.
+"""Renders a rigged hand posed per grasp type: what the landmark model reads from a known pose.
 
 Run inside Blender (Debian 12's blender 3.4; Cycles on the CPU):
 
@@ -56,7 +56,7 @@ for _f, (_m, _p, _d, _t) in zip(head.FINGERS, head.FINGER_JOINTS):
     JOINT_OF_BONE.update({f"{_f}-finger-phalanx-proximal": _m,
                           f"{_f}-finger-phalanx-intermediate": _p,
                           f"{_f}-finger-phalanx-distal": _d, f"{_f}-finger-tip": _t})
-# The bone each posed bone points at: wrist -> metacarpal -> proximal -> (intermediate) -> distal -> tip.
+# The bone each posed bone points at: metacarpal -> proximal -> (intermediate) -> distal -> tip.
 CHILD = {"thumb-metacarpal": "thumb-phalanx-proximal",
          "thumb-phalanx-proximal": "thumb-phalanx-distal", "thumb-phalanx-distal": "thumb-tip"}
 for _f in head.FINGERS:
@@ -68,9 +68,9 @@ CYLINDER_TYPES = {"large_diameter": (0.030, 0.050), "medium_wrap": (0.017, 0.026
                   "adducted_thumb": (0.017, 0.026), "small_diameter": (0.009, 0.015),
                   "light_tool": (0.008, 0.013), "fixed_hook": (0.008, 0.018),
                   "index_finger_extension": (0.012, 0.018), "distal_type": (0.010, 0.016)}
-BOX_TYPES = {"lateral_tripod", "parallel_extension", "extension_type", "palmar_pinch", "prismatic_4_finger",
-             "prismatic_3_finger", "prismatic_2_finger", "lateral", "adduction_grip", "ventral",
-             "stick", "palmar"}
+BOX_TYPES = {"parallel_extension", "extension_type", "palmar_pinch", "prismatic_4_finger",
+             "prismatic_3_finger", "prismatic_2_finger", "lateral", "lateral_tripod",
+             "adduction_grip", "ventral", "stick", "palmar"}
 SPHERE_TYPES = {"power_disk", "power_sphere", "precision_disk", "precision_sphere",
                 "sphere_4_finger", "sphere_3_finger", "tripod", "quadpod"}
 SKIN = np.array([[0.93, 0.78, 0.69], [0.87, 0.68, 0.57], [0.76, 0.57, 0.45],
@@ -83,7 +83,8 @@ def parse_args():
                                      description=__doc__.split("\n")[0])
     parser.add_argument("--hand", required=True, help="the WebXR generic hand, right.glb")
     parser.add_argument("--out", required=True)
-    parser.add_argument("--per-type", type=int, default=25, help="images of each type not in --plan")
+    parser.add_argument("--per-type", type=int, default=25,
+                        help="images of each type not in --plan")
     parser.add_argument("--plan", default="", help="type=count,... overriding --per-type")
     parser.add_argument("--size", type=int, default=224)
     parser.add_argument("--samples", type=int, default=12)
