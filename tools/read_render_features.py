@@ -20,8 +20,6 @@ file, and whether each was pasted. Prints the hand-found rate, whole and pasted.
 import argparse
 import csv
 import os
-import shutil
-import sqlite3
 import sys
 import time
 
@@ -32,6 +30,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench", "eval"))
 sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
 
+import dump_features  # noqa: E402
 import run_eval  # noqa: E402
 from grasp_client import GraspClient  # noqa: E402
 import train_grasp_head as head  # noqa: E402  (beside this script)
@@ -141,25 +140,9 @@ def main(argv=None):
                 if n % 200 == 0:
                     sys.stderr.write("read_render_features: %d/%d (%.1f s)\n" % (
                         n, len(items), time.time() - start))
-        copy = args.out + ".db"
-        for suffix in ("", "-wal", "-shm"):  # the log too: the server may not have checkpointed
-            held = os.path.join(server.work, "affordances.db" + suffix)
-            if os.path.exists(held):
-                shutil.copy(held, copy + suffix)
+        features = dump_features.stored_features(server, args.out + ".db", len(items))
     finally:
         server.stop()
-    rows = {}
-    with sqlite3.connect(copy) as db:
-        for source, blob in db.execute("SELECT source, features FROM annotations"):
-            rows[int(source.split(":")[1])] = np.frombuffer(blob or b"", dtype="<f4")
-    for suffix in ("", "-wal", "-shm"):
-        if os.path.exists(copy + suffix):
-            os.remove(copy + suffix)
-    width = max(len(v) for v in rows.values())
-    features = np.full((len(items), width), np.nan, dtype=np.float32)
-    for n, v in rows.items():
-        if len(v) == width:
-            features[n] = v
     found = np.isfinite(features[:, 0])
     np.savez_compressed(
         args.out, features=features,

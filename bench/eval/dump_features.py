@@ -30,6 +30,30 @@ import run_eval  # noqa: E402
 from grasp_client import GraspClient  # noqa: E402
 
 
+def stored_features(server, scratch, count):
+    """The features the server stored with each annotation whose source is "KIND:N" (N < count),
+    as a count x width float32 matrix in N's order (NaN rows where it stored none, or a vector of
+    another width). Reads a copy of the server's SQLite file (with its log: the server may not
+    have checkpointed), written at `scratch` and removed after; call before server.stop()."""
+    for suffix in ("", "-wal", "-shm"):
+        held = os.path.join(server.work, "affordances.db" + suffix)
+        if os.path.exists(held):
+            shutil.copy(held, scratch + suffix)
+    rows = {}
+    with sqlite3.connect(scratch) as db:
+        for source, blob in db.execute("SELECT source, features FROM annotations"):
+            rows[int(source.split(":")[1])] = np.frombuffer(blob or b"", dtype="<f4")
+    for suffix in ("", "-wal", "-shm"):
+        if os.path.exists(scratch + suffix):
+            os.remove(scratch + suffix)
+    width = max((len(v) for v in rows.values()), default=0)
+    features = np.full((count, width), np.nan, dtype=np.float32)
+    for n, v in rows.items():
+        if len(v) == width:
+            features[n] = v
+    return features
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data", required=True)
@@ -56,25 +80,10 @@ def main(argv=None):
                                 purpose="training")
                 if n % 100 == 0:
                     sys.stderr.write("dump_features: %d/%d\n" % (n, len(photos)))
-        copy = args.out + ".db"
-        for suffix in ("", "-wal", "-shm"):  # the log too: the server may not have checkpointed
-            held = os.path.join(server.work, "affordances.db" + suffix)
-            if os.path.exists(held):
-                shutil.copy(held, copy + suffix)
+        features = stored_features(server, args.out + ".db", len(photos))
     finally:
         server.stop()
-    rows = {}
-    with sqlite3.connect(copy) as db:
-        for source, blob in db.execute("SELECT source, features FROM annotations"):
-            rows[int(source.split(":")[1])] = np.frombuffer(blob or b"", dtype="<f4")
-    for suffix in ("", "-wal", "-shm"):
-        if os.path.exists(copy + suffix):
-            os.remove(copy + suffix)
-    width = max(len(v) for v in rows.values())
-    features = np.full((len(photos), width), np.nan, dtype=np.float32)
-    for n, v in rows.items():
-        if len(v) == width:
-            features[n] = v
+    width = features.shape[1]
     np.savez_compressed(
         args.out, features=features, labels=np.array([types.index(p.grasp) for p in photos]),
         types=np.array(types), names=np.array([p.name for p in photos]),
