@@ -1,7 +1,5 @@
 #include "video_request.h"
 
-#include <cmath>
-#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <optional>
 

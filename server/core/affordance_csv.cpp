@@ -1,9 +1,7 @@
 #include "affordance_csv.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <set>
 
 #include "error.h"
