@@ -224,7 +224,9 @@ TEST_F(ApiVideoHandsTest, AClipOfOneGraspGivesEveryFrameAndOneSegment) {
   for (const auto& frame : body["frames"]) {
     EXPECT_FALSE(frame["hand"].is_null()) << frame["index"];
     EXPECT_EQ(frame["hand"]["landmarks"].size(), 21u);
-    if (frame["index"] != 0) EXPECT_EQ(frame["network_runs"]["palm_detector"], 0) << frame["index"];
+    if (frame["index"] != 0) {
+      EXPECT_EQ(frame["network_runs"]["palm_detector"], 0) << frame["index"];
+    }
   }
   // The palm search ran on the first frame at most: tracking held after it.
   EXPECT_EQ(body["network_runs"]["palm_detector"],
