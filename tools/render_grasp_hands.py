@@ -191,14 +191,6 @@ def turn(rest, posed, name, parent_delta):
 # Objects
 
 
-def circle_through(points):
-    """Least-squares circle (centre, radius) through 2D points."""
-    a = np.c_[2 * points, np.ones(len(points))]
-    b = np.sum(points ** 2, axis=1)
-    cx, cy, c = np.linalg.lstsq(a, b, rcond=None)[0]
-    return np.array([cx, cy]), math.sqrt(max(c + cx * cx + cy * cy, 1e-8))
-
-
 def object_for(type_id, p, rng):
     """(kind, centre, size, rotation) of the held object in the palm frame, or None."""
     tips = p[[8, 12, 16, 20]]

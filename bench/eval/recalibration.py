@@ -49,16 +49,20 @@ def fit(rows, truths):
     return min(((t, m) for t in TEMPERATURES for m in MIXES), key=lambda g: loss(*g))
 
 
-def recalibrated(predictions, fit_rows, truths, fold_of, folds):
-    """`predictions` ({photo index: row}, rows as run_eval.record gives them, with "prior") with
-    "classifier" and "fused" recalibrated per fold, the fold's (T, m) fitted on `fit_rows`'
-    photos of the other folds (`truths`: {photo index: true type index}). Returns the new rows
-    and [(T, m)] per fold (None for a fold with nothing to fit on)."""
+def fit_folds(fit_rows, truths, fold_of, folds):
+    """[(T, m)] per fold, each fitted on `fit_rows`' photos ({photo index: row}) of the other
+    folds (`truths`: {photo index: true type index}); None for a fold with nothing to fit on."""
     params = []
     for fold in range(folds):
         others = [i for i in fit_rows if fold_of[i] != fold and i in truths]
         params.append(fit([fit_rows[i] for i in others], [truths[i] for i in others])
                       if others else None)
+    return params
+
+
+def recalibrated(predictions, params, fold_of):
+    """`predictions` ({photo index: row}, rows as run_eval.record gives them, with "prior") with
+    "classifier" and "fused" recalibrated by their fold's (T, m) of `params` (fit_folds)."""
     out = {}
     for i, row in predictions.items():
         chosen = params[fold_of[i]]
@@ -69,4 +73,4 @@ def recalibrated(predictions, fit_rows, truths, fold_of, folds):
         new["classifier"] = calibrate(row["classifier"], chosen[0], chosen[1], row["prior"])
         new["fused"] = fuse(new["classifier"], row["affordance"], row["prior"])
         out[i] = new
-    return out, params
+    return out

@@ -466,10 +466,8 @@ def recalibrated_default(result, args, preds):
     photos, types, fold_of = result["photos"], result["types"], result["fold_of"]
     served = preds["default"]
     truths = {i: types.index(photos[i].grasp) for i in served["training_part"]}
-    rows, params = {}, None
-    for source in SOURCES:
-        rows[source], params = recalibration.recalibrated(
-            served[source], served["training_part"], truths, fold_of, args.folds)
+    params = recalibration.fit_folds(served["training_part"], truths, fold_of, args.folds)
+    rows = {s: recalibration.recalibrated(served[s], params, fold_of) for s in SOURCES}
     return {"params": [{"temperature": p[0], "prior_mix": p[1]} if p else None for p in params],
             "metrics": model_metrics(photos, types, rows, args.bins)}
 

@@ -60,7 +60,8 @@ class Fit(unittest.TestCase):
             rows[i] = {"classifier": p, "prior": [1 / 3] * 3, "affordance": [1 / 3] * 3,
                        "fused": p}
             truths[i], fold_of[i] = truth, fold
-        out, params = rc.recalibrated(rows, rows, truths, fold_of, 2)
+        params = rc.fit_folds(rows, truths, fold_of, 2)
+        out = rc.recalibrated(rows, params, fold_of)
         self.assertEqual(len(params), 2)
         # Fitted on fold 1 (always wrong), fold 0 is flattened towards the prior ...
         self.assertLess(max(out[0]["classifier"]), 0.8)
