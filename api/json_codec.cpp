@@ -269,6 +269,7 @@ Json encode_annotation(const Annotation& a) {
           {"created_at", a.created_at},
           {"feature_model", a.feature_model},
           {"features", a.features.size()},
+          {"mirrored", !a.mirrored_features.empty()},
           {"classifier", distribution(a.classifier)}};
 }
 
@@ -285,6 +286,7 @@ Json encode_training_status(const TrainingStatus& status) {
                      {"version", r.accepted ? Json(r.version) : Json(nullptr)},
                      {"labels", r.labels},
                      {"examples", r.examples},
+                     {"mirrored_examples", r.mirrored_examples},
                      {"held_out", r.held_out},
                      {"l2", r.l2},
                      {"cv_accuracy", r.cv_accuracy},

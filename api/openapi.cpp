@@ -681,6 +681,7 @@ Json schemas() {
                                  {"created_at", string},
                                  {"feature_model", string},
                                  {"features", integer},
+                                 {"mirrored", boolean},
                                  {"classifier", distribution}},
                                 {"id", "object", "grasp", "purpose", "created_at"});
   out["AnnotationCreated"] = out["Annotation"];
@@ -709,7 +710,8 @@ Json schemas() {
                                                 {"reason", string},
                                                 {"version", nullable(integer)},
                                                 {"labels", strings},
-                                                {"examples", integer}},
+                                                {"examples", integer},
+                                                {"mirrored_examples", integer}},
                                                {"accepted"}))}},
                 {"state", "result"});
   const Json method = object_of({{"accuracy", nullable(number)},

@@ -168,6 +168,11 @@ const std::vector<std::string>& schema_migrations() {
       R"sql(
         ALTER TABLE annotations ADD COLUMN task TEXT NOT NULL DEFAULT '';
       )sql",
+      // 9: the features of the annotation's image mirrored left to right (NULL for none), which
+      // training learns from beside the image's own.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN mirrored_features BLOB;
+      )sql",
   };
   return kMigrations;
 }
@@ -311,6 +316,10 @@ const std::vector<std::string>& postgres_migrations() {
         CREATE TRIGGER task_distributions_changed
           AFTER INSERT OR UPDATE OR DELETE OR TRUNCATE ON task_distributions
           FOR EACH STATEMENT EXECUTE FUNCTION grasp_store_changed();
+      )sql",
+      // 3: SQLite's 9: the features of an annotation's image mirrored.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN mirrored_features BYTEA;
       )sql",
   };
   return kMigrations;

@@ -20,7 +20,7 @@ namespace rows = affordance_rows;
 
 constexpr const char* kColumns =
     "id, object, grasp, subject, source, image_sha256, created_at, feature_model, features, "
-    "classifier, image, purpose, task";
+    "classifier, image, purpose, task, mirrored_features";
 
 // p(g|i) as a JSON object, {"tripod":0.75}: doubles round-trip exactly.
 std::string encode_distribution(const GraspDistribution& distribution) {
@@ -61,6 +61,7 @@ Annotation read_row(const Statement& s) {
   // The column's CHECK admits only the three names.
   a.purpose = parse_annotation_purpose(s.column_text(11)).value_or(AnnotationPurpose::kAffordance);
   a.task = s.column_text(12);
+  if (!s.column_is_null(13)) a.mirrored_features = blob_codec::decode<float>(s.column_blob(13));
   return a;
 }
 
@@ -152,7 +153,8 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   Statement insert(db,
                    "INSERT INTO annotations (object_id, object, grasp, subject, source, "
                    "image_sha256, created_at, feature_model, features, classifier, image, "
-                   "purpose, task) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13) "
+                   "purpose, task, mirrored_features) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14) "
                    "RETURNING id");
   if (object_id) {
     insert.bind(1, *object_id);
@@ -175,6 +177,11 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   }
   insert.bind(12, std::string(to_string(annotation.purpose)));
   insert.bind(13, task);
+  if (annotation.mirrored_features.empty()) {
+    insert.bind_null(14);
+  } else {
+    insert.bind_blob(14, blob_codec::encode(annotation.mirrored_features));
+  }
   insert.step();
   const std::int64_t id = insert.column_int(0);
   Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");

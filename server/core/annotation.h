@@ -42,6 +42,9 @@ struct Annotation {
   std::string created_at;     // UTC, ISO 8601
   std::string feature_model;  // the model that computed `features` and `classifier`
   std::vector<float> features;
+  // feature_model's features of the image mirrored left to right: a second training example of
+  // the same grasp. Empty when it gave none, and for labels that never train (evaluation).
+  std::vector<float> mirrored_features;
   GraspDistribution classifier;      // p(g|i) from feature_model
   std::optional<std::string> image;  // the encoded image, only when images are kept
   AnnotationPurpose purpose = AnnotationPurpose::kAffordance;

@@ -55,6 +55,12 @@ std::pair<Annotation, Recognition> AnnotationService::prepare(
 
   annotation.image_sha256 = sha256_hex(request.image);
   take_recognition(annotation, recognition);
+  if (!annotation.features.empty() && annotation.purpose != AnnotationPurpose::kEvaluation) {
+    std::vector<float> mirrored = recognition.model->base->mirrored_features(request.image);
+    if (mirrored.size() == annotation.features.size()) {
+      annotation.mirrored_features = std::move(mirrored);
+    }
+  }
   if (request.keep_image) annotation.image = std::string(request.image);
   return {std::move(annotation), std::move(recognition)};
 }

@@ -91,6 +91,10 @@ class GraspClassifier {
   // or too_large for images it cannot or will not decode.
   virtual ClassifierOutput classify(std::string_view encoded,
                                     const std::optional<Roi>& roi) const = 0;
+  // The features classify() gives for the image mirrored left to right: a grasp and its mirror
+  // image are one grasp type, so a learned head can train on both. Empty when the classifier
+  // gives no features, or finds no hand in the mirror image. Throws as classify() does.
+  virtual std::vector<float> mirrored_features(std::string_view) const { return {}; }
 
   // The size `encoded` declares, read from its header without decoding it; throws as classify()
   // would for a file it cannot read. nullopt when the classifier cannot tell.

@@ -35,6 +35,9 @@ class LearnedHeadClassifier : public GraspClassifier {
     return base_->declared_size(encoded);
   }
   std::size_t max_pixels() const override { return base_->max_pixels(); }
+  std::vector<float> mirrored_features(std::string_view encoded) const override {
+    return base_->mirrored_features(encoded);
+  }
   VideoInfo probe_video(const VideoInput& video, const VideoLimits& limits) const override;
   void classify_video(const VideoInput& video, const VideoLimits& limits,
                       const std::function<void(Frame)>& each) const override;

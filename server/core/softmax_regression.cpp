@@ -66,19 +66,30 @@ SoftmaxModel fit_softmax(const std::vector<TrainingExample>& examples, std::size
   model.classes = classes;
   model.dimensions = examples[0].features.size();
   const std::size_t d1 = model.dimensions + 1;
-  const auto n = static_cast<double>(examples.size());
-  model.mean.assign(model.dimensions, 0.0);
-  model.scale.assign(model.dimensions, 0.0);
-  for (const auto& e : examples) {
-    if (e.features.size() != model.dimensions) {
+  // Each example's features, and its mirrored ones after it when it has them.
+  std::vector<const std::vector<float>*> rows;
+  std::vector<std::size_t> labels;
+  const auto add = [&](const std::vector<float>& row, std::size_t label) {
+    if (row.size() != model.dimensions) {
       throw Error(ErrorCode::kInvalidInput, "examples have different numbers of features");
     }
-    if (e.label >= classes) throw Error(ErrorCode::kInvalidInput, "a label is out of range");
-    for (std::size_t d = 0; d < model.dimensions; ++d) model.mean[d] += e.features[d] / n;
-  }
+    rows.push_back(&row);
+    labels.push_back(label);
+  };
   for (const auto& e : examples) {
+    if (e.label >= classes) throw Error(ErrorCode::kInvalidInput, "a label is out of range");
+    add(e.features, e.label);
+    if (!e.mirrored.empty()) add(e.mirrored, e.label);
+  }
+  const auto n = static_cast<double>(rows.size());
+  model.mean.assign(model.dimensions, 0.0);
+  model.scale.assign(model.dimensions, 0.0);
+  for (const std::vector<float>* row : rows) {
+    for (std::size_t d = 0; d < model.dimensions; ++d) model.mean[d] += (*row)[d] / n;
+  }
+  for (const std::vector<float>* row : rows) {
     for (std::size_t d = 0; d < model.dimensions; ++d) {
-      const double delta = e.features[d] - model.mean[d];
+      const double delta = (*row)[d] - model.mean[d];
       model.scale[d] += delta * delta / n;
     }
   }
@@ -86,7 +97,7 @@ SoftmaxModel fit_softmax(const std::vector<TrainingExample>& examples, std::size
   for (double& s : model.scale) s = s > 1e-12 ? std::sqrt(s) : 1.0;
 
   std::vector<std::vector<double>> x;
-  for (const auto& e : examples) x.push_back(standardized(model, e.features));
+  for (const std::vector<float>* row : rows) x.push_back(standardized(model, *row));
 
   // Standardized inputs bound the log-loss gradient's Lipschitz constant by (d + 1) / 2 + 2·l2.
   const double step = 1.0 / (0.5 * static_cast<double>(d1) + 2.0 * options.l2);
@@ -102,7 +113,7 @@ SoftmaxModel fit_softmax(const std::vector<TrainingExample>& examples, std::size
         for (std::size_t d = 0; d < d1; ++d) p[k] += look[k * d1 + d] * x[s][d];
       }
       softmax_in_place(p);
-      p[examples[s].label] -= 1.0;
+      p[labels[s]] -= 1.0;
       for (std::size_t k = 0; k < classes; ++k) {
         for (std::size_t d = 0; d < d1; ++d) gradient[k * d1 + d] += p[k] * x[s][d] / n;
       }

@@ -26,6 +26,9 @@ struct SoftmaxModel {
 struct TrainingExample {
   std::vector<float> features;
   std::size_t label = 0;  // < classes
+  // The features of the example's image mirrored, or empty: fitted on as a second example of the
+  // same label, never scored (cross-validation keeps it in its original's fold).
+  std::vector<float> mirrored;
 };
 
 struct TrainingOptions {

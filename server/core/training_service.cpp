@@ -52,7 +52,8 @@ std::vector<TrainingExample> examples_of(const std::vector<Annotation>& annotati
   std::vector<TrainingExample> examples;
   for (const auto& a : annotations) {
     const auto label = std::find(labels.begin(), labels.end(), a.grasp);
-    examples.push_back({a.features, static_cast<std::size_t>(label - labels.begin())});
+    examples.push_back(
+        {a.features, static_cast<std::size_t>(label - labels.begin()), a.mirrored_features});
   }
   return examples;
 }
@@ -147,6 +148,8 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   std::vector<TrainingExample> train;
   for (std::size_t i : train_indices) train.push_back(examples[i]);
   result.examples = train.size();
+  result.mirrored_examples = static_cast<std::size_t>(std::count_if(
+      train.begin(), train.end(), [](const TrainingExample& e) { return !e.mirrored.empty(); }));
   result.held_out = held_out_indices.size();
   if (held_out_indices.empty()) {
     throw Error(ErrorCode::kInvalidInput, "too few annotations per grasp type to hold any out");

@@ -28,6 +28,7 @@ struct TrainingResult {
   int version = 0;     // of the stored head, when accepted
   std::vector<std::string> labels;
   std::size_t examples = 0;
+  std::size_t mirrored_examples = 0;  // of `examples`, those also trained on mirrored
   std::size_t held_out = 0;
   double l2 = 0.0;
   double cv_accuracy = 0.0;

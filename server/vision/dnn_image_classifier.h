@@ -19,6 +19,7 @@ class DnnImageClassifier : public GraspClassifier {
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
   std::optional<ImageSize> declared_size(std::string_view encoded) const override;
   std::size_t max_pixels() const override { return max_pixels_; }
+  std::vector<float> mirrored_features(std::string_view encoded) const override;
 
  private:
   struct Forward {

@@ -64,7 +64,8 @@ TEST_F(LearningApiTest, AnnotationsMoveCountsAndADeleteUndoesThem) {
   auto client = server.client();
   const json first = json_of(annotate(client, test::kRed, "widget", "medium_wrap", "alice"));
   EXPECT_EQ(first["grasp"], "medium_wrap");
-  EXPECT_EQ(first["features"], 3);  // the mean RGB the network computed
+  EXPECT_EQ(first["features"], 3);     // the mean RGB the network computed
+  EXPECT_EQ(first["mirrored"], true);  // and the mirror image's, to train on too
   EXPECT_EQ(first["recognition"]["grasp"], "medium_wrap");
   EXPECT_EQ(first["image_sha256"].get<std::string>().size(), 64u);
   annotate(client, test::kRed, "widget", "MediumWrap", "bob");
@@ -204,6 +205,8 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(result["current_accuracy"], 0.0);  // the untrained network is wrong on every one
   EXPECT_GT(result["held_out_accuracy"].get<double>(), 0.9);
   EXPECT_EQ(result["held_out"], 6);  // a quarter of each label, stratified
+  EXPECT_EQ(result["examples"], 18);
+  EXPECT_EQ(result["mirrored_examples"], 18);  // each also trained on as its mirror image
   // Fitted on the cross-validation's out-of-fold predictions, within the searched range.
   EXPECT_GT(result["temperature"].get<double>(), 0.05);
   EXPECT_LT(result["temperature"].get<double>(), 20.0);
@@ -322,6 +325,7 @@ TEST_F(LearningApiTest, HeldOutAnnotationsChangeNothingAndAreWhatEvaluationUses)
                  "s" + std::to_string(i), "evaluation");
     ASSERT_EQ(held_out->status, 201) << held_out->body;
     EXPECT_EQ(json_of(held_out)["purpose"], "evaluation");
+    EXPECT_EQ(json_of(held_out)["mirrored"], false);  // never trained on: no mirror computed
   }
   // No object was created, no revision moved: the answers evaluated are the answers as before.
   EXPECT_EQ(json_of(client.Get("/v1/objects")), before);

@@ -141,11 +141,15 @@ TEST_P(AnnotationStoreTest, RemovingASourceTakesEachCountOutAndNothingIsNoRevisi
 TEST_P(AnnotationStoreTest, WhatIsStoredComesBackWithFeaturesAndClassifier) {
   Annotation a = label("Coffee Mug", "medium_wrap", "alice");
   a.image = std::string("\x89PNG\0bytes", 10);
+  a.mirrored_features = {0.75f, 0.5f, -1.0f};
   const Annotation stored = annotations_->add(a);
   const auto read = annotations_->get(stored.id);
   ASSERT_TRUE(read);
   EXPECT_EQ(read->object, "Coffee Mug");
   EXPECT_EQ(read->features, a.features);
+  EXPECT_EQ(read->mirrored_features, a.mirrored_features);
+  EXPECT_TRUE(annotations_->get(annotations_->add(label("mug", "tripod", "bob")).id)
+                  ->mirrored_features.empty());  // none stored: NULL, read back as none
   EXPECT_EQ(read->classifier, a.classifier);
   EXPECT_EQ(read->image, a.image);
   EXPECT_FALSE(read->created_at.empty());
@@ -344,6 +348,7 @@ TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
   ASSERT_EQ(annotations.count({}), 1u);
   const Annotation old = annotations.list({})[0];
   EXPECT_EQ(old.purpose, AnnotationPurpose::kAffordance);
+  EXPECT_TRUE(old.mirrored_features.empty());  // schema 9 added the column, NULL in old rows
   EXPECT_TRUE(annotations.remove(old.id));
   EXPECT_EQ(SqlAffordanceRepository(connection).find("widget")->counts, GraspDistribution{});
   EXPECT_EQ(connection->integrity_check(), "ok");
@@ -445,7 +450,9 @@ TEST_P(ModelStore, LabelsAndHeadsSurviveReopening) {
   auto connection = connect(true);
   EXPECT_EQ(SqlAnnotationRepository(connection).count({}), 1u);
   EXPECT_EQ(SqlAffordanceRepository(connection).find("widget")->counts.at("tripod"), 1.0);
-  if (GetParam() == test::Backend::kSqlite) EXPECT_EQ(connection->integrity_check(), "ok");
+  if (GetParam() == test::Backend::kSqlite) {
+    EXPECT_EQ(connection->integrity_check(), "ok");
+  }
 }
 
 // One training at a time across the servers of a PostgreSQL database; an SQLite file has one.

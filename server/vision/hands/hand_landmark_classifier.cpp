@@ -169,6 +169,14 @@ std::optional<ImageSize> HandLandmarkClassifier::declared_size(std::string_view 
   return ImageSize{header.width, header.height};
 }
 
+std::vector<float> HandLandmarkClassifier::mirrored_features(std::string_view encoded) const {
+  return translate_opencv_errors("mirroring the image", [&] {
+    cv::Mat image = decode_image(encoded, max_pixels_);
+    cv::flip(image, image, 1);
+    return output_of(track(image, std::nullopt), false).features;
+  });
+}
+
 ClassifierOutput HandLandmarkClassifier::run(std::string_view encoded,
                                              const std::optional<Roi>& roi) const {
   Stopwatch watch;

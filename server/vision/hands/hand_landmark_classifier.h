@@ -27,6 +27,8 @@ class HandLandmarkClassifier : public GraspClassifier {
   ClassifierOutput classify(std::string_view encoded, const std::optional<Roi>& roi) const override;
   std::optional<ImageSize> declared_size(std::string_view encoded) const override;
   std::size_t max_pixels() const override { return max_pixels_; }
+  // The whole search again on the mirror image: the features of the hand it ranks first there.
+  std::vector<float> mirrored_features(std::string_view encoded) const override;
   VideoInfo probe_video(const VideoInput& video, const VideoLimits& limits) const override;
   // Tracks the hand from frame to frame (HandTracker::follow), searching only when it is lost.
   void classify_video(const VideoInput& video, const VideoLimits& limits,

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <random>
 
+#include "error.h"
+
 namespace grasp {
 namespace {
 
@@ -19,7 +21,8 @@ std::vector<TrainingExample> clusters(std::size_t per_class, double noise, std::
     for (std::size_t k = 0; k < 3; ++k) {
       out.push_back({{static_cast<float>(centres[k][0] + jitter(random)),
                       static_cast<float>(centres[k][1] + jitter(random))},
-                     k});
+                     k,
+                     {}});
     }
   }
   return out;
@@ -89,9 +92,34 @@ TEST(SoftmaxRegression, TheTemperatureUndoesOverconfidenceOnOutOfFoldPredictions
   EXPECT_NEAR(after[1] / after[0], std::sqrt(before[1] / before[0]), 1e-9);
 }
 
+// An example's mirrored features are one more example of its label when fitting, and never a
+// prediction to score: cross-validation scores each example once, by its own features.
+TEST(SoftmaxRegression, MirroredFeaturesAreFittedOnAsExamplesButNeverScored) {
+  const auto originals = clusters(10, 0.5, 6);
+  const auto mirrors = clusters(10, 0.5, 7);
+  std::vector<TrainingExample> twinned = originals, flat = originals;
+  for (std::size_t i = 0; i < twinned.size(); ++i) {
+    twinned[i].mirrored = mirrors[i].features;
+    flat.push_back({mirrors[i].features, mirrors[i].label, {}});
+  }
+  // The same rows in another order: the same gradient sums, up to rounding.
+  const SoftmaxModel a = fit_softmax(twinned, 3, {}), b = fit_softmax(flat, 3, {});
+  ASSERT_EQ(a.weights.size(), b.weights.size());
+  for (std::size_t i = 0; i < a.weights.size(); ++i) EXPECT_NEAR(a.weights[i], b.weights[i], 1e-9);
+  for (std::size_t d = 0; d < 2; ++d) EXPECT_NEAR(a.mean[d], b.mean[d], 1e-9);
+  const auto without = fit_softmax(originals, 3, {});
+  EXPECT_GT(std::abs(a.mean[0] - without.mean[0]), 1e-6);  // the mirrors did count
+
+  const CrossValidation cv = cross_validate(twinned, 3, {}, 5, 7);
+  EXPECT_EQ(cv.out_of_fold.size(), originals.size());
+
+  twinned[3].mirrored = {1.0f, 2.0f, 3.0f};
+  EXPECT_THROW(fit_softmax(twinned, 3, {}), Error);
+}
+
 TEST(SoftmaxRegression, TheSplitIsStratifiedAndKeepsOneOfEachForTraining) {
   std::vector<TrainingExample> examples = clusters(8, 0.3, 4);
-  examples.push_back({{9, 9}, 3});  // a label seen once stays in training
+  examples.push_back({{9, 9}, 3, {}});  // a label seen once stays in training
   const auto [train, held_out] = stratified_split(examples, 0.25, 5);
   EXPECT_EQ(train.size() + held_out.size(), examples.size());
   std::size_t held[4] = {0, 0, 0, 0};

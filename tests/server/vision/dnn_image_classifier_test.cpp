@@ -202,6 +202,29 @@ TEST_F(DnnImageClassifierTest, RefusesBadImagesWithTheDecodersErrors) {
                      ErrorCode::kTooLarge, "over the limit of 100");
 }
 
+// The features layer's output for the mirror image, refused as classify() refuses; a network
+// without a features layer gives none (the colour network's mean colour reads the same mirrored,
+// so the hand model's test is the one that tells a mirror from the original).
+TEST_F(DnnImageClassifierTest, MirroredFeaturesAreTheFeaturesLayerOnTheMirrorImage) {
+  const auto model = load(test::colour_model_dir());
+  cv::Mat image = solid(64, 32, test::kRed);
+  image(cv::Rect(40, 0, 24, 32)).setTo(test::kBlue);
+  cv::Mat mirror;
+  cv::flip(image, mirror, 1);
+  const std::vector<float> mirrored = model->mirrored_features(encode(image, ".png"));
+  const std::vector<float> expected =
+      model->classify(encode(mirror, ".png"), std::nullopt).features;
+  ASSERT_EQ(mirrored.size(), 3u);
+  for (std::size_t i = 0; i < mirrored.size(); ++i) EXPECT_NEAR(mirrored[i], expected[i], 1e-6);
+  EXPECT_GRASP_ERROR(model->mirrored_features("text"), ErrorCode::kUnsupportedMedia, "");
+
+  test::TempDir dir;
+  copy_model_with(dir, [](std::string json) {
+    return std::regex_replace(json, std::regex("\"features_output\": \"features\",\\s*"), "");
+  });
+  EXPECT_TRUE(load(dir.path().string())->mirrored_features(encode(image, ".png")).empty());
+}
+
 TEST_F(DnnImageClassifierTest, IsSafeUnderConcurrentRequests) {
   const auto model = load(test::colour_model_dir(), 2);
   const std::string colours[] = {encode(solid(32, 32, test::kRed), ".png"),

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "error.h"
+#include "expect_error.h"
 #include "hand_model_config.h"
 #include "model_loader.h"
 #include "shared_photos_test.h"
@@ -184,6 +185,26 @@ TEST_F(HandModelTest, MirroredAppleGraspIsFoundThroughTheTurnedCrop) {
   EXPECT_TRUE(landmark_in(out, 0, {477 - 420, 430, 477 - 300, 540}));
   EXPECT_TRUE(landmark_in(out, 8, {477 - 200, 40, 477 - 60, 150}));
   EXPECT_EQ(out.hand->handedness, "left");
+}
+
+// What training learns from besides the photo: the features the whole search gives on the photo
+// mirrored, the same as for a mirrored copy of the file, and not the photo's own.
+TEST_F(HandModelTest, MirroredFeaturesAreThoseOfTheMirroredPhoto) {
+  const std::string bytes = photo("apple_grasp.jpg");
+  cv::Mat image = cv::imdecode(
+      cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
+      cv::IMREAD_COLOR);
+  cv::flip(image, image, 1);
+  std::vector<uchar> png;
+  ASSERT_TRUE(cv::imencode(".png", image, png));
+  const ClassifierOutput flipped =
+      classifier_->classify(std::string(png.begin(), png.end()), std::nullopt);
+  ASSERT_TRUE(flipped.hand.has_value()) << flipped.note.value_or("");
+  const std::vector<float> mirrored = classifier_->mirrored_features(bytes);
+  ASSERT_EQ(mirrored.size(), classifier_->info().feature_dimensions);
+  EXPECT_EQ(mirrored, flipped.features);
+  EXPECT_NE(mirrored, classify("apple_grasp.jpg").features);
+  EXPECT_GRASP_ERROR(classifier_->mirrored_features("text"), ErrorCode::kUnsupportedMedia, "");
 }
 
 TEST_F(HandModelTest, AppleGraspFavoursSphereGraspsOverCylinderWraps) {
