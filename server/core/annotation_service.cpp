@@ -56,7 +56,10 @@ std::pair<Annotation, Recognition> AnnotationService::prepare(
   annotation.image_sha256 = sha256_hex(request.image);
   take_recognition(annotation, recognition);
   if (!annotation.features.empty() && annotation.purpose != AnnotationPurpose::kEvaluation) {
-    std::vector<float> mirrored = recognition.model->base->mirrored_features(request.image);
+    // On the inference workers, as the recognition ran: they bound what the networks run at once.
+    std::vector<float> mirrored;
+    recognition_.run_on_workers(
+        [&] { mirrored = recognition.model->base->mirrored_features(request.image); });
     if (mirrored.size() == annotation.features.size()) {
       annotation.mirrored_features = std::move(mirrored);
     }

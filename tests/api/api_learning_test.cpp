@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <map>
+#include <mutex>
+#include <thread>
 
 #include "api_server.h"
 #include "fake_classifier.h"
@@ -249,6 +251,66 @@ TEST_F(LearningApiTest, TrainingWithTooFewLabelsFailsAndSaysWhy) {
   const json status = wait_for_training(client);
   EXPECT_EQ(status["state"], "failed");
   EXPECT_NE(status["error"].get<std::string>().find("at least 10"), std::string::npos);
+}
+
+// A classifier with two features that notes the thread each search of an image ran on.
+class ThreadNotingClassifier : public test::FakeClassifier {
+ public:
+  ThreadNotingClassifier() : FakeClassifier({"medium_wrap", "tripod"}, {0.7, 0.3}) {
+    set_feature_dimensions(2);
+  }
+  ClassifierOutput classify(std::string_view encoded,
+                            const std::optional<Roi>& roi) const override {
+    ClassifierOutput out = FakeClassifier::classify(encoded, roi);
+    out.features = {1.0f, 2.0f};
+    std::lock_guard<std::mutex> lock(mutex_);
+    classify_thread_ = std::this_thread::get_id();
+    return out;
+  }
+  std::vector<float> mirrored_features(std::string_view) const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    mirror_thread_ = std::this_thread::get_id();
+    ++mirrors_;
+    return {2.0f, 1.0f};
+  }
+  std::thread::id classify_thread() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return classify_thread_;
+  }
+  std::thread::id mirror_thread() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return mirror_thread_;
+  }
+  int mirrors() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return mirrors_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::thread::id classify_thread_, mirror_thread_;
+  mutable int mirrors_ = 0;
+};
+
+// A label's mirror image is searched on the inference workers, as its photo is, so that the
+// workers still bound how many searches run at once; a held-out label is never mirrored.
+TEST(MirroredAnnotationTest, TheMirrorIsSearchedOnTheInferenceWorkers) {
+  auto model = std::make_shared<ThreadNotingClassifier>();
+  test::ApiServer::Setup setup;
+  setup.model = model;
+  setup.load_colour_model = false;
+  setup.workers = true;
+  setup.options.threads = 1;
+  ApiServer server(setup);
+  auto client = server.client();
+  const json stored = json_of(annotate(client, test::kRed, "widget", "tripod", "a"));
+  EXPECT_EQ(stored["mirrored"], true) << stored.dump();
+  EXPECT_NE(model->classify_thread(), std::thread::id());
+  EXPECT_EQ(model->mirror_thread(), model->classify_thread());  // the one worker's
+  const json held_out =
+      json_of(annotate(client, test::kRed, "widget", "tripod", "a", "evaluation"));
+  EXPECT_EQ(held_out["mirrored"], false);
+  EXPECT_EQ(model->mirrors(), 1);
 }
 
 // Annotations whose features an older version of the model computed, in another layout, are
