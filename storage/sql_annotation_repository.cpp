@@ -61,7 +61,7 @@ Annotation read_row(const Statement& s) {
   // The column's CHECK admits only the three names.
   a.purpose = parse_annotation_purpose(s.column_text(11)).value_or(AnnotationPurpose::kAffordance);
   a.task = s.column_text(12);
-  if (!s.column_is_null(13)) a.mirrored_features = blob_codec::decode<float>(s.column_blob(13));
+  a.mirrored_features = blob_codec::decode<float>(s.column_blob(13));  // NULL: none
   return a;
 }
 

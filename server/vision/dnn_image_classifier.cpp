@@ -126,7 +126,7 @@ std::optional<ImageSize> DnnImageClassifier::declared_size(std::string_view enco
 std::vector<float> DnnImageClassifier::mirrored_features(std::string_view encoded) const {
   if (metadata_.features_output.empty()) return {};
   return translate_opencv_errors("mirroring the image", [&] {
-    cv::Mat image = decode_image(encoded, max_pixels_, nullptr);
+    cv::Mat image = decode_image(encoded, max_pixels_);
     cv::flip(image, image, 1);
     return forward(to_blob(image, metadata_.input)).features;
   });
