@@ -34,7 +34,6 @@ from sklearn.preprocessing import StandardScaler
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import dump_features  # noqa: E402
-import grasp_split  # noqa: E402
 import head_candidates  # noqa: E402
 
 warnings.filterwarnings("ignore", category=ConvergenceWarning)
@@ -129,13 +128,7 @@ def main(argv=None):
     data = np.load(args.features)
     x_all, y_all, fold = data["features"].astype(np.float64), data["labels"], data["fold"]
     k = len(data["types"])
-    Photo = collections.namedtuple("Photo", "name grasp subject")
-    photos = [Photo(str(n), int(g), str(s)) for n, g, s in zip(data["names"], y_all,
-                                                                  data["subjects"])]
-    group_of = np.zeros(len(photos), int)
-    for gi, group in enumerate(grasp_split.make_groups(photos)):
-        group_of[group.members] = gi
-    objects = [str(o).strip().lower() for o in data["objects"]]
+    group_of, objects = head_candidates.groups_and_objects(data)
     has_hand = np.isfinite(x_all).all(1)
     os.makedirs(args.cache, exist_ok=True)
     for chosen in args.sets.split(","):

@@ -41,7 +41,6 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import grasp_split  # noqa: E402
 import head_candidates as hc  # noqa: E402
 import labelled_photos  # noqa: E402
 
@@ -169,12 +168,7 @@ def main(argv=None):
     with open(args.boxes) as f:
         boxes = json.load(f)
     k = len(data["types"])
-    Photo = collections.namedtuple("Photo", "name grasp subject")
-    group_of = np.zeros(len(names), int)
-    for gi, group in enumerate(grasp_split.make_groups(
-            [Photo(n, int(g), str(s)) for n, g, s in zip(names, y_all, data["subjects"])])):
-        group_of[group.members] = gi
-    objects = [str(o).strip().lower() for o in data["objects"]]
+    group_of, objects = hc.groups_and_objects(data)
     features_ok = np.isfinite(x_all).all(1)
     box_ok = np.array([bool(boxes.get(n)) for n in names])
     has_hand = features_ok & box_ok

@@ -270,6 +270,18 @@ CANDIDATES = collections.OrderedDict([
 ])
 
 
+def groups_and_objects(data):
+    """From a dump_features file: each photo's neighbour group (grasp_split.make_groups: a run
+    of frames or a take) and its object's name as Table I compares it ('' for none)."""
+    Photo = collections.namedtuple("Photo", "name grasp subject")
+    photos = [Photo(str(n), int(g), str(s))
+              for n, g, s in zip(data["names"], data["labels"], data["subjects"])]
+    group_of = np.zeros(len(photos), int)
+    for gi, group in enumerate(grasp_split.make_groups(photos)):
+        group_of[group.members] = gi
+    return group_of, [str(o).strip().lower() for o in data["objects"]]
+
+
 def outer_folds(fit, rows, y_all, fold, has_hand, group_of, objects, k):
     """One candidate under the protocol: for each outer fold, `fit` on the training part's
     photos with a hand (`rows(indices)` is what fit and its predict take for those photos), then
@@ -322,14 +334,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     data = np.load(args.features)
     x_all, y_all, fold = data["features"].astype(np.float64), data["labels"], data["fold"]
-    names = [str(n) for n in data["names"]]
     k = len(data["types"])
-    Photo = collections.namedtuple("Photo", "name grasp subject")
-    photos = [Photo(n, int(g), str(s)) for n, g, s in zip(names, y_all, data["subjects"])]
-    group_of = np.zeros(len(photos), int)
-    for gi, group in enumerate(grasp_split.make_groups(photos)):
-        group_of[group.members] = gi
-    objects = [str(o).strip().lower() for o in data["objects"]]
+    group_of, objects = groups_and_objects(data)
     has_hand = np.isfinite(x_all).all(1)
     x_views = views(np.nan_to_num(x_all))
     chosen = [c for c in CANDIDATES if not args.only or
