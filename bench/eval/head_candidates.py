@@ -4,8 +4,9 @@
     head_candidates.py FEATURES.npz [--only NAME,...]
 
 FEATURES.npz comes from dump_features.py: per photo the vector the server stores with an
-annotation (39 landmark features, 21 world landmarks, the landmark network's embedding), the
-label and run_eval's fold. For each outer fold, every candidate is fitted on the training part
+annotation (39 landmark features, 21 world landmarks, the landmark network's embedding: its 1152
+pooled features, then its last block's map pooled whole and by quadrant), the label and
+run_eval's fold. For each outer fold, every candidate is fitted on the training part
 only; whatever it chooses (penalty, width, k) it chooses by inner cross-validation over the
 training part's neighbour groups (grasp_split.make_groups: a run of frames or a take never
 straddles inner folds either). Each candidate's outer-fold accuracy is reported once, over all
@@ -35,6 +36,7 @@ import grasp_split  # noqa: E402
 warnings.filterwarnings("ignore", category=ConvergenceWarning)
 LANDMARK_FEATURES = 39
 WORLD = slice(39, 39 + 63)
+POOLED_END = 39 + 63 + 1152  # where the last block's pooled map starts (full landmark model)
 INNER_FOLDS = 4
 
 
@@ -82,7 +84,9 @@ def views(x):
             "eng": engineered(x),
             "eng+39": np.hstack([engineered(x), x[:, :LANDMARK_FEATURES]]),
             "eng+all": np.hstack([engineered(x), x]),
-            "embedding": x[:, 39 + 63:]}
+            "embedding": x[:, 39 + 63:],
+            "all but the block": x[:, :POOLED_END],
+            "block": x[:, POOLED_END:]}
 
 
 # -- the current C++ head, replicated -------------------------------------------------------
@@ -249,6 +253,8 @@ CANDIDATES = collections.OrderedDict([
     ("logistic, converged, 39 features", logistic("39")),
     ("logistic, converged, 39+world", logistic("39+world")),
     ("logistic, converged, all", logistic("all")),
+    ("logistic, converged, all but the last block's pooled map", logistic("all but the block")),
+    ("logistic, converged, the last block's pooled map alone", logistic("block")),
     ("logistic, converged, all, balanced", logistic("all", "balanced")),
     ("logistic, engineered invariant", logistic("eng")),
     ("logistic, engineered + 39", logistic("eng+39")),
@@ -344,6 +350,9 @@ def main(argv=None):
         len(y_all), has_hand.sum(), x_all.shape[1], fold.max() + 1))
     for name in chosen:
         view, fit = CANDIDATES[name]
+        if view != "*" and x_views[view].shape[1] == 0:
+            print("%-58s skipped: these features have no such columns" % name)
+            continue
         started = time.time()
         if view == "*":
             def rows(idx):

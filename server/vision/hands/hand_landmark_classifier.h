@@ -57,9 +57,11 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found);
 
 // What a learned head trains on and reads, ClassifierOutput::features: the grasp head's features,
 // the 21 world landmarks (x, y, z in metres, hand-centred) and the landmark model's embedding of
-// the final crop. On the real photos of aist-hand, with subjects and neighbouring frames kept on
-// one side of the split, a softmax regression over these reached 0.78 against 0.73 over the grasp
-// head's features alone (README, "Right on real photos").
+// the final crop (CropLandmarks::embedding: its pooled features, then its last block's map pooled
+// whole and by quadrant). On the real photos of aist-hand, with subjects and neighbouring frames
+// kept on one side of the split, a softmax regression over the first three parts reached 0.78
+// against 0.73 over the grasp head's features alone, and the block's map added 0.05 more
+// (README, "Right on real photos").
 std::vector<float> learned_head_features(const GraspHead& head, const HandObservation& observed,
                                          const TrackedHand& hand);
 

@@ -16,17 +16,71 @@ const std::vector<std::string> kOutputs = {"landmarks", "hand_flag", "handedness
 // The global average pooling before the model's heads, as tools/tflite2onnx.py names the node
 // (after the TFLite tensor) and OpenCV then names its layer. Reading it costs no extra run.
 const std::string kEmbeddingLayer = "onnx_node!model_1/model/global_average_pooling2d/Mean";
+// The residual blocks' sums are Add nodes, which OpenCV names "onnx_node!<tensor>" after the
+// TFLite tensor (".../add_8/add" in the full model, ".../add_9/add" in the lite).
+const std::string kBlockSuffix = "/add";
+
+// The last residual block's sum before `embedding` in the network's (topological) layer order:
+// the map the pooled features are expanded from. Empty when there is none.
+std::string last_block_before(const cv::dnn::Net& net, const std::string& embedding) {
+  std::string block;
+  for (const std::string& name : net.getLayerNames()) {
+    if (name == embedding) return block;
+    if (name.size() > kBlockSuffix.size() &&
+        name.compare(name.size() - kBlockSuffix.size(), kBlockSuffix.size(), kBlockSuffix) == 0) {
+      block = name;
+    }
+  }
+  return {};
+}
+
+// The mean of channel `c` of `map` (1xCxHxW) over rows [top, bottom) and columns [left, right).
+float mean_over(const cv::Mat& map, int c, int top, int bottom, int left, int right) {
+  const int width = map.size[3];
+  const float* plane = map.ptr<float>(0, c);
+  double sum = 0.0;
+  for (int y = top; y < bottom; ++y) {
+    for (int x = left; x < right; ++x) sum += plane[y * width + x];
+  }
+  return static_cast<float>(sum / ((bottom - top) * (right - left)));
+}
 
 }  // namespace
+
+std::vector<float> pool_whole_and_quadrants(const cv::Mat& map) {
+  if (map.dims != 4 || map.size[0] != 1 || map.size[2] < 2 || map.size[3] < 2 ||
+      map.type() != CV_32F) {
+    throw Error(ErrorCode::kInternal, "pooling by quadrants takes a 1xCxHxW float map, H, W >= 2");
+  }
+  const int channels = map.size[1];
+  const int height = map.size[2];
+  const int width = map.size[3];
+  const int middle_y = height / 2;
+  const int middle_x = width / 2;
+  const int areas[5][4] = {{0, height, 0, width},
+                           {0, middle_y, 0, middle_x},
+                           {0, middle_y, middle_x, width},
+                           {middle_y, height, 0, middle_x},
+                           {middle_y, height, middle_x, width}};
+  std::vector<float> out;
+  out.reserve(static_cast<std::size_t>(5 * channels));
+  for (const auto& a : areas) {
+    for (int c = 0; c < channels; ++c) out.push_back(mean_over(map, c, a[0], a[1], a[2], a[3]));
+  }
+  return out;
+}
 
 LandmarkModel::LandmarkModel(const std::string& path, std::size_t instances)
     : nets_(std::max<std::size_t>(1, instances), [&path] { return read_onnx_network(path); }),
       outputs_(kOutputs) {
   bool has_embedding = false;
-  nets_.for_each([&has_embedding](cv::dnn::Net& net) {
+  std::string block;
+  nets_.for_each([&has_embedding, &block](cv::dnn::Net& net) {
     has_embedding = net.getLayerId(kEmbeddingLayer) >= 0;
+    if (has_embedding) block = last_block_before(net, kEmbeddingLayer);
   });
   if (has_embedding) outputs_.push_back(kEmbeddingLayer);
+  if (!block.empty()) outputs_.push_back(block);
   // Fail at start-up, not on the first request, when the file is some other network.
   try {
     embedding_size_ = forward(cv::Mat(std::vector<int>{1, 3, kInputSize, kInputSize}, CV_32F, 0.5f))
@@ -83,6 +137,10 @@ CropLandmarks LandmarkModel::forward(const cv::Mat& blob) const {
     const cv::Mat& pooled = outs[kOutputs.size()];
     const float* values = pooled.ptr<float>();
     result.embedding.assign(values, values + pooled.total());
+  }
+  if (outs.size() > kOutputs.size() + 1) {
+    const std::vector<float> block = pool_whole_and_quadrants(outs[kOutputs.size() + 1]);
+    result.embedding.insert(result.embedding.end(), block.begin(), block.end());
   }
   return result;
 }

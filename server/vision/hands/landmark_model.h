@@ -17,8 +17,12 @@ struct CropLandmarks {
   std::vector<Point3> world;        // 21, metres, hand-centred
   double presence = 0.0;            // hand_flag: p(a hand fills the crop)
   double right_score = 0.0;         // handedness output: p(right) on unmirrored photos
-  // The network's pooled penultimate features (1152 in MediaPipe's full and lite models): what
-  // the crop looks like to it, for a learned head. Empty when the file has no such layer.
+  // What the crop looks like to the network, for a learned head: its pooled penultimate features
+  // (1152 in MediaPipe's full and lite models), then the output of its last residual block (the
+  // 7x7 map those features expand; 192 channels in the full model, 112 in the lite) averaged
+  // whole and over each quadrant (pool_whole_and_quadrants): where in the crop the fingers and
+  // the object are, which the pooled features average away. Empty when the file has no pooled
+  // features layer; the pooled features alone when it has no such block before them.
   std::vector<float> embedding;
 };
 
@@ -41,8 +45,13 @@ class LandmarkModel {
 
  private:
   mutable NetPool nets_;
-  std::vector<std::string> outputs_;  // the four named outputs, then the embedding's layer
+  std::vector<std::string> outputs_;  // the four named outputs, then the embedding's layers
   std::size_t embedding_size_ = 0;
 };
+
+// A 1xCxHxW float map averaged over the whole of it, then over its top-left, top-right,
+// bottom-left and bottom-right quadrants (the middle row and column go to the lower and right
+// ones when H or W is odd): 5 x C values, the whole map's C first.
+std::vector<float> pool_whole_and_quadrants(const cv::Mat& map);
 
 }  // namespace grasp

@@ -5,9 +5,11 @@ add_executable(hands_unit_tests
   hand_observation_test.cpp
   hand_plausibility_test.cpp
   hand_tracker_test.cpp
+  landmark_pooling_test.cpp
   palm_decoding_test.cpp
 )
 target_link_libraries(hands_unit_tests PRIVATE grasp_hands GTest::gtest GTest::gtest_main)
+target_include_directories(hands_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 gtest_discover_tests(hands_unit_tests DISCOVERY_TIMEOUT 60)
 
 # The real networks on the shared photos. GRASP_MODELS_DIR (tests/CMakeLists.txt) is what

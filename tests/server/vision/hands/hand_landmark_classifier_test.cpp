@@ -134,8 +134,9 @@ TEST_F(HandModelTest, AppleGraspLandmarksLieOnTheFingers) {
   EXPECT_TRUE(landmark_in(out, 4, {0, 200, 80, 310}));
   EXPECT_EQ(out.hand->handedness, "right");  // the back of a right hand, thumb on the left
   // A learned head's features: the grasp head's, the 63 world coordinates, and the landmark
-  // model's 1152 pooled features of the final crop, read from the same run.
-  EXPECT_EQ(classifier_->info().feature_dimensions, 39u + 63u + 1152u);
+  // model's 1152 pooled features of the final crop and its last block (192 channels at 7x7)
+  // pooled whole and by quadrant, read from the same run.
+  EXPECT_EQ(classifier_->info().feature_dimensions, 39u + 63u + 1152u + 5u * 192u);
   ASSERT_EQ(out.features.size(), classifier_->info().feature_dimensions);
   const auto world = out.features.begin() + 39;
   EXPECT_FLOAT_EQ(world[3 * 8 + 1], static_cast<float>(out.hand->world_landmarks[8].y));
