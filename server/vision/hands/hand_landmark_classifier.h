@@ -60,8 +60,8 @@ HandObservation observe(const TrackedHand& hand, std::size_t hands_found);
 // the final crop (CropLandmarks::embedding: its pooled features, then its last block's map pooled
 // whole and by quadrant). On the real photos of aist-hand, with subjects and neighbouring frames
 // kept on one side of the split, a softmax regression over the first three parts reached 0.78
-// against 0.73 over the grasp head's features alone, and the block's map added 0.05 more
-// (README, "Right on real photos").
+// against 0.73 over the grasp head's features alone; with the block's map, make eval's learned
+// head rose from 0.763 to 0.791 (README, "Right on real photos").
 std::vector<float> learned_head_features(const GraspHead& head, const HandObservation& observed,
                                          const TrackedHand& hand);
 
