@@ -39,7 +39,7 @@ import labelled_photos  # noqa: E402
 import run_eval  # noqa: E402
 from grasp_client import GraspClient  # noqa: E402
 
-BASELINE_COLUMNS = 39 + 63 + 1152
+BASELINE_COLUMNS = head_candidates.POOLED_END  # the features before the block was added
 DEFAULT_LAYERS = ",".join("onnx_node!model_1/model/%s" % name for name in (
     "add_1/add", "add_5/add", "add_8/add", "re_lu_30/Relu6"))
 # hand_crop_from_landmarks frames on the wrist, the thumb base and the MCP and PIP joints.
