@@ -288,6 +288,7 @@ Json encode_training_status(const TrainingStatus& status) {
                      {"examples", r.examples},
                      {"mirrored_examples", r.mirrored_examples},
                      {"held_out", r.held_out},
+                     {"served_examples", r.accepted ? Json(r.served_examples) : Json(nullptr)},
                      {"l2", r.l2},
                      {"cv_accuracy", r.cv_accuracy},
                      {"cv_log_loss", r.cv_log_loss},

@@ -711,7 +711,8 @@ Json schemas() {
                                                 {"version", nullable(integer)},
                                                 {"labels", strings},
                                                 {"examples", integer},
-                                                {"mirrored_examples", integer}},
+                                                {"mirrored_examples", integer},
+                                                {"served_examples", nullable(integer)}},
                                                {"accepted"}))}},
                 {"state", "result"});
   const Json method = object_of({{"accuracy", nullable(number)},

@@ -334,6 +334,7 @@ def annotate_and_train(client, photos, train_idx, phases):
     out.update({"state": status["state"], "error": status.get("error"),
                 "accepted": bool(result.get("accepted")), "reason": result.get("reason"),
                 "examples": result.get("examples"), "held_out": result.get("held_out"),
+                "served_examples": result.get("served_examples"),
                 "l2": result.get("l2"), "cv_accuracy": result.get("cv_accuracy"),
                 "held_out_accuracy": result.get("held_out_accuracy"),
                 "current_accuracy": result.get("current_accuracy"),
@@ -577,11 +578,15 @@ def build_report(result, args, phases, plot_note):
                              number(learned["held_out_accuracy"]),
                              number(learned["current_accuracy"]),
                              str(learned["l2"]) if learned["l2"] is not None else "-",
+                             str(learned.get("served_examples") or "-"),
                              f.get("model_after_training") or "-"])
             report.table(["fold", "annotated", "no hand", "training", "accepted",
-                          "held-out: new", "serving", "l2", "serving after"],
+                          "held-out: new", "serving", "l2", "served head's labels",
+                          "serving after"],
                          rows, "training per fold (accuracy on the server's own held-out "
-                               "quarter, whose neighbours may be near-duplicates)")
+                               "quarter, whose neighbours may be near-duplicates, of the head "
+                               "fitted without it; the head served is then fitted on every "
+                               "label)")
             report.para("The training photos were annotated with purpose \"training\": "
                         "examples for the head that move no affordance count, so every fold's "
                         "affordance is exactly the training part's table.")

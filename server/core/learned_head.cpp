@@ -25,8 +25,9 @@ LearnedHeadClassifier::LearnedHeadClassifier(std::shared_ptr<const GraspClassifi
   info_.version = std::to_string(head_.version);
   info_.description = "softmax regression trained on " + std::to_string(head_.examples) +
                       " annotations over the features of " + base_info.name +
-                      "; held-out accuracy " + percent(head_.held_out_accuracy) +
-                      " against the previous head's " + percent(head_.baseline_accuracy);
+                      "; fitted without the held-out ones, it scored " +
+                      percent(head_.held_out_accuracy) + " on them against the previous head's " +
+                      percent(head_.baseline_accuracy);
   info_.licence = base_info.licence;
   info_.labels = head_.labels;
   info_.prior = head_.prior;

@@ -14,6 +14,15 @@ namespace {
 constexpr std::size_t kMinExamples = 10;
 const double kPenalties[] = {1e-3, 1e-2, 1e-1, 1.0};
 
+std::size_t cross_validation_folds(const TrainingRequest& request, std::size_t examples) {
+  return std::max<std::size_t>(2, std::min(request.folds, examples));
+}
+
+// Progress counts one step per penalty and fold, then the fit, then the fit on every example.
+std::size_t progress_steps(const TrainingRequest& request, std::size_t examples) {
+  return std::size(kPenalties) * cross_validation_folds(request, examples) + 2;
+}
+
 // The serving model's prediction for a stored annotation: a learned head predicts from the
 // features; any other model from the p(g|i) it gave when the label arrived.
 std::string current_prediction(const ServingModel& current, const Annotation& annotation) {
@@ -172,7 +181,14 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
                     " on the held-out annotations; the serving model is unchanged";
     return result;
   }
-  swap_in(*current, std::move(head), result);
+  // The comparison above has decided. The head served learns from every example, the held-out
+  // ones too, with the penalty and temperature chosen without them: a quarter more labels.
+  const auto steps = static_cast<double>(progress_steps(request, train.size()));
+  report("fitting on every annotation", (steps - 1.0) / steps);
+  LearnedHead served = fitted_head(examples, result);
+  served.base_model = head.base_model;
+  result.served_examples = examples.size();
+  swap_in(*current, std::move(served), result);
   return result;
 }
 
@@ -214,17 +230,17 @@ LearnedHead TrainingService::fit_head(const std::vector<TrainingExample>& train,
                                       const TrainingRequest& request, TrainingResult& result) {
   const std::size_t classes = result.labels.size();
   // Choose the penalty by cross-validated log-loss: the calibration matters for fusion.
-  const std::size_t folds = std::max<std::size_t>(2, std::min(request.folds, train.size()));
+  const std::size_t folds = cross_validation_folds(request, train.size());
   double best_loss = 0.0;
   CrossValidation best_cv;
-  const std::size_t total_steps = std::size(kPenalties) * folds;
+  const auto steps = static_cast<double>(progress_steps(request, train.size()));
   std::size_t step = 0;
   for (double l2 : kPenalties) {
     TrainingOptions options;
     options.l2 = l2;
     const CrossValidation cv =
         cross_validate(train, classes, options, folds, request.seed, [&](std::size_t, std::size_t) {
-          report("cross-validating", static_cast<double>(++step) / (total_steps + 1));
+          report("cross-validating", static_cast<double>(++step) / steps);
         });
     if (result.l2 == 0.0 || cv.log_loss < best_loss) {
       best_loss = cv.log_loss;
@@ -233,19 +249,25 @@ LearnedHead TrainingService::fit_head(const std::vector<TrainingExample>& train,
       best_cv = cv;
     }
   }
-  report("fitting", static_cast<double>(total_steps) / (total_steps + 1));
-  TrainingOptions options;
-  options.l2 = result.l2;
-  LearnedHead head;
-  head.model = fit_softmax(train, classes, options);
+  report("fitting", (steps - 2.0) / steps);
   // Calibrated by construction: the temperature that best fits the cross-validation's
   // out-of-fold predictions, folded into the weights (fusion assumes p(g|i) is a posterior).
   result.temperature = fit_temperature(best_cv.out_of_fold, best_cv.labels);
   result.cv_log_loss = best_cv.log_loss;
+  return fitted_head(train, result);
+}
+
+LearnedHead TrainingService::fitted_head(const std::vector<TrainingExample>& examples,
+                                         const TrainingResult& result) {
+  const std::size_t classes = result.labels.size();
+  TrainingOptions options;
+  options.l2 = result.l2;
+  LearnedHead head;
+  head.model = fit_softmax(examples, classes, options);
   apply_temperature(head.model, result.temperature);
   head.labels = result.labels;
   head.prior.assign(classes, 1.0);  // Laplace: no label the head knows has zero prior
-  for (const auto& e : train) head.prior[e.label] += 1.0;
+  for (const auto& e : examples) head.prior[e.label] += 1.0;
   head.prior = *normalized(head.prior);
   return head;
 }
@@ -253,7 +275,7 @@ LearnedHead TrainingService::fit_head(const std::vector<TrainingExample>& train,
 void TrainingService::swap_in(const ServingModel& current, LearnedHead head,
                               TrainingResult& result) {
   head.created_at = utc_now();
-  head.examples = result.examples;
+  head.examples = result.served_examples;
   head.l2 = result.l2;
   head.cv_accuracy = result.cv_accuracy;
   head.held_out_accuracy = result.held_out_accuracy;

@@ -27,9 +27,10 @@ struct TrainingResult {
   std::string reason;  // why it was or was not swapped in
   int version = 0;     // of the stored head, when accepted
   std::vector<std::string> labels;
-  std::size_t examples = 0;
+  std::size_t examples = 0;           // the compared head's: all but the held-out ones
   std::size_t mirrored_examples = 0;  // of `examples`, those also trained on mirrored
   std::size_t held_out = 0;
+  std::size_t served_examples = 0;  // when accepted: the served head's, every example
   double l2 = 0.0;
   double cv_accuracy = 0.0;
   double cv_log_loss = 0.0;        // before the temperature
@@ -51,7 +52,8 @@ struct TrainingStatus {
 const char* to_string(TrainingStatus::State state);
 
 // Trains a learned head from stored annotations in the background, one job at a time, and swaps
-// it in atomically only when it beats the serving model on held-out annotations.
+// it in atomically only when it beats the serving model on held-out annotations; the head it
+// swaps in is then fitted again on every annotation, the held-out ones too.
 class TrainingService {
  public:
   // `lock`, when given, is held while a job runs: a job started while another server sharing the
@@ -80,6 +82,9 @@ class TrainingService {
   // fitted; fills result's l2, cv_accuracy, cv_log_loss and temperature.
   LearnedHead fit_head(const std::vector<TrainingExample>& train, const TrainingRequest& request,
                        TrainingResult& result);
+  // The head over result.labels fitted on `examples` with result's l2 and temperature.
+  static LearnedHead fitted_head(const std::vector<TrainingExample>& examples,
+                                 const TrainingResult& result);
   // Stores the accepted head and serves it over `current`'s base; sets result's version and
   // reason.
   void swap_in(const ServingModel& current, LearnedHead head, TrainingResult& result);

@@ -209,6 +209,7 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(result["held_out"], 6);  // a quarter of each label, stratified
   EXPECT_EQ(result["examples"], 18);
   EXPECT_EQ(result["mirrored_examples"], 18);  // each also trained on as its mirror image
+  EXPECT_EQ(result["served_examples"], 24);    // once accepted, refitted with the held-out six
   // Fitted on the cross-validation's out-of-fold predictions, within the searched range.
   EXPECT_GT(result["temperature"].get<double>(), 0.05);
   EXPECT_LT(result["temperature"].get<double>(), 20.0);
@@ -218,6 +219,9 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   const json models = json_of(client.Get("/v1/models"));
   EXPECT_EQ(models["active"], "colour-test-model+learned-v1");
   EXPECT_EQ(models["models"][0]["prior"], (json{{"power_sphere", 0.5}, {"tripod", 0.5}}));
+  const std::string description = models["models"][0]["description"];
+  EXPECT_EQ(description.rfind("softmax regression trained on 24 annotations", 0), 0u)
+      << description;
 
   // The swapped-in head answers new images: blue is now a tripod.
   httplib::MultipartFormDataItems blue = {
@@ -240,6 +244,7 @@ TEST_F(LearningApiTest, AHeadThatIsNotBetterIsNotSwappedIn) {
   const json status = wait_for_training(client);
   ASSERT_EQ(status["state"], "done") << status.dump();
   EXPECT_FALSE(status["result"]["accepted"].get<bool>());
+  EXPECT_TRUE(status["result"]["served_examples"].is_null());
   EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model");
 }
 
