@@ -2,7 +2,7 @@
 """Do the landmark network's inner maps, pooled, help the learned head? Offline.
 
     block_candidates.py --features FEATURES.npz --data DIR --cache DIR
-                        [--layers NAME,...] [--only NAME|NAME]
+                        [--layers NAME,...] [--pools grid3,cells,max-quadrants] [--only NAME|NAME]
                         [--server build/grasp-server] [--models build/models/default]
 
 FEATURES.npz comes from dump_features.py on DIR (the server's stored vector per photo, labels,
@@ -18,8 +18,10 @@ map and over each quadrant (as pool_whole_and_quadrants in landmark_model.cpp: 5
 Candidates, each head_candidates.logistic under head_candidates.py's protocol (penalty by grouped
 inner CV, temperature on its out-of-fold probabilities, image-only accuracy over every photo,
 fused on Table I's photos): the baseline; baseline + a layer pooled whole; baseline + whole and
-quadrants; the layer's whole and quadrants alone. Photos without landmarks count as having no
-hand for every candidate. The pooled maps are cached in --cache (keep it outside the
+quadrants; the layer's whole and quadrants alone; and for each of --pools, baseline + whole and
+quadrants + that pooling too (grid3: a 3x3 grid of 3, 2 and 2 rows and columns; cells: every
+cell of the map; max-quadrants: each quadrant's maximum). Photos without landmarks count as
+having no hand for every candidate. The maps are cached in --cache (keep it outside the
 repository: the photos have no licence).
 """
 
@@ -96,18 +98,35 @@ def warp_crop(image, crop):
                           flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
-def pool_whole_and_quadrants(chw):
-    mid_y, mid_x = chw.shape[1] // 2, chw.shape[2] // 2
-    parts = [chw, chw[:, :mid_y, :mid_x], chw[:, :mid_y, mid_x:], chw[:, mid_y:, :mid_x],
-             chw[:, mid_y:, mid_x:]]
-    return np.concatenate([p.mean(axis=(1, 2)) for p in parts])
+def quadrants(nchw):
+    mid_y, mid_x = nchw.shape[2] // 2, nchw.shape[3] // 2
+    return [nchw[:, :, :mid_y, :mid_x], nchw[:, :, :mid_y, mid_x:], nchw[:, :, mid_y:, :mid_x],
+            nchw[:, :, mid_y:, mid_x:]]
 
 
-def pooled_layers(names, data, landmarks, layers, network, cache):
-    """{layer: (n, 5C) array, NaN rows without landmarks}, cached per layer."""
+def pool_whole_and_quadrants(nchw):
+    """(n, 5C): as pool_whole_and_quadrants in landmark_model.cpp, for each of n maps."""
+    return np.concatenate([p.mean(axis=(2, 3)) for p in [nchw] + quadrants(nchw)], axis=1)
+
+
+def pool_grid3(nchw):
+    rows = np.array_split(np.arange(nchw.shape[2]), 3)
+    cols = np.array_split(np.arange(nchw.shape[3]), 3)
+    return np.concatenate([nchw[:, :, r[0]:r[-1] + 1, c[0]:c[-1] + 1].mean(axis=(2, 3))
+                           for r in rows for c in cols], axis=1)
+
+
+POOLS = {"grid3": pool_grid3,
+         "cells": lambda nchw: nchw.reshape(len(nchw), -1),
+         "max-quadrants": lambda nchw: np.concatenate([p.max(axis=(2, 3))
+                                                       for p in quadrants(nchw)], axis=1)}
+
+
+def inner_maps(names, data, landmarks, layers, network, cache):
+    """{layer: (n, C, H, W) float32 array, NaN for photos without landmarks}, cached."""
     out, missing = {}, []
     for layer in layers:
-        path = os.path.join(cache, "block_%s.npy" % layer.replace("/", "_").replace("!", "_"))
+        path = os.path.join(cache, "map_%s.npy" % layer.replace("/", "_").replace("!", "_"))
         if os.path.exists(path):
             out[layer] = np.load(path)
         else:
@@ -126,12 +145,12 @@ def pooled_layers(names, data, landmarks, layers, network, cache):
         crop = warp_crop(image, crop_from_landmarks(points))
         net.setInput(cv2.dnn.blobFromImage(crop, 1 / 255.0, swapRB=True))
         for (layer, _), value in zip(missing, net.forward([layer for layer, _ in missing])):
-            rows[layer].append(pool_whole_and_quadrants(value[0]))
+            rows[layer].append(value[0].astype(np.float32))
         if n % 200 == 0:
-            sys.stderr.write("block_candidates: pooled %d/%d\n" % (n, len(names)))
+            sys.stderr.write("block_candidates: read %d/%d\n" % (n, len(names)))
     for layer, path in missing:
-        width = next(len(v) for v in rows[layer] if v is not None)
-        out[layer] = np.array([v if v is not None else np.full(width, np.nan)
+        shape = next(v.shape for v in rows[layer] if v is not None)
+        out[layer] = np.stack([v if v is not None else np.full(shape, np.nan, np.float32)
                                for v in rows[layer]])
         np.save(path, out[layer])
     return out
@@ -143,6 +162,7 @@ def main(argv=None):
     parser.add_argument("--data", required=True)
     parser.add_argument("--cache", required=True)
     parser.add_argument("--layers", default=DEFAULT_LAYERS)
+    parser.add_argument("--pools", default="", help="of %s, commas between" % ",".join(POOLS))
     parser.add_argument("--only", default="", help="substrings of candidate names, | between")
     parser.add_argument("--server", default=os.path.join(run_eval.ROOT, "build", "grasp-server"))
     parser.add_argument("--models",
@@ -156,22 +176,29 @@ def main(argv=None):
     group_of, objects = head_candidates.groups_and_objects(data)
     landmarks = recognized_landmarks(args.data, args.cache, args.server, args.models)
     layers = args.layers.split(",")
-    blocks = pooled_layers(names, args.data, landmarks, layers,
-                           os.path.join(args.models, "hand_landmark_full.onnx"), args.cache)
+    pools = [p for p in args.pools.split(",") if p]
+    unknown = [p for p in pools if p not in POOLS]
+    if unknown:
+        parser.error("unknown pooling %s (known: %s)" % (", ".join(unknown), ", ".join(POOLS)))
+    maps = inner_maps(names, args.data, landmarks, layers,
+                      os.path.join(args.models, "hand_landmark_full.onnx"), args.cache)
     has_hand = np.isfinite(x_all).all(1)
-    for block in blocks.values():
-        has_hand &= np.isfinite(block).all(1)
+    for value in maps.values():
+        has_hand &= np.isfinite(value.reshape(len(value), -1)).all(1)
     print("%d photos, %d with the server's features and landmarks; %d outer folds" % (
         len(names), has_hand.sum(), fold.max() + 1))
     base = np.nan_to_num(x_all)
     candidates = [("baseline (39 + world + 1152 pooled)", base)]
-    for layer, block in blocks.items():
-        block = np.nan_to_num(block)
-        whole = block[:, :block.shape[1] // 5]
+    for layer, value in maps.items():
+        value = np.nan_to_num(value)
+        block = pool_whole_and_quadrants(value)
+        whole = block[:, :value.shape[1]]
         short = layer.split("model/")[-1]
         candidates += [("baseline + %s whole" % short, np.hstack([base, whole])),
                        ("baseline + %s whole and quadrants" % short, np.hstack([base, block])),
                        ("%s whole and quadrants alone" % short, block)]
+        candidates += [("baseline + %s whole and quadrants + %s" % (short, pool),
+                        np.hstack([base, block, POOLS[pool](value)])) for pool in pools]
     for name, x in candidates:
         if args.only and not any(s in name for s in args.only.split("|")):
             continue
