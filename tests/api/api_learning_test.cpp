@@ -231,6 +231,26 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(answer["model"]["kind"], "learned_head");
 }
 
+TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo) {
+  ApiServer server;
+  auto client = server.client();
+  annotate_colour_set(client, 8);
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_EQ(annotate(client, {20, 30, 160.0 + 20 * i}, "widget", "power_sphere", "s")->status,
+              201);
+  }
+  ASSERT_EQ(client.Post("/v1/models/train", "{}", "application/json")->status, 202);
+  const json status = wait_for_training(client);
+  ASSERT_TRUE(status["result"]["accepted"].get<bool>()) << status.dump();
+  EXPECT_EQ(status["result"]["examples"], 15);  // 9 + 6: a quarter of 12 and of 8 held out
+  EXPECT_EQ(status["result"]["served_examples"], 20);
+  // The served head's prior (Laplace over its examples) counts all 20 labels, 12 and 8; the
+  // head fitted without the held-out five would say 10/17 and 7/17.
+  const json prior = json_of(client.Get("/v1/models"))["models"][0]["prior"];
+  EXPECT_DOUBLE_EQ(prior["power_sphere"].get<double>(), 13.0 / 22.0);
+  EXPECT_DOUBLE_EQ(prior["tripod"].get<double>(), 9.0 / 22.0);
+}
+
 TEST_F(LearningApiTest, AHeadThatIsNotBetterIsNotSwappedIn) {
   ApiServer server;
   auto client = server.client();
