@@ -584,9 +584,9 @@ def build_report(result, args, phases, plot_note):
                           "held-out: new", "serving", "l2", "served head's labels",
                           "serving after"],
                          rows, "training per fold (accuracy on the server's own held-out "
-                               "quarter, whose neighbours may be near-duplicates, of the head "
-                               "fitted without it; the head served is then fitted on every "
-                               "label)")
+                               "quarter, one run of each type's annotations in the order made, so "
+                               "neighbours stay on one side but at its ends, of the head fitted "
+                               "without it; the head served is then fitted on every label)")
             report.para("The training photos were annotated with purpose \"training\": "
                         "examples for the head that move no affordance count, so every fold's "
                         "affordance is exactly the training part's table.")

@@ -25,13 +25,18 @@ void softmax_in_place(std::vector<double>& logits) {
   for (double& v : logits) v /= sum;
 }
 
-// Groups example indices by label, each group in a shuffled order.
-std::map<std::size_t, std::vector<std::size_t>> shuffled_by_label(
+// Groups example indices by label, each group in the examples' order turned by an offset drawn
+// from `seed`: cutting a group into consecutive runs keeps neighbours (frames of one take, stored
+// one after another) together, and the seed moves where the cuts fall, not who is beside whom.
+std::map<std::size_t, std::vector<std::size_t>> runs_by_label(
     const std::vector<TrainingExample>& examples, std::uint64_t seed) {
   std::map<std::size_t, std::vector<std::size_t>> groups;
   for (std::size_t i = 0; i < examples.size(); ++i) groups[examples[i].label].push_back(i);
   std::mt19937_64 random(seed);
-  for (auto& [label, indices] : groups) std::shuffle(indices.begin(), indices.end(), random);
+  for (auto& [label, indices] : groups) {
+    const std::size_t offset = random() % indices.size();
+    std::rotate(indices.begin(), indices.begin() + static_cast<long>(offset), indices.end());
+  }
   return groups;
 }
 
@@ -133,7 +138,7 @@ SoftmaxModel fit_softmax(const std::vector<TrainingExample>& examples, std::size
 std::pair<std::vector<std::size_t>, std::vector<std::size_t>> stratified_split(
     const std::vector<TrainingExample>& examples, double fraction, std::uint64_t seed) {
   std::vector<std::size_t> train, held_out;
-  for (const auto& [label, indices] : shuffled_by_label(examples, seed)) {
+  for (const auto& [label, indices] : runs_by_label(examples, seed)) {
     const auto take = std::min(indices.size() - 1,
                                static_cast<std::size_t>(std::lround(fraction * indices.size())));
     held_out.insert(held_out.end(), indices.begin(), indices.begin() + static_cast<long>(take));
@@ -148,8 +153,9 @@ CrossValidation cross_validate(const std::vector<TrainingExample>& examples, std
                                const std::function<void(std::size_t, std::size_t)>& progress) {
   if (folds < 2) throw Error(ErrorCode::kInvalidInput, "cross-validation needs 2 or more folds");
   std::vector<std::size_t> fold_of(examples.size());
-  for (const auto& [label, indices] : shuffled_by_label(examples, seed)) {
-    for (std::size_t j = 0; j < indices.size(); ++j) fold_of[indices[j]] = j % folds;
+  for (const auto& [label, indices] : runs_by_label(examples, seed)) {
+    for (std::size_t j = 0; j < indices.size(); ++j)
+      fold_of[indices[j]] = j * folds / indices.size();
   }
   CrossValidation result;
   std::size_t scored = 0;

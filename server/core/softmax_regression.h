@@ -50,7 +50,9 @@ struct CrossValidation {
   std::vector<std::size_t> labels;
 };
 
-// k-fold cross-validation, stratified by label, folds assigned by a fixed shuffle of `seed`.
+// k-fold cross-validation, stratified by label: each label's examples, in their order, are cut
+// into `folds` consecutive runs (where the runs start is drawn from `seed`), so that neighbours,
+// often near-duplicate frames of one take, are scored together by a model that saw none of them.
 // `progress(done, total)` is called after each fold.
 CrossValidation cross_validate(const std::vector<TrainingExample>& examples, std::size_t classes,
                                const TrainingOptions& options, std::size_t folds,
@@ -67,7 +69,8 @@ double fit_temperature(const std::vector<Probabilities>& predictions,
 void apply_temperature(SoftmaxModel& model, double temperature);
 
 // Splits indices into (train, held-out), stratified by label, held-out about `fraction` of each
-// label with at least one example kept for training.
+// label (one consecutive run of it, where the run starts drawn from `seed`) with at least one
+// example kept for training.
 std::pair<std::vector<std::size_t>, std::vector<std::size_t>> stratified_split(
     const std::vector<TrainingExample>& examples, double fraction, std::uint64_t seed);
 

@@ -130,6 +130,42 @@ TEST(SoftmaxRegression, TheSplitIsStratifiedAndKeepsOneOfEachForTraining) {
   EXPECT_EQ(held[3], 0u);
 }
 
+// Labels are noise here, but each example comes twice in a row, as neighbouring frames of one
+// take do. Folds and the held-out part are runs of neighbours, so a twin is scored by a model
+// that never saw its sibling and the cross-validated accuracy stays near chance (1/3); folds of
+// shuffled examples would have scored twins by their memorized siblings.
+std::vector<TrainingExample> noise_in_twins(std::size_t pairs, std::size_t dimensions) {
+  std::mt19937_64 random(11);
+  std::normal_distribution<float> value(0.0f, 1.0f);
+  std::uniform_int_distribution<std::size_t> label(0, 2);
+  std::vector<TrainingExample> out;
+  for (std::size_t i = 0; i < pairs; ++i) {
+    TrainingExample e{std::vector<float>(dimensions), label(random), {}};
+    for (float& v : e.features) v = value(random);
+    out.push_back(e);
+    out.push_back(e);
+  }
+  return out;
+}
+
+TEST(SoftmaxRegression, NeighboursShareAFoldSoNearDuplicatesDoNotInflateTheScore) {
+  const auto examples = noise_in_twins(60, 80);
+  TrainingOptions weak;
+  weak.l2 = 1e-3;
+  const CrossValidation cv = cross_validate(examples, 3, weak, 5, 7);
+  ASSERT_EQ(cv.out_of_fold.size(), examples.size());
+  EXPECT_LT(cv.accuracy, 0.5);
+
+  // Twins split between training and held out: only where a label's held-out run begins or ends.
+  const auto [train, held_out] = stratified_split(examples, 0.25, 5);
+  std::vector<bool> held(examples.size(), false);
+  for (std::size_t i : held_out) held[i] = true;
+  std::size_t split = 0;
+  for (std::size_t i = 0; i < examples.size(); i += 2) split += held[i] != held[i + 1];
+  EXPECT_GT(held_out.size(), examples.size() / 5);
+  EXPECT_LE(split, 2u * 3u);
+}
+
 TEST(SoftmaxRegression, TrainingIsRepeatable) {
   const auto examples = clusters(10, 1.0, 6);
   EXPECT_EQ(fit_softmax(examples, 3, {}).weights, fit_softmax(examples, 3, {}).weights);
