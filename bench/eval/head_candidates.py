@@ -137,14 +137,27 @@ def stratified_folds(y, folds, rng):
     return fold
 
 
-def cpp_current(x, y, k, groups, held_out=0.25, refit_all=False):
-    """training_service.cpp: 25% held out, penalty by 5-fold (ungrouped) CV log-loss, T fitted
-    on the best penalty's out-of-fold logits. refit_all: the head fitted on everything."""
+def run_folds(y, folds, rng):
+    """runs_by_label of softmax_regression.cpp: each label's rows, in their order turned by a
+    random offset, cut into `folds` consecutive runs, so neighbours share a fold."""
+    fold = np.zeros(len(y), int)
+    for label in np.unique(y):
+        idx = np.roll(np.flatnonzero(y == label), -int(rng.integers(np.sum(y == label))))
+        fold[idx] = np.arange(len(idx)) * folds // len(idx)
+    return fold
+
+
+def cpp_current(x, y, k, groups, held_out=0.25, refit_all=False, shuffled=False):
+    """training_service.cpp: 25% held out, penalty by 5-fold CV log-loss, T fitted on the best
+    penalty's out-of-fold logits; folds and held-out part are runs of neighbouring rows (rows in
+    the order annotated), or shuffled as the server did before. refit_all: the head fitted on
+    everything."""
     rng = np.random.default_rng(1)
-    fold = stratified_folds(y, 4, rng)
+    folds_of = stratified_folds if shuffled else run_folds
+    fold = folds_of(y, 4, rng)
     train = np.flatnonzero(fold != 0) if not refit_all else np.arange(len(y))
     xt, yt = x[train], y[train]
-    cv = stratified_folds(yt, 5, rng)
+    cv = folds_of(yt, 5, rng)
     best = None
     for l2 in (1e-3, 1e-2, 1e-1, 1.0):
         oof = np.zeros((len(yt), k))
@@ -250,6 +263,8 @@ CANDIDATES = collections.OrderedDict([
      ("all", lambda x, y, k, g: cpp_current(x, y, k, g))),
     ("current head refitted on 100% of training",
      ("all", lambda x, y, k, g: cpp_current(x, y, k, g, refit_all=True))),
+    ("current head refitted on 100%, shuffled folds (the server before runs of neighbours)",
+     ("all", lambda x, y, k, g: cpp_current(x, y, k, g, refit_all=True, shuffled=True))),
     ("logistic, converged, 39 features", logistic("39")),
     ("logistic, converged, 39+world", logistic("39+world")),
     ("logistic, converged, all", logistic("all")),
