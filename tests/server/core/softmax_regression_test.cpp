@@ -130,10 +130,8 @@ TEST(SoftmaxRegression, TheSplitIsStratifiedAndKeepsOneOfEachForTraining) {
   EXPECT_EQ(held[3], 0u);
 }
 
-// Labels are noise here, but each example comes twice in a row, as neighbouring frames of one
-// take do. Folds and the held-out part are runs of neighbours, so a twin is scored by a model
-// that never saw its sibling and the cross-validated accuracy stays near chance (1/3); folds of
-// shuffled examples would have scored twins by their memorized siblings.
+// Examples of random features and random labels, each twice in a row, as neighbouring frames of
+// one take come.
 std::vector<TrainingExample> noise_in_twins(std::size_t pairs, std::size_t dimensions) {
   std::mt19937_64 random(11);
   std::normal_distribution<float> value(0.0f, 1.0f);
@@ -148,6 +146,10 @@ std::vector<TrainingExample> noise_in_twins(std::size_t pairs, std::size_t dimen
   return out;
 }
 
+// The labels are noise, so nothing generalizes. Folds and the held-out part are runs of
+// neighbours, so a twin is scored by a model that never saw its sibling and the cross-validated
+// accuracy stays near chance (1/3); shuffled folds scored twins by their memorized siblings
+// (0.85 before runs replaced shuffles).
 TEST(SoftmaxRegression, NeighboursShareAFoldSoNearDuplicatesDoNotInflateTheScore) {
   const auto examples = noise_in_twins(60, 80);
   TrainingOptions weak;
