@@ -122,12 +122,9 @@ def main(argv=None):
                       "other_hands"])
         for number, n in enumerate(shown):
             chosen, others = hands_of(answers[n])
-            box = chosen["box"] if chosen else {}
-            out.writerow([number, photos[n].name, photos[n].grasp]
-                         + ["%.1f" % box[k] if chosen else "" for k in ("x", "y", "width",
-                                                                         "height")]
-                         + ["%.3f" % chosen[k] if chosen else "" for k in ("score", "quality")]
-                         + [len(others)])
+            hand = ([("%.1f" % chosen["box"][k]) for k in ("x", "y", "width", "height")]
+                    + [("%.3f" % chosen[k]) for k in ("score", "quality")]) if chosen else [""] * 6
+            out.writerow([number, photos[n].name, photos[n].grasp] + hand + [len(others)])
     tiles = [tile(photos[n].path, answers[n], number) for number, n in enumerate(shown)]
     for number, sheet in enumerate(sheets(tiles)):
         cv2.imwrite(os.path.join(args.out, "sheet-%d.png" % number), sheet)
