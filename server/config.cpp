@@ -91,7 +91,7 @@ struct FlagSpec {
 
 const FlagSpec kFlags[] = {
     {"host", "ADDR", Scope::kServe, "127.0.0.1", "", "listen address", "listen address",
-     [](Config& c, const std::string& f, const std::string& v) { c.host = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.host = v; }},
     {"port", "N", Scope::kServe, "8080", "", "listen port, 0 = any",
      "listen port (0 picks a free one)",
      [](Config& c, const std::string& f, const std::string& v) {
@@ -101,10 +101,10 @@ const FlagSpec kFlags[] = {
      "SQLite file, or postgresql:// URL; created and seeded when new",
      "SQLite file, or a `postgresql://` URL that replicas share; created, migrated and seeded "
      "when new; a file is checked at open (see below)",
-     [](Config& c, const std::string& f, const std::string& v) { c.db = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.db = v; }},
     {"models", "DIR", Scope::kServe, "build/models/default", "", "model directory with model.json",
      "model directory with `model.json`",
-     [](Config& c, const std::string& f, const std::string& v) { c.models = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.models = v; }},
     {"threads", "N", Scope::kServe, "", "the number of cores",
      "inference workers, each with its own copy of the networks",
      "inference workers, each running one image at a time on its own copy of the networks (see "
@@ -161,23 +161,25 @@ const FlagSpec kFlags[] = {
      }},
     {"static", "DIR", Scope::kServe, "static", "", "web page folder served at /",
      "the web page, served at `/`",
-     [](Config& c, const std::string& f, const std::string& v) { c.static_dir = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.static_dir = v; }},
     {"api-key", "KEY", Scope::kServe, "", "none",
      "admin key: require \"Authorization: Bearer KEY\" on writes",
      "the admin key: every write needs `Authorization: Bearer KEY` (else 401); reads stay open "
      "unless `--read-key` is set",
-     [](Config& c, const std::string& f, const std::string& v) { c.api_key = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.api_key = v; }},
     {"read-key", "KEY", Scope::kServe, "", "none",
      "require this key (or the admin key) on reads; /health stays open; needs --api-key",
      "every read (GET routes, recognize, evaluate, `/metrics`) needs the read key or the admin key "
      "(else 401); the read key cannot write; `/health` and the web page's static files stay open; "
      "needs `--api-key`",
-     [](Config& c, const std::string& f, const std::string& v) { c.read_key = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.read_key = v; }},
     {"cors-origin", "ORIGIN", Scope::kServe, "", "none (CORS off)",
      "allow this browser origin (repeatable, or a comma list; \"*\" for any); CORS is off without",
      "allow this browser origin (repeatable, or a comma list; `*` for any): a matching `Origin` "
      "gets `Access-Control-Allow-Origin`, and a preflight `OPTIONS` is answered 204 without a key",
-     [](Config& c, const std::string& f, const std::string& v) { c.cors_origins.push_back(v); }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.cors_origins.push_back(v);
+     }},
     {"drain-seconds", "N", Scope::kServe, "10", "",
      "on SIGTERM, how long in-flight requests may finish while new ones get 503",
      "on SIGTERM/SIGINT, how long requests in flight may take to finish while new ones (and "
@@ -207,17 +209,19 @@ const FlagSpec kFlags[] = {
      }},
     {"wordnet", "DIR", Scope::kServe, "/usr/share/wordnet", "",
      "WordNet 3.0 database for unknown object names", "WordNet database for unknown names",
-     [](Config& c, const std::string& f, const std::string& v) { c.wordnet = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.wordnet = v; }},
     {"label-studio-url", "URL", Scope::kServe, "", "none",
      "Label Studio, for relative task image URLs",
      "Label Studio's base URL; relative task image URLs are fetched from it",
-     [](Config& c, const std::string& f, const std::string& v) { c.label_studio_url = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.label_studio_url = v; }},
     {"label-studio-token", "T", Scope::kServe, "", "none",
      "sent to it as \"Authorization: Token T\"; a personal access token (a JWT) is exchanged at "
      "its /api/token/refresh/ and sent as \"Bearer\"",
      "sent only to that URL's origin: `Authorization: Token T`, or for a personal access token (a "
      "JWT) the access token it is exchanged for at `/api/token/refresh/`, as `Bearer`",
-     [](Config& c, const std::string& f, const std::string& v) { c.label_studio_token = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.label_studio_token = v;
+     }},
     {"label-studio-image-host", "HOST[:PORT]", Scope::kServe, "", "none",
      "another host task images may come from (repeatable, or a comma list); no other is fetched",
      "another host task images may be fetched from (presigned storage, a CDN); repeatable, or a "
@@ -239,11 +243,13 @@ const FlagSpec kFlags[] = {
     {"keep-images", "", Scope::kServeNoVariable, "", "off",
      "store annotated images, not only their hashes",
      "store annotated images, not only their SHA-256",
-     [](Config& c, const std::string& f, const std::string& v) { c.keep_images = true; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& /*value*/) {
+       c.keep_images = true;
+     }},
     {"object", "NAME", Scope::kOneShot, "", "", "", "",
-     [](Config& c, const std::string& f, const std::string& v) { c.object = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.object = v; }},
     {"roi", "X,Y,W,H", Scope::kOneShot, "", "", "", "",
-     [](Config& c, const std::string& f, const std::string& v) { c.roi = v; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.roi = v; }},
     {"affordance", "KIND", Scope::kOneShot, "", "", "", "",
      [](Config& c, const std::string& f, const std::string& v) {
        c.affordance = to_affordance_kind(f, v);
@@ -257,9 +263,11 @@ const FlagSpec kFlags[] = {
        c.fps = static_cast<double>(to_count(f, v, 1, 1000));
      }},
     {"replace", "", Scope::kOneShot, "", "", "", "",
-     [](Config& c, const std::string& f, const std::string& v) { c.replace = true; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& /*value*/) {
+       c.replace = true;
+     }},
     {"json", "", Scope::kOneShot, "", "", "", "",
-     [](Config& c, const std::string& f, const std::string& v) { c.json = true; }},
+     [](Config& c, const std::string& /*flag*/, const std::string& /*value*/) { c.json = true; }},
 };
 
 const FlagSpec* find_flag(std::string_view name) {

@@ -497,13 +497,13 @@ TEST_P(AffordanceStore, ConcurrentWritersAreSerialized) {
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t) {
     threads.emplace_back([this] {
-      Repository repository = open();
+      Repository writer = open();
       ObjectChange add;
       add.name = "mug";
       add.add_counts = {{"medium_wrap", 1}};
       for (int i = 0; i < kWrites; ++i) {
-        repository.apply(add);
-        repository.find("mug");
+        writer.apply(add);
+        writer.find("mug");
       }
     });
   }
