@@ -1,5 +1,7 @@
 #include "affordance_rows.h"
 
+#include <vector>
+
 #include "error.h"
 #include "grasp_taxonomy.h"
 
@@ -68,6 +70,41 @@ void check_row_precondition(Database& db, const Precondition& precondition,
       }
       return;
     }
+  }
+}
+
+bool has_rows(Database& db, const char* sql, std::int64_t id) {
+  Statement statement(db, sql);
+  statement.bind(1, id);
+  return statement.step();
+}
+
+bool object_has_affordance(Database& db, std::int64_t id) {
+  return has_rows(db, "SELECT 1 FROM counts WHERE object_id = ?1 LIMIT 1", id) ||
+         has_rows(db, "SELECT 1 FROM distributions WHERE object_id = ?1 LIMIT 1", id);
+}
+
+bool task_has_affordance(Database& db, std::int64_t id) {
+  return has_rows(db, "SELECT 1 FROM task_counts WHERE task_id = ?1 LIMIT 1", id) ||
+         has_rows(db, "SELECT 1 FROM task_distributions WHERE task_id = ?1 LIMIT 1", id);
+}
+
+// A new object takes up the annotations that name it but were left without an object (it did not
+// exist yet, or an object of that name was deleted): they are listed and rebuilt from under it
+// again, but their counts are not in its counts until a rebuild counts them. The annotations
+// without an object are read through their index; their names are folded here, as name_key folds.
+void adopt_annotations(Database& db, std::int64_t id, const std::string& name) {
+  const std::string key = name_key(name);
+  std::vector<std::int64_t> named;
+  Statement orphans(db, "SELECT id, object FROM annotations WHERE object_id IS NULL");
+  while (orphans.step()) {
+    if (name_key(orphans.column_text(1)) == key) named.push_back(orphans.column_int(0));
+  }
+  Statement adopt(db,
+                  "UPDATE annotations SET object_id = ?1, object = ?2, counted = 0 WHERE id = ?3");
+  for (std::int64_t annotation : named) {
+    adopt.bind(1, id).bind(2, name).bind(3, annotation).run();
+    adopt.reset();
   }
 }
 
@@ -212,6 +249,12 @@ TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::i
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
   }
+  if (!task_has_affordance(db, *id)) {
+    throw Error(ErrorCode::kConflict, "the task '" + change.task + "' of '" + change.object +
+                                          "' would have no affordance, neither counts nor a "
+                                          "distribution: give it \"counts\" or \"affordance\", "
+                                          "or delete it");
+  }
   Statement(db, "UPDATE tasks SET revision = ?1 WHERE id = ?2")
       .bind(1, revision)
       .bind(2, *id)
@@ -286,7 +329,11 @@ WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t 
       insert.reset();
     }
   }
-  if (change.counts) replace_values(db, "counts", "count", *id, *change.counts);
+  if (result.created) adopt_annotations(db, *id, change.name);
+  if (change.counts) {
+    replace_values(db, "counts", "count", *id, *change.counts);
+    Statement(db, "UPDATE annotations SET counted = 0 WHERE object_id = ?1").bind(1, *id).run();
+  }
   if (change.distribution) {
     replace_values(db, "distributions", "probability", *id,
                    change.distribution->value_or(GraspDistribution{}));
@@ -298,6 +345,13 @@ WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t 
   for (const auto& [grasp, count] : change.add_counts) {
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
+  }
+  if (!object_has_affordance(db, *id)) {
+    const std::string name = change.rename_to.value_or(change.name);
+    throw Error(ErrorCode::kConflict, "'" + name +
+                                          "' would have no affordance, neither counts nor a "
+                                          "distribution: give it \"counts\" or \"affordance\", "
+                                          "or delete it");
   }
   Statement(db, "UPDATE objects SET revision = ?1 WHERE id = ?2")
       .bind(1, revision)
@@ -348,6 +402,19 @@ void add_task_count(Database& db, std::int64_t object_id, const std::string& tas
       .bind(2, grasp)
       .bind(3, delta)
       .run();
+}
+
+bool drop_if_empty(Database& db, std::int64_t object_id, const std::string& task) {
+  if (!task.empty()) {
+    Statement find(db, "SELECT id FROM tasks WHERE object_id = ?1 AND key = ?2");
+    find.bind(1, object_id).bind(2, name_key(task));
+    if (find.step() && !task_has_affordance(db, find.column_int(0))) {
+      Statement(db, "DELETE FROM tasks WHERE id = ?1").bind(1, find.column_int(0)).run();
+    }
+  }
+  if (object_has_affordance(db, object_id)) return false;
+  Statement(db, "DELETE FROM objects WHERE id = ?1").bind(1, object_id).run();
+  return true;
 }
 
 void touch(Database& db, std::int64_t object_id, std::int64_t revision) {

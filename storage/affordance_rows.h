@@ -34,7 +34,9 @@ std::int64_t bump_revision(sql::Database& db);
 // precondition_failed when it does not hold for the object `id` (nullopt: missing).
 void check_precondition(sql::Database& db, const Precondition& precondition,
                         const std::optional<std::int64_t>& id, const std::string& name);
-// Applies one change, stamping the object with `revision`.
+// Applies one change, stamping the object with `revision`. Counts set by the change replace the
+// labels' (their annotations are no longer counted); a new object takes up the annotations left
+// without an object that name it; conflict when the object would be left with no affordance.
 WriteResult apply_change(sql::Database& db, const ObjectChange& change, std::int64_t revision);
 // Adds `delta` (may be negative) to a count; a count that reaches zero is removed.
 void add_count(sql::Database& db, std::int64_t object_id, const std::string& grasp, double delta);
@@ -44,7 +46,8 @@ void add_count(sql::Database& db, std::int64_t object_id, const std::string& gra
 std::optional<std::int64_t> written_task(sql::Database& db, std::int64_t object_id,
                                          const std::string& object, const std::string& task,
                                          bool exact = true);
-// Applies one task change, stamping the task and its object with `revision`.
+// Applies one task change, stamping the task and its object with `revision`; conflict when the
+// task would be left with no affordance.
 TaskWriteResult apply_task_change(sql::Database& db, const TaskChange& change,
                                   std::int64_t revision);
 // Deletes the task, stamping its object with `revision`; not_found, conflict and
@@ -55,6 +58,9 @@ void remove_task(sql::Database& db, const std::string& object, const std::string
 // `task` is empty).
 void add_task_count(sql::Database& db, std::int64_t object_id, const std::string& task,
                     const std::string& grasp, double delta);
+// After a label's count is taken out: deletes the task keyed as `task` if it has neither counts
+// nor a distribution left, then the object if it has neither. True when the object went.
+bool drop_if_empty(sql::Database& db, std::int64_t object_id, const std::string& task);
 // Marks the object as written at `revision`.
 void touch(sql::Database& db, std::int64_t object_id, std::int64_t revision);
 

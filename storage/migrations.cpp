@@ -173,6 +173,12 @@ const std::vector<std::string>& schema_migrations() {
       R"sql(
         ALTER TABLE annotations ADD COLUMN mirrored_features BLOB;
       )sql",
+      // 10: whether the annotation's count is in its object's counts now. It was until a hand
+      // replaced the counts, a rebuild left it out or the object was deleted; inferred as before.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN counted INTEGER NOT NULL DEFAULT 0;
+        UPDATE annotations SET counted = 1 WHERE object_id IS NOT NULL AND purpose = 'affordance';
+      )sql",
   };
   return kMigrations;
 }
@@ -320,6 +326,11 @@ const std::vector<std::string>& postgres_migrations() {
       // 3: SQLite's 9: the features of an annotation's image mirrored.
       R"sql(
         ALTER TABLE annotations ADD COLUMN mirrored_features BYTEA;
+      )sql",
+      // 4: SQLite's 10: whether the annotation's count is in its object's counts now.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN counted INTEGER NOT NULL DEFAULT 0;
+        UPDATE annotations SET counted = 1 WHERE object_id IS NOT NULL AND purpose = 'affordance';
       )sql",
   };
   return kMigrations;

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <utility>
 
 #include "affordance_rows.h"
 #include "blob_codec.h"
@@ -153,8 +155,8 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   Statement insert(db,
                    "INSERT INTO annotations (object_id, object, grasp, subject, source, "
                    "image_sha256, created_at, feature_model, features, classifier, image, "
-                   "purpose, task, mirrored_features) "
-                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14) "
+                   "purpose, task, mirrored_features, counted) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15) "
                    "RETURNING id");
   if (object_id) {
     insert.bind(1, *object_id);
@@ -182,6 +184,7 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   } else {
     insert.bind_blob(14, blob_codec::encode(annotation.mirrored_features));
   }
+  insert.bind(15, static_cast<std::int64_t>(annotation.purpose == AnnotationPurpose::kAffordance));
   insert.step();
   const std::int64_t id = insert.column_int(0);
   Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
@@ -190,12 +193,17 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   return read_row(read);
 }
 
-// The SQL condition of an annotation that added a count to its object.
+// The SQL condition of an annotation whose count is in its object's counts now: it added one, and
+// neither a hand nor a rebuild has replaced them since, nor was the object deleted.
 constexpr const char* kCounted =
-    "CASE WHEN object_id IS NOT NULL AND purpose = 'affordance' THEN 1 ELSE 0 END";
+    "CASE WHEN object_id IS NOT NULL AND counted = 1 THEN 1 ELSE 0 END";
 
-// Inside a transaction: deletes the annotations with this source, their counts taken out.
-std::size_t erase_source(Database& db, const std::string& source, LazyRevision& revision) {
+// Inside a transaction: deletes the annotations with this source, their counts taken out. Returns
+// the objects and tasks whose counts moved, for drop_emptied once the transaction's writes are done
+// (a replacement may count toward them again).
+using Emptied = std::set<std::pair<std::int64_t, std::string>>;
+std::size_t erase_source(Database& db, const std::string& source, LazyRevision& revision,
+                         Emptied& emptied) {
   struct Row {
     std::int64_t id;
     std::optional<std::int64_t> counted_object;
@@ -219,10 +227,21 @@ std::size_t erase_source(Database& db, const std::string& source, LazyRevision& 
       rows::add_count(db, *row.counted_object, row.grasp, -1.0);
       rows::add_task_count(db, *row.counted_object, row.task, row.grasp, -1.0);
       rows::touch(db, *row.counted_object, revision.get());
+      emptied.emplace(*row.counted_object, row.task);
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, row.id).run();
   }
   return found.size();
+}
+
+// An object or task whose counts came from labels alone goes with its last label, as it came
+// with its first: left with no affordance, a recognition would ignore it and the CSV omit it.
+void drop_emptied(Database& db, const Emptied& emptied) {
+  std::set<std::int64_t> dropped;
+  for (const auto& [object_id, task] : emptied) {
+    if (dropped.count(object_id)) continue;
+    if (rows::drop_if_empty(db, object_id, task)) dropped.insert(object_id);
+  }
 }
 
 // Inside rebuild_counts' transaction, after the object's own counts: each task's counts become the
@@ -286,8 +305,10 @@ Annotation SqlAnnotationRepository::replace_source(const Annotation& annotation)
   return connection_->with([&](Database& db) {
     sql::Transaction transaction(db);
     LazyRevision revision(db);
-    erase_source(db, annotation.source, revision);
+    Emptied emptied;
+    erase_source(db, annotation.source, revision, emptied);
     Annotation stored = insert(db, annotation, revision);
+    drop_emptied(db, emptied);
     transaction.commit();
     return stored;
   });
@@ -298,8 +319,10 @@ std::size_t SqlAnnotationRepository::remove_source(const std::string& source) {
     sql::Transaction transaction(db);
     // A revision only when something goes, so a repeated delete changes nothing.
     LazyRevision revision(db);
-    const std::size_t removed = erase_source(db, source, revision);
+    Emptied emptied;
+    const std::size_t removed = erase_source(db, source, revision, emptied);
     if (removed == 0) return removed;
+    drop_emptied(db, emptied);
     transaction.commit();
     return removed;
   });
@@ -363,6 +386,7 @@ bool SqlAnnotationRepository::remove(std::int64_t id) {
       rows::touch(db, object_id, rows::bump_revision(db));
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, id).run();
+    if (counted) rows::drop_if_empty(db, object_id, task);
     transaction.commit();
     return true;
   });
@@ -406,6 +430,10 @@ ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& obje
     change.create_if_missing = false;
     const std::int64_t revision = rows::bump_revision(db);
     const WriteResult written = rows::apply_change(db, change, revision);
+    // The matching labels are the counts now (apply_change uncounted every label of the object).
+    Statement counted(db, "UPDATE annotations SET counted = 1" + where.sql);
+    bind_all(counted, where);
+    counted.run();
     rebuild_task_counts(db, written.object, where, revision);
     transaction.commit();
     return rows::load(db, *id);

@@ -171,6 +171,21 @@ TEST_F(ObjectsApiTest, PutSetsAndClearsAnExplicitAffordanceAndRenames) {
   EXPECT_EQ(server_.client().Get("/v1/objects/cup")->status, 200) << "aliases move with it";
 }
 
+TEST_F(ObjectsApiTest, ClearingTheOnlyAffordanceOfAnObjectIsAConflictAndChangesNothing) {
+  ASSERT_EQ(put("/v1/objects/quince", {{"affordance", {{"power_sphere", 1.0}}}})->status, 201);
+  const auto cleared = put("/v1/objects/quince", {{"affordance", nullptr}});
+  ASSERT_EQ(cleared->status, 409) << cleared->body;
+  EXPECT_NE(json_of(cleared)["error"]["message"].get<std::string>().find("no affordance"),
+            std::string::npos)
+      << cleared->body;
+  const auto quince = server_.client().Get("/v1/objects/quince");
+  EXPECT_EQ(json_of(quince)["affordance"], (json{{"power_sphere", 1.0}}));
+  const auto with_counts =
+      put("/v1/objects/quince", {{"affordance", nullptr}, {"counts", {{"tripod", 2}}}});
+  ASSERT_EQ(with_counts->status, 200) << with_counts->body;
+  EXPECT_EQ(json_of(with_counts)["source"], "counts");
+}
+
 TEST_F(ObjectsApiTest, DeleteRemovesTheObjectAndHonoursIfMatch) {
   auto client = server_.client();
   const std::string etag = client.Get("/v1/objects/pen")->get_header_value("ETag");

@@ -280,6 +280,40 @@ TEST_P(AffordanceStore, ADistributionCanBeSetAndCleared) {
   EXPECT_EQ(mug.counts, (GraspDistribution{{"medium_wrap", 1}})) << "counts untouched";
 }
 
+// An object or task with neither counts nor a distribution would be ignored by recognition and
+// left out of the CSV export (and so deleted by its re-import with replace=true).
+TEST_P(AffordanceStore, AWriteThatWouldLeaveNoAffordanceIsRefusedWhole) {
+  Repository repository = open();
+  ObjectChange only_distribution;
+  only_distribution.name = "orange";
+  only_distribution.distribution = GraspDistribution{{"power_sphere", 1.0}};
+  only_distribution.create_if_missing = true;
+  repository.apply(only_distribution);
+  const std::int64_t revision = repository.revision();
+  ObjectChange clear;
+  clear.name = "orange";
+  clear.aliases = std::vector<std::string>{"satsuma"};
+  clear.distribution.emplace(std::nullopt);
+  EXPECT_GRASP_ERROR(repository.apply(clear), ErrorCode::kConflict,
+                     "'orange' would have no affordance");
+  const auto orange = repository.find("orange");
+  ASSERT_TRUE(orange);
+  EXPECT_EQ(orange->distribution, (GraspDistribution{{"power_sphere", 1.0}}));
+  EXPECT_TRUE(orange->aliases.empty()) << "nothing of the refused write is kept";
+  EXPECT_EQ(repository.revision(), revision);
+
+  TaskChange peel;
+  peel.object = "orange";
+  peel.task = "peel";
+  peel.distribution = GraspDistribution{{"tripod", 1.0}};
+  repository.apply_task(peel);
+  peel.distribution.emplace(std::nullopt);
+  EXPECT_GRASP_ERROR(repository.apply_task(peel), ErrorCode::kConflict,
+                     "the task 'peel' of 'orange' would have no affordance");
+  ASSERT_EQ(repository.find("orange")->tasks.size(), 1u);
+  EXPECT_TRUE(repository.find("orange")->tasks[0].distribution);
+}
+
 TEST_P(AffordanceStore, FindsByAliasAndRefusesTakenNames) {
   Repository repository = open();
   ObjectChange mug = counts_change("mug", {{"medium_wrap", 1}});

@@ -33,6 +33,19 @@ Annotation label(const std::string& object, const std::string& grasp, const std:
   return a;
 }
 
+Annotation with_purpose(Annotation a, AnnotationPurpose purpose) {
+  a.purpose = purpose;
+  return a;
+}
+
+ObjectChange counts_of(const std::string& object, GraspDistribution counts) {
+  ObjectChange change;
+  change.name = object;
+  change.counts = std::move(counts);
+  change.create_if_missing = true;
+  return change;
+}
+
 // Annotations and the objects they count toward, on either back end.
 class AnnotationStoreTest : public test::StoreTest {
  protected:
@@ -239,9 +252,62 @@ TEST_P(AnnotationStoreTest, DeletingTheObjectKeepsItsAnnotations) {
   EXPECT_TRUE(annotations_->remove(a.id));  // no object left to take the count from
 }
 
-Annotation with_purpose(Annotation a, AnnotationPurpose purpose) {
-  a.purpose = purpose;
-  return a;
+// Labels outlive their object: one made again under that name lists them and rebuilds from them,
+// but its counts are its own until a rebuild counts them, so deleting one takes nothing out.
+TEST_P(AnnotationStoreTest, AnObjectMadeAgainTakesUpItsNamesLabels) {
+  const Annotation a = annotations_->add(label("widget", "medium_wrap", "alice"));
+  annotations_->add(with_purpose(label("Widget", "tripod", "bob"), AnnotationPurpose::kEvaluation));
+  objects_->remove("widget", {});
+  AnnotationFilter widget;
+  widget.object = "widget";
+  EXPECT_EQ(annotations_->count(widget), 0u) << "no object of that name";
+  objects_->apply(counts_of("widget", {{"power_sphere", 5}}));
+  EXPECT_EQ(annotations_->count(widget), 2u);
+  EXPECT_TRUE(annotations_->remove(a.id));
+  EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"power_sphere", 5}}));
+
+  const Annotation b = annotations_->add(label("widget", "medium_wrap", "carol"));
+  EXPECT_EQ(annotations_->rebuild_counts("widget", {}).counts,
+            (GraspDistribution{{"medium_wrap", 1}}));
+  EXPECT_TRUE(annotations_->remove(b.id));
+  EXPECT_FALSE(objects_->find("widget")) << "its last counted label gone, it has no affordance";
+}
+
+// Counts set by hand replace the labels' and a rebuild counts only the labels it matched: a
+// label left out of the counts must not take a count out of them when it is deleted.
+TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyACountItIsIn) {
+  const Annotation alice = annotations_->add(label("widget", "medium_wrap", "alice"));
+  annotations_->add(label("widget", "tripod", "bob"));
+  AnnotationFilter others;
+  others.exclude_subjects = {"alice"};
+  annotations_->rebuild_counts("widget", others);
+  EXPECT_TRUE(annotations_->remove(alice.id));
+  EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"tripod", 1}}));
+
+  const Annotation carol = annotations_->add(label("widget", "tripod", "carol"));
+  objects_->apply(counts_of("widget", {{"tripod", 7}}));
+  EXPECT_TRUE(annotations_->remove(carol.id));
+  EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"tripod", 7}}));
+}
+
+// Labelling a video's frames again replaces them in one transaction: an object whose counts
+// are those frames' alone must come through it with its aliases.
+TEST_P(AnnotationStoreTest, ReplacingTheOnlyLabelsOfAnObjectKeepsTheObject) {
+  Annotation frame = label("widget", "medium_wrap", "alice");
+  frame.source = "video:1";
+  annotations_->add(frame);
+  ObjectChange aliases;
+  aliases.name = "widget";
+  aliases.aliases = std::vector<std::string>{"gizmo"};
+  objects_->apply(aliases);
+  frame.grasp = "tripod";
+  annotations_->replace_source(frame);
+  const auto widget = objects_->find("widget");
+  ASSERT_TRUE(widget);
+  EXPECT_EQ(widget->aliases, (std::vector<std::string>{"gizmo"}));
+  EXPECT_EQ(widget->counts, (GraspDistribution{{"tripod", 1}}));
+  EXPECT_EQ(annotations_->remove_source("video:1"), 1u);
+  EXPECT_FALSE(objects_->find("widget"));
 }
 
 // Labelling one's test photos must not change the answers evaluated on them: only affordance
@@ -296,7 +362,7 @@ TEST_P(AnnotationStoreTest, ReplacingAHeldOutSourceWithAnAffordanceOneCountsOnly
   EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
   annotations_->replace_source(
       with_purpose(from("label-studio:9", "tripod"), AnnotationPurpose::kEvaluation));
-  EXPECT_EQ(objects_->find("widget")->counts, GraspDistribution{});
+  EXPECT_FALSE(objects_->find("widget")) << "its one count went, and with it its affordance";
   EXPECT_EQ(annotations_->count({}), 1u);
 }
 
@@ -338,7 +404,7 @@ TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
     db.set_user_version(2);
     db.execute(
         "INSERT INTO objects (id, key, name, revision) VALUES (1, 'widget', 'widget', 1);"
-        "INSERT INTO counts (object_id, grasp, count) VALUES (1, 'tripod', 1);"
+        "INSERT INTO counts (object_id, grasp, count) VALUES (1, 'tripod', 2);"
         "INSERT INTO annotations (object_id, object, grasp, subject, source, image_sha256, "
         "created_at, feature_model, features, classifier, image) VALUES (1, 'widget', 'tripod', "
         "'alice', 'lab', 'ab', '2026-01-01T00:00:00Z', 'm', NULL, 'tripod=1;', NULL);");
@@ -349,8 +415,9 @@ TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
   const Annotation old = annotations.list({})[0];
   EXPECT_EQ(old.purpose, AnnotationPurpose::kAffordance);
   EXPECT_TRUE(old.mirrored_features.empty());  // schema 9 added the column, NULL in old rows
-  EXPECT_TRUE(annotations.remove(old.id));
-  EXPECT_EQ(SqlAffordanceRepository(connection).find("widget")->counts, GraspDistribution{});
+  EXPECT_TRUE(annotations.remove(old.id));  // counted (schema 10 says so): its count goes out
+  EXPECT_EQ(SqlAffordanceRepository(connection).find("widget")->counts,
+            (GraspDistribution{{"tripod", 1}}));
   EXPECT_EQ(connection->integrity_check(), "ok");
 }
 
@@ -467,12 +534,12 @@ TEST_P(AnnotationStoreTest, AnAnnotationForATaskCountsTowardTheTaskAndItsObject)
   ASSERT_EQ(mug->tasks.size(), 1u);
   EXPECT_EQ(mug->tasks[0].name, "drink");
   EXPECT_EQ(mug->tasks[0].counts, (GraspDistribution{{"medium_wrap", 1}}));
+  annotations_->add(label("mug", "medium_wrap", "bob"));  // keeps the mug, not the task
   ASSERT_TRUE(annotations_->remove(stored.id));
   mug = objects_->find("mug");
-  EXPECT_TRUE(mug->counts.empty());
-  for (const TaskAffordance& task : mug->tasks) {
-    EXPECT_TRUE(task.counts.empty()) << "its count goes back out of the task too";
-  }
+  ASSERT_TRUE(mug);
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"medium_wrap", 1}}));
+  EXPECT_TRUE(mug->tasks.empty()) << "its count went back out of the task, which had no other";
 }
 
 Annotation for_task(Annotation a, const std::string& task) {
