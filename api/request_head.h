@@ -63,7 +63,8 @@ std::variant<RequestHead, Refusal> parse_request_head(std::string_view head,
                                                       const HeadLimits& limits);
 
 // The head as the handlers' HTTP library reads it: the request line and headers as sent, less
-// Transfer-Encoding and Expect, with one Content-Length of `body_length` where a body may be.
+// Transfer-Encoding, Expect, Range and If-Range, with one Content-Length of `body_length` where a
+// body may be.
 std::string normalized_head(const RequestHead& head, std::size_t body_length);
 
 // Case-insensitive ASCII comparison, as header names compare.

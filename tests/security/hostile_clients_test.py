@@ -193,6 +193,20 @@ class HostileClientsTest(unittest.TestCase):
         self.assertEqual([status for status, _ in responses], [200, 200, 404])
         self.assertIn(b'"mug"', responses[1][1])
 
+    # The HTTP library answered any number of overlapping ranges, building every part in memory
+    # (2700 ranges in 8 KiB of header: 50 MB for one 20 KiB page, with no key), and under 200.
+    def test_ranges_are_ignored_and_every_answer_is_whole(self):
+        whole = exchange(self.port, get("/v1/objects/mug", READER), limit=1)[0][0]
+        self.assertEqual(whole[0], 200)
+        for ranges in ["bytes=0-0", "bytes=" + ",".join(["0-"] * 1000)]:
+            with connect(self.port) as s:
+                s.sendall(get("/v1/objects/mug", READER, "Range: %s\r\n" % ranges))
+                responses, _ = read_responses(s, limit=1)
+            status, headers, body = responses[0]
+            self.assertEqual(status, 200, ranges[:20])
+            self.assertNotIn("content-range", headers)
+            self.assertEqual(body, whole[1], "the answer is the whole object, once")
+
     # 4. Ambiguous framing got no answer at all, or was accepted.
     def test_ambiguous_framing_is_refused_and_the_connection_closed(self):
         smuggled = get("/v1/objects", READER)
