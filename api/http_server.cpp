@@ -16,6 +16,7 @@
 #include "handlers.h"
 #include "http_errors.h"
 #include "http_util.h"
+#include "json_codec.h"
 #include "log.h"
 #include "multipart_check.h"
 #include "request_head.h"
@@ -143,18 +144,26 @@ void authorize(Access access, const ServerOptions& options, const std::string& p
   const bool admin = (key && same_secret(*key, options.api_key)) ||
                      (basic && same_secret(basic_credentials(header).value_or(""),
                                            options.label_studio.basic_auth));
-  const char* how = label_studio ? "HTTP Basic with --label-studio-basic-auth, or the header "
-                                   "\"Authorization: Bearer <key>\""
-                                 : "the header \"Authorization: Bearer <key>\"";
+  // Names only the ways this server accepts: a key it was not given is no way in.
+  const auto needs = [&](const char* what, const std::string& keys) {
+    std::string how = basic ? "HTTP Basic with the --label-studio-basic-auth credentials" : "";
+    if (!keys.empty()) {
+      how += std::string(how.empty() ? "" : ", or ") +
+             "the header \"Authorization: Bearer <key>\"" +
+             (label_studio ? " (or Token <key>)" : "") + " with " + keys;
+    }
+    return Error(ErrorCode::kUnauthorized, std::string("this ") + what + " needs " + how);
+  };
+  const std::string api_key = options.api_key.empty() ? "" : "the --api-key";
   if (access == Access::kWrite) {
     if (admin || (options.api_key.empty() && !basic)) return;
-    throw Error(ErrorCode::kUnauthorized,
-                std::string("this write needs ") + how + " with the --api-key");
+    throw needs("write", api_key);
   }
   const bool keyed = !options.read_key.empty() || basic;
   if (!keyed || admin || (key && same_secret(*key, options.read_key))) return;
-  throw Error(ErrorCode::kUnauthorized,
-              std::string("this read needs ") + how + " with the --read-key or the --api-key");
+  const std::string read_key = options.read_key.empty() ? "" : "the --read-key";
+  throw needs("read", read_key.empty() || api_key.empty() ? read_key + api_key
+                                                          : read_key + " or " + api_key);
 }
 
 // The route of the table a request is for; nullptr when none (static files, or a 404).
@@ -225,7 +234,7 @@ void send_exception(const httplib::Request& request, httplib::Response& response
     send_error(response, e.code(), e.what(), request, e.retry_after_seconds());
   } catch (const nlohmann::json::exception& e) {
     // A field of the wrong type, met while a handler decodes the body.
-    send_error(response, ErrorCode::kInvalidInput, std::string("bad JSON field: ") + e.what(),
+    send_error(response, ErrorCode::kInvalidInput, "bad JSON field: " + json_error_reason(e),
                request);
   } catch (const std::bad_alloc&) {
     send_error(response, ErrorCode::kTooLarge, "the request needs more memory than we have",

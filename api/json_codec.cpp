@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <set>
+#include <string>
+#include <string_view>
 
 #include "error.h"
 #include "grasp_taxonomy.h"
@@ -360,6 +362,17 @@ NamedValues decode_prior(const json& body) {
   return named_values(body["prior"], "prior");
 }
 
+std::string json_error_reason(const nlohmann::json::exception& e) {
+  // The reason names the line and column, or the type met; the "[json.exception.parse_error.101] "
+  // before it is for the library's own readers, not ours.
+  std::string_view reason = e.what();
+  if (!reason.empty() && reason.front() == '[') {
+    const std::size_t end = reason.find("] ");
+    if (end != std::string_view::npos) reason.remove_prefix(end + 2);
+  }
+  return std::string(reason);
+}
+
 nlohmann::json parse_json_object(const std::string& body) {
   if (body.empty()) bad("the request body is empty; send a JSON object");
   json value;
@@ -379,7 +392,7 @@ nlohmann::json parse_json_object(const std::string& body) {
     };
     value = json::parse(body, limit);
   } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e999
-    bad(std::string("the body is not valid JSON: ") + e.what());
+    bad("the body is not valid JSON: " + json_error_reason(e));
   }
   if (!value.is_object()) bad("the body must be a JSON object");
   return value;

@@ -36,6 +36,8 @@ constexpr std::size_t kMaxJsonFields = 10000;  // values in the whole body
 // Parses a JSON body that must be an object; invalid_input naming the problem, or for nesting
 // deeper than kMaxJsonDepth; too_large for more than kMaxJsonFields values.
 nlohmann::json parse_json_object(const std::string& body);
+// The library's reason for `e` (line and column, or the type it met), without its error id.
+std::string json_error_reason(const nlohmann::json::exception& e);
 
 // PUT /v1/objects/{name}: {"counts": {...}} and/or {"affordance": {...} | null}, "aliases",
 // "name" (a rename). Unknown fields are an error, so a typo never passes silently.

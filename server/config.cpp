@@ -139,7 +139,8 @@ const FlagSpec kFlags[] = {
      [](Config& c, const std::string& f, const std::string& v) {
        c.max_body_mb = to_count(f, v, 1, 4096);
      }},
-    {"max-image-pixels", "N", Scope::kServe, "40000000", "", "largest image, width x height",
+    {"max-image-pixels", "N", Scope::kServe, "40000000", "",
+     "most pixels per request: width x height summed over its images",
      "most pixels per request: width × height summed over a batch's images (one image has it all); "
      "refused from the headers, before decoding or queueing (413). Whatever it is, no side may "
      "exceed 32766 pixels",

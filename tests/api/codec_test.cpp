@@ -86,6 +86,18 @@ TEST(ParseJsonObject, RefusesEmptyInvalidAndNonObjects) {
   EXPECT_EQ(parse_json_object(R"({"a": 1})")["a"], 1);
   EXPECT_GRASP_ERROR(parse_json_object(""), ErrorCode::kInvalidInput, "empty");
   EXPECT_GRASP_ERROR(parse_json_object("{"), ErrorCode::kInvalidInput, "not valid JSON");
+  // The reason, without the library's own error ids.
+  for (const char* body : {"{", "{\"smoothing\": 1e999}", "[1,]"}) {
+    try {
+      parse_json_object(body);
+      ADD_FAILURE() << body;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find("json.exception"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(body[1] == '"' ? "1e999" : "line 1, column"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   EXPECT_GRASP_ERROR(parse_json_object("[]"), ErrorCode::kInvalidInput, "JSON object");
   EXPECT_GRASP_ERROR(parse_json_object(R"({"n": 1e999})"), ErrorCode::kInvalidInput, "JSON");
 }
