@@ -281,6 +281,10 @@ std::variant<RequestHead, Refusal> parse_request_head(std::string_view head,
       return refuse("the request has more than " + std::to_string(limits.max_headers) + " headers",
                     431, ErrorCode::kTooLarge);
     }
+    if (line.size() > limits.max_header_line) {
+      return refuse("a header line is over " + std::to_string(limits.max_header_line) + " bytes",
+                    431, ErrorCode::kTooLarge);
+    }
     if (auto refusal = parse_header_line(line, out)) return *refusal;
   }
   if (first) return refuse("the request has no request line");

@@ -18,6 +18,10 @@ struct HeadLimits {
   std::size_t max_request_line = 8192;  // longer: 414
   std::size_t max_head = 32768;         // request line and headers; longer: 431
   std::size_t max_headers = 100;        // more: 431
+  // One header line without its CRLF, longer: 431. The HTTP library the handlers use reads no
+  // longer line (8192 with the CRLF, its CPPHTTPLIB_HEADER_MAX_LENGTH) and would answer one as a
+  // body it could not read.
+  std::size_t max_header_line = 8190;
 };
 
 // How the body after a head is delimited (RFC 9112 section 6).

@@ -59,7 +59,7 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
       first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
   const std::string field(what);
   if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, field + " is empty");
-  check_name_length(trimmed, field);
+  check_name(trimmed, field);
   for (unsigned char c : trimmed) {
     if (c < 0x20 || c == 0x7f) {
       throw Error(ErrorCode::kInvalidInput, field + " has a control character");

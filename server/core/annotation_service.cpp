@@ -9,7 +9,7 @@
 namespace grasp {
 
 std::string validate_label_text(std::string_view text, std::string_view what) {
-  check_name_length(text, what);
+  check_name(text, what);
   for (unsigned char c : text) {
     if (c < 0x20 || c == 0x7f) {
       throw Error(ErrorCode::kInvalidInput, std::string(what) + " has a control character");

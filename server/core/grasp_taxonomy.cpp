@@ -120,7 +120,7 @@ const GraspType* find_grasp_type(std::string_view name) {
 }
 
 const GraspType& resolve_grasp_type(std::string_view name) {
-  check_name_length(name, "grasp type");  // the message below echoes the name
+  check_name(name, "grasp type");  // the message below echoes the name
   if (const GraspType* type = find_grasp_type(name)) return *type;
   std::vector<std::string> names;
   for (const auto& type : grasp_taxonomy()) {

@@ -162,11 +162,24 @@ std::string name_key(std::string_view name) {
   return key;
 }
 
-void check_name_length(std::string_view text, std::string_view field) {
-  if (text.size() <= kMaxNameBytes) return;
-  throw Error(ErrorCode::kInvalidInput, std::string(field) + " is longer than " +
-                                            std::to_string(kMaxNameBytes) + " bytes (" +
-                                            std::to_string(text.size()) + ")");
+void check_name(std::string_view text, std::string_view field) {
+  if (text.size() > kMaxNameBytes) {
+    throw Error(ErrorCode::kInvalidInput, std::string(field) + " is longer than " +
+                                              std::to_string(kMaxNameBytes) + " bytes (" +
+                                              std::to_string(text.size()) + ")");
+  }
+  // Names that are not UTF-8 would all print as U+FFFD in JSON, one indistinguishable from
+  // another, and none could be named back from what was printed.
+  for (std::size_t i = 0; i < text.size();) {
+    char32_t c = 0;
+    const std::size_t length = static_cast<unsigned char>(text[i]) < 0x80 ? 1 : decode(text, i, c);
+    if (length == 0) {
+      throw Error(ErrorCode::kInvalidInput, std::string(field) + " is not UTF-8 (byte " +
+                                                std::to_string(i + 1) + " of " +
+                                                std::to_string(text.size()) + ")");
+    }
+    i += length;
+  }
 }
 
 namespace {

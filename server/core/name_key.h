@@ -31,7 +31,7 @@ std::optional<std::string> nearest_name(std::string_view query,
                                         const std::vector<std::string>& names);
 
 // invalid_input naming `field` and the limit ("object is longer than 100 bytes (101)") when `text`
-// is longer than kMaxNameBytes.
-void check_name_length(std::string_view text, std::string_view field);
+// is longer than kMaxNameBytes, or naming the byte when it is not UTF-8.
+void check_name(std::string_view text, std::string_view field);
 
 }  // namespace grasp

@@ -59,7 +59,7 @@ const char* to_string(ObjectMatch match) {
 
 std::pair<ObjectResolution, std::optional<ObjectAffordance>> ObjectLookup::resolve(
     const std::string& query) const {
-  check_name_length(query, "object");
+  check_name(query, "object");
   ObjectResolution resolution;
   resolution.query = query;
   std::optional<ObjectAffordance> object;

@@ -102,8 +102,8 @@ std::vector<Recognition> RecognitionService::recognize_all(
     if (!(request.smoothing >= 0.0 && request.smoothing <= 1.0)) {
       throw Error(ErrorCode::kInvalidInput, "smoothing must be a number from 0 to 1");
     }
-    check_name_length(request.object, "object");  // before any network runs
-    check_name_length(request.task, "task");
+    check_name(request.object, "object");  // before any network runs
+    check_name(request.task, "task");
     check_instruction(request.instruction);
   }
   if (!current) throw Error(ErrorCode::kUnavailable, "the model is still loading");

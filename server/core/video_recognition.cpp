@@ -15,9 +15,9 @@ void check_options(const VideoRecognitionRequest& request) {
   if (!(request.segments.switch_cost >= 0.0) || !std::isfinite(request.segments.switch_cost)) {
     throw Error(ErrorCode::kInvalidInput, "switch_cost must be a number of 0 or more");
   }
-  check_name_length(request.object, "object");
+  check_name(request.object, "object");
   for (const ObjectSpan& span : request.objects) {
-    check_name_length(span.object, "object");
+    check_name(span.object, "object");
     if (!(span.from >= 0.0 && span.to >= span.from) || !std::isfinite(span.to)) {
       throw Error(ErrorCode::kInvalidInput,
                   "an object's time range needs 0 <= from <= to, in seconds");

@@ -258,6 +258,16 @@ TEST_F(ObjectsApiTest, ANonAsciiLetterOrAnEmojiMakesADifferentName) {
   EXPECT_EQ(json_of(emoji)["name"], "🍎apple");
   EXPECT_EQ(client.Delete("/v1/objects/%F0%9F%8D%8Eapple")->status, 204);
   EXPECT_EQ(client.Get("/v1/objects/apple")->body, apple);
+  // Bytes that are not UTF-8 would list as U+FFFD, one such name like another: refused.
+  const std::size_t before = json_of(client.Get("/v1/objects"))["objects"].size();
+  ASSERT_GT(before, 0u);
+  for (const char* path : {"/v1/objects/%FF%FE%FD", "/v1/objects/mu%ED%A0%80g"}) {
+    const auto refused = put(path, counts);
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 400) << path;
+    EXPECT_NE(refused->body.find("not UTF-8"), std::string::npos) << refused->body;
+  }
+  EXPECT_EQ(json_of(client.Get("/v1/objects"))["objects"].size(), before);
 }
 
 TEST_F(ObjectsApiTest, ObservationsCreateAndAccumulate) {

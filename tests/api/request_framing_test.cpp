@@ -114,6 +114,13 @@ TEST(RequestHeadTest, LimitsGive414And431) {
   EXPECT_EQ(refused(many + "\r\n"), 431);
   EXPECT_EQ(refused("GET / HTTP/1.1\r\n" + kHost + "X: " + std::string(40000, 'v') + "\r\n\r\n"),
             431);
+  // One line past what the handlers' library reads, inside the head's limit.
+  EXPECT_EQ(refused("GET / HTTP/1.1\r\n" + kHost + "Range: " + std::string(8200, '0') + "\r\n\r\n"),
+            431);
+  const std::string longest = "X: " + std::string(8190 - 3, 'v');
+  EXPECT_TRUE(std::holds_alternative<RequestHead>(
+      parse_request_head("GET / HTTP/1.1\r\n" + kHost + longest + "\r\n\r\n", HeadLimits{})));
+  EXPECT_EQ(refused("GET / HTTP/1.1\r\n" + kHost + longest + "v\r\n\r\n"), 431);
 }
 
 TEST(RequestHeadTest, AnAbsoluteTargetIsReducedToItsPath) {

@@ -207,6 +207,16 @@ class HostileClientsTest(unittest.TestCase):
             self.assertNotIn("content-range", headers)
             self.assertEqual(body, whole[1], "the answer is the whole object, once")
 
+    # A header line the handlers' library cannot read (over 8190 bytes) was answered as a body
+    # "that could not be read as its Content-Type says"; the longest it can read is answered.
+    def test_a_header_line_too_long_to_read_is_431_and_the_longest_readable_is_answered(self):
+        longest = "X-Long: " + "v" * (8190 - len("X-Long: "))
+        self.assertEqual(exchange(self.port, get("/health", extra=longest + "\r\n"),
+                                  limit=1)[0][0][0], 200)
+        status, body = exchange(self.port, get("/health", extra=longest + "v\r\n"), limit=1)[0][0]
+        self.assertEqual(status, 431)
+        self.assertIn(b"header line is over 8190 bytes", body)
+
     # 4. Ambiguous framing got no answer at all, or was accepted.
     def test_ambiguous_framing_is_refused_and_the_connection_closed(self):
         smuggled = get("/v1/objects", READER)

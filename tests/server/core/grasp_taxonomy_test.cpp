@@ -86,6 +86,18 @@ TEST(GraspTaxonomy, CarriesThePublishedAttributes) {
   EXPECT_STREQ(to_string(ThumbPosition::kAdducted), "adducted");
 }
 
+TEST(CheckName, RefusesNamesThatAreNotUtf8AndNamesTheByte) {
+  EXPECT_NO_THROW(check_name("über 🍎apple", "object"));
+  EXPECT_GRASP_ERROR(check_name("\xff\xfe\xfd", "object"), ErrorCode::kInvalidInput,
+                     "object is not UTF-8 (byte 1 of 3)");
+  EXPECT_GRASP_ERROR(check_name("mu\xed\xa0\x80g", "alias"), ErrorCode::kInvalidInput,
+                     "alias is not UTF-8 (byte 3");  // a surrogate
+  EXPECT_GRASP_ERROR(check_name("caf\xe9", "subject"), ErrorCode::kInvalidInput,
+                     "byte 4");  // Latin-1
+  EXPECT_GRASP_ERROR(check_name(std::string(101, 'a'), "object"), ErrorCode::kInvalidInput,
+                     "longer than 100 bytes");
+}
+
 TEST(NameKey, FoldsCaseAndDropsSeparators) {
   EXPECT_EQ(name_key("Prismatic_2-finger"), "prismatic2finger");
   EXPECT_EQ(name_key("  Medium Wrap "), "mediumwrap");
