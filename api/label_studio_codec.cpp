@@ -1,5 +1,7 @@
 #include "label_studio_codec.h"
 
+#include <cstdint>
+
 #include "error.h"
 #include "label_config.h"
 
@@ -16,12 +18,23 @@ std::string text_of(const Json& data, const std::string& field) {
   return data[field].get<std::string>();
 }
 
+// A Label Studio id: a whole number that fits in 64 signed bits (2^63 would wrap to a negative
+// one, which would then name another task in a URL); invalid_input naming `what` otherwise.
+std::int64_t id_value(const Json& id, const std::string& what) {
+  if (!id.is_number_integer() ||
+      (id.is_number_unsigned() &&
+       id.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))) {
+    bad(what + " needs an integer \"id\" below 2^63");
+  }
+  return id.get<std::int64_t>();
+}
+
 LabelStudioTask task_of(const Json& task, const LabelConfig& config,
                         const std::string& object_field) {
   if (!task.is_object()) bad("a task must be a JSON object");
   LabelStudioTask out;
   if (task.contains("id") && task["id"].is_number_integer())
-    out.id = task["id"].get<std::int64_t>();
+    out.id = id_value(task["id"], "a task");
   const Json data = task.value("data", Json::object());
   out.image_url = text_of(data, config.image_field);
   out.object = text_of(data, object_field);
@@ -29,11 +42,10 @@ LabelStudioTask task_of(const Json& task, const LabelConfig& config,
 }
 
 std::int64_t id_of(const Json& annotation) {
-  if (!annotation.is_object() || !annotation.contains("id") ||
-      !annotation["id"].is_number_integer()) {
+  if (!annotation.is_object() || !annotation.contains("id")) {
     bad("the webhook's annotation needs an integer \"id\"");
   }
-  return annotation["id"].get<std::int64_t>();
+  return id_value(annotation["id"], "the webhook's annotation");
 }
 
 // The first choice of the config's <Choices> result, else of the first choices result.

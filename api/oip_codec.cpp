@@ -45,12 +45,20 @@ void flatten(const json& data, std::vector<std::string>& out, const std::string&
 
 std::size_t element_count(const json& shape, const std::string& input) {
   if (!shape.is_array()) bad("input " + input + " needs \"shape\": a list of sizes");
+  // Far above any batch the server takes, and low enough that the product cannot wrap around
+  // (4294967296 x 4294967296 would otherwise say 0).
+  constexpr std::size_t kMaxElements = 1u << 20;
   std::size_t count = 1;
   for (const auto& size : shape) {
     if (!size.is_number_integer() || size.get<long long>() < 0) {
       bad("input " + input + ": the shape's sizes must be whole numbers >= 0");
     }
-    count *= static_cast<std::size_t>(size.get<long long>());
+    const auto n = static_cast<unsigned long long>(size.get<long long>());
+    if (n > kMaxElements || (count != 0 && n > kMaxElements / count)) {
+      bad("input " + input + ": its shape asks for more than " + std::to_string(kMaxElements) +
+          " elements");
+    }
+    count *= static_cast<std::size_t>(n);
   }
   return count;
 }

@@ -697,6 +697,15 @@ TEST_F(LabelStudioTest, TheWebhookIsAWriteAndAnUnknownGraspIsRefused) {
       "unauthorized"));
   const json refused = webhook("ANNOTATION_CREATED", 41, "karate_chop", 400);
   EXPECT_NE(refused["error"]["message"].get<std::string>().find("karate_chop"), std::string::npos);
+  // An id of 2^63 would wrap to a negative one.
+  const json wrapped =
+      post("/ls/webhook",
+           {{"action", "ANNOTATION_CREATED"},
+            {"annotation", {{"id", 9223372036854775808ull}, {"result", json::array()}}},
+            {"task", {{"id", 3}, {"data", {{"picture", "/data/upload/1/red.png"}}}}}},
+           400);
+  EXPECT_NE(wrapped["error"]["message"].get<std::string>().find("below 2^63"), std::string::npos)
+      << wrapped;
   EXPECT_EQ(annotations()["count"], 0);
 }
 

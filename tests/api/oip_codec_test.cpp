@@ -7,6 +7,7 @@
 #include <string>
 
 #include "error.h"
+#include "expect_error.h"
 
 namespace grasp {
 namespace {
@@ -82,6 +83,12 @@ TEST(OipCodecTest, MalformedRequestsAreInvalidInput) {
   EXPECT_EQ(code_of(decode(R"({"inputs":[)" + image +
                            R"(],"outputs":[{"name":"FUSED","parameters":{"classification":0}}]})")),
             ErrorCode::kInvalidInput);
+  // A shape whose product would wrap around to the zero elements sent.
+  EXPECT_GRASP_ERROR(
+      api::decode_oip_infer(
+          R"({"inputs":[{"name":"IMAGE","shape":[4294967296,4294967296],"datatype":"BYTES","data":[]}]})",
+          std::nullopt, 16),
+      ErrorCode::kInvalidInput, "its shape asks for more than 1048576 elements");
   // Bytes after the header that no input claims, and a header length past the body.
   const std::string header = R"({"inputs":[)" + image + "]}";
   EXPECT_EQ(code_of(decode(header + "xx", header.size())), ErrorCode::kInvalidInput);
