@@ -94,7 +94,7 @@ Json encode_video_segments(const VideoRecognition& result) {
                         {"mean_probability", rounded(s.mean_probability, 1e-5)}});
   }
   return {{"type", "segments"},
-          {"frames", result.frames},
+          {"frames_analysed", result.frames},
           {"network_runs", runs(result.network_runs)},
           {"segments", std::move(segments)}};
 }
@@ -105,7 +105,7 @@ Json encode_video(const ModelInfo& model, const VideoInfo& info, Json frames,
   out.erase("type");
   out["frames"] = std::move(frames);
   Json tail = encode_video_segments(result);
-  out["frames_analysed"] = tail["frames"];
+  out["frames_analysed"] = tail["frames_analysed"];
   out["network_runs"] = std::move(tail["network_runs"]);
   out["segments"] = std::move(tail["segments"]);
   return out;

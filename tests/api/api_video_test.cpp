@@ -278,6 +278,9 @@ TEST_F(ApiVideoHandsTest, NdjsonStreamsAHeaderALinePerFrameAndTheSegments) {
   }
   EXPECT_EQ(parsed.back()["type"], "segments");
   EXPECT_EQ(parsed.back()["segments"].size(), 1u);
+  // The same parts, under the same names, as the one JSON answer's.
+  EXPECT_EQ(parsed.back()["frames_analysed"], parsed.size() - 2) << parsed.back().dump();
+  EXPECT_FALSE(parsed.back().contains("frames"));
 }
 
 TEST_F(ApiVideoHandsTest, SamplingAtAnFpsAnalysesThoseFramesOnly) {
