@@ -425,7 +425,8 @@ HttpServer::HttpServer(Services services, ServerOptions options)
       ~Answered() { --count; }
     } answered{answering_};
     const bool close = last || draining_;
-    const std::string content_type = head.header("Content-Type").value_or("");
+    const std::string content_type =
+        normalized_content_type(head.header("Content-Type").value_or(""));
     if (content_type.rfind("multipart/form-data", 0) == 0) {
       const std::size_t body = request.find("\r\n\r\n") + 4;
       if (auto refusal = check_multipart(content_type, std::string_view(request).substr(body))) {

@@ -292,6 +292,27 @@ std::variant<RequestHead, Refusal> parse_request_head(std::string_view head,
   return out;
 }
 
+std::string normalized_content_type(std::string_view content_type) {
+  constexpr std::string_view kMultipart = "multipart/form-data";
+  const std::size_t semicolon = content_type.find(';');
+  if (!same_token(trim(content_type.substr(0, semicolon)), kMultipart)) {
+    return std::string(content_type);
+  }
+  for (std::size_t at = semicolon; at != std::string_view::npos;) {
+    const std::size_t next = content_type.find(';', at + 1);
+    const std::string_view parameter =
+        trim(content_type.substr(at + 1, next == std::string_view::npos ? next : next - at - 1));
+    const std::size_t equals = parameter.find('=');
+    if (equals != std::string_view::npos &&
+        same_token(trim(parameter.substr(0, equals)), "boundary")) {
+      return std::string(kMultipart) +
+             "; boundary=" + std::string(trim(parameter.substr(equals + 1)));
+    }
+    at = next;
+  }
+  return std::string(content_type);
+}
+
 std::string normalized_head(const RequestHead& head, std::size_t body_length) {
   std::string out =
       head.method + " " + head.target + " HTTP/1." + std::to_string(head.minor_version) + "\r\n";
@@ -303,7 +324,8 @@ std::string normalized_head(const RequestHead& head, std::size_t body_length) {
         same_token(name, "Expect") || same_token(name, "Range") || same_token(name, "If-Range")) {
       continue;
     }
-    out += name + ": " + value + "\r\n";
+    out += name + ": " +
+           (same_token(name, "Content-Type") ? normalized_content_type(value) : value) + "\r\n";
   }
   if (head.framing != BodyFraming::kNone || reads_a_body(head.method)) {
     out += "Content-Length: " + std::to_string(body_length) + "\r\n";

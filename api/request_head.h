@@ -68,8 +68,14 @@ std::variant<RequestHead, Refusal> parse_request_head(std::string_view head,
 
 // The head as the handlers' HTTP library reads it: the request line and headers as sent, less
 // Transfer-Encoding, Expect, Range and If-Range, with one Content-Length of `body_length` where a
-// body may be.
+// body may be and the Content-Type normalized_content_type() makes of it.
 std::string normalized_head(const RequestHead& head, std::size_t body_length);
+
+// A Content-Type as the handlers' library reads it: a multipart/form-data one becomes
+// "multipart/form-data; boundary=B", its other parameters dropped (the library takes everything
+// after "boundary=" as the boundary, so "boundary=B; charset=utf-8" would not parse); any other
+// is returned as it is.
+std::string normalized_content_type(std::string_view content_type);
 
 // Case-insensitive ASCII comparison, as header names compare.
 bool same_token(std::string_view a, std::string_view b);

@@ -206,6 +206,21 @@ TEST_F(RecognizeApiTest, ARawImageBodyTakesTheObjectFromTheQuery) {
   EXPECT_EQ(octets->status, 200) << octets->body;
 }
 
+// RFC 7578 lets parameters follow the boundary; the HTTP library took them for part of it.
+TEST_F(RecognizeApiTest, AFormWhoseContentTypeHasParametersAfterTheBoundary) {
+  const std::string body =
+      "--XyZ\r\nContent-Disposition: form-data; name=\"image\"; "
+      "filename=\"red.png\"\r\nContent-Type: image/png\r\n\r\n" +
+      png(test::kRed) +
+      "\r\n--XyZ\r\nContent-Disposition: form-data; name=\"object\"\r\n\r\n"
+      "mug\r\n--XyZ--\r\n";
+  const auto result = server_->client().Post("/v1/recognize", body,
+                                             "multipart/form-data; boundary=XyZ; charset=utf-8");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  EXPECT_EQ(json_of(result)["object"]["query"], "mug");
+}
+
 using test::base64;
 
 TEST_F(RecognizeApiTest, JsonWithABase64Image) {

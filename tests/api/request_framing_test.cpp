@@ -161,6 +161,25 @@ TEST(RequestHeadTest, TheNormalizedHeadCarriesOneLengthAndNoCoding) {
             "GET /x HTTP/1.1\r\nHost: x\r\n\r\n");
 }
 
+TEST(RequestHeadTest, AMultipartContentTypeKeepsOnlyItsBoundary) {
+  EXPECT_EQ(normalized_content_type("multipart/form-data; boundary=XyZ; charset=utf-8"),
+            "multipart/form-data; boundary=XyZ");
+  EXPECT_EQ(normalized_content_type("Multipart/Form-Data;charset=utf-8; BOUNDARY=\"a b\""),
+            "multipart/form-data; boundary=\"a b\"");
+  EXPECT_EQ(normalized_content_type("multipart/form-data; boundary=XyZ"),
+            "multipart/form-data; boundary=XyZ");
+  EXPECT_EQ(normalized_content_type("multipart/form-data"), "multipart/form-data");
+  EXPECT_EQ(normalized_content_type("application/json; charset=utf-8"),
+            "application/json; charset=utf-8");
+  const RequestHead head =
+      accepted("POST /x HTTP/1.1\r\n" + kHost +
+               "Content-Type: multipart/form-data; boundary=B; charset=utf-8\r\n"
+               "Content-Length: 3\r\n\r\n");
+  EXPECT_EQ(normalized_head(head, 3),
+            "POST /x HTTP/1.1\r\nHost: x\r\nContent-Type: multipart/form-data; boundary=B\r\n"
+            "Content-Length: 3\r\n\r\n");
+}
+
 // Feeds `input` to a decoder in pieces of `step` bytes.
 struct Decoded {
   ChunkedBody::State state;
