@@ -72,7 +72,11 @@ std::vector<std::string_view> list_elements(std::string_view value) {
 
 // 1*DIGIT that fits in 64 bits.
 std::optional<std::uint64_t> decimal(std::string_view text) {
-  if (text.empty() || text.size() > 19) return std::nullopt;
+  if (text.empty()) return std::nullopt;
+  // 1*DIGIT (RFC 9110): leading zeros are allowed and do not count toward the 19 digits that
+  // cannot overflow.
+  while (text.size() > 1 && text.front() == '0') text.remove_prefix(1);
+  if (text.size() > 19) return std::nullopt;
   std::uint64_t value = 0;
   for (char c : text) {
     if (c < '0' || c > '9') return std::nullopt;

@@ -79,6 +79,10 @@ TEST(RequestHeadTest, AmbiguousFramingIsRefused) {
     EXPECT_EQ(refused(post + headers + "\r\n"), 400);
   }
   EXPECT_EQ(refused("POST / HTTP/1.0\r\nTransfer-Encoding: chunked\r\n\r\n"), 400);
+  // 1*DIGIT: leading zeros are a length like any other, however many.
+  EXPECT_EQ(accepted(post + "Content-Length: 00000000000000000002\r\n\r\n").content_length, 2u);
+  EXPECT_EQ(accepted(post + "Content-Length: 000\r\n\r\n").content_length, 0u);
+  EXPECT_EQ(refused(post + "Content-Length: 0018446744073709551616\r\n\r\n"), 400);
 }
 
 TEST(RequestHeadTest, MalformedHeadsAreRefused) {
