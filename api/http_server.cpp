@@ -465,7 +465,15 @@ std::pair<Readiness, std::string> HttpServer::readiness() const {
 std::optional<Refusal> HttpServer::check_head(const RequestHead& head) const {
   const std::string path = httplib::detail::decode_url(head.path, false);
   const Route* route = route_for(head.method, path);
-  if (!route) return std::nullopt;
+  if (!route) {
+    // GET and HEAD may be for the page's files, OPTIONS a CORS preflight; any other method with
+    // no route is a 404 now, before a body that nothing would read is taken in (up to
+    // --max-body-mb, with no key).
+    if (head.method == "GET" || head.method == "HEAD" || head.method == "OPTIONS") {
+      return std::nullopt;
+    }
+    return Refusal{404, ErrorCode::kNotFound, "no route " + head.method + " " + path, 0};
+  }
   try {
     authorize(route->access, options_, path, head.header("Authorization").value_or(""));
   } catch (const Error& e) {

@@ -207,6 +207,18 @@ class HostileClientsTest(unittest.TestCase):
             self.assertNotIn("content-range", headers)
             self.assertEqual(body, whole[1], "the answer is the whole object, once")
 
+    # A body sent to a path with no route was read whole (up to --max-body-mb, with no key)
+    # before the 404; now the head alone answers it, with nothing asked for the body.
+    def test_a_body_for_no_route_is_refused_before_it_is_read(self):
+        request = (b"POST /v1/objects/mug HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n"
+                   b"Expect: 100-continue\r\n\r\n")
+        with connect(self.port) as s:
+            s.sendall(request)
+            responses, _ = read_responses(s, limit=1)
+        status, _, body = responses[0]
+        self.assertEqual(status, 404, "a 100 Continue, or the body read first")
+        self.assertIn(b"no route POST /v1/objects/mug", body)
+
     # A header line the handlers' library cannot read (over 8190 bytes) was answered as a body
     # "that could not be read as its Content-Type says"; the longest it can read is answered.
     def test_a_header_line_too_long_to_read_is_431_and_the_longest_readable_is_answered(self):
