@@ -12,6 +12,8 @@ int http_status(ErrorCode code) {
       return 401;
     case ErrorCode::kNotFound:
       return 404;
+    case ErrorCode::kMethodNotAllowed:
+      return 405;
     case ErrorCode::kConflict:
       return 409;
     case ErrorCode::kPreconditionFailed:
@@ -37,8 +39,9 @@ ErrorCode code_for_status(int status) {
     case 401:
       return ErrorCode::kUnauthorized;
     case 404:
-    case 405:
       return ErrorCode::kNotFound;
+    case 405:
+      return ErrorCode::kMethodNotAllowed;
     case 408:
       return ErrorCode::kTimeout;
     case 409:

@@ -166,6 +166,22 @@ void authorize(Access access, const ServerOptions& options, const std::string& p
                                                           : read_key + " or " + api_key);
 }
 
+// The methods the route table serves `path` with (HEAD beside GET), as an Allow header lists
+// them; empty when it serves the path with none.
+std::string allowed_methods(const std::string& path) {
+  std::string allow;
+  for (const char* method : {"GET", "POST", "PUT", "DELETE"}) {
+    for (const Route& route : kRoutes) {
+      if (route.method == std::string_view(method) && matches_route_pattern(route.pattern, path)) {
+        allow += std::string(allow.empty() ? "" : ", ") + method +
+                 (std::string_view(method) == "GET" ? ", HEAD" : "");
+        break;
+      }
+    }
+  }
+  return allow;
+}
+
 // The route of the table a request is for; nullptr when none (static files, or a 404).
 const Route* route_for(const std::string& method, const std::string& path) {
   const std::string& as = method == "HEAD" ? std::string("GET") : method;
@@ -466,12 +482,15 @@ std::optional<Refusal> HttpServer::check_head(const RequestHead& head) const {
   const std::string path = httplib::detail::decode_url(head.path, false);
   const Route* route = route_for(head.method, path);
   if (!route) {
-    // GET and HEAD may be for the page's files, OPTIONS a CORS preflight; any other method with
-    // no route is a 404 now, before a body that nothing would read is taken in (up to
-    // --max-body-mb, with no key).
-    if (head.method == "GET" || head.method == "HEAD" || head.method == "OPTIONS") {
-      return std::nullopt;
+    // Answered from the head, before a body that nothing would read is taken in (up to
+    // --max-body-mb, with no key): a path served with other methods is 405, and any other
+    // path 404, except for GET and HEAD (the page's files) and OPTIONS (a CORS preflight).
+    if (head.method == "OPTIONS") return std::nullopt;
+    if (const std::string allow = allowed_methods(path); !allow.empty()) {
+      return Refusal{405, ErrorCode::kMethodNotAllowed,
+                     head.method + " is not a method of " + path + ": it takes " + allow, 0};
     }
+    if (head.method == "GET" || head.method == "HEAD") return std::nullopt;
     return Refusal{404, ErrorCode::kNotFound, "no route " + head.method + " " + path, 0};
   }
   try {
@@ -488,13 +507,15 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
   const std::string body = is_oip_path(path)
                                ? oip_error_body(refusal.message)
                                : error_body(refusal.code, refusal.message, refusal.status);
-  const std::string id = new_request_id();
+  const std::string client_id = head ? head->header("X-Request-Id").value_or("") : "";
+  const std::string id = is_sane_request_id(client_id) ? client_id : new_request_id();
   std::string out =
       "HTTP/1.1 " + std::to_string(refusal.status) + " " + reason_phrase(refusal.status) +
       "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
       "\r\nX-Request-Id: " + id + "\r\n";
   if (close) out += "Connection: close\r\n";
   if (refusal.status == 401) out += "WWW-Authenticate: " + challenge(path) + "\r\n";
+  if (refusal.status == 405) out += "Allow: " + allowed_methods(path) + "\r\n";
   if (refusal.status == 503) {
     out += "Retry-After: " + std::to_string(std::max(1, refusal.retry_after_seconds)) + "\r\n";
   }

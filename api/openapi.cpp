@@ -453,15 +453,16 @@ Json schemas() {
                        {"description", "grasp id to count"}};
   Json out;
   out["Object"] = object;
-  out["ErrorDetail"] = object_of(
-      {{"code",
-        {{"type", "string"},
-         {"enum",
-          {"invalid_input", "unauthorized", "not_found", "conflict", "precondition_failed",
-           "too_large", "unsupported_media_type", "timeout", "unavailable", "internal"}}}},
-       {"message", string},
-       {"status", integer}},
-      {"code", "message", "status"});
+  out["ErrorDetail"] =
+      object_of({{"code",
+                  {{"type", "string"},
+                   {"enum",
+                    {"invalid_input", "unauthorized", "not_found", "method_not_allowed", "conflict",
+                     "precondition_failed", "too_large", "unsupported_media_type", "timeout",
+                     "unavailable", "internal"}}}},
+                 {"message", string},
+                 {"status", integer}},
+                {"code", "message", "status"});
   out["ErrorDetail"]["additionalProperties"] = false;
   out["Error"] = object_of({{"error", ref("ErrorDetail")}}, {"error"});
   out["Error"]["additionalProperties"] = false;

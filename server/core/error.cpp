@@ -10,6 +10,8 @@ const char* error_code_name(ErrorCode code) {
       return "unauthorized";
     case ErrorCode::kNotFound:
       return "not_found";
+    case ErrorCode::kMethodNotAllowed:
+      return "method_not_allowed";
     case ErrorCode::kConflict:
       return "conflict";
     case ErrorCode::kPreconditionFailed:

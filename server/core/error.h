@@ -11,6 +11,7 @@ enum class ErrorCode {
   kInvalidInput,        // 400: the request is malformed or names something invalid
   kUnauthorized,        // 401: a key is required and missing or wrong
   kNotFound,            // 404
+  kMethodNotAllowed,    // 405: the path is served, not with this method
   kConflict,            // 409: the write collides with existing state (a name already taken)
   kPreconditionFailed,  // 412: If-Match named a stale revision
   kTooLarge,            // 413: body, image or pixel count over a configured limit

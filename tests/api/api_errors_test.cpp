@@ -59,7 +59,17 @@ class ApiErrorsTest : public ::testing::Test {
 TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   auto client = server_->client();
   EXPECT_TRUE(is_error(client.Get("/v3/nothing"), 404, "not_found", "no route GET /v3/nothing"));
-  EXPECT_TRUE(is_error(client.Delete("/v1/grasp-types"), 404, "not_found"));
+  // A path served with other methods: 405, naming them, in the body and in Allow.
+  const auto wrong = client.Delete("/v1/grasp-types", {{"X-Request-Id", "trace-9"}});
+  EXPECT_TRUE(is_error(wrong, 405, "method_not_allowed",
+                       "DELETE is not a method of /v1/grasp-types: it takes GET, HEAD"));
+  EXPECT_EQ(wrong->get_header_value("Allow"), "GET, HEAD");
+  EXPECT_EQ(wrong->get_header_value("X-Request-Id"), "trace-9") << "refused from the head too";
+  const auto get_recognize = client.Get("/v1/recognize");
+  EXPECT_TRUE(is_error(get_recognize, 405, "method_not_allowed", "it takes POST"));
+  EXPECT_EQ(get_recognize->get_header_value("Allow"), "POST");
+  EXPECT_EQ(client.Post("/v1/objects/mug", "{}", "application/json")->get_header_value("Allow"),
+            "GET, HEAD, PUT, DELETE");
   EXPECT_TRUE(is_error(client.Get("/v1/objects/ghost"), 404, "not_found", "ghost"));
 }
 

@@ -156,7 +156,7 @@ TEST_F(MetricsTest, EveryResponseHasARequestId) {
     EXPECT_EQ(id.size(), 16u) << path;
     ids.insert(id);
   }
-  auto post = client.Post("/v1/nothing", "x", "text/plain");  // 404 from httplib itself
+  auto post = client.Post("/v1/nothing", "x", "text/plain");  // 404 from the head alone
   ASSERT_TRUE(post);
   EXPECT_FALSE(post->get_header_value("X-Request-Id").empty());
   ids.insert(post->get_header_value("X-Request-Id"));

@@ -237,7 +237,8 @@ TEST_F(OipApiTest, TheRootWithASlashIsServerMetadataAndUnknownPathsAnswerInThePr
   EXPECT_EQ(test::json_of(slash), test::json_of(client.Get("/v2")));
   EXPECT_TRUE(is_oip_error(client.Get("/v2/nothing"), 404, "no route GET /v2/nothing"));
   EXPECT_TRUE(is_oip_error(client.Get("/v2/repository/index"), 404));
-  EXPECT_TRUE(is_oip_error(client.Delete("/v2/models/fake"), 404));
+  // A path it serves with another method: 405, still in the protocol's shape.
+  EXPECT_TRUE(is_oip_error(client.Delete("/v2/models/fake"), 405, "it takes GET, HEAD"));
 }
 
 TEST_F(OipApiTest, BinaryDataExtensionRequestFromTheSpecification) {

@@ -35,16 +35,16 @@ TEST(HttpErrors, OneStatusPerCodeAndOneShape) {
   EXPECT_EQ(http_status(ErrorCode::kInvalidInput), 400);
   EXPECT_EQ(http_status(ErrorCode::kUnauthorized), 401);
   EXPECT_EQ(http_status(ErrorCode::kNotFound), 404);
+  EXPECT_EQ(http_status(ErrorCode::kMethodNotAllowed), 405);
   EXPECT_EQ(http_status(ErrorCode::kConflict), 409);
   EXPECT_EQ(http_status(ErrorCode::kPreconditionFailed), 412);
   EXPECT_EQ(http_status(ErrorCode::kTooLarge), 413);
   EXPECT_EQ(http_status(ErrorCode::kUnsupportedMedia), 415);
   EXPECT_EQ(http_status(ErrorCode::kUnavailable), 503);
   EXPECT_EQ(http_status(ErrorCode::kInternal), 500);
-  for (int status : {400, 401, 404, 409, 412, 413, 415, 500, 503}) {
+  for (int status : {400, 401, 404, 405, 409, 412, 413, 415, 500, 503}) {
     EXPECT_EQ(http_status(code_for_status(status)), status);
   }
-  EXPECT_EQ(code_for_status(405), ErrorCode::kNotFound);
   EXPECT_EQ(code_for_status(418), ErrorCode::kInvalidInput);
   EXPECT_EQ(code_for_status(502), ErrorCode::kInternal);
   EXPECT_EQ(json::parse(error_body(ErrorCode::kConflict, "taken")),

@@ -210,14 +210,15 @@ class HostileClientsTest(unittest.TestCase):
     # A body sent to a path with no route was read whole (up to --max-body-mb, with no key)
     # before the 404; now the head alone answers it, with nothing asked for the body.
     def test_a_body_for_no_route_is_refused_before_it_is_read(self):
-        request = (b"POST /v1/objects/mug HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n"
-                   b"Expect: 100-continue\r\n\r\n")
-        with connect(self.port) as s:
-            s.sendall(request)
-            responses, _ = read_responses(s, limit=1)
-        status, _, body = responses[0]
-        self.assertEqual(status, 404, "a 100 Continue, or the body read first")
-        self.assertIn(b"no route POST /v1/objects/mug", body)
+        for path, status, words in [(b"/v1/nothing", 404, b"no route POST /v1/nothing"),
+                                    (b"/v1/objects/mug", 405, b"it takes GET, HEAD, PUT, DELETE")]:
+            request = (b"POST " + path + b" HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n"
+                       b"Expect: 100-continue\r\n\r\n")
+            with connect(self.port) as s:
+                s.sendall(request)
+                responses, _ = read_responses(s, limit=1)
+            self.assertEqual(responses[0][0], status, "a 100 Continue, or the body read first")
+            self.assertIn(words, responses[0][2])
 
     # A header line the handlers' library cannot read (over 8190 bytes) was answered as a body
     # "that could not be read as its Content-Type says"; the longest it can read is answered.
