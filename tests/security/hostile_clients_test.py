@@ -219,6 +219,9 @@ class HostileClientsTest(unittest.TestCase):
                 responses, _ = read_responses(s, limit=1)
             self.assertEqual(responses[0][0], status, "a 100 Continue, or the body read first")
             self.assertIn(words, responses[0][2])
+        with connect(self.port) as s:
+            s.sendall(b"DELETE /v1/grasp-types HTTP/1.1\r\nHost: x\r\n\r\n")
+            self.assertTrue(s.recv(64).startswith(b"HTTP/1.1 405 Method Not Allowed\r\n"))
 
     # A header line the handlers' library cannot read (over 8190 bytes) was answered as a body
     # "that could not be read as its Content-Type says"; the longest it can read is answered.
