@@ -1,6 +1,4 @@
 // GET /metrics in the Prometheus text format, and X-Request-Id on every response.
-#include "metrics.h"
-
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -8,6 +6,7 @@
 #include <sstream>
 
 #include "api_server.h"
+#include "metrics.h"
 #include "metrics_text.h"
 #include "test_images.h"
 

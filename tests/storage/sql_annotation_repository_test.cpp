@@ -415,7 +415,7 @@ TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
   const Annotation old = annotations.list({})[0];
   EXPECT_EQ(old.purpose, AnnotationPurpose::kAffordance);
   EXPECT_TRUE(old.mirrored_features.empty());  // schema 9 added the column, NULL in old rows
-  EXPECT_TRUE(annotations.remove(old.id));  // counted (schema 10 says so): its count goes out
+  EXPECT_TRUE(annotations.remove(old.id));     // counted (schema 10 says so): its count goes out
   EXPECT_EQ(SqlAffordanceRepository(connection).find("widget")->counts,
             (GraspDistribution{{"tripod", 1}}));
   EXPECT_EQ(connection->integrity_check(), "ok");
