@@ -194,7 +194,7 @@ class HostileClientsTest(unittest.TestCase):
         self.assertIn(b'"mug"', responses[1][1])
 
     # The HTTP library answered any number of overlapping ranges, building every part in memory
-    # (2700 ranges in 8 KiB of header: 50 MB for one 20 KiB page, with no key), and under 200.
+    # (2700 ranges in 8 KiB of header: 52 MB for the 19 KB index.html, with no key), and under 200.
     def test_ranges_are_ignored_and_every_answer_is_whole(self):
         whole = exchange(self.port, get("/v1/objects/mug", READER), limit=1)[0][0]
         self.assertEqual(whole[0], 200)
