@@ -276,12 +276,14 @@ TEST_P(AnnotationStoreTest, AnObjectMadeAgainTakesUpItsNamesLabels) {
 // Counts set by hand replace the labels' and a rebuild counts only the labels it matched: a
 // label left out of the counts must not take a count out of them when it is deleted.
 TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyACountItIsIn) {
-  const Annotation alice = annotations_->add(label("widget", "medium_wrap", "alice"));
+  // Alice's grasp is bob's too, so a count taken out for her would take his.
+  const Annotation alice = annotations_->add(label("widget", "tripod", "alice"));
   annotations_->add(label("widget", "tripod", "bob"));
   AnnotationFilter others;
   others.exclude_subjects = {"alice"};
   annotations_->rebuild_counts("widget", others);
   EXPECT_TRUE(annotations_->remove(alice.id));
+  ASSERT_TRUE(objects_->find("widget")) << "bob's count went out with alice's label";
   EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"tripod", 1}}));
 
   const Annotation carol = annotations_->add(label("widget", "tripod", "carol"));
