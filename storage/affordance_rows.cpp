@@ -100,11 +100,30 @@ void adopt_annotations(Database& db, std::int64_t id, const std::string& name) {
   while (orphans.step()) {
     if (name_key(orphans.column_text(1)) == key) named.push_back(orphans.column_int(0));
   }
-  Statement adopt(db,
-                  "UPDATE annotations SET object_id = ?1, object = ?2, counted = 0 WHERE id = ?3");
+  Statement adopt(
+      db,
+      "UPDATE annotations SET object_id = ?1, object = ?2, counted = 0, task_counted = 0 "
+      "WHERE id = ?3");
   for (std::int64_t annotation : named) {
     adopt.bind(1, id).bind(2, name).bind(3, annotation).run();
     adopt.reset();
+  }
+}
+
+// The object's annotations for the task keyed as `task` no longer count in it: its counts were
+// replaced or it was deleted. The annotations' task names are folded here, as name_key folds.
+void uncount_task_labels(Database& db, std::int64_t object_id, const std::string& task) {
+  const std::string key = name_key(task);
+  std::vector<std::int64_t> labels;
+  Statement read(db, "SELECT id, task FROM annotations WHERE object_id = ?1 AND task_counted = 1");
+  read.bind(1, object_id);
+  while (read.step()) {
+    if (name_key(read.column_text(1)) == key) labels.push_back(read.column_int(0));
+  }
+  Statement uncount(db, "UPDATE annotations SET task_counted = 0 WHERE id = ?1");
+  for (std::int64_t label : labels) {
+    uncount.bind(1, label).run();
+    uncount.reset();
   }
 }
 
@@ -236,7 +255,10 @@ TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::i
     id = insert.column_int(0);
     result.created = true;
   }
-  if (change.counts) replace_values(db, "task_counts", "count", *id, *change.counts, "task_id");
+  if (change.counts) {
+    replace_values(db, "task_counts", "count", *id, *change.counts, "task_id");
+    uncount_task_labels(db, *object_id, change.task);
+  }
   if (change.distribution) {
     replace_values(db, "task_distributions", "probability", *id,
                    change.distribution->value_or(GraspDistribution{}), "task_id");
@@ -275,6 +297,7 @@ void remove_task(Database& db, const std::string& object, const std::string& tas
   check_task_precondition(db, precondition, id, task);
   if (!id) throw Error(ErrorCode::kNotFound, "'" + object + "' has no task named '" + task + "'");
   Statement(db, "DELETE FROM tasks WHERE id = ?1").bind(1, *id).run();
+  uncount_task_labels(db, *object_id, task);
   touch(db, *object_id, revision);
 }
 

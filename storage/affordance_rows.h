@@ -46,11 +46,13 @@ void add_count(sql::Database& db, std::int64_t object_id, const std::string& gra
 std::optional<std::int64_t> written_task(sql::Database& db, std::int64_t object_id,
                                          const std::string& object, const std::string& task,
                                          bool exact = true);
-// Applies one task change, stamping the task and its object with `revision`; conflict when the
-// task would be left with no affordance.
+// Applies one task change, stamping the task and its object with `revision`. Counts set by the
+// change replace the labels' (their annotations are no longer counted in the task); conflict when
+// the task would be left with no affordance.
 TaskWriteResult apply_task_change(sql::Database& db, const TaskChange& change,
                                   std::int64_t revision);
-// Deletes the task, stamping its object with `revision`; not_found, conflict and
+// Deletes the task, stamping its object with `revision` (its annotations are no longer counted in
+// a task); not_found, conflict and
 // precondition_failed as the repository's remove_task says.
 void remove_task(sql::Database& db, const std::string& object, const std::string& task,
                  const Precondition& precondition, std::int64_t revision);

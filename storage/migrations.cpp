@@ -179,6 +179,12 @@ const std::vector<std::string>& schema_migrations() {
         ALTER TABLE annotations ADD COLUMN counted INTEGER NOT NULL DEFAULT 0;
         UPDATE annotations SET counted = 1 WHERE object_id IS NOT NULL AND purpose = 'affordance';
       )sql",
+      // 11: whether the annotation's count is in its task's counts now, apart from its object's:
+      // a hand may replace either. Inferred as the store used it before, from `counted`.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN task_counted INTEGER NOT NULL DEFAULT 0;
+        UPDATE annotations SET task_counted = counted WHERE task <> '';
+      )sql",
   };
   return kMigrations;
 }
@@ -331,6 +337,11 @@ const std::vector<std::string>& postgres_migrations() {
       R"sql(
         ALTER TABLE annotations ADD COLUMN counted INTEGER NOT NULL DEFAULT 0;
         UPDATE annotations SET counted = 1 WHERE object_id IS NOT NULL AND purpose = 'affordance';
+      )sql",
+      // 5: SQLite's 11: whether the annotation's count is in its task's counts now.
+      R"sql(
+        ALTER TABLE annotations ADD COLUMN task_counted INTEGER NOT NULL DEFAULT 0;
+        UPDATE annotations SET task_counted = counted WHERE task <> '';
       )sql",
   };
   return kMigrations;

@@ -155,8 +155,8 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   Statement insert(db,
                    "INSERT INTO annotations (object_id, object, grasp, subject, source, "
                    "image_sha256, created_at, feature_model, features, classifier, image, "
-                   "purpose, task, mirrored_features, counted) "
-                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15) "
+                   "purpose, task, mirrored_features, counted, task_counted) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16) "
                    "RETURNING id");
   if (object_id) {
     insert.bind(1, *object_id);
@@ -184,7 +184,9 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   } else {
     insert.bind_blob(14, blob_codec::encode(annotation.mirrored_features));
   }
-  insert.bind(15, static_cast<std::int64_t>(annotation.purpose == AnnotationPurpose::kAffordance));
+  const bool counts = annotation.purpose == AnnotationPurpose::kAffordance;
+  insert.bind(15, static_cast<std::int64_t>(counts));
+  insert.bind(16, static_cast<std::int64_t>(counts && !task.empty()));
   insert.step();
   const std::int64_t id = insert.column_int(0);
   Statement read(db, std::string("SELECT ") + kColumns + " FROM annotations WHERE id = ?1");
@@ -193,10 +195,23 @@ Annotation insert(Database& db, const Annotation& annotation, LazyRevision& revi
   return read_row(read);
 }
 
-// The SQL condition of an annotation whose count is in its object's counts now: it added one, and
-// neither a hand nor a rebuild has replaced them since, nor was the object deleted.
+// The SQL conditions of an annotation whose count is in its object's counts now (it added one,
+// and neither a hand nor a rebuild has replaced them since, nor was the object deleted), and in its
+// task's (likewise: the task's counts may be replaced apart from the object's).
 constexpr const char* kCounted =
-    "CASE WHEN object_id IS NOT NULL AND counted = 1 THEN 1 ELSE 0 END";
+    "CASE WHEN object_id IS NOT NULL AND counted = 1 THEN 1 ELSE 0 END, "
+    "CASE WHEN object_id IS NOT NULL AND task_counted = 1 THEN 1 ELSE 0 END";
+
+// Inside a transaction: takes an annotation's count out of its object's counts and/or its task's,
+// as they hold it. True when either held it.
+bool take_out(Database& db, std::int64_t object_id, const std::string& grasp,
+              const std::string& task, bool counted, bool task_counted, LazyRevision& revision) {
+  if (counted) rows::add_count(db, object_id, grasp, -1.0);
+  if (task_counted) rows::add_task_count(db, object_id, task, grasp, -1.0);
+  if (!counted && !task_counted) return false;
+  rows::touch(db, object_id, revision.get());
+  return true;
+}
 
 // Inside a transaction: deletes the annotations with this source, their counts taken out. Returns
 // the objects and tasks whose counts moved, for drop_emptied once the transaction's writes are done
@@ -206,8 +221,10 @@ std::size_t erase_source(Database& db, const std::string& source, LazyRevision& 
                          Emptied& emptied) {
   struct Row {
     std::int64_t id;
-    std::optional<std::int64_t> counted_object;
+    std::int64_t object_id;
     std::string grasp;
+    bool counted;
+    bool task_counted;
     std::string task;
   };
   std::vector<Row> found;
@@ -216,18 +233,13 @@ std::size_t erase_source(Database& db, const std::string& source, LazyRevision& 
                            ", task FROM annotations WHERE source = ?1");
     read.bind(1, source);
     while (read.step()) {
-      found.push_back(
-          {read.column_int(0),
-           read.column_int(3) ? std::optional<std::int64_t>(read.column_int(1)) : std::nullopt,
-           read.column_text(2), read.column_text(4)});
+      found.push_back({read.column_int(0), read.column_int(1), read.column_text(2),
+                       read.column_int(3) != 0, read.column_int(4) != 0, read.column_text(5)});
     }
   }
   for (const Row& row : found) {
-    if (row.counted_object) {
-      rows::add_count(db, *row.counted_object, row.grasp, -1.0);
-      rows::add_task_count(db, *row.counted_object, row.task, row.grasp, -1.0);
-      rows::touch(db, *row.counted_object, revision.get());
-      emptied.emplace(*row.counted_object, row.task);
+    if (take_out(db, row.object_id, row.grasp, row.task, row.counted, row.task_counted, revision)) {
+      emptied.emplace(row.object_id, row.task);
     }
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, row.id).run();
   }
@@ -376,15 +388,11 @@ bool SqlAnnotationRepository::remove(std::int64_t id) {
                            ", task FROM annotations WHERE id = ?1");
     read.bind(1, id);
     if (!read.step()) return false;
-    const bool counted = read.column_int(2) != 0;
     const std::int64_t object_id = read.column_int(0);
-    const std::string grasp = read.column_text(1);
-    const std::string task = read.column_text(3);
-    if (counted) {
-      rows::add_count(db, object_id, grasp, -1.0);
-      rows::add_task_count(db, object_id, task, grasp, -1.0);
-      rows::touch(db, object_id, rows::bump_revision(db));
-    }
+    const std::string task = read.column_text(4);
+    LazyRevision revision(db);
+    const bool counted = take_out(db, object_id, read.column_text(1), task, read.column_int(2) != 0,
+                                  read.column_int(3) != 0, revision);
     Statement(db, "DELETE FROM annotations WHERE id = ?1").bind(1, id).run();
     if (counted) rows::drop_if_empty(db, object_id, task);
     transaction.commit();
@@ -435,6 +443,11 @@ ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& obje
     bind_all(counted, where);
     counted.run();
     rebuild_task_counts(db, written.object, where, revision);
+    // And their tasks' counts (apply_task_change uncounted the labels of each task it replaced).
+    Statement task_counted(
+        db, "UPDATE annotations SET task_counted = 1" + where.sql + " AND task <> ''");
+    bind_all(task_counted, where);
+    task_counted.run();
     transaction.commit();
     return rows::load(db, *id);
   });

@@ -10,6 +10,7 @@
 #include "error.h"
 #include "expect_error.h"
 #include "migrations.h"
+#include "name_key.h"
 #include "sql_affordance_repository.h"
 #include "sql_model_repositories.h"
 #include "sqlite.h"
@@ -423,6 +424,39 @@ TEST(AnnotationFile, LabelsFromBeforePurposesAreAffordanceLabels) {
   EXPECT_EQ(connection->integrity_check(), "ok");
 }
 
+// A database at schema 10 counted a task's labels wherever their object counted them: schema 11
+// keeps that, so a label deleted after the upgrade takes its count out of its task.
+TEST(AnnotationFile, LabelsOfATaskFromBeforeSchema11StayCountedInIt) {
+  test::TempDir dir;
+  const std::string path = dir.file("v10.db");
+  {
+    sqlite::Database db(path);
+    db.define_function("name_key", &name_key);  // migration 3 calls it, as StoreConnection has it
+    for (int i = 0; i < 10; ++i) db.execute(schema_migrations()[static_cast<std::size_t>(i)]);
+    db.set_user_version(10);
+    db.execute(
+        "INSERT INTO objects (id, key, name, revision) VALUES (1, 'mug', 'mug', 1);"
+        "INSERT INTO counts (object_id, grasp, count) VALUES (1, 'tripod', 2);"
+        "INSERT INTO tasks (id, object_id, key, name, revision) VALUES (1, 1, 'drink', 'drink', 1);"
+        "INSERT INTO task_counts (task_id, grasp, count) VALUES (1, 'tripod', 2);"
+        "INSERT INTO annotations (id, object_id, object, grasp, subject, source, image_sha256, "
+        "created_at, feature_model, features, classifier, image, purpose, task, counted) VALUES "
+        "(1, 1, 'mug', 'tripod', 'alice', 'lab', 'ab', '2026-01-01T00:00:00Z', 'm', NULL, '{}', "
+        "NULL, 'affordance', 'drink', 1), "
+        "(2, 1, 'mug', 'tripod', 'bob', 'lab', 'cd', '2026-01-01T00:00:00Z', 'm', NULL, '{}', "
+        "NULL, 'affordance', 'drink', 1);");
+  }
+  auto connection = std::make_shared<StoreConnection>(path);
+  SqlAnnotationRepository annotations(connection);
+  EXPECT_TRUE(annotations.remove(1));
+  const auto mug = SqlAffordanceRepository(connection).find("mug");
+  ASSERT_TRUE(mug);
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"tripod", 1}}));
+  ASSERT_EQ(mug->tasks.size(), 1u);
+  EXPECT_EQ(mug->tasks[0].counts, (GraspDistribution{{"tripod", 1}}));
+  EXPECT_EQ(connection->integrity_check(), "ok");
+}
+
 // Databases before schema 6 stored p(g|i) as "grasp=p;" text. Migration 6 rewrites each row as
 // a JSON object; a row it cannot read stays, and reading it names the row rather than failing in
 // a number parser. (The file is written at schema 2, the first with annotations; opening it
@@ -554,6 +588,63 @@ const TaskAffordance* task_of(const ObjectAffordance& object, const std::string&
     if (task.name == name) return &task;
   }
   return nullptr;
+}
+
+// A task's counts and its object's are replaced apart: a label deleted takes its count out of
+// each that still holds it, and only of those.
+TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyTheTaskCountsThatHoldIt) {
+  const Annotation alice = annotations_->add(for_task(label("mug", "tripod", "alice"), "drink"));
+  annotations_->add(for_task(label("mug", "tripod", "bob"), "drink"));
+  TaskChange by_hand;
+  by_hand.object = "mug";
+  by_hand.task = "drink";
+  by_hand.counts = GraspDistribution{{"tripod", 7.0}};
+  objects_->apply_task(by_hand);
+  ASSERT_TRUE(annotations_->remove(alice.id));
+  auto mug = objects_->find("mug");
+  ASSERT_TRUE(mug && task_of(*mug, "drink"));
+  EXPECT_EQ(task_of(*mug, "drink")->counts, (GraspDistribution{{"tripod", 7.0}}))
+      << "the task's counts set by hand lost a label's count";
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"tripod", 1.0}})) << "the object's still held it";
+
+  // The other way round: the object's counts replaced, the task's still the labels'.
+  const Annotation carol = annotations_->add(for_task(label("mug", "lateral", "carol"), "pour"));
+  objects_->apply(counts_of("mug", {{"tripod", 5.0}}));
+  ASSERT_TRUE(annotations_->remove(carol.id));
+  mug = objects_->find("mug");
+  ASSERT_TRUE(mug);
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"tripod", 5.0}}));
+  EXPECT_FALSE(task_of(*mug, "pour")) << "the task's only count stayed in it";
+
+  // A task deleted and made again by hand holds none of the old task's labels.
+  const Annotation dave = annotations_->add(for_task(label("mug", "hook", "dave"), "hang"));
+  objects_->remove_task("mug", "hang", {});
+  TaskChange again;
+  again.object = "mug";
+  again.task = "hang";
+  again.counts = GraspDistribution{{"hook", 3.0}};
+  objects_->apply_task(again);
+  ASSERT_TRUE(annotations_->remove(dave.id));
+  mug = objects_->find("mug");
+  ASSERT_TRUE(mug && task_of(*mug, "hang"));
+  EXPECT_EQ(task_of(*mug, "hang")->counts, (GraspDistribution{{"hook", 3.0}}));
+}
+
+// A rebuild counts the matching labels in their tasks again, so deleting one takes its count out.
+TEST_P(AnnotationStoreTest, ARebuiltTaskLosesTheCountOfALabelDeleted) {
+  const Annotation alice = annotations_->add(for_task(label("mug", "tripod", "alice"), "drink"));
+  annotations_->add(for_task(label("mug", "tripod", "bob"), "drink"));
+  TaskChange by_hand;
+  by_hand.object = "mug";
+  by_hand.task = "drink";
+  by_hand.counts = GraspDistribution{{"tripod", 7.0}};
+  objects_->apply_task(by_hand);
+  annotations_->rebuild_counts("mug", {});
+  ASSERT_TRUE(annotations_->remove(alice.id));
+  const auto mug = objects_->find("mug");
+  ASSERT_TRUE(mug && task_of(*mug, "drink"));
+  EXPECT_EQ(task_of(*mug, "drink")->counts, (GraspDistribution{{"tripod", 1.0}}));
+  EXPECT_EQ(mug->counts, (GraspDistribution{{"tripod", 1.0}}));
 }
 
 // A rebuild that left the tasks alone would keep what the excluded subject taught each task.
