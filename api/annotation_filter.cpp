@@ -2,8 +2,10 @@
 
 #include <cstdlib>
 #include <sstream>
+#include <utility>
 
 #include "error.h"
+#include "name_key.h"
 
 namespace grasp::api {
 namespace {
@@ -60,6 +62,16 @@ std::vector<AnnotationPurpose> purposes(const std::vector<std::string>& names) {
   return out;
 }
 
+// The names a filter matches are checked as the names it matches were on their way in: a control
+// character, which name_key drops, would otherwise make "mu\0g" select the mug's labels.
+AnnotationFilter checked(AnnotationFilter filter) {
+  if (filter.object) check_name(*filter.object, "object");
+  for (const auto& subject : filter.subjects) check_name(subject, "subject");
+  for (const auto& subject : filter.exclude_subjects) check_name(subject, "exclude_subject");
+  for (const auto& source : filter.sources) check_name(source, "source");
+  return filter;
+}
+
 }  // namespace
 
 AnnotationFilter filter_from_query(const httplib::Request& request) {
@@ -71,7 +83,7 @@ AnnotationFilter filter_from_query(const httplib::Request& request) {
   filter.purposes = purposes(values(request, "purpose"));
   filter.limit = count_param(request, "limit", 100, 10000);
   filter.offset = count_param(request, "offset", 0, 1u << 30);
-  return filter;
+  return checked(std::move(filter));
 }
 
 AnnotationFilter filter_from_json(const nlohmann::json& body) {
@@ -84,7 +96,7 @@ AnnotationFilter filter_from_json(const nlohmann::json& body) {
   filter.exclude_subjects = strings(body, "exclude_subjects");
   filter.sources = strings(body, "sources");
   filter.purposes = purposes(strings(body, "purposes"));
-  return filter;
+  return checked(std::move(filter));
 }
 
 }  // namespace grasp::api

@@ -60,11 +60,6 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
   const std::string field(what);
   if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, field + " is empty");
   check_name(trimmed, field);
-  for (unsigned char c : trimmed) {
-    if (c < 0x20 || c == 0x7f) {
-      throw Error(ErrorCode::kInvalidInput, field + " has a control character");
-    }
-  }
   if (name_key(trimmed).empty()) {
     throw Error(ErrorCode::kInvalidInput,
                 field + " '" + trimmed + "' is only spaces and punctuation");
@@ -104,6 +99,7 @@ GraspDistribution validate_grasp_values(const NamedValues& values, std::string_v
 }
 
 ObjectAffordance AffordanceService::get(std::string_view name) const {
+  check_name(name, "object");
   if (auto object = repository_.find(name)) return *object;
   throw Error(ErrorCode::kNotFound, "no object or alias named '" + std::string(name) + "'");
 }
@@ -188,6 +184,7 @@ std::string AffordanceService::export_csv(AffordanceKind kind, bool with_tasks) 
 std::pair<ObjectAffordance, TaskAffordance> AffordanceService::get_task(
     std::string_view object_name, std::string_view task) const {
   ObjectAffordance object = get(object_name);
+  check_name(task, "task");
   const TaskAffordance* found = find_task(object, task);
   if (!found) {
     throw Error(ErrorCode::kNotFound, "'" + object.name + "' has no task named '" +

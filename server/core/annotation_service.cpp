@@ -10,11 +10,6 @@ namespace grasp {
 
 std::string validate_label_text(std::string_view text, std::string_view what) {
   check_name(text, what);
-  for (unsigned char c : text) {
-    if (c < 0x20 || c == 0x7f) {
-      throw Error(ErrorCode::kInvalidInput, std::string(what) + " has a control character");
-    }
-  }
   return std::string(text);
 }
 

@@ -171,12 +171,16 @@ void check_name(std::string_view text, std::string_view field) {
   // Names that are not UTF-8 would all print as U+FFFD in JSON, one indistinguishable from
   // another, and none could be named back from what was printed.
   for (std::size_t i = 0; i < text.size();) {
-    char32_t c = 0;
-    const std::size_t length = static_cast<unsigned char>(text[i]) < 0x80 ? 1 : decode(text, i, c);
+    char32_t c = static_cast<unsigned char>(text[i]);
+    const std::size_t length = c < 0x80 ? 1 : decode(text, i, c);
     if (length == 0) {
       throw Error(ErrorCode::kInvalidInput, std::string(field) + " is not UTF-8 (byte " +
                                                 std::to_string(i + 1) + " of " +
                                                 std::to_string(text.size()) + ")");
+    }
+    if (c < 0x20 || c == 0x7f) {
+      // name_key drops them, so "mu\0g" would name the mug: refused on reads as on writes.
+      throw Error(ErrorCode::kInvalidInput, std::string(field) + " has a control character");
     }
     i += length;
   }

@@ -31,7 +31,8 @@ std::optional<std::string> nearest_name(std::string_view query,
                                         const std::vector<std::string>& names);
 
 // invalid_input naming `field` and the limit ("object is longer than 100 bytes (101)") when `text`
-// is longer than kMaxNameBytes, or naming the byte when it is not UTF-8.
+// is longer than kMaxNameBytes, naming the byte when it is not UTF-8, and when it holds an ASCII
+// control character (a tab included; callers trim a name's surrounding spaces and tabs first).
 void check_name(std::string_view text, std::string_view field);
 
 }  // namespace grasp

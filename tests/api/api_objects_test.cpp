@@ -270,6 +270,23 @@ TEST_F(ObjectsApiTest, ANonAsciiLetterOrAnEmojiMakesADifferentName) {
   EXPECT_EQ(json_of(client.Get("/v1/objects"))["objects"].size(), before);
 }
 
+// A name's key drops control characters, so "mu\0g" would read the mug that no write could name
+// so: reads refuse them as writes do, the object's, a task's, and an annotation filter's.
+TEST_F(ObjectsApiTest, ReadsRefuseNamesWithControlCharacters) {
+  auto client = server_.client();
+  ASSERT_EQ(client.Get("/v1/objects/mug")->status, 200);
+  for (const char* path : {"/v1/objects/mu%00g", "/v1/objects/mug%09",
+                           "/v1/objects/mu%7Fg/tasks/drink", "/v1/objects/mug/tasks/dr%0Aink",
+                           "/v1/annotations?object=mu%00g", "/v1/annotations?subject=al%01ice"}) {
+    EXPECT_TRUE(is_error(client.Get(path), 400, "invalid_input", "has a control character"))
+        << path;
+  }
+  const auto observed =
+      client.Post("/v1/objects/mu%00g/observations", R"({"grasp": "tripod"})", "application/json");
+  ASSERT_TRUE(observed);
+  EXPECT_EQ(observed->status, 400) << "a write refused them before, and still does";
+}
+
 TEST_F(ObjectsApiTest, ObservationsCreateAndAccumulate) {
   const auto first = observe("whisk", {{"grasp", "Medium Wrap"}, {"count", 3}});
   ASSERT_TRUE(first);

@@ -46,8 +46,8 @@ assert ok["status"] == 200 and isinstance(ok["ms"], (int, float)) and ok["ms"] >
 assert "error" not in ok, ok
 bad = requests["bad-one"]
 assert bad["status"] == 400 and "no_such_grasp" in bad["error"], bad
-assert any(e["message"] == "request" and e["status"] == 404 and "quoted" in e["path"]
-           for e in events), "the odd path's line is missing"
+assert any(e["message"] == "request" and e["status"] == 400 and "quoted" in e["path"]
+           and "not UTF-8" in e["error"] for e in events), "the odd path's line is missing"
 assert any(e["message"].startswith("listening on") and e["threads"] >= 1 for e in events)
 assert events[-1]["message"] == "stopped", events[-1]
 print(f"{len(events)} JSON log lines, {len(requests)} request lines")

@@ -323,9 +323,11 @@ class HostileClientsTest(unittest.TestCase):
         responses, _ = exchange(self.port, get("/v1/objects/" + "a" * 9000, READER), limit=1)
         self.assertEqual(responses[0][0], 414)
         self.assertIn(b'"status":414', responses[0][1])
-        # Just under the limit: a path the route regex walks character by character.
+        # Just under the limit: a path the route regex walks character by character, and a name
+        # far longer than any the server takes.
         responses, _ = exchange(self.port, get("/v1/objects/" + "a" * 8100, READER), limit=1)
-        self.assertEqual(responses[0][0], 404)
+        self.assertEqual(responses[0][0], 400)
+        self.assertIn(b"longer than 100 bytes", responses[0][1])
 
     # 9. Multipart framing faults all said "a POST or PUT without a body still needs
     # Content-Length: 0".

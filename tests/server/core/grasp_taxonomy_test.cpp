@@ -98,6 +98,17 @@ TEST(CheckName, RefusesNamesThatAreNotUtf8AndNamesTheByte) {
                      "longer than 100 bytes");
 }
 
+TEST(CheckName, RefusesControlCharactersWhichNameKeyWouldDrop) {
+  EXPECT_GRASP_ERROR(check_name(std::string("mu\0g", 4), "object"), ErrorCode::kInvalidInput,
+                     "object has a control character");
+  EXPECT_GRASP_ERROR(check_name("mug\t", "task"), ErrorCode::kInvalidInput,
+                     "task has a control character");
+  EXPECT_GRASP_ERROR(check_name("mu\x7fg", "subject"), ErrorCode::kInvalidInput,
+                     "control character");
+  EXPECT_NO_THROW(check_name("coffee mug", "object"));
+  EXPECT_NO_THROW(check_name("", "task"));  // no task given
+}
+
 TEST(NameKey, FoldsCaseAndDropsSeparators) {
   EXPECT_EQ(name_key("Prismatic_2-finger"), "prismatic2finger");
   EXPECT_EQ(name_key("  Medium Wrap "), "mediumwrap");
