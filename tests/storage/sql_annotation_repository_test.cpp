@@ -6,6 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <utility>
 
 #include "error.h"
 #include "expect_error.h"
@@ -590,16 +591,21 @@ const TaskAffordance* task_of(const ObjectAffordance& object, const std::string&
   return nullptr;
 }
 
+TaskChange task_counts_of(const std::string& object, const std::string& task,
+                          GraspDistribution counts) {
+  TaskChange change;
+  change.object = object;
+  change.task = task;
+  change.counts = std::move(counts);
+  return change;
+}
+
 // A task's counts and its object's are replaced apart: a label deleted takes its count out of
 // each that still holds it, and only of those.
 TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyTheTaskCountsThatHoldIt) {
   const Annotation alice = annotations_->add(for_task(label("mug", "tripod", "alice"), "drink"));
   annotations_->add(for_task(label("mug", "tripod", "bob"), "drink"));
-  TaskChange by_hand;
-  by_hand.object = "mug";
-  by_hand.task = "drink";
-  by_hand.counts = GraspDistribution{{"tripod", 7.0}};
-  objects_->apply_task(by_hand);
+  objects_->apply_task(task_counts_of("mug", "drink", {{"tripod", 7.0}}));
   ASSERT_TRUE(annotations_->remove(alice.id));
   auto mug = objects_->find("mug");
   ASSERT_TRUE(mug && task_of(*mug, "drink"));
@@ -619,11 +625,7 @@ TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyTheTaskCountsThatHoldIt) {
   // A task deleted and made again by hand holds none of the old task's labels.
   const Annotation dave = annotations_->add(for_task(label("mug", "hook", "dave"), "hang"));
   objects_->remove_task("mug", "hang", {});
-  TaskChange again;
-  again.object = "mug";
-  again.task = "hang";
-  again.counts = GraspDistribution{{"hook", 3.0}};
-  objects_->apply_task(again);
+  objects_->apply_task(task_counts_of("mug", "hang", {{"hook", 3.0}}));
   ASSERT_TRUE(annotations_->remove(dave.id));
   mug = objects_->find("mug");
   ASSERT_TRUE(mug && task_of(*mug, "hang"));
@@ -634,11 +636,7 @@ TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyTheTaskCountsThatHoldIt) {
 TEST_P(AnnotationStoreTest, ARebuiltTaskLosesTheCountOfALabelDeleted) {
   const Annotation alice = annotations_->add(for_task(label("mug", "tripod", "alice"), "drink"));
   annotations_->add(for_task(label("mug", "tripod", "bob"), "drink"));
-  TaskChange by_hand;
-  by_hand.object = "mug";
-  by_hand.task = "drink";
-  by_hand.counts = GraspDistribution{{"tripod", 7.0}};
-  objects_->apply_task(by_hand);
+  objects_->apply_task(task_counts_of("mug", "drink", {{"tripod", 7.0}}));
   annotations_->rebuild_counts("mug", {});
   ASSERT_TRUE(annotations_->remove(alice.id));
   const auto mug = objects_->find("mug");
