@@ -118,8 +118,8 @@ std::string challenge(const std::string& path) {
 
 // The /v1 shape everywhere, except on the paths of a protocol that defines its own.
 void send_error(httplib::Response& response, ErrorCode code, const std::string& message,
-                const httplib::Request& request, int retry_after_seconds = 0) {
-  response.status = http_status(code);
+                const httplib::Request& request, int retry_after_seconds = 0, int status = 0) {
+  response.status = status ? status : http_status(code);
   if (code == ErrorCode::kUnauthorized) {
     response.set_header("WWW-Authenticate", challenge(request.path));
   }
@@ -127,8 +127,8 @@ void send_error(httplib::Response& response, ErrorCode code, const std::string& 
     response.set_header("Retry-After", std::to_string(std::max(1, retry_after_seconds)));
   }
   trace.error = message;
-  const std::string body =
-      is_oip_path(request.path) ? oip_error_body(message) : error_body(code, message);
+  const std::string body = is_oip_path(request.path) ? oip_error_body(message)
+                                                     : error_body(code, message, response.status);
   response.set_content(body, "application/json");
 }
 
@@ -206,6 +206,10 @@ std::string library_error_message(int status, const httplib::Request& request,
              " MiB; raise it with --max-body-mb";
     case 400:
       return "the request's body could not be read as its Content-Type says";
+    case 414:
+      return "the request line is too long; send long parameters in a body";
+    case 431:
+      return "a header line or the headers are too long";
     default:
       return "HTTP status " + std::to_string(status);
   }
@@ -582,8 +586,7 @@ void HttpServer::register_error_responses() {
     if (!response.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
     const int status = response.status;
     send_error(response, code_for_status(status), library_error_message(status, request, options_),
-               request);
-    response.status = status;
+               request, 0, status);
     return httplib::Server::HandlerResponse::Handled;
   };
   router_->set_error_handler(fill_in_error);

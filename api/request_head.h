@@ -15,9 +15,12 @@ namespace grasp::api {
 
 // What the connection layer accepts of a request's head before a handler sees it.
 struct HeadLimits {
-  std::size_t max_request_line = 8192;  // longer: 414
-  std::size_t max_head = 32768;         // request line and headers; longer: 431
-  std::size_t max_headers = 100;        // more: 431
+  // The request line without its CRLF, longer: 414. The HTTP library the handlers use reads no
+  // longer one (8192 with the CRLF, its CPPHTTPLIB_REQUEST_URI_MAX_LENGTH) and would answer its
+  // own 414 for the two lengths between.
+  std::size_t max_request_line = 8190;
+  std::size_t max_head = 32768;   // request line and headers; longer: 431
+  std::size_t max_headers = 100;  // more: 431
   // One header line without its CRLF, longer: 431. The HTTP library the handlers use reads no
   // longer line (8192 with the CRLF, its CPPHTTPLIB_HEADER_MAX_LENGTH) and would answer one as a
   // body it could not read.

@@ -323,6 +323,14 @@ class HostileClientsTest(unittest.TestCase):
         responses, _ = exchange(self.port, get("/v1/objects/" + "a" * 9000, READER), limit=1)
         self.assertEqual(responses[0][0], 414)
         self.assertIn(b'"status":414', responses[0][1])
+        # 8191 and 8192 bytes, where the HTTP library's own limit (8192 with the CRLF) once
+        # answered 414 with a body saying 413.
+        for length in (8191, 8192):
+            path = "/v1/objects/" + "a" * (length - len("GET /v1/objects/ HTTP/1.1"))
+            responses, _ = exchange(self.port, get(path, READER), limit=1)
+            self.assertEqual(responses[0][0], 414, length)
+            self.assertIn(b'"status":414', responses[0][1])
+            self.assertIn(b"the request line is over 8190 bytes", responses[0][1])
         # Just under the limit: a path the route regex walks character by character, and a name
         # far longer than any the server takes.
         responses, _ = exchange(self.port, get("/v1/objects/" + "a" * 8100, READER), limit=1)
