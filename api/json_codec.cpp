@@ -380,7 +380,8 @@ nlohmann::json parse_json_object(const std::string& body) {
     std::size_t fields = 0;
     // Refused while parsing, before a hostile body is built: nesting and the number of values.
     const json::parser_callback_t limit = [&fields](int depth, json::parse_event_t event, json&) {
-      if (depth > static_cast<int>(kMaxJsonDepth)) {
+      // `depth` is the containers open around the event, the one it opens not yet counted.
+      if (depth >= static_cast<int>(kMaxJsonDepth)) {
         throw Error(ErrorCode::kInvalidInput,
                     "the JSON nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
       }

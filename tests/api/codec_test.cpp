@@ -102,6 +102,16 @@ TEST(ParseJsonObject, RefusesEmptyInvalidAndNonObjects) {
   EXPECT_GRASP_ERROR(parse_json_object(R"({"n": 1e999})"), ErrorCode::kInvalidInput, "JSON");
 }
 
+// The body's own object is the first of the 32 levels.
+TEST(ParseJsonObject, TakesThirtyTwoLevelsOfNestingAndNoMore) {
+  const auto nested = [](std::size_t levels) {
+    return "{\"z\":" + std::string(levels - 1, '[') + std::string(levels - 1, ']') + "}";
+  };
+  EXPECT_NO_THROW(parse_json_object(nested(kMaxJsonDepth)));
+  EXPECT_GRASP_ERROR(parse_json_object(nested(kMaxJsonDepth + 1)), ErrorCode::kInvalidInput,
+                     "the JSON nests deeper than 32 levels");
+}
+
 TEST(DecodeObjectEdit, ReadsEveryFieldAndRefusesUnknownOnes) {
   const ObjectEdit edit = decode_object_edit(
       "mug", json::parse(R"({"name": "Beaker", "aliases": ["cup"], "counts": {"tripod": 2},
