@@ -120,9 +120,11 @@ int serve(const Config& config) {
   while (!server.is_running() && !listen_returned) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  std::thread stopper([&server, signals, &config] {
+  std::atomic<bool> stopped_by_itself{false};
+  std::thread stopper([&server, signals, &config, &stopped_by_itself] {
     int received = 0;
     sigwait(&signals, &received);
+    if (stopped_by_itself) return;  // woken below, not signalled: nothing to drain or say
     log_event(LogLevel::kInfo,
               std::string("received ") + (received == SIGINT ? "SIGINT" : "SIGTERM") +
                   ", draining for up to " + std::to_string(config.drain_seconds) + " s");
@@ -152,6 +154,7 @@ int serve(const Config& config) {
   }
   listener.join();
   // The server stopped by itself (a failed load): wake the signal thread so it can end.
+  stopped_by_itself = true;
   pthread_kill(stopper.native_handle(), SIGTERM);
   stopper.join();
   app.training().wait();
