@@ -1,5 +1,5 @@
 // The page's entry point: loads what every view needs, switches views by the URL's #hash,
-// routes pasted images, and asks for the API key when a write is refused.
+// routes pasted images, and asks for the API key when a request is refused.
 import { apiKey, forgetKey, get, onKeyChange, setKeyPrompt } from "./js/api.js";
 import { initEditor, refreshObjects } from "./js/editor.js";
 import { $ } from "./js/dom.js";
@@ -14,9 +14,11 @@ let current = "recognize";
 
 function askForKey(reason) {
   const dialog = $("key-dialog");
-  $("key-reason").textContent = reason === "refused"
-    ? "The server refused the key you gave. Check it and try again."
-    : "This server accepts changes only with its API key: ask whoever runs it.";
+  $("key-reason").textContent = {
+    refused: "The server refused the key you gave. Check it and try again.",
+    read: "This server shows its data only with a key: ask whoever runs it for the read key " +
+      "or the API key.",
+  }[reason] || "This server accepts changes only with its API key: ask whoever runs it.";
   $("key-input").value = "";
   dialog.returnValue = "";
   dialog.showModal();

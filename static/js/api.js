@@ -1,6 +1,7 @@
 // The one place that talks to the server: JSON decoding, the error shape, and the API key.
-// A write that gets 401 asks for the key once (through the prompt the page installs), keeps it in
-// sessionStorage for this tab, and is retried with "Authorization: Bearer KEY".
+// A request that gets 401 (a write, or a read on a server started with --read-key) asks for the
+// key once (through the prompt the page installs), keeps it in sessionStorage for this tab, and
+// is retried with "Authorization: Bearer KEY", which every later request carries.
 
 const kKeyStorage = "grasp.apiKey";
 
@@ -10,10 +11,10 @@ export function forPeople(status, message) {
   const kept = String(message || "").split(/;\s*/).filter((part) => !/--[a-z]/.test(part));
   if (kept.length > 0 && kept.join("").trim()) {
     let text = kept.join("; ");
-    if (status === 413) text += " (choose a smaller image, or ask whoever runs the server)";
+    if (status === 413) text += " (choose a smaller file, or ask whoever runs the server)";
     return text;
   }
-  if (status === 413) return "This is larger than the server accepts: choose a smaller image.";
+  if (status === 413) return "This is larger than the server accepts: choose a smaller file.";
   if (status === 401) return "This needs the server's API key.";
   return `The server refused this (${status}).`;
 }
@@ -33,7 +34,8 @@ let pendingPrompt = null;
 const keyListeners = new Set();
 
 // prompt(reason) resolves to the key the person typed, or null when they cancel.
-// reason is "needed" (no key yet) or "refused" (the kept key got 401).
+// reason is "needed" (no key yet, for a change), "read" (no key yet, for a read) or "refused"
+// (the kept key got 401).
 export function setKeyPrompt(prompt) {
   keyPrompt = prompt;
 }
@@ -51,8 +53,8 @@ export function onKeyChange(listener) {
   keyListeners.add(listener);
 }
 
-// Several writes failing at once share one question.
-function askForKey(reason) {
+// Several requests failing at once share one question.
+export function askForKey(reason) {
   if (!pendingPrompt) {
     pendingPrompt = Promise.resolve(keyPrompt ? keyPrompt(reason) : null).finally(() => {
       pendingPrompt = null;
@@ -95,13 +97,16 @@ export async function request(method, url, options = {}) {
       headers.set("Content-Type", "application/json");
       body = JSON.stringify(options.json);
     }
-    if (key && method !== "GET") headers.set("Authorization", `Bearer ${key}`);
+    if (key) headers.set("Authorization", `Bearer ${key}`);
     return fetch(url, { method, headers, body });
   };
   let key = apiKey();
   let response = await send(key);
-  while (response.status === 401 && method !== "GET") {
-    key = await askForKey(key ? "refused" : "needed");
+  while (response.status === 401) {
+    // Another request may have been given a key while this one was on its way without it.
+    const kept = apiKey();
+    key = kept && kept !== key ? kept
+      : await askForKey(key ? "refused" : method === "GET" ? "read" : "needed");
     if (!key) break;
     response = await send(key);
   }

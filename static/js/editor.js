@@ -439,7 +439,29 @@ function wireCreating() {
 }
 
 // The table's filter and columns, and CSV import.
+// The export links download through request(), so a server that keeps its reads behind a key
+// (--read-key) gets the key the tab holds, or asks for it, as every other read does.
+async function exportCsv(link) {
+  try {
+    const { body } = await request("GET", link.getAttribute("href"));
+    const url = URL.createObjectURL(new Blob([body], { type: "text/csv" }));
+    const save = el("a", { href: url, download: link.getAttribute("download") });
+    document.body.append(save);
+    save.click();
+    save.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 60_000);
+  } catch (error) {
+    say($("editor-status"), `Not exported: ${error.message}`, "error");
+  }
+}
+
 function wireTableTools() {
+  for (const link of document.querySelectorAll('#view-affordances a[download]')) {
+    link.addEventListener("click", (event) => {
+      event.preventDefault();
+      exportCsv(link);
+    });
+  }
   $("object-filter").addEventListener("input", renderTable);
   $("all-types").addEventListener("change", renderTable);
   $("import-csv").addEventListener("click", () => $("csv-file").click());

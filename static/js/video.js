@@ -2,7 +2,7 @@
 // arrive, the segments on a timeline coloured by grasp type, and a slider that shows a frame's
 // hand (its landmarks) and its fused distribution. A segment clicked is labelled: its frames
 // are sent to POST /v1/annotations/video with the grasp chosen, each stored as an annotation.
-import { apiKey, request } from "./api.js";
+import { ApiError, apiKey, askForKey, request } from "./api.js";
 import { $ } from "./dom.js";
 import { kHandConnections } from "./overlay.js";
 import { nameOf, state } from "./state.js";
@@ -167,10 +167,18 @@ async function send(file) {
   if (apiKey()) headers.Authorization = `Bearer ${apiKey()}`;
   say(`sending ${file.name}…`);
   try {
-    const response = await fetch("/v1/recognize/video", { method: "POST", body: form, headers });
+    let response = await fetch("/v1/recognize/video", { method: "POST", body: form, headers });
+    while (response.status === 401) {
+      const key = await askForKey(headers.Authorization ? "refused" : "needed");
+      if (!key) break;
+      headers.Authorization = `Bearer ${key}`;
+      response = await fetch("/v1/recognize/video", { method: "POST", body: form, headers });
+    }
     if (!response.ok) {
       const body = await response.json().catch(() => null);
-      throw new Error(body && body.error ? body.error.message : `${response.status} ${response.statusText}`);
+      const error = body && body.error;
+      throw new ApiError(response.status, error ? error.code : `http_${response.status}`,
+        error ? error.message : `${response.status} ${response.statusText}`, body);
     }
     const reader = response.body.getReader();
     const decoder = new TextDecoder();

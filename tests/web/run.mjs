@@ -125,14 +125,14 @@ for (const old of fs.readdirSync(args.artifacts)) {
 }
 
 // Starts the built binary as a user would and waits (bounded) until /health says 200.
-async function startServer(name, models, waitMs) {
+async function startServer(name, models, waitMs, extra = []) {
   for (let attempt = 1; ; attempt++) {
     const port = await freePort();
     const logPath = path.join(args.artifacts, `server-${name}.log`);
     const log = fs.openSync(logPath, "w");
     const child = spawn(args.server, [
       "--host", "127.0.0.1", "--port", String(port), "--db", path.join(temporary, `${name}.db`),
-      "--models", models, "--static", args.static, "--api-key", kApiKey,
+      "--models", models, "--static", args.static, "--api-key", kApiKey, ...extra,
     ], { stdio: ["ignore", log, log] });
     children.add(child);
     const base = `http://127.0.0.1:${port}`;
@@ -669,7 +669,7 @@ async function main() {
       await setObject(page, "apple");
       await page.waitForSelector("#recognize-status.error", { timeout: kWaitMs });
       const said = await page.textContent("#recognize-status");
-      assert(!/--/.test(said) && /over 32 MiB/.test(said) && /choose a smaller image/.test(said),
+      assert(!/--/.test(said) && /over 32 MiB/.test(said) && /choose a smaller file/.test(said),
         `a 413 reads '${said}'`);
     } finally {
       await page.unroute("**/v1/recognize");
@@ -1159,6 +1159,41 @@ async function main() {
       }
     } finally {
       await page.setViewportSize({ width: 1280, height: 900 });
+    }
+  });
+
+  await check(null, "read key: the page asks for a key before its first read, then loads, lists and exports", async () => {
+    const readKey = "web-test-read-key";
+    const guarded = await startServer("read-key", colourModel, 30_000, ["--read-key", readKey]);
+    const refused = await api(guarded.base, "GET", "/v1/grasp-types");
+    assert(refused.status === 401, `a read with no key answered ${refused.status}`);
+    const tab = await context.newPage();
+    try {
+      tab.setDefaultTimeout(kWaitMs);
+      tab.on("pageerror", (error) => pageErrors.push(error.message));
+      await tab.goto(guarded.base + "/", { timeout: 2 * kWaitMs });
+      await tab.waitForSelector("#key-dialog[open]", { timeout: kWaitMs });
+      const reason = await tab.textContent("#key-reason");
+      assert(/shows its data only with a key/.test(reason), `the dialog says '${reason}'`);
+      await tab.fill("#key-input", readKey);
+      await tab.press("#key-input", "Enter");
+      await tab.waitForSelector("body[data-ready=true]", { timeout: 2 * kWaitMs });
+      const model = await tab.textContent("#model-name");
+      assert(model.startsWith("model: "), `the page says '${model}'`);
+      assert(!(await tab.isVisible("#key-dialog")), "the key was asked for once per read");
+      await openView(tab, "affordances");
+      await tab.waitForSelector("#object-table tr[data-object]", { timeout: kWaitMs });
+      const [download] = await Promise.all([
+        tab.waitForEvent("download", { timeout: kWaitMs }),
+        tab.click('a[download="affordances_varied.csv"]'),
+      ]);
+      const saved = fs.readFileSync(await download.path(), "utf8");
+      const byApi = await api(guarded.base, "GET", "/v1/affordances.csv?affordance=varied", { key: true });
+      assert(byApi.status === 200 && saved === byApi.text,
+        `the export saved '${saved.slice(0, 80)}…', the API answered ${byApi.status}`);
+    } finally {
+      await tab.close();
+      guarded.child.kill("SIGTERM");
     }
   });
 

@@ -169,7 +169,7 @@ test("explainFusion never compares two numbers that print the same", () => {
 
 test("forPeople drops what only the server's operator can act on", () => {
   assert.equal(forPeople(413, "the request body is over 32 MiB; raise it with --max-body-mb"),
-    "the request body is over 32 MiB (choose a smaller image, or ask whoever runs the server)");
+    "the request body is over 32 MiB (choose a smaller file, or ask whoever runs the server)");
   assert.equal(forPeople(400, "no \"image\" file part"), "no \"image\" file part");
   assert.equal(forPeople(401, "this write needs the header with the --api-key"), "This needs the server's API key.");
 });
