@@ -754,7 +754,9 @@ class ConnectionLoop::Impl {
   // `head` may be the connection's own, so the answer is rendered before that is reset.
   void refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal,
               const RequestHead* head) {
-    const std::string answer = handlers_.render(refusal, head);
+    Refusal shaped = refusal;
+    if (!head) shaped.oip_path = names_oip_path(std::string_view(c->in).substr(c->in_pos));
+    const std::string answer = handlers_.render(shaped, head);
     release(*c);
     c->head.reset();
     c->chunked.reset();

@@ -510,7 +510,7 @@ std::optional<Refusal> HttpServer::check_head(const RequestHead& head) const {
 std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead* head,
                                        bool close) {
   const std::string path = head ? httplib::detail::decode_url(head->path, false) : "";
-  const std::string body = is_oip_path(path)
+  const std::string body = refusal.oip_path || is_oip_path(path)
                                ? oip_error_body(refusal.message)
                                : error_body(refusal.code, refusal.message, refusal.status);
   const std::string client_id = head ? head->header("X-Request-Id").value_or("") : "";

@@ -153,7 +153,8 @@ const Operation kOperations[] = {
      Body::kNone, "", "200", "OipReady", "404", "", "400:OipReady"},
     {"oipInfer", "POST", "/v2/models/{name}/infer", kOip,
      "Inference: IMAGE and OBJECT BYTES in, FUSED, CLASSIFIER and AFFORDANCE FP32 out",
-     Body::kOipInfer, "OipInferenceRequest", "200", "OipInferenceResponse", "400,404,413,503", ""},
+     Body::kOipInfer, "OipInferenceRequest", "200", "OipInferenceResponse", "400,404,413,415,503",
+     ""},
     {"oipModelVersionMetadata", "GET", "/v2/models/{name}/versions/{version}", kOip,
      "Model metadata of the one version served (the metadata's versions)", Body::kNone, "", "200",
      "OipModelMetadata", "404,503", ""},
@@ -162,7 +163,7 @@ const Operation kOperations[] = {
      "400:OipReady"},
     {"oipModelVersionInfer", "POST", "/v2/models/{name}/versions/{version}/infer", kOip,
      "Inference by the version served", Body::kOipInfer, "OipInferenceRequest", "200",
-     "OipInferenceResponse", "400,404,413,503", ""},
+     "OipInferenceResponse", "400,404,413,415,503", ""},
     {"lsHealth", "GET", "/ls/health", kLs,
      "Label Studio ML backend: health ({\"status\": \"LOADING\"} and 503 until the model is "
      "loaded)",

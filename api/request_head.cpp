@@ -224,6 +224,14 @@ bool reads_a_body(const std::string& method) {
 
 }  // namespace
 
+bool names_oip_path(std::string_view pending) {
+  const std::size_t space = pending.find(' ');
+  if (space == std::string_view::npos) return false;
+  std::string_view target = pending.substr(space + 1);
+  target = target.substr(0, target.find_first_of(" ?\r\n"));
+  return target == "/v2" || target.substr(0, 4) == "/v2/";
+}
+
 bool same_token(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return std::tolower(static_cast<unsigned char>(x)) ==

@@ -54,7 +54,13 @@ struct Refusal {
   ErrorCode code = ErrorCode::kInvalidInput;
   std::string message;
   int retry_after_seconds = 0;  // with 503
+  // The request line names a path under /v2 though the head around it was refused: the answer
+  // takes the Open Inference Protocol's error shape, as every answer under /v2 does.
+  bool oip_path = false;
 };
+
+// Whether the request line at the start of `pending` (parsed or not) names a path under /v2.
+bool names_oip_path(std::string_view pending);
 
 // The length of the head at the start of `buffer` (through its blank line), or nullopt while
 // the blank line has not arrived.

@@ -11,6 +11,7 @@
 #include "api_server.h"
 #include "fake_classifier.h"
 #include "oip_codec.h"
+#include "request_head.h"
 
 namespace grasp {
 namespace {
@@ -362,6 +363,13 @@ TEST_F(OipApiTest, ErrorsUseTheProtocolShapeAndV1KeepsItsOwn) {
       "no model 'other'"));
   EXPECT_TRUE(is_oip_error(client.Get("/v2/models/fake/versions"), 404));
   EXPECT_TRUE(test::is_error(client.Get("/v1/objects/ghost"), 404, "not_found", "ghost"));
+  // Refused with the head, before any route is known: the path still chooses the shape.
+  EXPECT_TRUE(is_oip_error(infer(kClassificationRequest, {{"Content-Encoding", "gzip"}}), 415,
+                           "send it uncompressed"));
+  EXPECT_TRUE(api::names_oip_path("GET /v2 HTTP/1.1"));
+  EXPECT_TRUE(api::names_oip_path("GET /v2?x HTTP/1.1"));
+  EXPECT_FALSE(api::names_oip_path("GET /v2x HTTP/1.1"));
+  EXPECT_FALSE(api::names_oip_path("GET /v1/v2/ HTTP/1.1"));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@ idle clients, the drain, long URIs and paths. Every loop is bounded in count and
 Run by ctest with GRASP_SERVER (the binary) and GRASP_TEST_MODEL (a model directory) set.
 """
 
+import json
 import os
 import resource
 import select
@@ -331,6 +332,11 @@ class HostileClientsTest(unittest.TestCase):
             self.assertEqual(responses[0][0], 414, length)
             self.assertIn(b'"status":414', responses[0][1])
             self.assertIn(b"the request line is over 8190 bytes", responses[0][1])
+        # Under /v2 the refusal takes the Open Inference Protocol's shape, as every answer there.
+        responses, _ = exchange(self.port, get("/v2/models/" + "a" * 9000, READER), limit=1)
+        self.assertEqual(responses[0][0], 414)
+        body = json.loads(responses[0][1])
+        self.assertIsInstance(body["error"], str)
         # Just under the limit: a path the route regex walks character by character, and a name
         # far longer than any the server takes.
         responses, _ = exchange(self.port, get("/v1/objects/" + "a" * 8100, READER), limit=1)
