@@ -69,7 +69,7 @@ AnnotationRequest decode_annotation(const httplib::Request& request, std::string
   } else if (type.rfind("application/json", 0) == 0) {
     const nlohmann::json body = parse_json_object(request.body);
     if (!body.contains("image") || !body["image"].is_string()) {
-      bad("the JSON body needs \"image\": a base64-encoded JPEG or PNG");
+      bad("the JSON body needs \"image\": a base64-encoded JPEG, PNG, BMP or WebP");
     }
     decoded = decode_base64(body["image"].get<std::string>());
     out.image = decoded;

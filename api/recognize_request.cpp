@@ -153,7 +153,7 @@ DecodedRecognize from_json(const httplib::Request& request) {
       out.owned.push_back(decode_base64(image.get<std::string>()));
     }
   } else {
-    bad("the JSON body needs \"image\": a base64-encoded JPEG or PNG");
+    bad("the JSON body needs \"image\": a base64-encoded JPEG, PNG, BMP or WebP");
   }
   // An empty batch would be a 200 with no results; found by fuzz/multipart_fuzz.
   if (out.owned.empty()) bad("\"images\" is empty: send at least one base64 image");

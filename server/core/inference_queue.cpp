@@ -75,11 +75,17 @@ void InferenceQueue::run_all(std::vector<std::function<void()>> jobs) {
     const bool oversized_turn = jobs.size() > capacity_ && waiting == 0;
     if (jobs.size() > places && !oversized_turn) {
       rejected_ += jobs.size();
+      const auto many = [](std::size_t n, const char* what) {
+        return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+      };
+      const std::size_t workers = workers_.size();
       throw Error(ErrorCode::kUnavailable,
-                  "the server is busy: " + std::to_string(waiting) +
-                      " images are waiting for the " + std::to_string(workers_.size()) +
-                      " inference workers (at most " + std::to_string(capacity_) +
-                      " may wait, --queue); retry shortly",
+                  "the server is busy: its " + many(workers, "inference worker") +
+                      (workers == 1 ? " is" : " are") + " running " + many(running_, "image") +
+                      ", " + many(waiting, "image") + (waiting == 1 ? " waits" : " wait") +
+                      ", and the queue holds " + many(capacity_, "image") +
+                      " (--queue); this request has " + many(jobs.size(), "image") +
+                      "; retry shortly",
                   retry_after_seconds());
     }
     for (std::size_t i = 0; i < jobs.size(); ++i) {

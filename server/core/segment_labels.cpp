@@ -1,6 +1,7 @@
 #include "segment_labels.h"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "error.h"
@@ -28,9 +29,13 @@ std::vector<Annotation> label_segment(const VideoRecognitionService& video,
     }
   });
   if (by_object.empty()) {
-    throw Error(ErrorCode::kInvalidInput, "no sampled frame lies between " +
-                                              std::to_string(segment.from) + " and " +
-                                              std::to_string(segment.to) + " s");
+    const auto seconds = [](double s) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.6g", s);
+      return std::string(text);
+    };
+    throw Error(ErrorCode::kInvalidInput, "no sampled frame lies between " + seconds(segment.from) +
+                                              " and " + seconds(segment.to) + " s");
   }
   std::vector<Annotation> stored;
   for (const auto& [object, frames] : by_object) {

@@ -369,7 +369,8 @@ TEST_F(ApiVideoHandsTest, ALabelledSegmentStoresItsFramesAndRelabelsThemWhenSent
   EXPECT_EQ(relabelled, (nlohmann::json{{"medium_wrap", 7.0}}));
   EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);
   // Refused before anything is stored: a range with no frame, an unknown grasp, from > to.
-  EXPECT_TRUE(is_error(label("medium_wrap", "5", "6"), 400, "invalid_input", "no sampled frame"));
+  EXPECT_TRUE(is_error(label("medium_wrap", "5", "6"), 400, "invalid_input",
+                       "no sampled frame lies between 5 and 6 s"));
   EXPECT_TRUE(is_error(label("pinch of salt", "0", "0.3"), 400, "invalid_input", "pinch"));
   EXPECT_TRUE(is_error(label("medium_wrap", "0.3", "0.1"), 400, "invalid_input", "from"));
   EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);

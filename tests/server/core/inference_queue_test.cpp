@@ -145,7 +145,8 @@ TEST(InferenceQueueTest, ABatchIsAdmittedWholeOrNotAtAll) {
   std::atomic<int> ran{0};
   // One place is left; a batch of two does not take it half.
   EXPECT_GRASP_ERROR(queue.run_all({[&] { ++ran; }, [&] { ++ran; }}), ErrorCode::kUnavailable,
-                     "busy");
+                     "the server is busy: its 1 inference worker is running 1 image, 1 image "
+                     "waits, and the queue holds 2 images (--queue); this request has 2 images");
   EXPECT_EQ(queue.stats().waiting, 1u);
   EXPECT_EQ(queue.stats().rejected, 2u);
   gate.open();
