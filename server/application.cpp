@@ -47,6 +47,20 @@ api::ServerOptions server_options(const Config& config) {
   return options;
 }
 
+std::vector<std::string> Application::missing_parts() const {
+  std::vector<std::string> missing;
+  if (options_.static_dir.empty()) {
+    missing.push_back("no web page: --static " + config_.static_dir + " is not a folder");
+  }
+  if (const Lexicon* lexicon = objects_.lexicon()) {
+    if (auto reason = lexicon->unavailable_reason()) {
+      missing.push_back("names unknown to the database resolve by their head noun only: " +
+                        *reason);
+    }
+  }
+  return missing;
+}
+
 Application::Application(const Config& config, ApplicationParts parts)
     : config_(config),
       options_(parts.options ? std::move(*parts.options) : server_options(config)),

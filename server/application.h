@@ -4,7 +4,9 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "affordance_service.h"
 #include "annotation_service.h"
@@ -60,6 +62,9 @@ class Application {
   void start_workers();
   // The HTTP API over the services, made on first use.
   api::HttpServer& http();
+  // What the server runs without, for its log at start: a --static that is no folder (no web
+  // page), a --wordnet it cannot read (names resolve only by the database and head nouns).
+  std::vector<std::string> missing_parts() const;
 
   const Config& config() const { return config_; }
   const ServingModelSlot& serving() const { return serving_; }

@@ -110,6 +110,7 @@ int serve(const Config& config) {
              {"threads", std::to_string(config.threads), true},
              {"queue", std::to_string(config.queue), true},
              {"opencv_threads", std::to_string(config.opencv_threads), true}});
+  for (const std::string& missing : app.missing_parts()) log_event(LogLevel::kWarning, missing);
   std::atomic<bool> listen_returned{false};
   std::thread listener([&server, &listen_returned] {
     server.listen();
