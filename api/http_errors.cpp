@@ -65,9 +65,17 @@ std::string error_body(ErrorCode code, const std::string& message) {
   return error_body(code, message, http_status(code));
 }
 
+std::string bounded_message(const std::string& message) {
+  if (message.size() <= kMaxMessageBytes) return message;
+  std::size_t cut = kMaxMessageBytes - 64;  // room for the note
+  while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80) --cut;
+  return message.substr(0, cut) + "... (" + std::to_string(message.size()) + " bytes)";
+}
+
 std::string error_body(ErrorCode code, const std::string& message, int status) {
   nlohmann::ordered_json body;
-  body["error"] = {{"code", error_code_name(code)}, {"message", message}, {"status", status}};
+  body["error"] = {
+      {"code", error_code_name(code)}, {"message", bounded_message(message)}, {"status", status}};
   // Messages may quote client input; replace invalid UTF-8 rather than fail to report.
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
@@ -75,7 +83,7 @@ std::string error_body(ErrorCode code, const std::string& message, int status) {
 bool is_oip_path(const std::string& path) { return path == "/v2" || path.rfind("/v2/", 0) == 0; }
 
 std::string oip_error_body(const std::string& message) {
-  const nlohmann::json body = {{"error", message}};
+  const nlohmann::json body = {{"error", bounded_message(message)}};
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

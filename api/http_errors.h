@@ -19,6 +19,12 @@ std::string error_body(ErrorCode code, const std::string& message, int status);
 bool is_oip_path(const std::string& path);
 std::string oip_error_body(const std::string& message);
 
+// An error message as the server sends and logs it: at most kMaxMessageBytes, cut at a UTF-8
+// character with "... (N bytes)" after it. Messages may quote what the client sent, which can be
+// megabytes; the answer and the log line stay small whatever it was.
+constexpr std::size_t kMaxMessageBytes = 1024;
+std::string bounded_message(const std::string& message);
+
 // The code for a status that the HTTP library produced by itself (404 route, 413 body, ...).
 ErrorCode code_for_status(int status);
 

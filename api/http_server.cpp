@@ -126,7 +126,7 @@ void send_error(httplib::Response& response, ErrorCode code, const std::string& 
   if (code == ErrorCode::kUnavailable) {
     response.set_header("Retry-After", std::to_string(std::max(1, retry_after_seconds)));
   }
-  trace.error = message;
+  trace.error = bounded_message(message);
   const std::string body = is_oip_path(request.path) ? oip_error_body(message)
                                                      : error_body(code, message, response.status);
   response.set_content(body, "application/json");
@@ -539,7 +539,7 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
              {"path", path},
              {"status", std::to_string(refusal.status), true},
              {"ms", "0.0", true},
-             {"error", refusal.message}});
+             {"error", bounded_message(refusal.message)}});
   return out;
 }
 

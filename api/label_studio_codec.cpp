@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "error.h"
+#include "http_errors.h"
 #include "label_config.h"
 
 namespace grasp::api {
@@ -206,7 +207,7 @@ Json encode_ls_event(const std::string& action, const LabelStudioEvent& event,
       out = {{"status", "ignored"}};
       break;
   }
-  out["action"] = action;
+  out["action"] = bounded_message(action);  // the client's own text, echoed
   return out;
 }
 

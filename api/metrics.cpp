@@ -20,6 +20,15 @@ void write_histogram(std::ostringstream& out, const std::string& name, const std
   out << name << "_count{" << label << "=\"" << prometheus_label(value) << "\"} " << count << "\n";
 }
 
+// A method label from a fixed set: the method is the client's token, and one series per token
+// would let any client, with no key, grow /metrics (and the server's memory) without bound.
+std::string method_label(const std::string& method) {
+  for (const char* known : {"GET", "HEAD", "POST", "PUT", "DELETE", "OPTIONS", "PATCH", "-"}) {
+    if (method == known) return method;
+  }
+  return "other";
+}
+
 }  // namespace
 
 std::string prometheus_label(const std::string& value) {
@@ -52,7 +61,7 @@ void Metrics::Histogram::observe(double seconds) {
 void Metrics::record_request(const std::string& method, const std::string& route, int status,
                              double seconds) {
   std::lock_guard<std::mutex> lock(mutex_);
-  ++requests_[{method, route, status}];
+  ++requests_[{method_label(method), route, status}];
   request_seconds_[route].observe(seconds);
 }
 

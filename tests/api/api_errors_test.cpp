@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "api_server.h"
+#include "http_errors.h"
 #include "raw_http.h"
 #include "test_images.h"
 
@@ -80,6 +81,32 @@ TEST_F(ApiErrorsTest, AnAnnotationIdBeyond64BitsIsNotFound) {
   EXPECT_TRUE(is_error(client.Get(path), 404, "not_found", "no annotation 99999999999999999999"));
   EXPECT_TRUE(is_error(client.Delete(path), 404, "not_found", "no annotation"));
   EXPECT_TRUE(is_error(client.Get("/v1/annotations/9223372036854775808"), 404, "not_found"));
+}
+
+// A message may quote what the client sent; half a megabyte of it comes back as a kilobyte.
+TEST_F(ApiErrorsTest, AMessageQuotingHugeInputIsCutShort) {
+  auto client = server_->client();
+  const std::string png = encode(solid(8, 8, test::kRed), ".png");
+  const json body = {{"image", test::base64(png)}, {"affordance", std::string(500000, 'q')}};
+  const auto answer = client.Post("/v1/recognize", body.dump(), "application/json");
+  EXPECT_TRUE(is_error(answer, 400, "invalid_input", "affordance must be"));
+  ASSERT_TRUE(answer);
+  EXPECT_LT(answer->body.size(), 1200u);
+  const std::string message = json::parse(answer->body)["error"]["message"];
+  EXPECT_LE(message.size(), api::kMaxMessageBytes);
+  EXPECT_NE(message.find("qqq... (5000"), std::string::npos) << message;
+}
+
+TEST(BoundedMessage, CutsAtACharacterAndSaysHowLongItWas) {
+  EXPECT_EQ(api::bounded_message("short"), "short");
+  std::string umlauts;
+  for (int i = 0; i < 1000; ++i) umlauts += "\xc3\xbc";  // 2000 bytes of two-byte characters
+  const std::string cut = api::bounded_message(umlauts);
+  EXPECT_LE(cut.size(), api::kMaxMessageBytes);
+  const std::string note = "... (2000 bytes)";
+  ASSERT_GT(cut.size(), note.size());
+  EXPECT_EQ(cut.substr(cut.size() - note.size()), note);
+  EXPECT_EQ((cut.size() - note.size()) % 2, 0u) << "a character was cut in two";
 }
 
 TEST_F(ApiErrorsTest, CorruptTruncatedEmptyAndNonImageUploadsNameTheProblem) {

@@ -145,6 +145,22 @@ TEST(MetricsRender, EscapesLabelsAndAccumulatesBuckets) {
       2);
 }
 
+// The method is the client's token: counted under a fixed set of labels, so that clients
+// sending a new token each time cannot grow /metrics without bound.
+TEST(MetricsRender, MethodsOutsideTheKnownOnesShareOneLabel) {
+  api::Metrics metrics;
+  for (int i = 0; i < 100; ++i) metrics.record_request("Q" + std::to_string(i), "unrouted", 405, 0);
+  metrics.record_request("DELETE", "unrouted", 405, 0);
+  const std::string text = metrics.render({});
+  EXPECT_EQ(
+      sample(text, R"(grasp_http_requests_total{method="other",route="unrouted",status="405"})"),
+      100);
+  EXPECT_EQ(
+      sample(text, R"(grasp_http_requests_total{method="DELETE",route="unrouted",status="405"})"),
+      1);
+  EXPECT_EQ(text.find("Q42"), std::string::npos);
+}
+
 TEST_F(MetricsTest, EveryResponseHasARequestId) {
   auto client = server_.client();
   std::set<std::string> ids;
