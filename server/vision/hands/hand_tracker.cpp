@@ -204,6 +204,8 @@ std::vector<std::pair<std::string, cv::Rect>> fallback_areas(const cv::Rect& are
   // An area already at or under the detector's input is not shrunk by letterboxing, so zooming
   // into it shows the detector nothing new.
   if (std::max(area.width, area.height) <= detector_input) return areas;
+  // Nor is an area a pixel thin (a 1000x1 image): its half and its tiles would be empty.
+  if (std::min(area.width, area.height) < 2) return areas;
   const int half = std::min(area.width, area.height) / 2;
   areas.emplace_back("centre", cv::Rect(area.x + (area.width - half) / 2,
                                         area.y + (area.height - half) / 2, half, half));

@@ -145,7 +145,8 @@ bool first_look_suffices(const LookEvidence& e);
 bool follow_holds(const LookEvidence& e);
 
 // The overlapping search areas tried when `area` shows no hand: its centred half, then its four
-// quadrants grown to 55% of each side. Empty when `area` is already near the detector's input.
+// quadrants grown to 55% of each side. Empty when `area` is already near the detector's input or
+// is a pixel thin; never an empty rectangle.
 std::vector<std::pair<std::string, cv::Rect>> fallback_areas(const cv::Rect& area,
                                                              int detector_input);
 

@@ -364,6 +364,14 @@ TEST_F(HandModelTest, AnImage32767PixelsWideIsTooLargeNotAnOpenCvAssertion) {
   EXPECT_FALSE(classifier_->classify(narrower, std::nullopt).hand.has_value());
 }
 
+// A pixel-thin image is read and searched like any other: no hand, not an OpenCV assertion.
+TEST_F(HandModelTest, APixelThinImageFindsNoHandRatherThanFailing) {
+  for (const auto& [width, height] : {std::pair{1000, 1}, std::pair{1, 1000}}) {
+    const std::string thin = test::encode(test::solid(width, height, test::kRed), ".png");
+    EXPECT_FALSE(classifier_->classify(thin, std::nullopt).hand.has_value()) << width;
+  }
+}
+
 TEST_F(HandModelTest, DeclaresAnImagesSizeFromItsHeaderForTheRequestsPixelLimit) {
   const auto size = classifier_->declared_size(test::png_declaring(6300, 4000));
   ASSERT_TRUE(size.has_value());

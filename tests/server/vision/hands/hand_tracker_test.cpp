@@ -171,5 +171,15 @@ TEST(FallbackAreas, NoneForAnAreaTheDetectorSeesWhole) {
   EXPECT_FALSE(fallback_areas(cv::Rect(0, 0, 300, 150), 192).empty());
 }
 
+// A 1000x1 image answered 500: its centred half and its tiles were empty, and OpenCV's resize
+// asserts on an empty source.
+TEST(FallbackAreas, NeverAnEmptyAreaForAThinImage) {
+  EXPECT_TRUE(fallback_areas(cv::Rect(0, 0, 1000, 1), 192).empty());
+  EXPECT_TRUE(fallback_areas(cv::Rect(0, 0, 1, 32766), 192).empty());
+  for (const auto& [name, area] : fallback_areas(cv::Rect(0, 0, 1000, 2), 192)) {
+    EXPECT_FALSE(area.empty()) << name;
+  }
+}
+
 }  // namespace
 }  // namespace grasp
