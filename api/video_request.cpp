@@ -58,9 +58,11 @@ void read_options(const Get& get, VideoRecognitionRequest& out) {
     }
   }
   if (auto fps = get("fps")) {
-    // "all" (or 0) analyses every frame.
+    // "all" analyses every frame (sample_fps 0); a number must be over 0, as README says.
     out.video.sample_fps = *fps == "all" ? 0.0 : number_field(*fps, "fps");
-    if (out.video.sample_fps < 0.0) bad("fps must be a positive number, or \"all\"");
+    if (*fps != "all" && !(out.video.sample_fps > 0.0)) {
+      bad("fps must be a positive number, or \"all\"");
+    }
   }
   if (auto fps = get("frames_fps")) {
     out.video.frames_fps = number_field(*fps, "frames_fps");

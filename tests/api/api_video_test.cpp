@@ -78,6 +78,12 @@ TEST(ApiVideo, ABodyThatIsNotAVideoIsRefusedBeforeAnyNetworkRuns) {
                        "no \"video\" part"));
   httplib::MultipartFormDataItems bad_fps = {{"fps", "fast", "", ""}};
   EXPECT_TRUE(is_error(post_video(client, "x", bad_fps), 400, "invalid_input", "fps"));
+  for (const char* fps : {"0", "-1"}) {  // "all" is how every frame is asked for
+    httplib::MultipartFormDataItems no_rate = {{"fps", fps, "", ""}};
+    EXPECT_TRUE(is_error(post_video(client, "x", no_rate), 400, "invalid_input",
+                         "fps must be a positive number, or \"all\""))
+        << fps;
+  }
   httplib::MultipartFormDataItems bad_objects = {{"objects", "[{\"from\": 1}]", "", ""}};
   EXPECT_TRUE(is_error(post_video(client, "x", bad_objects), 400, "invalid_input", "objects"));
 }
