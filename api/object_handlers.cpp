@@ -101,7 +101,8 @@ void put_affordance_csv(Context& context, const httplib::Request& request,
   if (replace != "true" && replace != "false") {
     throw Error(ErrorCode::kInvalidInput, "replace must be true or false");
   }
-  const ImportSummary summary = context.affordances.import_csv(request.body, replace == "true");
+  const ImportSummary summary =
+      context.affordances.import_csv(request.body, replace == "true", precondition_of(request));
   send_json(response, 200,
             {{"imported_objects", summary.objects},
              {"imported_tasks", summary.tasks},

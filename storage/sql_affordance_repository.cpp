@@ -1,5 +1,7 @@
 #include "sql_affordance_repository.h"
 
+#include <cmath>
+#include <optional>
 #include <set>
 
 #include "affordance_rows.h"
@@ -58,17 +60,92 @@ WriteResult SqlAffordanceRepository::apply(const ObjectChange& change) {
 
 void SqlAffordanceRepository::apply_all(const std::vector<ObjectChange>& changes,
                                         bool replace_all) {
-  import_all(changes, {}, replace_all);
+  ImportOptions options;
+  options.replace_all = replace_all;
+  options.replace_tasks = replace_all;
+  import_all(changes, {}, options);
 }
 
+namespace {
+
+// Whether `distribution` is what counts already afford, as the CSV prints it (8 significant
+// digits): normalized counts, or equal weight over the grasps counted (the two kinds of export).
+bool counts_afford(const GraspDistribution& counts,
+                   const std::optional<GraspDistribution>& explicit_distribution,
+                   const GraspDistribution& distribution) {
+  if (counts.empty() || explicit_distribution) return false;
+  double total = 0.0;
+  for (const auto& [grasp, p] : distribution) total += p;
+  if (!(total > 0.0)) return false;
+  const auto same = [&](const GraspDistribution& afforded) {
+    std::set<std::string> grasps;
+    for (const auto& [grasp, p] : afforded) grasps.insert(grasp);
+    for (const auto& [grasp, p] : distribution) grasps.insert(grasp);
+    for (const std::string& grasp : grasps) {
+      const auto a = afforded.find(grasp);
+      const auto d = distribution.find(grasp);
+      const double want = a == afforded.end() ? 0.0 : a->second;
+      const double got = d == distribution.end() ? 0.0 : d->second / total;
+      if (std::abs(want - got) > 1e-7) return false;
+    }
+    return true;
+  };
+  ObjectAffordance held;
+  held.counts = counts;
+  return same(affordance_of(held, AffordanceKind::kVaried)) ||
+         same(affordance_of(held, AffordanceKind::kUniform));
+}
+
+// The object a change would write, when it holds counts its column only repeats.
+std::optional<std::int64_t> repeated_object(Database& db, const ObjectChange& change) {
+  if (!change.distribution || !*change.distribution) return std::nullopt;
+  const auto id = rows::written_object(db, change.name, change.match);
+  if (!id) return std::nullopt;
+  const ObjectAffordance held = rows::load(db, *id);
+  if (!counts_afford(held.counts, held.distribution, **change.distribution)) return std::nullopt;
+  return id;
+}
+
+// Likewise for a task column: the task's id when its counts already afford the column.
+std::optional<std::int64_t> repeated_task(Database& db, const TaskChange& change) {
+  if (!change.distribution || !*change.distribution) return std::nullopt;
+  const auto object_id = rows::written_object(db, change.object, change.match);
+  if (!object_id) return std::nullopt;
+  const ObjectAffordance held = rows::load(db, *object_id);
+  const TaskAffordance* task = find_task(held, change.task);
+  if (!task || task->name != change.task ||
+      !counts_afford(task->counts, task->distribution, **change.distribution)) {
+    return std::nullopt;
+  }
+  return rows::written_task(db, *object_id, held.name, task->name);
+}
+
+void check_table_precondition(Database& db, const Precondition& precondition) {
+  using Kind = Precondition::Kind;
+  if (precondition.kind == Kind::kAbsent) {
+    throw Error(ErrorCode::kPreconditionFailed, "the affordance table exists (If-None-Match)");
+  }
+  if (precondition.kind == Kind::kRevision && rows::current_revision(db) != precondition.revision) {
+    throw Error(ErrorCode::kPreconditionFailed, "the affordance table has changed since revision " +
+                                                    std::to_string(precondition.revision) +
+                                                    ": export it again and retry");
+  }
+}
+
+}  // namespace
+
 void SqlAffordanceRepository::import_all(const std::vector<ObjectChange>& changes,
-                                         const std::vector<TaskChange>& tasks, bool replace_all) {
+                                         const std::vector<TaskChange>& tasks,
+                                         const ImportOptions& options) {
   connection_->with([&](Database& db) {
     sql::Transaction transaction(db);
+    check_table_precondition(db, options.precondition);
     const std::int64_t revision = rows::bump_revision(db);
     std::set<std::int64_t> touched;
     for (const auto& change : changes) {
-      const std::string name = rows::apply_change(db, change, revision).object.name;
+      const std::optional<std::int64_t> repeated = repeated_object(db, change);
+      const std::string name = repeated ? rows::load(db, *repeated).name
+                                        : rows::apply_change(db, change, revision).object.name;
       const std::int64_t id = *rows::owner_of(db, name_key(name));
       if (!touched.insert(id).second) {
         throw Error(ErrorCode::kConflict, "'" + change.name +
@@ -78,19 +155,28 @@ void SqlAffordanceRepository::import_all(const std::vector<ObjectChange>& change
     }
     std::set<std::int64_t> touched_tasks;
     for (const auto& task : tasks) {
-      const TaskWriteResult written = rows::apply_task_change(db, task, revision);
-      const std::int64_t object_id = *rows::owner_of(db, name_key(written.object.name));
+      std::int64_t object_id = 0;
+      std::int64_t task_id = 0;
+      std::string object_name;
+      if (const auto repeated = repeated_task(db, task)) {
+        task_id = *repeated;
+        object_id = *rows::written_object(db, task.object, task.match);
+        object_name = rows::load(db, object_id).name;
+      } else {
+        const TaskWriteResult written = rows::apply_task_change(db, task, revision);
+        object_name = written.object.name;
+        object_id = *rows::owner_of(db, name_key(object_name));
+        task_id = *rows::written_task(db, object_id, object_name, written.task.name);
+      }
       touched.insert(object_id);
-      const std::int64_t task_id =
-          *rows::written_task(db, object_id, written.object.name, written.task.name);
       if (!touched_tasks.insert(task_id).second) {
         throw Error(ErrorCode::kConflict, "'" + task.object + "' with task '" + task.task +
                                               "' names the same task as an earlier column (" +
-                                              written.object.name + ", " + written.task.name +
+                                              object_name + ", " + task.task +
                                               "): nothing was imported");
       }
     }
-    if (replace_all) {
+    if (options.replace_all && options.replace_tasks) {
       Statement all_tasks(db, "SELECT id FROM tasks");
       std::vector<std::int64_t> stale_tasks;
       while (all_tasks.step()) {
@@ -101,6 +187,8 @@ void SqlAffordanceRepository::import_all(const std::vector<ObjectChange>& change
       for (std::int64_t id : stale_tasks) {
         Statement(db, "DELETE FROM tasks WHERE id = ?1").bind(1, id).run();
       }
+    }
+    if (options.replace_all) {
       Statement all(db, "SELECT id FROM objects");
       std::vector<std::int64_t> stale;
       while (all.step()) {

@@ -29,7 +29,7 @@ class SqlAffordanceRepository : public AffordanceRepository {
   WriteResult apply(const ObjectChange& change) override;
   void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) override;
   void import_all(const std::vector<ObjectChange>& changes, const std::vector<TaskChange>& tasks,
-                  bool replace_all) override;
+                  const ImportOptions& options) override;
   void remove(std::string_view name, const Precondition& precondition) override;
   TaskWriteResult apply_task(const TaskChange& change) override;
   void remove_task(std::string_view object, std::string_view task,

@@ -135,20 +135,33 @@ std::string format_number(double value) {
 std::string format_columns(const std::vector<ObjectAffordance>& objects, AffordanceKind kind,
                            bool with_tasks);
 
+// The task layout's second row; "task" is no grasp type's name, so the layouts cannot be mixed
+// up.
+bool has_task_row(const std::vector<Record>& records) {
+  return records.size() > 1 && !records[1].cells.empty() &&
+         name_key(trim(records[1].cells[0])) == "task";
+}
+
+std::string_view without_bom(std::string_view text) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  return text;
+}
+
 }  // namespace
 
+bool is_task_layout(std::string_view text) {
+  return has_task_row(split_records(without_bom(text)));
+}
+
 std::vector<CsvColumn> parse_affordance_csv(std::string_view text) {
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  text = without_bom(text);
   auto records = split_records(text);
   while (!records.empty() && blank(records.back())) records.pop_back();
   if (records.empty()) fail(1, "the file is empty");
 
   const auto& header = records[0].cells;
   if (header.size() < 2) fail(1, "the header needs an empty cell, then one object name per column");
-  // The task layout's second row; "task" is no grasp type's name, so the layouts cannot be mixed
-  // up.
-  const bool tasks = records.size() > 1 && !records[1].cells.empty() &&
-                     name_key(trim(records[1].cells[0])) == "task";
+  const bool tasks = has_task_row(records);
   if (tasks && records[1].cells.size() != header.size()) {
     fail(records[1].line, "has " + std::to_string(records[1].cells.size()) +
                               " cells, the header has " + std::to_string(header.size()));

@@ -25,6 +25,8 @@ struct CsvColumn {
 // its task, empty for the object's own affordance ("mug,mug" over ",drink"); an object may then
 // have several columns, one (object, task) pair only one.
 std::vector<CsvColumn> parse_affordance_csv(std::string_view text);
+// Whether `text` is in the task layout (its second row's first cell is "task"); parse it first.
+bool is_task_layout(std::string_view text);
 
 // The same layout: one column per object, one row per grasp id that any object uses.
 std::string format_affordance_csv(const std::vector<ObjectAffordance>& objects,

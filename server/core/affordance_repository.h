@@ -95,10 +95,20 @@ class AffordanceRepository {
   virtual WriteResult apply(const ObjectChange& change) = 0;
   // Applies all changes in one transaction; with replace_all, objects not named are deleted.
   virtual void apply_all(const std::vector<ObjectChange>& changes, bool replace_all) = 0;
-  // Like apply_all, then the task changes, in the same transaction; with replace_all, tasks not
-  // named are deleted too. An (object, task) pair named twice is a conflict.
+  // How import_all writes: see there.
+  struct ImportOptions {
+    bool replace_all = false;    // objects not named are deleted
+    bool replace_tasks = false;  // with replace_all, tasks not named are deleted too
+    // On the whole table (its revision, the ETag of GET /v1/affordances.csv): kRevision fails
+    // once anything changed since, kAbsent always (the table exists), kExists never.
+    Precondition precondition;
+  };
+  // Like apply_all, then the task changes, in the same transaction. A change whose distribution
+  // is what an object (or task) of counts already affords, to the CSV's printed precision, is
+  // left out, so that an export imported again keeps those counts and labels go on moving them.
+  // An (object, task) pair named twice is a conflict.
   virtual void import_all(const std::vector<ObjectChange>& changes,
-                          const std::vector<TaskChange>& tasks, bool replace_all) = 0;
+                          const std::vector<TaskChange>& tasks, const ImportOptions& options) = 0;
   // Deletes the object whose name is exactly `name` (kExactName); not_found, conflict and
   // precondition_failed as for apply.
   virtual void remove(std::string_view name, const Precondition& precondition) = 0;

@@ -149,7 +149,8 @@ void AffordanceService::remove(std::string_view name, const Precondition& precon
   repository_.remove(validate_object_name(name), precondition);
 }
 
-ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_all) {
+ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_all,
+                                            const Precondition& precondition) {
   const std::vector<CsvColumn> columns = parse_affordance_csv(csv);
   std::vector<ObjectChange> changes;
   std::vector<TaskChange> tasks;
@@ -172,7 +173,11 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
     change.distribution = validate_grasp_values(column.values, "column '" + column.object + "'");
     changes.push_back(std::move(change));
   }
-  repository_.import_all(changes, tasks, replace_all);
+  AffordanceRepository::ImportOptions options;
+  options.replace_all = replace_all;
+  options.replace_tasks = is_task_layout(csv);
+  options.precondition = precondition;
+  repository_.import_all(changes, tasks, options);
   return {changes.size(), tasks.size(), columns.front().values.size(), repository_.revision()};
 }
 

@@ -67,9 +67,13 @@ class AffordanceService {
   // name differently ("Mug" for "mug"), as the reference implementation's files do, but a column
   // that is an alias is a conflict. Without replace_all the other objects are kept; with it they
   // are deleted. A task column (the task layout) becomes the task's explicit distribution; its
-  // object must have a column of its own or already exist; with replace_all tasks not named are
-  // deleted.
-  ImportSummary import_csv(std::string_view csv, bool replace_all);
+  // object must have a column of its own or already exist; with replace_all and a file in the task
+  // layout, tasks not named are deleted (a file in the reference layout says nothing of tasks, and
+  // leaves those of the objects it keeps). A column that only repeats what an object's (or task's)
+  // counts afford leaves the counts as they are (an export imported again changes nothing), and
+  // `precondition` is on the whole table's revision.
+  ImportSummary import_csv(std::string_view csv, bool replace_all,
+                           const Precondition& precondition = {});
   // The reference layout, or with_tasks the task layout (affordance_csv.h).
   std::string export_csv(AffordanceKind kind, bool with_tasks = false) const;
 

@@ -343,6 +343,59 @@ TEST_F(ObjectsApiTest, CsvImportMergesOrReplaces) {
   EXPECT_EQ(client.Get("/v1/affordances.csv")->body, ",Whisk\ntripod,1\n");
 }
 
+// An export imported again, even replacing everything, must leave the database as it was: the
+// objects and tasks of counts still counts (labels go on moving them), and tasks kept when the
+// file's layout says nothing of them.
+TEST_F(ObjectsApiTest, AnExportImportedAgainChangesNothing) {
+  auto client = server_.client();
+  ASSERT_EQ(observe("whisk", {{"observations",
+                               {{{"grasp", "tripod"}, {"count", 2}}, {{"grasp", "lateral"}}}}})
+                ->status,
+            201);
+  const auto task = client.Put("/v1/objects/whisk/tasks/stir",
+                               json{{"counts", {{"tripod", 3}}}}.dump(), "application/json");
+  ASSERT_EQ(task->status, 201) << task->body;
+  const json before = json_of(client.Get("/v1/objects/whisk"));
+  ASSERT_EQ(before["source"], "counts");
+  for (const char* layout : {"reference", "tasks"}) {
+    const std::string csv =
+        client.Get((std::string("/v1/affordances.csv?layout=") + layout).c_str())->body;
+    const auto imported = client.Put("/v1/affordances.csv?replace=true", csv, "text/csv");
+    ASSERT_EQ(imported->status, 200) << imported->body;
+    const json after = json_of(client.Get("/v1/objects/whisk"));
+    EXPECT_EQ(after["source"], "counts") << layout;
+    EXPECT_EQ(after["counts"], before["counts"]) << layout;
+    const auto stir = client.Get("/v1/objects/whisk/tasks/stir");
+    ASSERT_EQ(stir->status, 200) << layout << ": " << stir->body;
+    EXPECT_EQ(json_of(stir)["source"], "counts") << layout;
+    EXPECT_EQ(client.Get((std::string("/v1/affordances.csv?layout=") + layout).c_str())->body, csv);
+  }
+  // Still counts: one more observation moves the affordance.
+  ASSERT_EQ(observe("whisk", {{"grasp", "lateral"}})->status, 200);
+  EXPECT_DOUBLE_EQ(json_of(client.Get("/v1/objects/whisk"))["affordance"]["lateral"].get<double>(),
+                   0.5);
+}
+
+// A replacing import from a stale export would delete what was made since: If-Match guards it.
+TEST_F(ObjectsApiTest, CsvImportHonoursIfMatchOnTheTable) {
+  auto client = server_.client();
+  const auto exported = client.Get("/v1/affordances.csv");
+  const std::string tag = exported->get_header_value("ETag");
+  ASSERT_FALSE(tag.empty());
+  ASSERT_EQ(put("/v1/objects/widget", {{"counts", {{"tripod", 1}}}})->status, 201);
+  const auto stale = client.Put("/v1/affordances.csv?replace=true", {{"If-Match", tag}},
+                                exported->body, "text/csv");
+  EXPECT_TRUE(is_error(stale, 412, "precondition_failed", "has changed since revision"));
+  EXPECT_EQ(client.Get("/v1/objects/widget")->status, 200) << "the stale import deleted it";
+  EXPECT_TRUE(is_error(
+      client.Put("/v1/affordances.csv", {{"If-Match", "\"garbage"}}, exported->body, "text/csv"),
+      400, "invalid_input", "If-Match"));
+  const std::string now = client.Get("/v1/affordances.csv")->get_header_value("ETag");
+  const auto fresh =
+      client.Put("/v1/affordances.csv", {{"If-Match", now}}, ",widget\ntripod,1\n", "text/csv");
+  EXPECT_EQ(fresh->status, 200) << fresh->body;
+}
+
 TEST_F(ObjectsApiTest, EditsChangeWhatRecognizeAnswers) {
   GRASP_REQUIRE_MODEL(test::colour_model_dir());
   const std::string red = test::encode(test::solid(32, 32, test::kRed), ".png");

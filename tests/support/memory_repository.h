@@ -51,7 +51,8 @@ class MemoryRepository : public AffordanceRepository {
   int find_name_calls() const { return find_name_calls_; }
   WriteResult apply(const ObjectChange&) override { throw unsupported(); }
   void apply_all(const std::vector<ObjectChange>&, bool) override { throw unsupported(); }
-  void import_all(const std::vector<ObjectChange>&, const std::vector<TaskChange>&, bool) override {
+  void import_all(const std::vector<ObjectChange>&, const std::vector<TaskChange>&,
+                  const ImportOptions&) override {
     throw unsupported();
   }
   void remove(std::string_view, const Precondition&) override { throw unsupported(); }
