@@ -174,10 +174,11 @@ struct ConnectionLoop::Connection {
   std::size_t reserved = 0;  // bytes counted against the body budget
   std::size_t requests = 0;  // answered so far
   Clock::time_point phase_start;
-  bool close_after = false;  // once the output is sent
-  bool peer_done = false;    // the client shut its side
-  bool hung_up = false;      // the socket is gone both ways (or failed): out of epoll
-  std::size_t dropped = 0;   // bytes read and dropped since the last answer was decided
+  bool close_after = false;              // once the output is sent
+  bool peer_done = false;                // the client shut its side
+  std::atomic<bool> client_left{false};  // peer_done, as the worker answering it may read it
+  bool hung_up = false;                  // the socket is gone both ways (or failed): out of epoll
+  std::size_t dropped = 0;               // bytes read and dropped since the last answer was decided
   std::uint32_t interest = 0;
 
   // Shared with the worker answering on this connection.
@@ -288,6 +289,8 @@ class ConnectionLoop::Impl {
     wake();
   }
 
+  void abandon_busy() { abandon_busy_ = true; }
+
   void request_close_idle() {
     close_idle_requested_ = true;
     wake();
@@ -348,6 +351,11 @@ class ConnectionLoop::Impl {
    public:
     Writer(Impl& loop, std::shared_ptr<Connection> c) : loop_(loop), c_(std::move(c)) {}
     bool write(std::string_view bytes) override { return loop_.write(c_, bytes); }
+    bool abandoned() const override {
+      if (c_->client_left || loop_.abandon_busy_) return true;
+      std::lock_guard<std::mutex> lock(c_->mutex);
+      return c_->dead;
+    }
 
    private:
     Impl& loop_;
@@ -511,6 +519,7 @@ class ConnectionLoop::Impl {
       }
       if (n == 0) {
         c->peer_done = true;
+        c->client_left = true;
         break;
       }
       if (errno == EINTR) continue;
@@ -547,6 +556,7 @@ class ConnectionLoop::Impl {
     }
     c->hung_up = true;
     c->peer_done = true;
+    c->client_left = true;
     epoll_ctl(epoll_, EPOLL_CTL_DEL, c->fd, nullptr);
   }
 
@@ -946,6 +956,7 @@ class ConnectionLoop::Impl {
   int listen_fd_ = -1;
   std::atomic<bool> stopping_{false};
   std::atomic<bool> close_idle_requested_{false};
+  std::atomic<bool> abandon_busy_{false};  // every request in progress reads as abandoned
   std::unordered_map<int, std::shared_ptr<Connection>> connections_;
   std::optional<Clock::time_point> accept_paused_until_;
   bool warned_descriptors_ = false;
@@ -981,6 +992,8 @@ void ConnectionLoop::run() {
 void ConnectionLoop::stop() { impl_->stop(); }
 
 void ConnectionLoop::close_idle() { impl_->request_close_idle(); }
+
+void ConnectionLoop::abandon_busy() { impl_->abandon_busy(); }
 
 ConnectionLoop::Stats ConnectionLoop::stats() const { return impl_->stats(); }
 

@@ -45,6 +45,9 @@ class ResponseWriter {
   virtual ~ResponseWriter() = default;
   // False once the client is gone, or has not read for the write timeout; then stop writing.
   virtual bool write(std::string_view bytes) = 0;
+  // True once the client closed its side or the socket failed, or the loop was told to abandon
+  // every request in progress (a drain past its deadline): long work for it may stop. Any thread.
+  virtual bool abandoned() const { return false; }
 };
 
 // What the loop asks of the server. check_head runs on the loop's thread and must not block;
@@ -87,6 +90,8 @@ class ConnectionLoop {
 
   // Closes every connection that has no request in progress (for a drain).
   void close_idle();
+  // From now on every request in progress reads as abandoned (ResponseWriter::abandoned).
+  void abandon_busy();
 
   struct Stats {
     std::size_t open_connections = 0;

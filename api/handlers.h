@@ -30,6 +30,11 @@ struct Context : Services {
 
 using Handler = void (*)(Context&, const httplib::Request&, httplib::Response&);
 
+// Whether the request this thread answers is abandoned (its client went away, or a drain passed
+// its deadline), as a check that any thread may call while the request is in progress; empty
+// outside a request. For handlers whose work is long: a video stops at its next frame.
+std::function<bool()> abandonment_check();
+
 void get_health(Context&, const httplib::Request&, httplib::Response&);
 void get_grasp_types(Context&, const httplib::Request&, httplib::Response&);
 void get_models(Context&, const httplib::Request&, httplib::Response&);

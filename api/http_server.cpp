@@ -196,6 +196,27 @@ constexpr const char* kCorsHeaders =
     "Authorization, Content-Type, If-Match, If-None-Match, X-Request-Id";
 
 // Bodies for statuses httplib produces itself (no route, a bad request line or body).
+// The writer of the request this thread answers, for handlers whose work is long (a video):
+// they ask it whether the client is still there.
+thread_local const ResponseWriter* tl_answering = nullptr;
+
+struct AnsweringOn {
+  explicit AnsweringOn(const ResponseWriter& writer) { tl_answering = &writer; }
+  ~AnsweringOn() { tl_answering = nullptr; }
+  AnsweringOn(const AnsweringOn&) = delete;
+  AnsweringOn& operator=(const AnsweringOn&) = delete;
+};
+
+}  // namespace
+
+std::function<bool()> abandonment_check() {
+  const ResponseWriter* writer = tl_answering;
+  if (writer == nullptr) return {};
+  return [writer] { return writer->abandoned(); };
+}
+
+namespace {
+
 std::string library_error_message(int status, const httplib::Request& request,
                                   const ServerOptions& options) {
   switch (status) {
@@ -457,6 +478,7 @@ HttpServer::HttpServer(Services services, ServerOptions options)
     }
     RequestStream stream(request, peer, out);
     bool closed = false;
+    const AnsweringOn answering_on(out);
     router_->process_request(stream, close, closed, nullptr);
     return stream.flush() && !close && !closed && !draining_;
   };
@@ -656,9 +678,19 @@ void HttpServer::stop() {
 void HttpServer::drain(std::chrono::milliseconds timeout) {
   draining_ = true;
   loop_->close_idle();
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (answering_ > 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto wait = [this](std::chrono::steady_clock::duration most) {
+    const auto deadline = std::chrono::steady_clock::now() + most;
+    while (answering_ > 0 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  };
+  // Near the deadline, long work (a video) is told to stop at its next frame, rather than
+  // hold the process, and its port, for as long as it would have run.
+  const auto grace = std::min<std::chrono::steady_clock::duration>(kAbandonGrace, timeout / 4);
+  wait(timeout - grace);
+  if (answering_ > 0) {
+    loop_->abandon_busy();
+    wait(grace);
   }
   stop();
 }

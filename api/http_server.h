@@ -105,7 +105,11 @@ class HttpServer {
   // Graceful stop: new requests get 503 while those in flight finish (up to `timeout`), then
   // stop(). /health answers 503 meanwhile, so a load balancer takes the server out. Connections
   // with no request in progress are closed at once: a slow client never holds the drain up.
+  // Requests still running kAbandonGrace (or a quarter of `timeout`) before the deadline are told
+  // they are abandoned: a video stops at its next frame.
   void drain(std::chrono::milliseconds timeout);
+  // How long before a drain's deadline the requests still running are told they are abandoned.
+  static constexpr std::chrono::seconds kAbandonGrace{2};
   bool draining() const { return draining_; }
 
   void set_model_load_seconds(double seconds) { model_load_seconds_ = seconds; }

@@ -44,9 +44,10 @@ void stream_video(Context& context, const DecodedVideo& decoded, const VideoInfo
 
 void post_recognize_video(Context& context, const httplib::Request& request,
                           httplib::Response& response) {
-  std::shared_ptr<const DecodedVideo> decoded = decode_video_request(request);
+  std::shared_ptr<DecodedVideo> decoded = decode_video_request(request);
   // Every refusal that can be made before a network runs gets its own status.
   const VideoInfo info = context.video.check(decoded->request);
+  decoded->request.abandoned = abandonment_check();
   if (wants_ndjson(request)) {
     response.status = 200;
     response.set_chunked_content_provider(
@@ -66,7 +67,8 @@ void post_recognize_video(Context& context, const httplib::Request& request,
 void post_annotation_video(Context& context, const httplib::Request& request,
                            httplib::Response& response) {
   const std::unique_ptr<DecodedVideo> decoded = decode_video_request(request);
-  const SegmentLabel segment = decode_segment_label(request, *decoded);
+  SegmentLabel segment = decode_segment_label(request, *decoded);
+  segment.video.abandoned = abandonment_check();
   Json items = Json::array();
   for (const Annotation& annotation : label_segment(context.video, context.annotations, segment)) {
     items.push_back(encode_annotation(annotation));

@@ -64,7 +64,15 @@ VideoRecognition VideoRecognitionService::recognize(
   VideoLimits limits = limits_;
   limits.max_frame_pixels = result.model->classifier->max_pixels();
   std::vector<FrameEvidence> evidence;
+  const auto stop_if_abandoned = [&request] {
+    if (request.abandoned && request.abandoned()) {
+      throw Error(ErrorCode::kUnavailable,
+                  "the video's recognition stopped: its client went away or the server is "
+                  "stopping");
+    }
+  };
   const auto job = [&] {
+    stop_if_abandoned();  // it may have waited in the queue while its client left
     result.info = result.model->classifier->probe_video(request.video, limits);
     result.model->classifier->classify_video(
         request.video, limits, [&](GraspClassifier::Frame frame) {
@@ -81,6 +89,7 @@ VideoRecognition VideoRecognitionService::recognize(
           ++result.frames;
           result.frame_indices.push_back(frame.index);
           each(recognized);
+          stop_if_abandoned();
         });
   };
   recognition_.run_on_workers(job);

@@ -25,6 +25,9 @@ struct VideoRecognitionRequest {
   AffordanceKind affordance_kind = AffordanceKind::kVaried;
   double smoothing = 0.0;
   SegmentOptions segments;
+  // Asked when the video's turn on a worker comes and after each frame: true stops it with
+  // unavailable (its client went away, or the server's drain stopped waiting). May be empty.
+  std::function<bool()> abandoned;
 };
 
 // One sampled frame, recognized.

@@ -87,5 +87,53 @@ TEST(DrainTest, StopsAfterTheTimeoutEvenIfARequestHangs) {
   slow.get();
 }
 
+// A video of 1000 frames at 20 ms each: 20 s of work, far past any drain in these tests.
+class EndlessVideoClassifier : public test::FakeClassifier {
+ public:
+  EndlessVideoClassifier() : FakeClassifier({"medium_wrap", "tripod"}, {0.7, 0.3}) {}
+  VideoInfo probe_video(const VideoInput&, const VideoLimits&) const override {
+    VideoInfo info;
+    info.fps = 10.0;
+    info.frames = info.sampled_frames = kFrames;
+    info.seconds = kFrames / 10.0;
+    return info;
+  }
+  void classify_video(const VideoInput&, const VideoLimits&,
+                      const std::function<void(Frame)>& each) const override {
+    for (std::size_t i = 0; i < kFrames; ++i) {
+      started_ = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      Frame frame;
+      frame.index = i;
+      frame.time = static_cast<double>(i) / 10.0;
+      frame.output.probabilities = {0.7, 0.3};
+      each(std::move(frame));
+    }
+  }
+  bool started() const { return started_; }
+
+ private:
+  static constexpr std::size_t kFrames = 1000;
+  mutable std::atomic<bool> started_{false};
+};
+
+// A video would hold the process, and its port, for as long as its frames take: the drain tells
+// it to stop before its deadline, and it stops at its next frame.
+TEST(DrainTest, AVideoStillRunningStopsBeforeTheDrainsDeadline) {
+  auto model = std::make_shared<EndlessVideoClassifier>();
+  test::ApiServer::Setup setup;
+  setup.seed = true;
+  setup.model = model;
+  test::ApiServer server(setup);
+  auto video = std::async(std::launch::async, [&server] {
+    return server.client().Post("/v1/recognize/video?object=mug", "x", "video/mp4");
+  });
+  wait_for([&] { return model->started(); });
+  const auto start = std::chrono::steady_clock::now();
+  server.server().drain(std::chrono::milliseconds(800));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(1500));
+  EXPECT_TRUE(is_error(video.get(), 503, "unavailable", "the video's recognition stopped"));
+}
+
 }  // namespace
 }  // namespace grasp

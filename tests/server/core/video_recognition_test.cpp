@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "error.h"
+#include "expect_error.h"
 #include "fake_classifier.h"
 #include "memory_repository.h"
 
@@ -100,6 +101,23 @@ TEST_F(VideoRecognitionTest, EachFrameIsFusedWithTheObjectOfItsTimeAndHandedOnIn
   EXPECT_EQ(result.segments[1].object, "ball");
   EXPECT_EQ(result.segments[1].grasp, 1u);
   EXPECT_NEAR(result.segments[1].mean_probability, 0.9, 1e-9);
+}
+
+// A video whose client went away (or whose server's drain stopped waiting) stops at its next
+// frame, and one already abandoned while it waited in the queue reads no frame at all.
+TEST_F(VideoRecognitionTest, AnAbandonedVideoStopsAtItsNextFrame) {
+  serve(std::vector<Probabilities>(10, {0.9, 0.1}));
+  VideoRecognitionRequest request;
+  std::size_t seen = 0;
+  request.abandoned = [&seen] { return seen >= 3; };
+  EXPECT_GRASP_ERROR(service_.recognize(request, [&](const FrameRecognition&) { ++seen; }),
+                     ErrorCode::kUnavailable, "its client went away");
+  EXPECT_EQ(seen, 3u);
+  seen = 0;
+  request.abandoned = [] { return true; };
+  EXPECT_GRASP_ERROR(service_.recognize(request, [&](const FrameRecognition&) { ++seen; }),
+                     ErrorCode::kUnavailable, "stopped");
+  EXPECT_EQ(seen, 0u);
 }
 
 TEST_F(VideoRecognitionTest, FramesWithoutAHandAreNoGraspBetweenSegments) {
