@@ -630,8 +630,9 @@ Json schemas() {
                  {"frames", array_of(ref("VideoFrame"))},
                  {"frames_analysed", integer},
                  {"network_runs", {{"type", "object"}, {"additionalProperties", integer}}},
-                 {"segments", array_of(ref("VideoSegment"))}},
-                {"labels", "video", "frames", "network_runs", "segments"});
+                 {"segments", array_of(ref("VideoSegment"))},
+                 {"notes", strings}},
+                {"labels", "video", "frames", "network_runs", "segments", "notes"});
   const Json task_affordance = object_of({{"task", string},
                                           {"affordance", distribution},
                                           {"uniform", distribution},

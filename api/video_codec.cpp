@@ -96,7 +96,8 @@ Json encode_video_segments(const VideoRecognition& result) {
   return {{"type", "segments"},
           {"frames_analysed", result.frames},
           {"network_runs", runs(result.network_runs)},
-          {"segments", std::move(segments)}};
+          {"segments", std::move(segments)},
+          {"notes", result.notes}};
 }
 
 Json encode_video(const ModelInfo& model, const VideoInfo& info, Json frames,
@@ -108,6 +109,7 @@ Json encode_video(const ModelInfo& model, const VideoInfo& info, Json frames,
   out["frames_analysed"] = tail["frames_analysed"];
   out["network_runs"] = std::move(tail["network_runs"]);
   out["segments"] = std::move(tail["segments"]);
+  out["notes"] = std::move(tail["notes"]);
   return out;
 }
 

@@ -93,6 +93,11 @@ VideoRecognition VideoRecognitionService::recognize(
         });
   };
   recognition_.run_on_workers(job);
+  if (result.frames < result.info.sampled_frames) {
+    result.notes.push_back("only " + std::to_string(result.frames) + " of the " +
+                           std::to_string(result.info.sampled_frames) +
+                           " frames sampled decoded: the file may be truncated or damaged");
+  }
   result.segments = decode_segments(evidence, result.model->info().labels.size(), request.segments);
   return result;
 }

@@ -44,6 +44,7 @@ struct VideoRecognition {
   NetworkRuns network_runs;                // summed over the frames
   std::vector<std::size_t> frame_indices;  // the video's index of each frame recognized
   std::vector<GraspSegment> segments;
+  std::vector<std::string> notes;  // about the video as a whole: fewer frames than it declared
 };
 
 // The object `request` names at `time`.

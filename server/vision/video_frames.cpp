@@ -164,6 +164,9 @@ std::optional<VideoFrames::Frame> VideoFrames::next() {
   if (frame) {
     ++emitted_;
     check_decoded(*frame);
+  } else if (emitted_ == 0 && !video_.path.empty()) {
+    // The container's header read, but not one frame decodes: not a video this server can read.
+    throw Error(ErrorCode::kUnsupportedMedia, "no frame of the video decodes");
   }
   return frame;
 }

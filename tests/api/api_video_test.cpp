@@ -319,6 +319,29 @@ TEST_F(ApiVideoHandsTest, FramesSentAsImagesAreAVideoAtTheirRate) {
   EXPECT_EQ(body["frames"][3]["network_runs"]["palm_detector"], 0);
 }
 
+// A truncated file said nothing of the frames it lost, and one whose frames were all garbage
+// answered 200 with no frame analysed.
+TEST_F(ApiVideoHandsTest, ATruncatedVideoSaysSoAndOneWithNoFrameThatDecodesIs415) {
+  auto s = server(Config{});
+  auto client = s->client();
+  const std::string clip = apple_clip(30);
+  const auto whole = post_video(client, clip, {{"fps", "10", "", ""}});
+  ASSERT_TRUE(whole);
+  ASSERT_EQ(whole->status, 200) << whole->body;
+  EXPECT_EQ(json_of(whole)["notes"], nlohmann::json::array());
+  const auto cut = post_video(client, clip.substr(0, clip.size() / 2), {{"fps", "10", "", ""}});
+  ASSERT_TRUE(cut);
+  ASSERT_EQ(cut->status, 200) << cut->body;
+  const auto body = json_of(cut);
+  ASSERT_EQ(body["notes"].size(), 1u) << cut->body;
+  EXPECT_NE(body["notes"][0].get<std::string>().find("frames sampled decoded"), std::string::npos);
+  EXPECT_LT(body["frames_analysed"].get<int>(), body["video"]["sampled_frames"].get<int>());
+  std::string garbage = clip.substr(0, 4096);
+  for (std::size_t i = 0; i < clip.size() - 4096; ++i) garbage += static_cast<char>(i * 7919 % 251);
+  EXPECT_TRUE(is_error(post_video(client, garbage), 415, "unsupported_media_type",
+                       "no frame of the video decodes"));
+}
+
 TEST_F(ApiVideoHandsTest, TooLongOrTooManyFramesIs413BeforeAnyFrameIsAnalysed) {
   Config config;
   config.max_video_seconds = 1;
