@@ -21,12 +21,19 @@ enum class ErrorCode {
   kInternal,            // 500
 };
 
+// A message may quote client input, NUL bytes included; what() is a C string and would end at the
+// first of them, so each is written "\0".
+std::string without_nul(const std::string& message);
+
 class Error : public std::runtime_error {
  public:
-  Error(ErrorCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  Error(ErrorCode code, const std::string& message)
+      : std::runtime_error(without_nul(message)), code_(code) {}
   // An unavailable error that knows when trying again is worthwhile (Retry-After).
   Error(ErrorCode code, const std::string& message, int retry_after_seconds)
-      : std::runtime_error(message), code_(code), retry_after_seconds_(retry_after_seconds) {}
+      : std::runtime_error(without_nul(message)),
+        code_(code),
+        retry_after_seconds_(retry_after_seconds) {}
   ErrorCode code() const { return code_; }
   // 0 when the error has no opinion.
   int retry_after_seconds() const { return retry_after_seconds_; }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "error.h"
+#include "expect_error.h"
 
 namespace grasp {
 namespace {
@@ -89,6 +90,13 @@ TEST(ParseAffordanceCsv, EveryMalformedFileNamesTheLine) {
   expect_error(",Mug\ntri\"pod,1\n", "2", "quote inside an unquoted cell");
   expect_error(",Mug\n\"tripod\"x,1\n", "2", "text after a closing quote");
   expect_error(",Mug\ntripod,\"1\n", "2", "not closed");
+}
+
+// A NUL in a cell ended the message there ("CSV line 2: column 2: '1"): what() is a C string.
+TEST(ParseAffordanceCsv, ACellWithANulIsQuotedWhole) {
+  EXPECT_GRASP_ERROR(parse_affordance_csv(std::string(",a\ntripod,1\0abc\n", 16)),
+                     ErrorCode::kInvalidInput,
+                     "CSV line 2: column 2: '1\\0abc' is not a finite number");
 }
 
 TEST(ParseAffordanceCsv, LineNumbersCountNewlinesInsideQuotedCells) {
