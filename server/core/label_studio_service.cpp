@@ -73,6 +73,11 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
   const auto model = serving_.require();
   PredictionBatch out{version_of(*model), {}};
   const ChoiceMap map = map_choices(config.choices);
+  // The tasks' images are one request's, as a /v1/recognize batch's are: their declared pixels,
+  // summed, stay under --max-image-pixels, or a 32 MiB body of small PNGs declaring 6000x6000
+  // each would buy minutes of work.
+  const std::size_t most = model->classifier->max_pixels();
+  unsigned long long pixels = 0;
   for (const auto& task : tasks) {
     TaskPrediction prediction;
     try {
@@ -81,6 +86,12 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
                     "the task has no \"" + config.image_field + "\" image in its data");
       }
       const std::string image = fetcher_.fetch(task.image_url, task.id);
+      if (const auto size = model->classifier->declared_size(image);
+          size && size->width > 0 && size->height > 0) {
+        pixels += static_cast<unsigned long long>(size->width) *
+                  static_cast<unsigned long long>(size->height);
+      }
+      if (most > 0 && pixels > most) break;
       RecognitionRequest request;
       request.image = image;
       request.object = task.object;
@@ -94,6 +105,12 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
                 {{"task", task_name(task)}, {"reason", e.what()}});
     }
     out.tasks.push_back(prediction);
+  }
+  if (most > 0 && pixels > most) {
+    throw Error(ErrorCode::kTooLarge,
+                "the tasks' images declare over " + std::to_string(most) +
+                    " pixels in all, the limit of one request (--max-image-pixels): ask for "
+                    "fewer tasks at a time");
   }
   return out;
 }

@@ -411,6 +411,20 @@ TEST_F(LabelStudioTest, SetupNeedsBasicAuthAndTheVersionFollowsEdits) {
   EXPECT_NE(post("/ls/setup", json::object())["model_version"], before);
 }
 
+// One predict call is one request: its tasks' images are held to --max-image-pixels in all, as
+// a /v1/recognize batch's are (a 32 MiB body of small PNGs declaring 6000x6000 each was minutes
+// of work).
+TEST_F(LabelStudioTest, PredictHoldsItsTasksImagesToOneRequestsPixels) {
+  const std::string huge =
+      "data:image/png;base64," + test::base64(test::png_declaring(5000, 5000));  // 25 MP each
+  const json body = {{"label_config", kLabelConfig},
+                     {"tasks",
+                      {{{"id", 1}, {"data", {{"picture", huge}, {"thing", "mug"}}}},
+                       {{"id", 2}, {"data", {{"picture", huge}, {"thing", "mug"}}}}}}};
+  EXPECT_TRUE(test::is_error(client().Post("/ls/predict", body.dump(), "application/json"), 413,
+                             "too_large", "pixels in all"));
+}
+
 TEST_F(LabelStudioTest, PredictAnswersOneChoicesResultPerTaskInOrder) {
   const json body = {
       {"label_config", kLabelConfig},
