@@ -96,18 +96,25 @@ bool counts_afford(const GraspDistribution& counts,
          same(affordance_of(held, AffordanceKind::kUniform));
 }
 
+// The object (and task) a column names, left as it is.
+struct Kept {
+  std::int64_t object_id = 0;
+  std::string object_name;
+  std::int64_t task_id = 0;
+};
+
 // The object a change would write, when it holds counts its column only repeats.
-std::optional<std::int64_t> repeated_object(Database& db, const ObjectChange& change) {
+std::optional<Kept> repeated_object(Database& db, const ObjectChange& change) {
   if (!change.distribution || !*change.distribution) return std::nullopt;
   const auto id = rows::written_object(db, change.name, change.match);
   if (!id) return std::nullopt;
   const ObjectAffordance held = rows::load(db, *id);
   if (!counts_afford(held.counts, held.distribution, **change.distribution)) return std::nullopt;
-  return id;
+  return Kept{*id, held.name};
 }
 
-// Likewise for a task column: the task's id when its counts already afford the column.
-std::optional<std::int64_t> repeated_task(Database& db, const TaskChange& change) {
+// Likewise for a task column, whose task's counts already afford it.
+std::optional<Kept> repeated_task(Database& db, const TaskChange& change) {
   if (!change.distribution || !*change.distribution) return std::nullopt;
   const auto object_id = rows::written_object(db, change.object, change.match);
   if (!object_id) return std::nullopt;
@@ -117,7 +124,7 @@ std::optional<std::int64_t> repeated_task(Database& db, const TaskChange& change
       !counts_afford(task->counts, task->distribution, **change.distribution)) {
     return std::nullopt;
   }
-  return rows::written_task(db, *object_id, held.name, task->name);
+  return Kept{*object_id, held.name, *rows::written_task(db, *object_id, held.name, task->name)};
 }
 
 void check_table_precondition(Database& db, const Precondition& precondition) {
@@ -143,10 +150,10 @@ void SqlAffordanceRepository::import_all(const std::vector<ObjectChange>& change
     const std::int64_t revision = rows::bump_revision(db);
     std::set<std::int64_t> touched;
     for (const auto& change : changes) {
-      const std::optional<std::int64_t> repeated = repeated_object(db, change);
-      const std::string name = repeated ? rows::load(db, *repeated).name
-                                        : rows::apply_change(db, change, revision).object.name;
-      const std::int64_t id = *rows::owner_of(db, name_key(name));
+      const std::optional<Kept> kept = repeated_object(db, change);
+      const std::string name =
+          kept ? kept->object_name : rows::apply_change(db, change, revision).object.name;
+      const std::int64_t id = kept ? kept->object_id : *rows::owner_of(db, name_key(name));
       if (!touched.insert(id).second) {
         throw Error(ErrorCode::kConflict, "'" + change.name +
                                               "' names the same object as an earlier column (" +
@@ -155,24 +162,18 @@ void SqlAffordanceRepository::import_all(const std::vector<ObjectChange>& change
     }
     std::set<std::int64_t> touched_tasks;
     for (const auto& task : tasks) {
-      std::int64_t object_id = 0;
-      std::int64_t task_id = 0;
-      std::string object_name;
-      if (const auto repeated = repeated_task(db, task)) {
-        task_id = *repeated;
-        object_id = *rows::written_object(db, task.object, task.match);
-        object_name = rows::load(db, object_id).name;
-      } else {
+      std::optional<Kept> kept = repeated_task(db, task);
+      if (!kept) {
         const TaskWriteResult written = rows::apply_task_change(db, task, revision);
-        object_name = written.object.name;
-        object_id = *rows::owner_of(db, name_key(object_name));
-        task_id = *rows::written_task(db, object_id, object_name, written.task.name);
+        kept = Kept{*rows::owner_of(db, name_key(written.object.name)), written.object.name};
+        kept->task_id =
+            *rows::written_task(db, kept->object_id, kept->object_name, written.task.name);
       }
-      touched.insert(object_id);
-      if (!touched_tasks.insert(task_id).second) {
+      touched.insert(kept->object_id);
+      if (!touched_tasks.insert(kept->task_id).second) {
         throw Error(ErrorCode::kConflict, "'" + task.object + "' with task '" + task.task +
                                               "' names the same task as an earlier column (" +
-                                              object_name + ", " + task.task +
+                                              kept->object_name + ", " + task.task +
                                               "): nothing was imported");
       }
     }
