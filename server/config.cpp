@@ -307,6 +307,40 @@ Command to_command(const std::string& text) {
   bad("unknown command '" + text + "' (see --help)");
 }
 
+std::string_view command_name(Command command) {
+  for (const CommandName& entry : kCommands) {
+    if (entry.command == command) return entry.name;
+  }
+  return "serve";
+}
+
+// Whether `command` reads the one-shot flag `flag`, as --help lists them.
+bool reads_flag(Command command, std::string_view flag) {
+  if (flag == "replace") return command == Command::kImportCsv;
+  if (flag == "json") return command == Command::kRecognize || command == Command::kEvaluate;
+  if (flag == "affordance") {
+    return command == Command::kRecognize || command == Command::kEvaluate ||
+           command == Command::kExportCsv;
+  }
+  return command == Command::kRecognize;  // object, roi, smoothing, fps
+}
+
+// A one-shot flag given to a command that does not read it is refused, not ignored: `health
+// --replace` or `serve --object mug` would otherwise look as if they did something.
+void check_flag_is_read(Command command, const FlagSpec& spec) {
+  if (spec.scope != Scope::kOneShot || command == Command::kHelp || command == Command::kVersion ||
+      reads_flag(command, spec.name)) {
+    return;
+  }
+  std::string readers;
+  for (const CommandName& entry : kCommands) {
+    if (!reads_flag(entry.command, spec.name)) continue;
+    readers += std::string(readers.empty() ? "" : ", ") + std::string(entry.name);
+  }
+  bad("--" + std::string(spec.name) + " is a flag of " + readers + ", not of " +
+      std::string(command_name(command)) + " (see --help)");
+}
+
 // Checks the arguments each command takes.
 void check_arguments(const Config& c) {
   const std::size_t files = c.files.size();
@@ -354,6 +388,7 @@ Config parse_config(const std::vector<std::string>& args,
   }
   std::size_t i = 0;
   if (!args.empty() && args[0].rfind("-", 0) != 0) c.command = to_command(args[i++]);
+  std::vector<const FlagSpec*> given;
   for (; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg == "-h" || arg == "--help") {
@@ -384,7 +419,9 @@ Config parse_config(const std::vector<std::string>& args,
       value = args[++i];
     }
     spec->set(c, flag, value.value_or(""));
+    given.push_back(spec);
   }
+  for (const FlagSpec* spec : given) check_flag_is_read(c.command, *spec);
   check_arguments(c);
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   if (c.threads == 0) c.threads = cores;

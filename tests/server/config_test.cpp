@@ -135,6 +135,22 @@ TEST(ParseConfig, BadValuesNameTheFlag) {
   EXPECT_NE(error_of({"health", "extra"}).find("extra"), std::string::npos);
 }
 
+// A command's flag given to another command is refused with who reads it, not ignored.
+TEST(ParseConfig, AOneShotFlagOfAnotherCommandIsRefused) {
+  EXPECT_EQ(error_of({"health", "--replace"}),
+            "--replace is a flag of import-csv, not of health (see --help)");
+  EXPECT_EQ(error_of({"--object", "mug"}),
+            "--object is a flag of recognize, not of serve (see --help)");
+  EXPECT_EQ(error_of({"import-csv", "a.csv", "--json"}),
+            "--json is a flag of recognize, evaluate, not of import-csv (see --help)");
+  EXPECT_NE(error_of({"export-csv", "--fps", "5"}).find("not of export-csv"), std::string::npos);
+  EXPECT_EQ(parse({"export-csv", "--affordance", "uniform"}).affordance, AffordanceKind::kUniform);
+  EXPECT_EQ(parse({"evaluate", "dir", "--affordance", "uniform"}).affordance,
+            AffordanceKind::kUniform);
+  EXPECT_TRUE(parse({"recognize", "clip.mp4", "--fps", "5", "--json"}).json);
+  EXPECT_EQ(parse({"health", "--replace", "--help"}).command, Command::kHelp);
+}
+
 // Only the serving flags have variables: a one-shot command's --object is not read from
 // GRASP_OBJECT, nor a switch from its would-be variable.
 TEST(ParseConfig, OneShotFlagsAndSwitchesHaveNoVariable) {
