@@ -29,7 +29,9 @@ Precondition precondition_of(const httplib::Request& request) {
     out.kind = Precondition::Kind::kExists;
     return out;
   }
-  if (tag.rfind("W/", 0) == 0) tag.erase(0, 2);
+  // RFC 9110 compares If-Match strongly: a weak tag never matches, so the write is not made.
+  const bool weak = tag.rfind("W/", 0) == 0;
+  if (weak) tag.erase(0, 2);
   if (tag.size() >= 2 && tag.front() == '"' && tag.back() == '"')
     tag = tag.substr(1, tag.size() - 2);
   char* end = nullptr;
@@ -38,6 +40,12 @@ Precondition precondition_of(const httplib::Request& request) {
   if (revision < 0 || end != tag.c_str() + tag.size()) {
     throw Error(ErrorCode::kInvalidInput,
                 "If-Match must be an ETag this server sent (like \"r12\") or *");
+  }
+  if (weak) {
+    throw Error(ErrorCode::kPreconditionFailed,
+                "If-Match compares ETags strongly, so W/\"r" + std::to_string(revision) +
+                    "\" never matches; send the ETag as the server sent it, \"r" +
+                    std::to_string(revision) + "\"");
   }
   out.kind = Precondition::Kind::kRevision;
   out.revision = revision;

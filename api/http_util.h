@@ -15,7 +15,8 @@ void send_json(httplib::Response& response, int status, const Json& body);
 // A strong ETag for a revision: "r12" in quotes.
 std::string etag(std::int64_t revision);
 
-// If-Match / If-None-Match as a storage precondition. invalid_input for an ETag we never issued.
+// If-Match / If-None-Match as a storage precondition. invalid_input for an ETag we never issued;
+// precondition_failed for a weak one in If-Match, which compares strongly (RFC 9110 13.1.1).
 Precondition precondition_of(const httplib::Request& request);
 
 // Percent-encodes everything but unreserved characters, for a path segment.

@@ -141,11 +141,11 @@ TEST_F(ObjectsApiTest, PutCreatesThenReplacesWithEtagsAndIfMatch) {
   EXPECT_EQ(revision(), before);
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects/spray%20gun"))["counts"],
             (json{{"lateral", 2}}));
-  // Weak and * forms are understood too.
-  EXPECT_EQ(put("/v1/objects/Spray%20Gun", {{"aliases", json::array()}},
-                {{"If-Match", "W/" + updated->get_header_value("ETag")}})
-                ->status,
-            200);
+  // The current revision as a weak tag does not match (If-Match compares strongly); * does.
+  EXPECT_TRUE(is_error(put("/v1/objects/Spray%20Gun", {{"aliases", json::array()}},
+                           {{"If-Match", "W/" + updated->get_header_value("ETag")}}),
+                       412, "precondition_failed", "compares ETags strongly"));
+  EXPECT_EQ(revision(), before);
   EXPECT_EQ(
       put("/v1/objects/Spray%20Gun", {{"counts", {{"tripod", 1}}}}, {{"If-Match", "*"}})->status,
       200);

@@ -68,10 +68,12 @@ TEST(PreconditionOf, ReadsTheEtagsWeIssue) {
   const Precondition strong = precondition_of(with_header("If-Match", "\"r12\""));
   EXPECT_EQ(strong.kind, Precondition::Kind::kRevision);
   EXPECT_EQ(strong.revision, 12);
-  EXPECT_EQ(precondition_of(with_header("If-Match", "W/\"r7\"")).revision, 7);
+  // If-Match compares strongly (RFC 9110): a weak tag of ours never matches.
+  EXPECT_GRASP_ERROR(precondition_of(with_header("If-Match", "W/\"r7\"")),
+                     ErrorCode::kPreconditionFailed, "send the ETag as the server sent it, \"r7\"");
   EXPECT_EQ(precondition_of(with_header("If-Match", "*")).kind, Precondition::Kind::kExists);
   EXPECT_EQ(precondition_of(with_header("If-None-Match", "*")).kind, Precondition::Kind::kAbsent);
-  for (const char* bad : {"\"12\"", "r", "\"r\"", "\"r-1\"", "\"r1x\"", "abc", ""}) {
+  for (const char* bad : {"\"12\"", "r", "\"r\"", "\"r-1\"", "\"r1x\"", "abc", "", "W/\"x\""}) {
     EXPECT_GRASP_ERROR(precondition_of(with_header("If-Match", bad)), ErrorCode::kInvalidInput,
                        "If-Match");
   }
