@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "error.h"
+#include "http_util.h"
 #include "name_key.h"
 
 namespace grasp::api {
@@ -29,8 +30,9 @@ std::vector<std::string> values(const httplib::Request& request, const char* key
 
 std::size_t count_param(const httplib::Request& request, const char* key, std::size_t fallback,
                         std::size_t most) {
-  if (!request.has_param(key)) return fallback;
-  const std::string text = request.get_param_value(key);
+  const auto given = query_param(request, key);
+  if (!given) return fallback;
+  const std::string& text = *given;
   char* end = nullptr;
   const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
   if (text.empty() || text[0] == '-' || end != text.c_str() + text.size() || value > most) {
@@ -76,7 +78,7 @@ AnnotationFilter checked(AnnotationFilter filter) {
 
 AnnotationFilter filter_from_query(const httplib::Request& request) {
   AnnotationFilter filter;
-  if (request.has_param("object")) filter.object = request.get_param_value("object");
+  filter.object = query_param(request, "object");
   filter.subjects = values(request, "subject");
   filter.exclude_subjects = values(request, "exclude_subject");
   filter.sources = values(request, "source");

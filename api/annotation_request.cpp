@@ -5,6 +5,7 @@
 
 #include "base64.h"
 #include "error.h"
+#include "http_util.h"
 #include "json_codec.h"
 
 namespace grasp::api {
@@ -14,17 +15,12 @@ namespace {
   throw Error(ErrorCode::kInvalidInput, message);
 }
 
-std::optional<std::string> query(const httplib::Request& request, const char* key) {
-  if (!request.has_param(key)) return std::nullopt;
-  return request.get_param_value(key);
-}
-
 // The text fields, each from `get` (the body's form) or else the query.
 template <typename Get>
 void fields(const httplib::Request& request, const Get& get, AnnotationRequest& out) {
   const auto field = [&](const char* key) {
     if (auto value = get(key)) return *value;
-    return query(request, key).value_or("");
+    return query_param(request, key).value_or("");
   };
   out.object = field("object");
   out.grasp = field("grasp");
@@ -58,14 +54,11 @@ AnnotationRequest decode_annotation(const httplib::Request& request, std::string
     // The part itself, not get_file_value()'s copy, which would be gone when this returns.
     const auto image = request.files.find("image");
     if (image == request.files.end()) bad("no \"image\" file part");
+    if (request.files.count("image") > 1)
+      bad("the form has more than one \"image\" part; a label is for one photo");
     out.image = image->second.content;
     fields(
-        request,
-        [&](const char* key) -> std::optional<std::string> {
-          if (!request.has_file(key)) return std::nullopt;
-          return request.get_file_value(key).content;
-        },
-        out);
+        request, [&](const char* key) { return form_field(request, key); }, out);
   } else if (type.rfind("application/json", 0) == 0) {
     const nlohmann::json body = parse_json_object(request.body);
     if (!body.contains("image") || !body["image"].is_string()) {

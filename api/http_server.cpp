@@ -330,6 +330,16 @@ bool answered_before_routing(const httplib::Request& request, httplib::Response&
       return true;
     }
   }
+  // Any other OPTIONS on a path of the API says which methods it takes (RFC 9110 9.3.7); a
+  // browser's preflight without an allowed Origin gets no CORS headers, so it fails there.
+  if (request.method == "OPTIONS") {
+    if (const std::string allow = allowed_methods(request.path); !allow.empty()) {
+      trace.route = "options";
+      response.status = 204;
+      response.set_header("Allow", allow + ", OPTIONS");
+      return true;
+    }
+  }
   if (draining) {
     trace.route = "draining";
     send_error(response, ErrorCode::kUnavailable,
@@ -543,7 +553,7 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
       "\r\nX-Request-Id: " + id + "\r\n";
   if (close) out += "Connection: close\r\n";
   if (refusal.status == 401) out += "WWW-Authenticate: " + challenge(path) + "\r\n";
-  if (refusal.status == 405) out += "Allow: " + allowed_methods(path) + "\r\n";
+  if (refusal.status == 405) out += "Allow: " + allowed_methods(path) + ", OPTIONS\r\n";
   if (refusal.status == 503) {
     out += "Retry-After: " + std::to_string(std::max(1, refusal.retry_after_seconds)) + "\r\n";
   }

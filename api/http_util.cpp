@@ -67,7 +67,29 @@ std::string encode_path_segment(const std::string& text) {
 
 std::string query_or(const httplib::Request& request, const char* key,
                      const std::string& fallback) {
-  return request.has_param(key) ? request.get_param_value(key) : fallback;
+  return query_param(request, key).value_or(fallback);
+}
+
+std::optional<std::string> query_param(const httplib::Request& request, const char* key) {
+  const std::size_t n = request.get_param_value_count(key);
+  if (n == 0) return std::nullopt;
+  if (n > 1) {
+    throw Error(ErrorCode::kInvalidInput, "the query gives \"" + std::string(key) + "\" " +
+                                              std::to_string(n) + " times; give it once");
+  }
+  return request.get_param_value(key);
+}
+
+std::optional<std::string> form_field(const httplib::Request& request, const char* key) {
+  if (request.is_multipart_form_data()) {
+    const std::size_t n = request.files.count(key);
+    if (n > 1) {
+      throw Error(ErrorCode::kInvalidInput, "the form has " + std::to_string(n) + " \"" +
+                                                std::string(key) + "\" parts; send it once");
+    }
+    if (n == 1) return request.files.find(key)->second.content;
+  }
+  return query_param(request, key);
 }
 
 }  // namespace grasp::api

@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "affordance_repository.h"
@@ -24,5 +25,13 @@ std::string encode_path_segment(const std::string& text);
 
 // The query parameter, or `fallback` when absent.
 std::string query_or(const httplib::Request& request, const char* key, const std::string& fallback);
+
+// A field that takes one value: the query parameter `key`, nullopt when absent. Given twice it is
+// refused (invalid_input), since which of the two was meant cannot be told.
+std::optional<std::string> query_param(const httplib::Request& request, const char* key);
+
+// A field of a form that takes one value: its multipart part `key` (a multipart body), else the
+// query parameter; nullopt when neither. Two parts, or two parameters, of that name are refused.
+std::optional<std::string> form_field(const httplib::Request& request, const char* key);
 
 }  // namespace grasp::api

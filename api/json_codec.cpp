@@ -4,6 +4,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "error.h"
 #include "grasp_taxonomy.h"
@@ -373,28 +374,51 @@ std::string json_error_reason(const nlohmann::json::exception& e) {
   return std::string(reason);
 }
 
-nlohmann::json parse_json_object(const std::string& body) {
-  if (body.empty()) bad("the request body is empty; send a JSON object");
-  json value;
+nlohmann::json parse_json_limited(const std::string& text, const std::string& what) {
   try {
     std::size_t fields = 0;
-    // Refused while parsing, before a hostile body is built: nesting and the number of values.
-    const json::parser_callback_t limit = [&fields](int depth, json::parse_event_t event, json&) {
+    std::vector<std::set<std::string>> keys;  // of each object open, the innermost last
+    // Refused while parsing, before a hostile body is built: nesting, the number of values, and
+    // a repeated key (the library would keep the last silently).
+    const json::parser_callback_t limit = [&](int depth, json::parse_event_t event, json& parsed) {
       // `depth` is the containers open around the event, the one it opens not yet counted.
       if (depth >= static_cast<int>(kMaxJsonDepth)) {
         throw Error(ErrorCode::kInvalidInput,
                     "the JSON nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
       }
-      if (event == json::parse_event_t::value && ++fields > kMaxJsonFields) {
-        throw Error(ErrorCode::kTooLarge,
-                    "the JSON has more than " + std::to_string(kMaxJsonFields) + " values");
+      switch (event) {
+        case json::parse_event_t::value:
+          if (++fields > kMaxJsonFields) {
+            throw Error(ErrorCode::kTooLarge,
+                        "the JSON has more than " + std::to_string(kMaxJsonFields) + " values");
+          }
+          break;
+        case json::parse_event_t::object_start:
+          keys.emplace_back();
+          break;
+        case json::parse_event_t::object_end:
+          keys.pop_back();
+          break;
+        case json::parse_event_t::key:
+          if (!keys.back().insert(parsed.get<std::string>()).second) {
+            bad(what + " gives \"" + parsed.get<std::string>() +
+                "\" twice in one object; give each key once");
+          }
+          break;
+        default:
+          break;
       }
       return true;
     };
-    value = json::parse(body, limit);
+    return json::parse(text, limit);
   } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e999
-    bad("the body is not valid JSON: " + json_error_reason(e));
+    bad(what + " is not valid JSON: " + json_error_reason(e));
   }
+}
+
+nlohmann::json parse_json_object(const std::string& body) {
+  if (body.empty()) bad("the request body is empty; send a JSON object");
+  json value = parse_json_limited(body, "the body");
   if (!value.is_object()) bad("the body must be a JSON object");
   return value;
 }

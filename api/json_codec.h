@@ -33,8 +33,12 @@ Json encode_prior(const PriorView& prior);
 constexpr std::size_t kMaxJsonDepth = 32;      // nesting of objects and arrays
 constexpr std::size_t kMaxJsonFields = 10000;  // values in the whole body
 
-// Parses a JSON body that must be an object; invalid_input naming the problem, or for nesting
-// deeper than kMaxJsonDepth; too_large for more than kMaxJsonFields values.
+// Parses JSON text from a client, refused while parsing: invalid_input naming the problem, for
+// nesting deeper than kMaxJsonDepth, or for a key given twice in one object (which of the two was
+// meant cannot be told); too_large for more than kMaxJsonFields values. `what` names the text in
+// the messages ("the body").
+nlohmann::json parse_json_limited(const std::string& text, const std::string& what);
+// parse_json_limited for a request body, which must be an object.
 nlohmann::json parse_json_object(const std::string& body);
 // The library's reason for `e` (line and column, or the type it met), without its error id.
 std::string json_error_reason(const nlohmann::json::exception& e);

@@ -6,6 +6,7 @@
 
 #include "base64.h"
 #include "error.h"
+#include "http_util.h"
 #include "json_codec.h"
 #include "number_text.h"
 
@@ -68,16 +69,11 @@ Roi roi_from_json(const nlohmann::json& value) {
   return make_roi(sides[0], sides[1], sides[2], sides[3]);
 }
 
-std::optional<std::string> query(const httplib::Request& request, const char* key) {
-  if (!request.has_param(key)) return std::nullopt;
-  return request.get_param_value(key);
-}
-
 // The options of a JSON body, typed as JSON has them; a key the body lacks may come from the
 // query string.
 RecognitionRequest options_from_json(const nlohmann::json& body, const httplib::Request& request) {
   RecognitionRequest out = options_from_text([&](const char* key) -> std::optional<std::string> {
-    return body.contains(key) ? std::nullopt : query(request, key);
+    return body.contains(key) ? std::nullopt : query_param(request, key);
   });
   if (body.contains("object")) {
     if (!body["object"].is_string()) wrong_type("object");
@@ -117,11 +113,8 @@ RecognitionRequest options_from_json(const nlohmann::json& body, const httplib::
 
 DecodedRecognize from_multipart(const httplib::Request& request) {
   DecodedRecognize out;
-  const auto get = [&](const char* key) -> std::optional<std::string> {
-    if (request.has_file(key)) return request.get_file_value(key).content;
-    return query(request, key);
-  };
-  const RecognitionRequest shared = options_from_text(get);
+  const RecognitionRequest shared =
+      options_from_text([&](const char* key) { return form_field(request, key); });
   const auto [first, last] = request.files.equal_range("image");
   for (auto it = first; it != last; ++it) {
     RecognitionRequest one = shared;
@@ -134,7 +127,8 @@ DecodedRecognize from_multipart(const httplib::Request& request) {
 
 DecodedRecognize from_raw(const httplib::Request& request) {
   DecodedRecognize out;
-  RecognitionRequest one = options_from_text([&](const char* key) { return query(request, key); });
+  RecognitionRequest one =
+      options_from_text([&](const char* key) { return query_param(request, key); });
   one.image = request.body;
   out.requests.push_back(one);
   return out;

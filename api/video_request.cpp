@@ -4,6 +4,8 @@
 #include <optional>
 
 #include "error.h"
+#include "http_util.h"
+#include "json_codec.h"
 #include "number_text.h"
 #include "sha256.h"
 
@@ -22,7 +24,7 @@ double number_field(const std::string& text, const char* field) {
 
 // [{"from": s, "to": s, "object": "name"}, ...]: the object held over each time range.
 std::vector<ObjectSpan> object_spans(const std::string& text) {
-  const nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+  const nlohmann::json value = parse_json_limited(text, "objects");
   const std::string shape =
       "objects must be a JSON list of {\"from\": seconds, \"to\": seconds, \"object\": name}";
   if (!value.is_array()) bad(shape);
@@ -76,20 +78,10 @@ void read_options(const Get& get, VideoRecognitionRequest& out) {
   }
 }
 
-std::optional<std::string> query(const httplib::Request& request, const char* key) {
-  if (!request.has_param(key)) return std::nullopt;
-  return request.get_param_value(key);
-}
-
 }  // namespace
 
 SegmentLabel decode_segment_label(const httplib::Request& request, const DecodedVideo& decoded) {
-  const auto get = [&](const char* key) -> std::optional<std::string> {
-    if (request.is_multipart_form_data() && request.has_file(key)) {
-      return request.get_file_value(key).content;
-    }
-    return query(request, key);
-  };
+  const auto get = [&](const char* key) { return form_field(request, key); };
   SegmentLabel segment;
   segment.video = decoded.request;
   const auto seconds = [&](const char* key) {
@@ -131,12 +123,9 @@ std::unique_ptr<DecodedVideo> decode_video_request(const httplib::Request& reque
   auto out = std::make_unique<DecodedVideo>();
   const std::string type = request.get_header_value("Content-Type");
   if (request.is_multipart_form_data()) {
-    read_options(
-        [&](const char* key) -> std::optional<std::string> {
-          if (request.has_file(key)) return request.get_file_value(key).content;
-          return query(request, key);
-        },
-        out->request);
+    read_options([&](const char* key) { return form_field(request, key); }, out->request);
+    if (request.files.count("video") > 1)
+      bad("the form has more than one \"video\" part; send one");
     const bool has_video = request.has_file("video");
     const auto [first, last] = request.files.equal_range("frame");
     if (has_video && first != last) bad("send a \"video\" part or \"frame\" parts, not both");
@@ -149,7 +138,7 @@ std::unique_ptr<DecodedVideo> decode_video_request(const httplib::Request& reque
       if (out->frames.empty()) bad("the form has no \"video\" part and no \"frame\" parts");
     }
   } else if (type.rfind("video/", 0) == 0) {
-    read_options([&](const char* key) { return query(request, key); }, out->request);
+    read_options([&](const char* key) { return query_param(request, key); }, out->request);
     if (request.body.empty()) bad("the body is empty: send the video file");
     out->file = std::make_unique<TempFile>(request.body);
   } else {

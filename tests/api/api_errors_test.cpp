@@ -64,14 +64,56 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   const auto wrong = client.Delete("/v1/grasp-types", {{"X-Request-Id", "trace-9"}});
   EXPECT_TRUE(is_error(wrong, 405, "method_not_allowed",
                        "DELETE is not a method of /v1/grasp-types: it takes GET, HEAD"));
-  EXPECT_EQ(wrong->get_header_value("Allow"), "GET, HEAD");
+  EXPECT_EQ(wrong->get_header_value("Allow"), "GET, HEAD, OPTIONS");
   EXPECT_EQ(wrong->get_header_value("X-Request-Id"), "trace-9") << "refused from the head too";
   const auto get_recognize = client.Get("/v1/recognize");
   EXPECT_TRUE(is_error(get_recognize, 405, "method_not_allowed", "it takes POST"));
-  EXPECT_EQ(get_recognize->get_header_value("Allow"), "POST");
+  EXPECT_EQ(get_recognize->get_header_value("Allow"), "POST, OPTIONS");
   EXPECT_EQ(client.Post("/v1/objects/mug", "{}", "application/json")->get_header_value("Allow"),
-            "GET, HEAD, PUT, DELETE");
+            "GET, HEAD, PUT, DELETE, OPTIONS");
   EXPECT_TRUE(is_error(client.Get("/v1/objects/ghost"), 404, "not_found", "ghost"));
+  // OPTIONS says what a path of the API takes, without a key or a CORS origin (RFC 9110 9.3.7).
+  const auto options = client.Options("/v1/objects/mug");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(options->status, 204);
+  EXPECT_EQ(options->get_header_value("Allow"), "GET, HEAD, PUT, DELETE, OPTIONS");
+  EXPECT_FALSE(options->has_header("Access-Control-Allow-Origin"));
+  EXPECT_TRUE(is_error(client.Options("/v3/nothing"), 404, "not_found"));
+}
+
+// A field that takes one value, sent twice, is refused: which of the two was meant cannot be
+// told (the HTTP library would take the first part, JSON the last key).
+TEST_F(ApiErrorsTest, AFieldGivenTwiceIsRefused) {
+  auto client = server_->client();
+  const std::string png = encode(solid(32, 32, test::kRed), ".png");
+  auto twice = form(png);
+  twice.push_back({"object", "cup", "", ""});
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize", twice), 400, "invalid_input",
+                       "the form has 2 \"object\" parts; send it once"));
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize?object=mug&object=cup",
+                                   httplib::MultipartFormDataItems{
+                                       {"image", png, "upload", "application/octet-stream"}}),
+                       400, "invalid_input", "the query gives \"object\" 2 times"));
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize?smoothing=0.1&smoothing=0.2",
+                                   encode(solid(32, 32, test::kRed), ".png"), "image/png"),
+                       400, "invalid_input",
+                       "the query gives \"smoothing\" 2 times; give it once"));
+  EXPECT_TRUE(
+      is_error(post_json("/v1/recognize", R"({"image": "AAAA", "object": "mug", "object": "cup"})"),
+               400, "invalid_input", "gives \"object\" twice in one object"));
+  auto label = form(png);
+  label.push_back({"grasp", "medium_wrap", "", ""});
+  label.push_back({"image", png, "second.png", "image/png"});
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations", label), 400, "invalid_input",
+                       "more than one \"image\" part"));
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations?object=mug&object=cup"), 400, "invalid_input",
+                       "the query gives \"object\" 2 times"));
+  EXPECT_TRUE(is_error(client.Get("/v1/affordances.csv?layout=tasks&layout=reference"), 400,
+                       "invalid_input", "\"layout\" 2 times"));
+  EXPECT_TRUE(
+      is_error(client.Put("/v1/affordances.csv?replace=false&replace=true", csv_, "text/csv"), 400,
+               "invalid_input", "\"replace\" 2 times"));
+  expect_unchanged();
 }
 
 TEST_F(ApiErrorsTest, AnAnnotationIdBeyond64BitsIsNotFound) {

@@ -158,9 +158,11 @@ TEST_F(CorsTest, OffByDefault) {
   EXPECT_FALSE(result->has_header("Access-Control-Allow-Origin"));
   auto preflight = client.Options("/v1/objects/mug", {{"Origin", "https://app.example"},
                                                       {"Access-Control-Request-Method", "PUT"}});
+  // Answered as any OPTIONS is (the methods in Allow), with no CORS header: the browser refuses.
   ASSERT_TRUE(preflight);
-  EXPECT_NE(preflight->status, 204);
+  EXPECT_EQ(preflight->get_header_value("Allow"), "GET, HEAD, PUT, DELETE, OPTIONS");
   EXPECT_FALSE(preflight->has_header("Access-Control-Allow-Origin"));
+  EXPECT_FALSE(preflight->has_header("Access-Control-Allow-Methods"));
 }
 
 TEST_F(CorsTest, AllowlistedOriginsOnly) {
@@ -198,8 +200,8 @@ TEST_F(CorsTest, PreflightIsAnsweredWithoutAKey) {
   auto evil = client.Options("/v1/objects/mug", {{"Origin", "https://evil.example"},
                                                  {"Access-Control-Request-Method", "PUT"}});
   ASSERT_TRUE(evil);
-  EXPECT_NE(evil->status, 204);
   EXPECT_FALSE(evil->has_header("Access-Control-Allow-Origin"));
+  EXPECT_FALSE(evil->has_header("Access-Control-Allow-Methods"));
 }
 
 class LimitsTest : public ::testing::Test {

@@ -114,6 +114,20 @@ TEST(ParseJsonObject, TakesThirtyTwoLevelsOfNestingAndNoMore) {
                      "the JSON nests deeper than 32 levels");
 }
 
+// The library would keep the last of two equal keys; which one a client meant cannot be told.
+TEST(ParseJsonObject, RefusesAKeyGivenTwiceInOneObject) {
+  EXPECT_GRASP_ERROR(parse_json_object(R"({"object": "mug", "object": "cup"})"),
+                     ErrorCode::kInvalidInput,
+                     "the body gives \"object\" twice in one object; give each key once");
+  EXPECT_GRASP_ERROR(parse_json_object(R"({"a": [{"k": 1, "k": 2}]})"), ErrorCode::kInvalidInput,
+                     "\"k\" twice");
+  // The same key in different objects, or in an object nested in it, is no repeat.
+  const auto value = parse_json_object(R"({"k": {"k": 1}, "list": [{"k": 2}, {"k": 3}]})");
+  EXPECT_EQ(value["list"][1]["k"], 3);
+  EXPECT_GRASP_ERROR(parse_json_limited(R"([{"from": 0, "from": 1}])", "objects"),
+                     ErrorCode::kInvalidInput, "objects gives \"from\" twice");
+}
+
 TEST(DecodeObjectEdit, ReadsEveryFieldAndRefusesUnknownOnes) {
   const ObjectEdit edit = decode_object_edit(
       "mug", json::parse(R"({"name": "Beaker", "aliases": ["cup"], "counts": {"tripod": 2},
