@@ -17,8 +17,8 @@ struct ClientGone {};
 // The status (200) has left by the time a frame fails, so a failure is the last line instead,
 // in the project's error shape: the one place a handler's path catches, because no exception
 // handler can answer once the body has begun.
-void stream_video(Context& context, const DecodedVideo& decoded, const VideoInfo& info,
-                  httplib::DataSink& sink) {
+void stream_video(Context& context, const VideoRecognitionService::Turn& turn,
+                  const DecodedVideo& decoded, const VideoInfo& info, httplib::DataSink& sink) {
   const auto line = [&sink](const Json& json) {
     const std::string text = dump(json) + "\n";
     if (!sink.write(text.data(), text.size())) throw ClientGone{};
@@ -26,7 +26,8 @@ void stream_video(Context& context, const DecodedVideo& decoded, const VideoInfo
   try {
     line(encode_video_header(context.serving.require()->info(), info));
     const VideoRecognition result = context.video.recognize(
-        decoded.request, [&](const FrameRecognition& frame) { line(encode_video_frame(frame)); });
+        turn, decoded.request,
+        [&](const FrameRecognition& frame) { line(encode_video_frame(frame)); });
     line(encode_video_segments(result));
   } catch (const ClientGone&) {
     return;
@@ -49,10 +50,13 @@ void post_recognize_video(Context& context, const httplib::Request& request,
   const VideoInfo info = context.video.check(decoded->request);
   decoded->request.abandoned = abandonment_check();
   if (wants_ndjson(request)) {
+    // Taken before the 200 leaves, so that a video past the limit is refused with its status.
+    auto turn = std::make_shared<VideoRecognitionService::Turn>(context.video.take_turn());
     response.status = 200;
     response.set_chunked_content_provider(
-        "application/x-ndjson", [&context, decoded, info](std::size_t, httplib::DataSink& sink) {
-          stream_video(context, *decoded, info, sink);
+        "application/x-ndjson",
+        [&context, turn, decoded, info](std::size_t, httplib::DataSink& sink) {
+          stream_video(context, *turn, *decoded, info, sink);
           return true;
         });
     return;

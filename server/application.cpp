@@ -28,6 +28,10 @@ VideoLimits video_limits(const Config& config) {
   return limits;
 }
 
+std::size_t videos_at_once(const Config& config) {
+  return config.threads > 1 ? config.threads - 1 : 1;
+}
+
 api::ServerOptions server_options(const Config& config) {
   api::ServerOptions options;
   options.api_key = config.api_key;
@@ -76,7 +80,7 @@ Application::Application(const Config& config, ApplicationParts parts)
                                                 : std::make_shared<WordNetLexicon>(config.wordnet)),
       affordances_(affordance_store_),
       recognition_(serving_, objects_),
-      video_(serving_, recognition_, video_limits(config)),
+      video_(serving_, recognition_, video_limits(config), videos_at_once(config)),
       annotations_(recognition_, annotation_store_),
       training_(serving_, annotation_store_, head_store_, &training_lock_),
       priors_(serving_, prior_store_, annotation_store_),

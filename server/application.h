@@ -106,6 +106,8 @@ class Application {
 
 // The video limits as the config's flags set them (the pixels a frame: the model's).
 VideoLimits video_limits(const Config& config);
+// How many videos are recognized at once: one worker is left to images, unless there is only one.
+std::size_t videos_at_once(const Config& config);
 
 // The server's options as the config's flags set them.
 api::ServerOptions server_options(const Config& config);

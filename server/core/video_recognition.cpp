@@ -55,8 +55,22 @@ VideoInfo VideoRecognitionService::check(const VideoRecognitionRequest& request)
   return model->classifier->probe_video(request.video, limits);
 }
 
+VideoRecognitionService::Turn VideoRecognitionService::take_turn() const {
+  const std::size_t others = running_.fetch_add(1);
+  Turn turn(&running_);
+  if (max_running_ != 0 && others >= max_running_) {
+    constexpr int kRetrySeconds = 5;  // a video takes seconds to minutes; no pace is known
+    throw Error(ErrorCode::kUnavailable,
+                std::to_string(others) + (others == 1 ? " video is" : " videos are") +
+                    " being recognized, as many as run at once (each holds an inference worker, "
+                    "and one is kept for images); retry later",
+                kRetrySeconds);
+  }
+  return turn;
+}
+
 VideoRecognition VideoRecognitionService::recognize(
-    const VideoRecognitionRequest& request,
+    const Turn& /*turn*/, const VideoRecognitionRequest& request,
     const std::function<void(const FrameRecognition&)>& each) const {
   check_options(request);
   VideoRecognition result;

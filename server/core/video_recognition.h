@@ -1,5 +1,7 @@
 #pragma once
 
+#include <atomic>
+#include <cstddef>
 #include <functional>
 #include <memory>
 #include <string>
@@ -55,9 +57,33 @@ const std::string& object_at(const VideoRecognitionRequest& request, double time
 // segments over the frames.
 class VideoRecognitionService {
  public:
+  // A video's place among the ones recognized at once; given back when it is destroyed.
+  class Turn {
+   public:
+    Turn(Turn&& other) noexcept : running_(other.running_) { other.running_ = nullptr; }
+    Turn& operator=(Turn&&) = delete;
+    Turn(const Turn&) = delete;
+    Turn& operator=(const Turn&) = delete;
+    ~Turn() {
+      if (running_ != nullptr) running_->fetch_sub(1);
+    }
+
+   private:
+    friend class VideoRecognitionService;
+    explicit Turn(std::atomic<std::size_t>* running) : running_(running) {}
+    std::atomic<std::size_t>* running_;
+  };
+
+  // At most `max_running` videos are recognized at once (0: no limit), so that videos, each of
+  // which holds an inference worker for as long as it lasts, leave workers for images.
   VideoRecognitionService(const ServingModelSlot& serving, const RecognitionService& recognition,
-                          VideoLimits limits)
-      : serving_(serving), recognition_(recognition), limits_(limits) {}
+                          VideoLimits limits, std::size_t max_running = 0)
+      : serving_(serving), recognition_(recognition), limits_(limits), max_running_(max_running) {}
+
+  // A turn to recognize a video: unavailable (with a retry hint) while `max_running` others hold
+  // one. recognize() takes its own; a caller that must be refused before it answers anything
+  // (the NDJSON stream, whose 200 leaves first) takes it before and passes it on.
+  Turn take_turn() const;
 
   // The video's info, with every check that can be made before a network runs: invalid_input
   // for bad options or object names, unsupported_media when it is not a video, too_large past
@@ -67,14 +93,22 @@ class VideoRecognitionService {
   // segments. The whole video is one job of the inference workers (when set), so a video holds
   // one worker, never all of them. Throws as check() does.
   VideoRecognition recognize(const VideoRecognitionRequest& request,
+                             const std::function<void(const FrameRecognition&)>& each) const {
+    return recognize(take_turn(), request, each);
+  }
+  // The same, on a turn taken before.
+  VideoRecognition recognize(const Turn& turn, const VideoRecognitionRequest& request,
                              const std::function<void(const FrameRecognition&)>& each) const;
 
   const VideoLimits& limits() const { return limits_; }
+  std::size_t max_running() const { return max_running_; }
 
  private:
   const ServingModelSlot& serving_;
   const RecognitionService& recognition_;
   VideoLimits limits_;
+  std::size_t max_running_;
+  mutable std::atomic<std::size_t> running_{0};
 };
 
 }  // namespace grasp

@@ -177,6 +177,58 @@ TEST(ApiVideo, EachFramesNdjsonLineReachesTheClientBeforeTheNextFrameIsDone) {
   EXPECT_EQ(count, 1U + 3U + 1U) << received;
 }
 
+// Each video holds a worker while it lasts; with two workers one video runs at a time, a second
+// is 503 with Retry-After (before its NDJSON 200 would leave), and images are still answered.
+TEST(ApiVideo, VideosLeaveAWorkerToImages) {
+  auto model = std::make_shared<HeldVideoClassifier>();
+  ApiServer::Setup setup;
+  setup.model = model;
+  setup.workers = true;
+  setup.options.threads = 2;
+  setup.config.threads = 2;
+  ApiServer server(setup);
+  const std::string video = avi_of(plain_frames(3), 10.0);
+  ASSERT_FALSE(video.empty());
+  std::promise<void> first_frame;
+  auto running = std::async(std::launch::async, [&] {
+    httplib::Request request;
+    request.method = "POST";
+    request.path = "/v1/recognize/video?fps=all";
+    request.headers = {{"Accept", "application/x-ndjson"}, {"Content-Type", "video/x-msvideo"}};
+    request.body = video;
+    std::string received;
+    bool told = false;
+    request.content_receiver = [&](const char* data, std::size_t size, std::uint64_t,
+                                   std::uint64_t) {
+      received.append(data, size);
+      if (!told && received.find("\"type\":\"frame\"") != std::string::npos) {
+        told = true;
+        first_frame.set_value();
+      }
+      return true;
+    };
+    auto client = server.client();
+    client.set_read_timeout(60, 0);
+    const auto result = client.send(request);
+    if (!told) first_frame.set_value();
+    return result ? result->status : -1;
+  });
+  ASSERT_EQ(first_frame.get_future().wait_for(std::chrono::seconds(20)), std::future_status::ready);
+  auto client = server.client();
+  const auto second = client.Post("/v1/recognize/video", video, "video/x-msvideo");
+  EXPECT_TRUE(is_error(second, 503, "unavailable", "1 video is being recognized"));
+  EXPECT_FALSE(second->get_header_value("Retry-After").empty());
+  const auto streamed = client.Post("/v1/recognize/video", {{"Accept", "application/x-ndjson"}},
+                                    video, "video/x-msvideo");
+  EXPECT_TRUE(is_error(streamed, 503, "unavailable", "as many as run at once"));
+  const auto image = client.Post("/v1/recognize", "not read: the model is a fake", "image/png");
+  ASSERT_TRUE(image);
+  EXPECT_EQ(image->status, 200) << image->body;
+  model->release();
+  EXPECT_EQ(running.get(), 200);
+  EXPECT_FALSE(model->timed_out());
+}
+
 class ApiVideoHandsTest : public test::SharedPhotosTest {
  protected:
   static void SetUpTestSuite() {

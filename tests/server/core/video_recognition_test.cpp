@@ -120,6 +120,38 @@ TEST_F(VideoRecognitionTest, AnAbandonedVideoStopsAtItsNextFrame) {
   EXPECT_EQ(seen, 0u);
 }
 
+// Each video holds a worker while it lasts: past max_running at once, one is refused (with a
+// retry hint) before it reads a frame, and a turn is given back however its video ended.
+TEST_F(VideoRecognitionTest, NoMoreVideosRunAtOnceThanAllowed) {
+  serve(std::vector<Probabilities>(3, {0.9, 0.1}));
+  VideoRecognitionService one_at_a_time{serving_, recognition_, VideoLimits{}, 1};
+  std::size_t seen = 0;
+  const auto count = [&seen](const FrameRecognition&) { ++seen; };
+  {
+    const VideoRecognitionService::Turn held = one_at_a_time.take_turn();
+    try {
+      one_at_a_time.recognize({}, count);
+      ADD_FAILURE() << "a second video ran";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kUnavailable);
+      EXPECT_STREQ(e.what(),
+                   "1 video is being recognized, as many as run at once (each holds an inference "
+                   "worker, and one is kept for images); retry later");
+      EXPECT_GT(e.retry_after_seconds(), 0);
+    }
+    EXPECT_EQ(seen, 0u);
+    EXPECT_EQ(one_at_a_time.recognize(held, {}, count).frames, 3u) << "on the turn it holds";
+  }
+  VideoRecognitionRequest abandoned;
+  abandoned.abandoned = [] { return true; };
+  EXPECT_THROW(one_at_a_time.recognize(abandoned, count), Error);
+  EXPECT_EQ(one_at_a_time.recognize({}, count).frames, 3u) << "both turns were given back";
+  // Without a limit (0), any number at once.
+  const VideoRecognitionService::Turn a = service_.take_turn();
+  const VideoRecognitionService::Turn b = service_.take_turn();
+  EXPECT_EQ(service_.recognize({}, count).frames, 3u);
+}
+
 TEST_F(VideoRecognitionTest, FramesWithoutAHandAreNoGraspBetweenSegments) {
   serve({{0.9, 0.1}, {0.9, 0.1}, {0.9, 0.1}, {}, {}, {}, {0.9, 0.1}, {0.9, 0.1}});
   const VideoRecognition result = service_.recognize({}, [](const FrameRecognition&) {});
