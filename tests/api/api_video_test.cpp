@@ -135,6 +135,16 @@ class HeldVideoClassifier : public GraspClassifier {
   mutable bool held_back_ = false;
 };
 
+// Every frame of `video` (an AVI) asked for as an NDJSON stream.
+httplib::Request ndjson_request(const std::string& video) {
+  httplib::Request request;
+  request.method = "POST";
+  request.path = "/v1/recognize/video?fps=all";
+  request.headers = {{"Accept", "application/x-ndjson"}, {"Content-Type", "video/x-msvideo"}};
+  request.body = video;
+  return request;
+}
+
 TEST(ApiVideo, EachFramesNdjsonLineReachesTheClientBeforeTheNextFrameIsDone) {
   auto model = std::make_shared<HeldVideoClassifier>();
   ApiServer::Setup setup;
@@ -143,11 +153,7 @@ TEST(ApiVideo, EachFramesNdjsonLineReachesTheClientBeforeTheNextFrameIsDone) {
   const std::string video = avi_of(plain_frames(3), 10.0);
   ASSERT_FALSE(video.empty());
 
-  httplib::Request request;
-  request.method = "POST";
-  request.path = "/v1/recognize/video?fps=all";
-  request.headers = {{"Accept", "application/x-ndjson"}, {"Content-Type", "video/x-msvideo"}};
-  request.body = video;
+  httplib::Request request = ndjson_request(video);
   std::string received;
   bool released = false;
   std::vector<std::string> lines_before_release;
@@ -191,11 +197,7 @@ TEST(ApiVideo, VideosLeaveAWorkerToImages) {
   ASSERT_FALSE(video.empty());
   std::promise<void> first_frame;
   auto running = std::async(std::launch::async, [&] {
-    httplib::Request request;
-    request.method = "POST";
-    request.path = "/v1/recognize/video?fps=all";
-    request.headers = {{"Accept", "application/x-ndjson"}, {"Content-Type", "video/x-msvideo"}};
-    request.body = video;
+    httplib::Request request = ndjson_request(video);
     std::string received;
     bool told = false;
     request.content_receiver = [&](const char* data, std::size_t size, std::uint64_t,
