@@ -62,8 +62,8 @@ VideoRecognitionService::Turn VideoRecognitionService::take_turn() const {
     constexpr int kRetrySeconds = 5;  // a video takes seconds to minutes; no pace is known
     throw Error(ErrorCode::kUnavailable,
                 std::to_string(others) + (others == 1 ? " video is" : " videos are") +
-                    " being recognized, as many as run at once (each holds an inference worker, "
-                    "and one is kept for images); retry later",
+                    " being recognized, as many as this server runs at once (each holds an "
+                    "inference worker while it lasts); retry later",
                 kRetrySeconds);
   }
   return turn;

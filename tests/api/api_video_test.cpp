@@ -222,7 +222,7 @@ TEST(ApiVideo, VideosLeaveAWorkerToImages) {
   EXPECT_FALSE(second->get_header_value("Retry-After").empty());
   const auto streamed = client.Post("/v1/recognize/video", {{"Accept", "application/x-ndjson"}},
                                     video, "video/x-msvideo");
-  EXPECT_TRUE(is_error(streamed, 503, "unavailable", "as many as run at once"));
+  EXPECT_TRUE(is_error(streamed, 503, "unavailable", "as many as this server runs at once"));
   const auto image = client.Post("/v1/recognize", "not read: the model is a fake", "image/png");
   ASSERT_TRUE(image);
   EXPECT_EQ(image->status, 200) << image->body;

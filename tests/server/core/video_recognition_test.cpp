@@ -135,8 +135,8 @@ TEST_F(VideoRecognitionTest, NoMoreVideosRunAtOnceThanAllowed) {
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), ErrorCode::kUnavailable);
       EXPECT_STREQ(e.what(),
-                   "1 video is being recognized, as many as run at once (each holds an inference "
-                   "worker, and one is kept for images); retry later");
+                   "1 video is being recognized, as many as this server runs at once (each holds "
+                   "an inference worker while it lasts); retry later");
       EXPECT_GT(e.retry_after_seconds(), 0);
     }
     EXPECT_EQ(seen, 0u);
