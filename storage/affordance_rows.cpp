@@ -64,9 +64,10 @@ void check_row_precondition(Database& db, const Precondition& precondition,
       if (!id) fail("does not exist (If-Match)");
       Statement row(db, std::string("SELECT revision FROM ") + table + " WHERE id = ?1");
       row.bind(1, *id);
-      if (!row.step() || row.column_int(0) != precondition.revision) {
-        fail("has changed since revision " + std::to_string(precondition.revision) +
-             ": reload it and try again");
+      if (!row.step()) fail("does not exist (If-Match)");
+      if (const std::int64_t now = row.column_int(0); now != precondition.revision) {
+        fail("is at revision " + std::to_string(now) + ", not " +
+             std::to_string(precondition.revision) + " (If-Match): reload it and try again");
       }
       return;
     }

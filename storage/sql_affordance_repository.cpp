@@ -132,10 +132,12 @@ void check_table_precondition(Database& db, const Precondition& precondition) {
   if (precondition.kind == Kind::kAbsent) {
     throw Error(ErrorCode::kPreconditionFailed, "the affordance table exists (If-None-Match)");
   }
-  if (precondition.kind == Kind::kRevision && rows::current_revision(db) != precondition.revision) {
-    throw Error(ErrorCode::kPreconditionFailed, "the affordance table has changed since revision " +
+  if (precondition.kind != Kind::kRevision) return;
+  if (const std::int64_t now = rows::current_revision(db); now != precondition.revision) {
+    throw Error(ErrorCode::kPreconditionFailed, "the affordance table is at revision " +
+                                                    std::to_string(now) + ", not " +
                                                     std::to_string(precondition.revision) +
-                                                    ": export it again and retry");
+                                                    " (If-Match): export it again and retry");
   }
 }
 

@@ -402,7 +402,7 @@ TEST_F(ApiErrorsTest, ConflictsAre409AndStaleEtagsAre412) {
   EXPECT_TRUE(is_error(put_json("/v1/objects/glass", R"({"aliases": ["mug"]})"), 409, "conflict"));
   EXPECT_TRUE(is_error(
       put_json("/v1/objects/mug", R"({"counts": {"tripod": 1}})", {{"If-Match", "\"r999\""}}), 412,
-      "precondition_failed", "has changed"));
+      "precondition_failed", "is at revision"));
   EXPECT_TRUE(is_error(
       put_json("/v1/objects/mug", R"({"counts": {"tripod": 1}})", {{"If-None-Match", "*"}}), 412,
       "precondition_failed", "already exists"));

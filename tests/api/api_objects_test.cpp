@@ -385,7 +385,7 @@ TEST_F(ObjectsApiTest, CsvImportHonoursIfMatchOnTheTable) {
   ASSERT_EQ(put("/v1/objects/widget", {{"counts", {{"tripod", 1}}}})->status, 201);
   const auto stale = client.Put("/v1/affordances.csv?replace=true", {{"If-Match", tag}},
                                 exported->body, "text/csv");
-  EXPECT_TRUE(is_error(stale, 412, "precondition_failed", "has changed since revision"));
+  EXPECT_TRUE(is_error(stale, 412, "precondition_failed", "the affordance table is at revision"));
   EXPECT_EQ(client.Get("/v1/objects/widget")->status, 200) << "the stale import deleted it";
   EXPECT_TRUE(is_error(
       client.Put("/v1/affordances.csv", {{"If-Match", "\"garbage"}}, exported->body, "text/csv"),

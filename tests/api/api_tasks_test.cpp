@@ -75,7 +75,7 @@ TEST_F(TasksApiTest, WritesFollowTheObjectsETagAndNamingRules) {
   // The old tag no longer holds; nothing is written.
   EXPECT_TRUE(is_error(
       put("/v1/objects/mug/tasks/drink", {{"counts", {{"medium_wrap", 9}}}}, {{"If-Match", tag}}),
-      412, "precondition_failed", "has changed"));
+      412, "precondition_failed", "is at revision"));
   EXPECT_TRUE(is_error(put("/v1/objects/mug/tasks/drink", {{"counts", {{"medium_wrap", 9}}}},
                            {{"If-None-Match", "*"}}),
                        412, "precondition_failed", "already exists"));

@@ -453,7 +453,7 @@ TEST_P(AffordanceStore, PreconditionsAreCheckedInsideTheWrite) {
 
   ObjectChange stale = counts_change("mug", {{"tripod", 9}});
   stale.precondition = {Kind::kRevision, mug.revision + 7};
-  EXPECT_GRASP_ERROR(repository.apply(stale), ErrorCode::kPreconditionFailed, "has changed");
+  EXPECT_GRASP_ERROR(repository.apply(stale), ErrorCode::kPreconditionFailed, "is at revision");
   ObjectChange absent = counts_change("mug", {{"tripod", 9}});
   absent.precondition = {Kind::kAbsent, 0};
   EXPECT_GRASP_ERROR(repository.apply(absent), ErrorCode::kPreconditionFailed, "already exists");
@@ -461,7 +461,7 @@ TEST_P(AffordanceStore, PreconditionsAreCheckedInsideTheWrite) {
   exists.precondition = {Kind::kExists, 0};
   EXPECT_GRASP_ERROR(repository.apply(exists), ErrorCode::kPreconditionFailed, "does not exist");
   EXPECT_GRASP_ERROR(repository.remove("mug", {Kind::kRevision, mug.revision + 1}),
-                     ErrorCode::kPreconditionFailed, "has changed");
+                     ErrorCode::kPreconditionFailed, "is at revision");
   EXPECT_EQ(repository.revision(), before);
   EXPECT_EQ(repository.find("mug")->counts, mug.counts);
   EXPECT_FALSE(repository.find("pen"));
@@ -585,7 +585,8 @@ TEST_P(AffordanceStore, TasksAreStoredWithTheirObjectAndGuardedByTheirRevision) 
   hang.precondition = {Precondition::Kind::kRevision, created.task.revision};
   const TaskWriteResult added = repository.apply_task(hang);
   EXPECT_EQ(added.task.counts, (GraspDistribution{{"hook", 3}}));
-  EXPECT_GRASP_ERROR(repository.apply_task(hang), ErrorCode::kPreconditionFailed, "changed");
+  EXPECT_GRASP_ERROR(repository.apply_task(hang), ErrorCode::kPreconditionFailed,
+                     "is at revision 3, not 2");
   TaskChange spelled = hang;
   spelled.task = "Hang";
   spelled.precondition = {};
