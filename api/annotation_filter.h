@@ -2,7 +2,9 @@
 
 #include <httplib.h>
 
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "annotation.h"
 
@@ -12,7 +14,10 @@ namespace grasp::api {
 // source, limit, offset.
 AnnotationFilter filter_from_query(const httplib::Request& request);
 
-// From a JSON body's optional fields: "object", "subjects", "exclude_subjects", "sources".
-AnnotationFilter filter_from_json(const nlohmann::json& body);
+// From a JSON body's optional fields: "object", "subjects", "exclude_subjects", "sources",
+// "purposes". Any other key is refused (invalid_input, naming the known ones) unless it is one of
+// `also`, the keys the caller reads itself: a misspelt filter must not widen to every label.
+AnnotationFilter filter_from_json(const nlohmann::json& body,
+                                  std::initializer_list<std::string_view> also = {});
 
 }  // namespace grasp::api

@@ -66,8 +66,13 @@ void delete_annotation(Context& context, const httplib::Request& request,
 void post_rebuild(Context& context, const httplib::Request& request, httplib::Response& response) {
   const nlohmann::json body =
       request.body.empty() ? nlohmann::json::object() : parse_json_object(request.body);
+  if (body.contains("object")) {
+    throw Error(ErrorCode::kInvalidInput,
+                "a rebuild's object is the one its path names; \"object\" is not read here");
+  }
   AnnotationFilter filter = filter_from_json(body);
-  const ObjectAffordance object = context.annotations.rebuild(request.matches[1].str(), filter);
+  const ObjectAffordance object =
+      context.annotations.rebuild(request.matches[1].str(), filter, precondition_of(request));
   response.set_header("ETag", etag(object.revision));
   send_json(response, 200, encode_object(object));
 }

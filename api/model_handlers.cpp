@@ -38,7 +38,7 @@ void delete_prior(Context& context, const httplib::Request&, httplib::Response& 
 void post_train(Context& context, const httplib::Request& request, httplib::Response& response) {
   const nlohmann::json body = optional_body(request);
   TrainingRequest training;
-  training.filter = filter_from_json(body);
+  training.filter = filter_from_json(body, {"held_out", "seed"});
   if (body.contains("held_out")) training.held_out = body["held_out"].get<double>();
   if (!(training.held_out > 0.0 && training.held_out < 1.0)) {
     throw Error(ErrorCode::kInvalidInput, "held_out must be between 0 and 1");

@@ -401,7 +401,8 @@ bool SqlAnnotationRepository::remove(std::int64_t id) {
 }
 
 ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& object,
-                                                         const AnnotationFilter& filter) {
+                                                         const AnnotationFilter& filter,
+                                                         const Precondition& precondition) {
   return connection_->with([&](Database& db) {
     sql::Transaction transaction(db);
     auto id = rows::written_object(db, object, WriteMatch::kExactName);
@@ -436,6 +437,7 @@ ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& obje
     // The rebuilt counts are the affordance now, so an explicit distribution no longer applies.
     change.distribution.emplace();
     change.create_if_missing = false;
+    change.precondition = precondition;
     const std::int64_t revision = rows::bump_revision(db);
     const WriteResult written = rows::apply_change(db, change, revision);
     // The matching labels are the counts now (apply_change uncounted every label of the object).

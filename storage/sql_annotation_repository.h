@@ -20,8 +20,8 @@ class SqlAnnotationRepository : public AnnotationRepository {
   bool remove(std::int64_t id) override;
   Annotation replace_source(const Annotation& annotation) override;
   std::size_t remove_source(const std::string& source) override;
-  ObjectAffordance rebuild_counts(const std::string& object,
-                                  const AnnotationFilter& filter) override;
+  ObjectAffordance rebuild_counts(const std::string& object, const AnnotationFilter& filter,
+                                  const Precondition& precondition) override;
 
  private:
   std::shared_ptr<StoreConnection> connection_;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "affordance.h"
+#include "affordance_repository.h"
 #include "fusion.h"
 
 namespace grasp {
@@ -92,8 +93,9 @@ class AnnotationRepository {
   // its counts but keeps an explicit distribution, and is deleted when left with neither.
   // not_found when the object does not exist; conflict, with nothing changed, when the name is only
   // an alias or another spelling, or when no annotation matches.
-  virtual ObjectAffordance rebuild_counts(const std::string& object,
-                                          const AnnotationFilter& filter) = 0;
+  // `precondition` (If-Match, If-None-Match) is checked on the object inside the same transaction.
+  virtual ObjectAffordance rebuild_counts(const std::string& object, const AnnotationFilter& filter,
+                                          const Precondition& precondition) = 0;
 };
 
 }  // namespace grasp

@@ -125,8 +125,9 @@ void AnnotationService::remove(std::int64_t id) {
 }
 
 ObjectAffordance AnnotationService::rebuild(const std::string& object,
-                                            const AnnotationFilter& filter) {
-  return repository_.rebuild_counts(validate_object_name(object), filter);
+                                            const AnnotationFilter& filter,
+                                            const Precondition& precondition) {
+  return repository_.rebuild_counts(validate_object_name(object), filter, precondition);
 }
 
 }  // namespace grasp

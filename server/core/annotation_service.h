@@ -58,7 +58,8 @@ class AnnotationService {
   std::vector<Annotation> list(const AnnotationFilter& filter) const;
   std::size_t count(const AnnotationFilter& filter) const;
   void remove(std::int64_t id);
-  ObjectAffordance rebuild(const std::string& object, const AnnotationFilter& filter);
+  ObjectAffordance rebuild(const std::string& object, const AnnotationFilter& filter,
+                           const Precondition& precondition = {});
   const AnnotationRepository& repository() const { return repository_; }
 
  private:

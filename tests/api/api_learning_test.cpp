@@ -195,6 +195,41 @@ TEST_F(LearningApiTest, ARebuildThatMatchesNoAnnotationIsRefusedAndChangesNothin
   EXPECT_EQ(client.Get("/v1/affordances.csv")->body, csv);
 }
 
+// A rebuild is a write of the object: If-Match holds it to the revision its client read, and a
+// filter key it does not know (the query's spelling, a typo) is refused, not read as no filter.
+TEST_F(LearningApiTest, ARebuildHonoursIfMatchAndRefusesKeysItDoesNotRead) {
+  ApiServer server;
+  auto client = server.client();
+  annotate(client, test::kRed, "widget", "medium_wrap", "alice");
+  annotate(client, test::kBlue, "widget", "tripod", "bob");
+  const auto read = client.Get("/v1/objects/widget");
+  const std::string tag = read->get_header_value("ETag");
+  const json before = json_of(read);
+  const auto post = [&](const std::string& body, const httplib::Headers& headers = {}) {
+    return client.Post("/v1/objects/widget/rebuild", headers, body, "application/json");
+  };
+  EXPECT_TRUE(test::is_error(post("{}", {{"If-Match", "\"r1\""}}), 412, "precondition_failed",
+                             "'widget' is at revision"));
+  EXPECT_TRUE(test::is_error(post("{}", {{"If-Match", "foo"}}), 400, "invalid_input", "If-Match"));
+  EXPECT_TRUE(test::is_error(post("{}", {{"If-None-Match", "*"}}), 412, "precondition_failed",
+                             "already exists"));
+  EXPECT_TRUE(test::is_error(post(R"({"exclude_subject": ["alice"]})"), 400, "invalid_input",
+                             "unknown field \"exclude_subject\" (known: object, subjects, "
+                             "exclude_subjects, sources, purposes)"));
+  EXPECT_TRUE(test::is_error(post(R"({"object": "gadget"})"), 400, "invalid_input",
+                             "the one its path names"));
+  EXPECT_EQ(json_of(client.Get("/v1/objects/widget")), before);
+  const auto rebuilt = post(R"({"exclude_subjects": ["alice"]})", {{"If-Match", tag}});
+  ASSERT_EQ(rebuilt->status, 200) << rebuilt->body;
+  EXPECT_EQ(json_of(rebuilt)["counts"], (json{{"tripod", 1.0}}));
+  EXPECT_TRUE(
+      test::is_error(client.Post("/v1/models/train", R"({"held_outt": 0.2})", "application/json"),
+                     400, "invalid_input", "unknown field \"held_outt\""));
+  EXPECT_TRUE(
+      test::is_error(client.Post("/v1/evaluate", R"({"subject": ["bob"]})", "application/json"),
+                     400, "invalid_input", "unknown field \"subject\""));
+}
+
 TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndIsSwappedIn) {
   ApiServer server;
   auto client = server.client();

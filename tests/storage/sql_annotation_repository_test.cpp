@@ -217,11 +217,11 @@ TEST_P(AnnotationStoreTest, RebuildKeepsOnlyTheChosenSubjectsLabels) {
 
   AnnotationFilter others;
   others.exclude_subjects = {"alice"};
-  const ObjectAffordance rebuilt = annotations_->rebuild_counts("widget", others);
+  const ObjectAffordance rebuilt = annotations_->rebuild_counts("widget", others, {});
   EXPECT_EQ(rebuilt.counts, (GraspDistribution{{"tripod", 2.0}}));
   EXPECT_FALSE(rebuilt.distribution);  // the labels are the affordance now
   try {
-    annotations_->rebuild_counts("nothing", others);
+    annotations_->rebuild_counts("nothing", others, {});
     FAIL() << "rebuilt an object that does not exist";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kNotFound);
@@ -239,7 +239,7 @@ TEST_P(AnnotationStoreTest, ARebuildThatMatchesNoAnnotationLeavesTheObjectAsItWa
 
   AnnotationFilter nobody;
   nobody.subjects = {"nobody"};
-  EXPECT_GRASP_ERROR(annotations_->rebuild_counts("widget", nobody), ErrorCode::kConflict,
+  EXPECT_GRASP_ERROR(annotations_->rebuild_counts("widget", nobody, {}), ErrorCode::kConflict,
                      "no annotations match; the object is left as it was");
   const ObjectAffordance after = *objects_->find("widget");
   EXPECT_EQ(after.counts, before.counts);
@@ -269,7 +269,7 @@ TEST_P(AnnotationStoreTest, AnObjectMadeAgainTakesUpItsNamesLabels) {
   EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"power_sphere", 5}}));
 
   const Annotation b = annotations_->add(label("widget", "medium_wrap", "carol"));
-  EXPECT_EQ(annotations_->rebuild_counts("widget", {}).counts,
+  EXPECT_EQ(annotations_->rebuild_counts("widget", {}, {}).counts,
             (GraspDistribution{{"medium_wrap", 1}}));
   EXPECT_TRUE(annotations_->remove(b.id));
   EXPECT_FALSE(objects_->find("widget")) << "its last counted label gone, it has no affordance";
@@ -283,7 +283,7 @@ TEST_P(AnnotationStoreTest, DeletingALabelTakesOutOnlyACountItIsIn) {
   annotations_->add(label("widget", "tripod", "bob"));
   AnnotationFilter others;
   others.exclude_subjects = {"alice"};
-  annotations_->rebuild_counts("widget", others);
+  annotations_->rebuild_counts("widget", others, {});
   EXPECT_TRUE(annotations_->remove(alice.id));
   ASSERT_TRUE(objects_->find("widget")) << "bob's count went out with alice's label";
   EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"tripod", 1}}));
@@ -352,9 +352,9 @@ TEST_P(AnnotationStoreTest, ARebuildCountsOnlyTheAffordanceLabels) {
   annotations_->add(with_purpose(label("widget", "tripod", "bob"), AnnotationPurpose::kTraining));
   AnnotationFilter asks_for_all;
   asks_for_all.purposes = {AnnotationPurpose::kEvaluation, AnnotationPurpose::kTraining};
-  EXPECT_EQ(annotations_->rebuild_counts("widget", {}).counts,
+  EXPECT_EQ(annotations_->rebuild_counts("widget", {}, {}).counts,
             (GraspDistribution{{"medium_wrap", 1.0}}));
-  EXPECT_GRASP_ERROR(annotations_->rebuild_counts("widget", asks_for_all), ErrorCode::kConflict,
+  EXPECT_GRASP_ERROR(annotations_->rebuild_counts("widget", asks_for_all, {}), ErrorCode::kConflict,
                      "no annotations match");
 }
 
@@ -637,7 +637,7 @@ TEST_P(AnnotationStoreTest, ARebuiltTaskLosesTheCountOfALabelDeleted) {
   const Annotation alice = annotations_->add(for_task(label("mug", "tripod", "alice"), "drink"));
   annotations_->add(for_task(label("mug", "tripod", "bob"), "drink"));
   objects_->apply_task(task_counts_of("mug", "drink", {{"tripod", 7.0}}));
-  annotations_->rebuild_counts("mug", {});
+  annotations_->rebuild_counts("mug", {}, {});
   ASSERT_TRUE(annotations_->remove(alice.id));
   const auto mug = objects_->find("mug");
   ASSERT_TRUE(mug && task_of(*mug, "drink"));
@@ -670,7 +670,7 @@ TEST_P(AnnotationStoreTest, ARebuildRecountsEachTaskFromTheLabelsThatCarryIt) {
 
   AnnotationFilter others;
   others.exclude_subjects = {"alice", "carol"};
-  const ObjectAffordance rebuilt = annotations_->rebuild_counts("mug", others);
+  const ObjectAffordance rebuilt = annotations_->rebuild_counts("mug", others, {});
   EXPECT_EQ(objects_->revision(), revision + 1) << "one transaction, one revision";
   EXPECT_EQ(rebuilt.counts, (GraspDistribution{{"tripod", 2.0}, {"lateral", 1.0}}));
   ASSERT_TRUE(task_of(rebuilt, "drink"));
@@ -691,7 +691,7 @@ TEST_P(AnnotationStoreTest, ARebuildRecountsEachTaskFromTheLabelsThatCarryIt) {
   EXPECT_EQ(stored->revision, rebuilt.revision);
 
   // Rebuilt from every label again, a task the object lost comes back, counted.
-  const ObjectAffordance all = annotations_->rebuild_counts("mug", {});
+  const ObjectAffordance all = annotations_->rebuild_counts("mug", {}, {});
   ASSERT_TRUE(task_of(all, "pour"));
   EXPECT_EQ(task_of(all, "pour")->counts, (GraspDistribution{{"hook", 1.0}}));
   EXPECT_EQ(task_of(all, "drink")->counts,
