@@ -1,5 +1,6 @@
 #include "http_util.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdlib>
 
@@ -34,13 +35,17 @@ Precondition precondition_of(const httplib::Request& request) {
   if (weak) tag.erase(0, 2);
   if (tag.size() >= 2 && tag.front() == '"' && tag.back() == '"')
     tag = tag.substr(1, tag.size() - 2);
-  char* end = nullptr;
-  const long long revision =
-      tag.size() > 1 && tag[0] == 'r' ? std::strtoll(tag.c_str() + 1, &end, 10) : -1;
-  if (revision < 0 || end != tag.c_str() + tag.size()) {
+  // Only the tag as the server writes it: "r" and the revision's digits, without a sign, a space
+  // or a leading zero (strtoll would read "r+2" and "r02" as r2, which no strong comparison does).
+  const std::string digits = tag.size() > 1 && tag[0] == 'r' ? tag.substr(1) : "";
+  const bool canonical =
+      !digits.empty() && digits.size() <= 18 && (digits == "0" || digits[0] != '0') &&
+      std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!canonical) {
     throw Error(ErrorCode::kInvalidInput,
                 "If-Match must be an ETag this server sent (like \"r12\") or *");
   }
+  const std::int64_t revision = std::stoll(digits);
   if (weak) {
     throw Error(ErrorCode::kPreconditionFailed,
                 "If-Match compares ETags strongly, so W/\"r" + std::to_string(revision) +
@@ -50,6 +55,25 @@ Precondition precondition_of(const httplib::Request& request) {
   out.kind = Precondition::Kind::kRevision;
   out.revision = revision;
   return out;
+}
+
+bool none_match(const httplib::Request& request, std::int64_t revision) {
+  if (!request.has_header("If-None-Match")) return false;
+  const std::string header = request.get_header_value("If-None-Match");
+  const std::string tag = etag(revision);
+  std::size_t at = 0;
+  while (at <= header.size()) {
+    std::size_t end = header.find(',', at);
+    if (end == std::string::npos) end = header.size();
+    std::string item = header.substr(at, end - at);
+    const auto space = [](char c) { return c == ' ' || c == '\t'; };
+    while (!item.empty() && space(item.front())) item.erase(0, 1);
+    while (!item.empty() && space(item.back())) item.pop_back();
+    if (item.rfind("W/", 0) == 0) item.erase(0, 2);
+    if (item == "*" || item == tag) return true;
+    at = end + 1;
+  }
+  return false;
 }
 
 std::string encode_path_segment(const std::string& text) {

@@ -20,6 +20,10 @@ std::string etag(std::int64_t revision);
 // precondition_failed for a weak one in If-Match, which compares strongly (RFC 9110 13.1.1).
 Precondition precondition_of(const httplib::Request& request);
 
+// Whether a read's If-None-Match matches `revision`, so that 304 answers it: "*", or a list of
+// ETags of which one is the revision's, compared weakly as RFC 9110 13.1.2 asks (W/"r7" matches).
+bool none_match(const httplib::Request& request, std::int64_t revision);
+
 // Percent-encodes everything but unreserved characters, for a path segment.
 std::string encode_path_segment(const std::string& text);
 

@@ -56,7 +56,7 @@ void list_objects(Context& context, const httplib::Request&, httplib::Response& 
 
 void get_object(Context& context, const httplib::Request& request, httplib::Response& response) {
   const ObjectAffordance object = context.affordances.get(object_name(request));
-  if (request.get_header_value("If-None-Match") == etag(object.revision)) {
+  if (none_match(request, object.revision)) {
     response.status = 304;
     response.set_header("ETag", etag(object.revision));
     return;
@@ -114,7 +114,7 @@ void put_affordance_csv(Context& context, const httplib::Request& request,
 void get_task(Context& context, const httplib::Request& request, httplib::Response& response) {
   const auto [object, task] =
       context.affordances.get_task(object_name(request), task_name(request));
-  if (request.get_header_value("If-None-Match") == etag(task.revision)) {
+  if (none_match(request, task.revision)) {
     response.status = 304;
     response.set_header("ETag", etag(task.revision));
     return;

@@ -73,10 +73,22 @@ TEST(PreconditionOf, ReadsTheEtagsWeIssue) {
                      ErrorCode::kPreconditionFailed, "send the ETag as the server sent it, \"r7\"");
   EXPECT_EQ(precondition_of(with_header("If-Match", "*")).kind, Precondition::Kind::kExists);
   EXPECT_EQ(precondition_of(with_header("If-None-Match", "*")).kind, Precondition::Kind::kAbsent);
-  for (const char* bad : {"\"12\"", "r", "\"r\"", "\"r-1\"", "\"r1x\"", "abc", "", "W/\"x\""}) {
+  for (const char* bad : {"\"12\"", "r", "\"r\"", "\"r-1\"", "\"r1x\"", "abc", "", "W/\"x\"",
+                          "\"r+2\"", "\"r 2\"", "\"r02\"", "\"r99999999999999999999\""}) {
     EXPECT_GRASP_ERROR(precondition_of(with_header("If-Match", bad)), ErrorCode::kInvalidInput,
                        "If-Match");
   }
+}
+
+// A read's If-None-Match compares weakly and may list several tags (RFC 9110 13.1.2).
+TEST(NoneMatch, TakesAListStarAndWeakTags) {
+  EXPECT_FALSE(none_match(httplib::Request{}, 7));
+  EXPECT_TRUE(none_match(with_header("If-None-Match", "\"r7\""), 7));
+  EXPECT_TRUE(none_match(with_header("If-None-Match", "W/\"r7\""), 7));
+  EXPECT_TRUE(none_match(with_header("If-None-Match", "\"r5\", W/\"r7\""), 7));
+  EXPECT_TRUE(none_match(with_header("If-None-Match", "*"), 7));
+  EXPECT_FALSE(none_match(with_header("If-None-Match", "\"r6\""), 7));
+  EXPECT_FALSE(none_match(with_header("If-None-Match", "\"r77\", r7"), 7));
 }
 
 TEST(EncodePathSegment, EscapesAllButUnreserved) {
