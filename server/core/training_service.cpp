@@ -1,6 +1,8 @@
 #include "training_service.h"
 
 #include <algorithm>
+#include <set>
+#include <utility>
 
 #include "error.h"
 #include "grasp_taxonomy.h"
@@ -53,6 +55,20 @@ std::vector<std::string> labels_in_taxonomy_order(const std::vector<Annotation>&
     throw Error(ErrorCode::kInvalidInput, "training needs annotations of at least 2 grasp types");
   }
   return labels;
+}
+
+// Drops an annotation whose grasp and features repeat an earlier one's (the same photo labelled
+// again the same way): it teaches nothing new, and held out beside its twin it would score the
+// new head on what it trained on. Returns how many were dropped.
+std::size_t drop_repeats(std::vector<Annotation>& annotations) {
+  std::set<std::pair<std::string, std::vector<float>>> seen;
+  const auto before = annotations.size();
+  annotations.erase(std::remove_if(annotations.begin(), annotations.end(),
+                                   [&seen](const Annotation& a) {
+                                     return !seen.insert({a.grasp, a.features}).second;
+                                   }),
+                    annotations.end());
+  return before - annotations.size();
 }
 
 // One example per annotation, in the same order, labelled by index into `labels`.
@@ -212,10 +228,16 @@ std::vector<Annotation> TrainingService::trainable_annotations(
                                      return true;
                                    }),
                     annotations.end());
+  const std::size_t repeats = drop_repeats(annotations);
   if (annotations.size() < kMinExamples) {
     std::string message = "training needs at least " + std::to_string(kMinExamples) +
                           " annotations with features from " + base.info().name + "; there are " +
                           std::to_string(annotations.size());
+    if (repeats > 0) {
+      message += " (and " + std::to_string(repeats) +
+                 " that repeat one of them: the same image labelled again with the same grasp "
+                 "counts once)";
+    }
     if (older_layout > 0) {
       message += " (" + std::to_string(older_layout) + " more hold " +
                  "features of an older layout than its " + std::to_string(dimensions) +

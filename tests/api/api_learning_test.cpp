@@ -271,7 +271,7 @@ TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo)
   auto client = server.client();
   annotate_colour_set(client, 8);
   for (int i = 0; i < 4; ++i) {
-    ASSERT_EQ(annotate(client, {20, 30, 160.0 + 20 * i}, "widget", "power_sphere", "s")->status,
+    ASSERT_EQ(annotate(client, {20, 30, 157.0 + 20 * i}, "widget", "power_sphere", "s")->status,
               201);
   }
   ASSERT_EQ(client.Post("/v1/models/train", "{}", "application/json")->status, 202);
@@ -289,11 +289,12 @@ TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo)
 TEST_F(LearningApiTest, AHeadThatIsNotBetterIsNotSwappedIn) {
   ApiServer server;
   auto client = server.client();
-  // The same red image labelled both ways: nothing to learn, and the untrained network already
-  // says medium_wrap, right half the time.
+  // Each red image labelled both ways: nothing to learn, and the untrained network already says
+  // medium_wrap, right half the time.
   for (int i = 0; i < 8; ++i) {
-    annotate(client, test::kRed, "widget", "medium_wrap", "a");
-    annotate(client, test::kRed, "widget", "power_sphere", "a");
+    const cv::Scalar red{20, 30, 150.0 + 13 * i};
+    annotate(client, red, "widget", "medium_wrap", "a");
+    annotate(client, red, "widget", "power_sphere", "a");
   }
   client.Post("/v1/models/train", "{}", "application/json");
   const json status = wait_for_training(client);
@@ -311,6 +312,25 @@ TEST_F(LearningApiTest, TrainingWithTooFewLabelsFailsAndSaysWhy) {
   const json status = wait_for_training(client);
   EXPECT_EQ(status["state"], "failed");
   EXPECT_NE(status["error"].get<std::string>().find("at least 10"), std::string::npos);
+}
+
+// One photo labelled again and again is one example: held out beside its copies, it would score
+// the new head on what it trained on and swap it in for every client.
+TEST_F(LearningApiTest, ThePhotoLabelledAgainCountsOnceSoCopiesCannotSwapAHeadIn) {
+  ApiServer server;
+  auto client = server.client();
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_EQ(annotate(client, test::kRed, "widget", "power_sphere", "a")->status, 201);
+    ASSERT_EQ(annotate(client, test::kBlue, "widget", "tripod", "a")->status, 201);
+  }
+  ASSERT_EQ(client.Post("/v1/models/train", "{}", "application/json")->status, 202);
+  const json status = wait_for_training(client);
+  EXPECT_EQ(status["state"], "failed");
+  EXPECT_EQ(status["error"],
+            "training needs at least 10 annotations with features from colour-test-model; there "
+            "are 2 (and 10 that repeat one of them: the same image labelled again with the same "
+            "grasp counts once)");
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model");
 }
 
 // A classifier with two features that notes the thread each search of an image ran on.
