@@ -60,6 +60,12 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
   const std::string field(what);
   if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, field + " is empty");
   check_name(trimmed, field);
+  // A name is a path segment (/v1/objects/{name}/tasks/{task}), and the HTTP library decodes %2F
+  // before routing: a name holding '/' could be written but never read, edited or deleted again.
+  if (trimmed.find('/') != std::string::npos) {
+    throw Error(ErrorCode::kInvalidInput,
+                field + " '" + trimmed + "' has a '/', which no path could name");
+  }
   if (name_key(trimmed).empty()) {
     throw Error(ErrorCode::kInvalidInput,
                 field + " '" + trimmed + "' is only spaces and punctuation");

@@ -347,6 +347,27 @@ TEST_F(ApiErrorsTest, BadObjectWritesAre400AndChangeNothing) {
   EXPECT_FALSE(server_->repository().find("newthing"));
 }
 
+// A name is a path segment: one holding '/' could be written but never named in a path again.
+TEST_F(ApiErrorsTest, ANameWithASlashIsRefusedWhereverANameIsWritten) {
+  auto client = server_->client();
+  EXPECT_TRUE(is_error(put_json("/v1/objects/mug", R"({"name": "a/b"})"), 400, "invalid_input",
+                       "object name 'a/b' has a '/', which no path could name"));
+  EXPECT_TRUE(is_error(put_json("/v1/objects/mug", R"({"aliases": ["cup/glass"]})"), 400,
+                       "invalid_input", "alias 'cup/glass' has a '/'"));
+  EXPECT_TRUE(is_error(client.Put("/v1/affordances.csv", ",knife/fork\ntripod,1\n", "text/csv"),
+                       400, "invalid_input", "'knife/fork' has a '/'"));
+  auto label = form(encode(solid(32, 32, test::kRed), ".png"), "cups/plates");
+  label.push_back({"grasp", "medium_wrap", "", ""});
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations", label), 400, "invalid_input",
+                       "object 'cups/plates' has a '/'"));
+  label = form(encode(solid(32, 32, test::kRed), ".png"));
+  label.push_back({"grasp", "medium_wrap", "", ""});
+  label.push_back({"task", "pour/drink", "", ""});
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations", label), 400, "invalid_input",
+                       "task 'pour/drink' has a '/'"));
+  expect_unchanged();
+}
+
 TEST_F(ApiErrorsTest, BadObservationsAre400AndChangeNothing) {
   const std::pair<std::string, std::string> cases[] = {
       {R"({"grasp": "tripod", "count": -1})", "above zero"},
