@@ -57,6 +57,22 @@ Precondition precondition_of(const httplib::Request& request) {
   return out;
 }
 
+void refuse_unknown_fields(const httplib::Request& request,
+                           const std::vector<std::string_view>& known, const nlohmann::json* body) {
+  const auto check = [&known](const std::string& key) {
+    if (std::find(known.begin(), known.end(), key) != known.end()) return;
+    std::string names;
+    for (std::string_view name : known)
+      names += std::string(names.empty() ? "" : ", ") + std::string(name);
+    throw Error(ErrorCode::kInvalidInput, "unknown field \"" + key + "\" (known: " + names + ")");
+  };
+  for (const auto& [key, unused] : request.params) check(key);
+  for (const auto& [key, unused] : request.files) check(key);
+  if (body != nullptr && body->is_object()) {
+    for (const auto& [key, unused] : body->items()) check(key);
+  }
+}
+
 bool none_match(const httplib::Request& request, std::int64_t revision) {
   if (!request.has_header("If-None-Match")) return false;
   const std::string header = request.get_header_value("If-None-Match");

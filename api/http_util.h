@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "affordance_repository.h"
 #include "json_codec.h"
@@ -19,6 +21,13 @@ std::string etag(std::int64_t revision);
 // If-Match / If-None-Match as a storage precondition. invalid_input for an ETag we never issued;
 // precondition_failed for a weak one in If-Match, which compares strongly (RFC 9110 13.1.1).
 Precondition precondition_of(const httplib::Request& request);
+
+// Refuses (invalid_input, naming the known ones) a query parameter, a form part, or a key of
+// `body` when one is given, that is none of `known`: a misspelt field ("purpse") must not be
+// taken for an absent one and the request done without it.
+void refuse_unknown_fields(const httplib::Request& request,
+                           const std::vector<std::string_view>& known,
+                           const nlohmann::json* body = nullptr);
 
 // Whether a read's If-None-Match matches `revision`, so that 304 answers it: "*", or a list of
 // ETags of which one is the revision's, compared weakly as RFC 9110 13.1.2 asks (W/"r7" matches).

@@ -97,6 +97,15 @@ void get_affordance_csv(Context& context, const httplib::Request& request,
 
 void put_affordance_csv(Context& context, const httplib::Request& request,
                         httplib::Response& response) {
+  // Text of any kind is read as CSV (curl's --data-binary sends a form type by default); a JSON,
+  // form or image body is not a CSV file sent by mistake for one.
+  const std::string type = request.get_header_value("Content-Type");
+  for (const char* other : {"application/json", "multipart/", "image/", "video/"}) {
+    if (type.rfind(other, 0) == 0) {
+      throw Error(ErrorCode::kUnsupportedMedia,
+                  "Content-Type '" + type + "' is not a CSV file; send it as text/csv");
+    }
+  }
   const std::string replace = query_or(request, "replace", "false");
   if (replace != "true" && replace != "false") {
     throw Error(ErrorCode::kInvalidInput, "replace must be true or false");

@@ -102,7 +102,7 @@ const Operation kOperations[] = {
      "", "200", "csv", "400", "affordance,layout"},
     {"importAffordances", "PUT", "/v1/affordances.csv", "affordances",
      "Import the reference CSV layout or the task layout (If-Match on the table's ETag)",
-     Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413", "replace"},
+     Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413,415", "replace"},
     {"rebuildObject", "POST", "/v1/objects/{name}/rebuild", "annotations",
      "Replace an object's counts by its annotations' histogram (If-Match, If-None-Match)",
      Body::kOptionalJson, "Object", "200", "AffordanceObject", "400,404,409,412", ""},

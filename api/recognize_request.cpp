@@ -111,8 +111,17 @@ RecognitionRequest options_from_json(const nlohmann::json& body, const httplib::
   return out;
 }
 
+// The fields a recognition reads in every form, and `images`, the image fields of one form.
+std::vector<std::string_view> recognize_fields(std::initializer_list<std::string_view> images) {
+  std::vector<std::string_view> fields = {"object", "task",       "instruction",
+                                          "roi",    "affordance", "smoothing"};
+  fields.insert(fields.end(), images);
+  return fields;
+}
+
 DecodedRecognize from_multipart(const httplib::Request& request) {
   DecodedRecognize out;
+  refuse_unknown_fields(request, recognize_fields({"image"}));
   const RecognitionRequest shared =
       options_from_text([&](const char* key) { return form_field(request, key); });
   const auto [first, last] = request.files.equal_range("image");
@@ -127,6 +136,7 @@ DecodedRecognize from_multipart(const httplib::Request& request) {
 
 DecodedRecognize from_raw(const httplib::Request& request) {
   DecodedRecognize out;
+  refuse_unknown_fields(request, recognize_fields({}));
   RecognitionRequest one =
       options_from_text([&](const char* key) { return query_param(request, key); });
   one.image = request.body;
@@ -136,6 +146,7 @@ DecodedRecognize from_raw(const httplib::Request& request) {
 
 DecodedRecognize from_json(const httplib::Request& request) {
   const nlohmann::json body = parse_json_object(request.body);
+  refuse_unknown_fields(request, recognize_fields({"image", "images"}), &body);
   const RecognitionRequest shared = options_from_json(body, request);
   DecodedRecognize out;
   if (body.contains("image")) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <iterator>
 
 namespace grasp::api {
 namespace {
@@ -156,7 +157,17 @@ std::optional<Refusal> frame(RequestHead& head) {
   std::vector<std::string> codings;
   std::size_t hosts = 0;
   std::vector<std::string> connection;
+  // Fields that take one value (RFC 9110 5.3): sent twice, the library would read the first and
+  // a proxy in front perhaps the last, so the two would act on different requests.
+  static constexpr const char* kSingle[] = {"Authorization", "Content-Type", "If-Match",
+                                            "If-None-Match"};
+  std::size_t seen[std::size(kSingle)] = {};
   for (const auto& [name, value] : head.headers) {
+    for (std::size_t i = 0; i < std::size(kSingle); ++i) {
+      if (same_token(name, kSingle[i]) && ++seen[i] > 1) {
+        return refuse(std::string("the request has more than one ") + kSingle[i] + " header");
+      }
+    }
     if (same_token(name, "Content-Length")) {
       const auto elements = list_elements(value);
       if (elements.empty()) return refuse("Content-Length is empty");

@@ -347,6 +347,36 @@ TEST_F(ApiErrorsTest, BadObjectWritesAre400AndChangeNothing) {
   EXPECT_FALSE(server_->repository().find("newthing"));
 }
 
+// A misspelt field is refused, not taken for an absent one: "purpse=evaluation" would have
+// counted a held-out label toward the object's affordance.
+TEST_F(ApiErrorsTest, AFieldNoFormReadsIsRefused) {
+  auto client = server_->client();
+  const std::string png = encode(solid(32, 32, test::kRed), ".png");
+  auto label = form(png);
+  label.push_back({"grasp", "medium_wrap", "", ""});
+  label.push_back({"purpse", "evaluation", "", ""});
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations", label), 400, "invalid_input",
+                       "unknown field \"purpse\" (known: object, grasp, subject, source, task, "
+                       "replace, purpose, image)"));
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations?object=mug&grasp=medium_wrap&purpse=evaluation",
+                                   png, "image/png"),
+                       400, "invalid_input", "unknown field \"purpse\""));
+  EXPECT_TRUE(is_error(
+      post_json("/v1/annotations", R"({"image": "AAAA", "grasp": "medium_wrap", "objetc": "mug"})"),
+      400, "invalid_input", "unknown field \"objetc\""));
+  EXPECT_TRUE(is_error(post_json("/v1/recognize", R"({"image": "AAAA", "objetc": "mug"})"), 400,
+                       "invalid_input",
+                       "unknown field \"objetc\" (known: object, task, instruction, roi, "
+                       "affordance, smoothing, image, images)"));
+  auto misspelt = form(png);
+  misspelt.push_back({"smothing", "0.5", "", ""});
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize", misspelt), 400, "invalid_input",
+                       "unknown field \"smothing\""));
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize?objet=mug", png, "image/png"), 400,
+                       "invalid_input", "unknown field \"objet\""));
+  expect_unchanged();
+}
+
 // A name is a path segment: one holding '/' could be written but never named in a path again.
 TEST_F(ApiErrorsTest, ANameWithASlashIsRefusedWhereverANameIsWritten) {
   auto client = server_->client();
@@ -408,6 +438,8 @@ TEST_F(ApiErrorsTest, MalformedCsvIs400NamingTheLineAndChangesNothing) {
   EXPECT_TRUE(is_error(bad_kind, 400, "invalid_input", "affordance must be"));
   EXPECT_FALSE(bad_kind->has_header("Content-Disposition"))
       << "an error must not be offered as a CSV download";
+  EXPECT_TRUE(is_error(server_->client().Put("/v1/affordances.csv", csv_, "application/json"), 415,
+                       "unsupported_media_type", "send it as text/csv"));
   expect_unchanged();
 }
 

@@ -252,8 +252,10 @@ TEST_F(LimitsTest, MultipartPartsAreLimited) {
   for (int i = 0; i < 65; ++i) items.push_back({"note" + std::to_string(i), "x", "", ""});
   items.push_back({"image", png, "a.png", "image/png"});
   EXPECT_TRUE(is_error(client.Post("/v1/recognize", items), 413, "too_large", "at most 64"));
+  // Under the limit the form is read, and its parts are then judged as fields.
   items.erase(items.begin(), items.begin() + 10);
-  EXPECT_EQ(client.Post("/v1/recognize", items)->status, 200);
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize", items), 400, "invalid_input",
+                       "unknown field \"note10\""));
 }
 
 // Found by fuzz/multipart_fuzz: an empty batch answered 200 with no results.

@@ -85,6 +85,25 @@ TEST(RequestHeadTest, AmbiguousFramingIsRefused) {
   EXPECT_EQ(refused(post + "Content-Length: 0018446744073709551616\r\n\r\n"), 400);
 }
 
+// A field of one value sent twice: the server would read the first, a proxy perhaps the last.
+TEST(RequestHeadTest, AFieldOfOneValueSentTwiceIsRefused) {
+  const std::string post = "POST / HTTP/1.1\r\n" + kHost;
+  for (const char* name : {"Authorization", "Content-Type", "If-Match", "If-None-Match"}) {
+    SCOPED_TRACE(name);
+    const std::string twice = std::string(name) + ": a\r\n" + name + ": b\r\n";
+    auto parsed = parse(post + twice + "Content-Length: 0\r\n\r\n");
+    const auto* refusal = std::get_if<Refusal>(&parsed);
+    ASSERT_NE(refusal, nullptr);
+    EXPECT_EQ(refusal->status, 400);
+    EXPECT_EQ(refusal->message, std::string("the request has more than one ") + name + " header");
+  }
+  // In another case it is the same field.
+  EXPECT_EQ(refused(post + "Authorization: Bearer A\r\nauthorization: Bearer B\r\n\r\n"), 400);
+  EXPECT_EQ(
+      accepted(post + "Authorization: Bearer A\r\nAccept: a\r\nAccept: b\r\n\r\n").content_length,
+      0u);
+}
+
 TEST(RequestHeadTest, MalformedHeadsAreRefused) {
   for (const std::string& head : {
            std::string("GET /\r\n\r\n"),                            // no version
