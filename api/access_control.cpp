@@ -22,10 +22,18 @@ bool same_secret(std::string_view given, std::string_view expected) {
 
 namespace {
 
+// The credentials after `scheme` and a space; the scheme compares in any case (RFC 9110 11.1:
+// "bearer KEY" is "Bearer KEY").
 std::optional<std::string> after_scheme(const std::string& authorization, const char* scheme) {
-  const std::string prefix = std::string(scheme) + " ";
-  if (authorization.rfind(prefix, 0) != 0) return std::nullopt;
-  return authorization.substr(prefix.size());
+  const std::string_view name(scheme);
+  if (authorization.size() <= name.size() || authorization[name.size()] != ' ') return std::nullopt;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(authorization[i])) !=
+        std::tolower(static_cast<unsigned char>(name[i]))) {
+      return std::nullopt;
+    }
+  }
+  return authorization.substr(name.size() + 1);
 }
 
 }  // namespace

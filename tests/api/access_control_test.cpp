@@ -36,12 +36,16 @@ TEST(SameSecret, ReadsEveryByteOfTheGivenKey) {
   }
 }
 
-TEST(BearerKey, ParsesOnlyTheBearerScheme) {
+TEST(BearerKey, ParsesOnlyTheBearerSchemeInAnyCase) {
   EXPECT_EQ(bearer_key("Bearer abc"), "abc");
   EXPECT_EQ(bearer_key("Bearer "), "");
   EXPECT_FALSE(bearer_key("Basic abc"));
   EXPECT_FALSE(bearer_key("abc"));
-  EXPECT_FALSE(bearer_key("bearer abc"));
+  EXPECT_FALSE(bearer_key("Bearer"));
+  EXPECT_FALSE(bearer_key("Bearerabc"));
+  EXPECT_EQ(bearer_key("bearer abc"), "abc");  // a scheme's case does not matter (RFC 9110 11.1)
+  EXPECT_EQ(bearer_key("BEARER Abc"), "Abc");  // the key's does
+  EXPECT_EQ(basic_credentials("basic dTpw"), "u:p");
   EXPECT_FALSE(bearer_key(""));
 }
 
