@@ -11,27 +11,33 @@
 namespace grasp::api {
 namespace {
 
-// The serving model when `name` names it; not_found for another name, unavailable while loading.
-std::shared_ptr<const ServingModel> model_named(const Context& context, const std::string& name) {
-  auto model = context.serving.require();
-  if (model->info().name != name) {
-    throw Error(ErrorCode::kNotFound,
-                "no model '" + name + "'; this server serves '" + model->info().name + "'");
-  }
-  return model;
+// The model as the protocol names it: by its base model's name, which training does not change
+// (a Triton or KServe client is configured with it), at the version of the head it serves, or
+// the base's own version when it serves none.
+ModelInfo protocol_info(const ServingModel& model) {
+  ModelInfo info = model.info();
+  info.name = model.base->info().name;
+  info.version = model.head ? std::to_string(model.head->version) : model.base->info().version;
+  return info;
 }
 
-// The serving model when the route names it and, on a /versions/{v} route, its version: the
-// server serves one version at a time, the one its metadata lists (a trained head counts up).
+// The serving model when the route names it (by its protocol name, or the name GET /v1/models
+// gives) and, on a /versions/{v} route, its version: the server serves one version at a time,
+// the one its metadata lists. not_found for another; unavailable while loading.
 std::shared_ptr<const ServingModel> model_addressed(const Context& context,
                                                     const httplib::Request& request) {
-  auto model = model_named(context, request.matches[1]);
+  auto model = context.serving.require();
+  const ModelInfo info = protocol_info(*model);
+  const std::string name = request.matches[1];
+  if (name != info.name && name != model->info().name) {
+    throw Error(ErrorCode::kNotFound,
+                "no model '" + name + "'; this server serves '" + info.name + "'");
+  }
   if (request.matches.size() > 2) {
     const std::string version = request.matches[2];
-    if (version != model->info().version) {
-      throw Error(ErrorCode::kNotFound, "model '" + model->info().name + "' has no version " +
-                                            version + "; it serves version " +
-                                            model->info().version);
+    if (version != info.version) {
+      throw Error(ErrorCode::kNotFound, "model '" + info.name + "' has no version " + version +
+                                            "; it serves version " + info.version);
     }
   }
   return model;
@@ -79,7 +85,7 @@ void oip_ready(Context& context, const httplib::Request&, httplib::Response& res
 
 void oip_model_metadata(Context& context, const httplib::Request& request,
                         httplib::Response& response) {
-  send_json(response, 200, encode_oip_model_metadata(model_addressed(context, request)->info()));
+  send_json(response, 200, encode_oip_model_metadata(protocol_info(*model_addressed(context, request))));
 }
 
 void oip_model_ready(Context& context, const httplib::Request& request,
@@ -101,7 +107,7 @@ void oip_infer(Context& context, const httplib::Request& request, httplib::Respo
   }
   // The snapshot addressed answers, whatever is swapped in meanwhile.
   const std::vector<Recognition> results = context.recognition.recognize_all(model, requests);
-  const OipBody body = encode_oip_infer(model->info(), decoded, results);
+  const OipBody body = encode_oip_infer(protocol_info(*model), decoded, results);
   response.status = 200;
   if (body.header_length) {
     response.set_header("Inference-Header-Content-Length", std::to_string(*body.header_length));

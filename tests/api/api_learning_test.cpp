@@ -230,6 +230,28 @@ TEST_F(LearningApiTest, ARebuildHonoursIfMatchAndRefusesKeysItDoesNotRead) {
                      400, "invalid_input", "unknown field \"subject\""));
 }
 
+// What the model endpoints cannot read is refused, not read as something else.
+TEST_F(LearningApiTest, TrainingEvaluationAndThePriorRefuseWhatTheyCannotRead) {
+  ApiServer server;
+  auto client = server.client();
+  const auto post = [&](const char* path, const char* body) {
+    return client.Post(path, body, "application/json");
+  };
+  EXPECT_TRUE(test::is_error(post("/v1/models/train", R"({"seed": 1e30})"), 400, "invalid_input",
+                             "seed must be a whole number"));
+  EXPECT_TRUE(test::is_error(post("/v1/models/train", R"({"seed": -1})"), 400, "invalid_input",
+                             "seed must be a whole number"));
+  EXPECT_TRUE(test::is_error(post("/v1/models/train", R"({"held_out": "half"})"), 400,
+                             "invalid_input", "held_out must be a number"));
+  EXPECT_TRUE(test::is_error(post("/v1/evaluate?format=xml", "{}"), 400, "invalid_input",
+                             "format must be \"json\" or \"text\", not 'xml'"));
+  EXPECT_TRUE(test::is_error(
+      client.Put("/v1/models/prior", R"({"from": "annotations", "prior": {"tripod": 1}})",
+                 "application/json"),
+      400, "invalid_input", "not \"prior\""));
+  EXPECT_EQ(json_of(client.Get("/v1/models/train"))["state"], "idle");
+}
+
 TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndIsSwappedIn) {
   ApiServer server;
   auto client = server.client();
@@ -264,6 +286,14 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   const json answer = json_of(client.Post("/v1/recognize", blue));
   EXPECT_EQ(answer["grasp"], "tripod");
   EXPECT_EQ(answer["model"]["kind"], "learned_head");
+
+  // The Open Inference Protocol keeps the name its clients were configured with; the head's
+  // version is the one served. The name GET /v1/models gives reaches it too.
+  const json metadata = json_of(client.Get("/v2/models/colour-test-model"));
+  EXPECT_EQ(metadata["name"], "colour-test-model");
+  EXPECT_EQ(metadata["versions"], (json{"1"}));
+  EXPECT_EQ(client.Get("/v2/models/colour-test-model+learned-v1/ready")->status, 200);
+  EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/1/ready")->status, 200);
 }
 
 TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo) {
