@@ -62,7 +62,7 @@ eval-deps:
 	@tools/install_deps.sh tools/debian-packages-eval.txt
 
 # One sanitized build, by clang with ASan and UBSan: the suite (reading $(BUILD)'s converted
-# models) and the four libFuzzer targets, whose short runs from fuzz/corpus are its fuzz.* tests.
+# models) and the five libFuzzer targets, whose short runs from fuzz/corpus are its fuzz.* tests.
 ASAN_BUILD ?= build-asan
 ASAN_CMAKE = -DGRASP_SANITIZE=ON -DGRASP_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASP_MODELS_DIR=$(abspath $(BUILD))/models

@@ -175,7 +175,8 @@ const FlagSpec kFlags[] = {
      "needs `--api-key`",
      [](Config& c, const std::string& /*flag*/, const std::string& v) { c.read_key = v; }},
     {"cors-origin", "ORIGIN", Scope::kServe, "", "none (CORS off)",
-     "allow this browser origin (repeatable, or a comma list; \"*\" for any); CORS is off without",
+     "allow this browser origin (repeatable, or a comma list; \"*\" for any); without one, CORS "
+     "is off",
      "allow this browser origin (repeatable, or a comma list; `*` for any): a matching `Origin` "
      "gets `Access-Control-Allow-Origin`, and a preflight `OPTIONS` is answered 204 without a key",
      [](Config& c, const std::string& /*flag*/, const std::string& v) {
@@ -261,7 +262,12 @@ const FlagSpec kFlags[] = {
      }},
     {"fps", "N", Scope::kOneShot, "", "", "", "",
      [](Config& c, const std::string& f, const std::string& v) {
-       c.fps = static_cast<double>(to_count(f, v, 1, 1000));
+       // As the API reads it: "all" for every frame, or frames a second over 0.
+       const std::optional<double> fps = v == "all" ? 0.0 : finite_number(v);
+       if (!fps || (v != "all" && !(*fps > 0.0 && *fps <= 1000.0))) {
+         bad(f + " must be a number over 0, at most 1000, or \"all\", not '" + v + "'");
+       }
+       c.fps = *fps;
      }},
     {"replace", "", Scope::kOneShot, "", "", "", "",
      [](Config& c, const std::string& /*flag*/, const std::string& /*value*/) {
@@ -487,16 +493,21 @@ usage:
   grasp-server [serve] [flags]                 run the HTTP server
   grasp-server recognize IMAGE [--object NAME] [--roi x,y,w,h] [--affordance varied|uniform]
                          [--smoothing A]       print the recognition JSON for one image
-  grasp-server recognize VIDEO [--object NAME] [--fps N] [...]
+  grasp-server recognize VIDEO [--object NAME] [--fps N|all] [--roi ...] [--affordance ...]
+                         [--smoothing A] [--json]
                                                print a video's grasp segments, one a line
-  grasp-server evaluate DIR [--json]           the paper's Table I on a labelled folder:
+                                               (with --json, the API's JSON)
+  grasp-server evaluate DIR [--affordance varied|uniform] [--json]
+                                               the paper's Table I on a labelled folder:
                                                DIR/labels.csv (image,object,grasp), or
                                                DIR/<grasp>/<image> with DIR/objects.csv
-  grasp-server import-csv FILE [--replace]     import affordances (reference CSV layout)
+  grasp-server import-csv FILE [--replace]     import affordances (the reference CSV layout,
+                                               or the task layout the export writes)
   grasp-server export-csv [FILE] [--affordance varied|uniform]
                                                write affordances as CSV (stdout without FILE)
   grasp-server health [--host ADDR] [--port N] exit 0 when the server there answers GET /health
                                                with 200, else 1 (a container's health check)
+  grasp-server version                         print the version (as --version does)
 
 flags (each also read from the environment variable shown):
 )";
