@@ -63,6 +63,7 @@ void put_prior(Context&, const httplib::Request&, httplib::Response&);
 void delete_prior(Context&, const httplib::Request&, httplib::Response&);
 void post_train(Context&, const httplib::Request&, httplib::Response&);
 void get_train(Context&, const httplib::Request&, httplib::Response&);
+void delete_head(Context&, const httplib::Request&, httplib::Response&);
 void post_evaluate(Context&, const httplib::Request&, httplib::Response&);
 void get_metrics(Context&, const httplib::Request&, httplib::Response&);
 void get_openapi(Context&, const httplib::Request&, httplib::Response&);

@@ -73,6 +73,7 @@ const Route kRoutes[] = {
     {"DELETE", "/v1/models/prior", delete_prior, Access::kWrite},
     {"POST", "/v1/models/train", post_train, Access::kWrite},
     {"GET", "/v1/models/train", get_train, Access::kOpen},
+    {"DELETE", "/v1/models/head", delete_head, Access::kWrite},
     {"POST", "/v1/evaluate", post_evaluate, Access::kOpen},
     {"GET", "/openapi.json", get_openapi, Access::kOpen},
     // The Open Inference Protocol v2 (KServe / Triton REST); errors there are {"error": "..."}.

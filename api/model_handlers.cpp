@@ -70,6 +70,11 @@ void get_train(Context& context, const httplib::Request&, httplib::Response& res
   send_json(response, 200, encode_training_status(context.training.status()));
 }
 
+void delete_head(Context& context, const httplib::Request&, httplib::Response& response) {
+  const auto [version, model] = context.training.retire_head();
+  send_json(response, 200, {{"retired", version}, {"active", model->info().name}});
+}
+
 void post_evaluate(Context& context, const httplib::Request& request, httplib::Response& response) {
   const AnnotationFilter filter = filter_from_json(optional_body(request));
   const std::string format = query_or(request, "format", "json");

@@ -134,6 +134,9 @@ const Operation kOperations[] = {
      "400,409,415,503", ""},
     {"getTraining", "GET", "/v1/models/train", "models", "The training job's state", Body::kNone,
      "", "200", "Training", "", ""},
+    {"retireHead", "DELETE", "/v1/models/head", "models",
+     "Stop serving the learned head: the one before it, or the model as shipped, is served",
+     Body::kNone, "", "200", "RetiredHead", "404,409,503", ""},
     {"evaluate", "POST", "/v1/evaluate", "models", "The paper's Table I on the annotations",
      Body::kOptionalJson, "Object", "200", "Evaluation", "400,415,503", "format", "200:text"},
     {"oipServerMetadata", "GET", "/v2", kOip, "Server metadata", Body::kNone, "", "200",
@@ -703,6 +706,7 @@ Json schemas() {
                             {"prior", distribution},
                             {"model_prior", distribution}},
                            {"model", "source", "prior", "model_prior"});
+  out["RetiredHead"] = object_of({{"retired", integer}, {"active", string}}, {"retired", "active"});
   out["Training"] =
       object_of({{"state", {{"type", "string"}, {"enum", {"idle", "running", "done", "failed"}}}},
                  {"stage", string},

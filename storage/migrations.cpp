@@ -185,6 +185,10 @@ const std::vector<std::string>& schema_migrations() {
         ALTER TABLE annotations ADD COLUMN task_counted INTEGER NOT NULL DEFAULT 0;
         UPDATE annotations SET task_counted = counted WHERE task <> '';
       )sql",
+      // 12: a learned head taken out of service (DELETE /v1/models/head) is kept but not served.
+      R"sql(
+        ALTER TABLE learned_heads ADD COLUMN retired INTEGER NOT NULL DEFAULT 0;
+      )sql",
   };
   return kMigrations;
 }
@@ -342,6 +346,10 @@ const std::vector<std::string>& postgres_migrations() {
       R"sql(
         ALTER TABLE annotations ADD COLUMN task_counted INTEGER NOT NULL DEFAULT 0;
         UPDATE annotations SET task_counted = counted WHERE task <> '';
+      )sql",
+      // 6: SQLite's 12: a learned head taken out of service.
+      R"sql(
+        ALTER TABLE learned_heads ADD COLUMN retired INTEGER NOT NULL DEFAULT 0;
       )sql",
   };
   return kMigrations;

@@ -56,7 +56,7 @@ std::optional<LearnedHead> SqlLearnedHeadRepository::latest(const std::string& b
     Statement read(db,
                    "SELECT version, created_at, labels, prior, mean, scale, weights, examples, "
                    "l2, cv_accuracy, held_out_accuracy, baseline_accuracy FROM learned_heads "
-                   "WHERE base_model = ?1 ORDER BY version DESC LIMIT 1");
+                   "WHERE base_model = ?1 AND retired = 0 ORDER BY version DESC LIMIT 1");
     read.bind(1, base_model);
     if (!read.step()) return std::nullopt;
     LearnedHead head;
@@ -76,6 +76,18 @@ std::optional<LearnedHead> SqlLearnedHeadRepository::latest(const std::string& b
     head.held_out_accuracy = read.column_double(10);
     head.baseline_accuracy = read.column_double(11);
     return head;
+  });
+}
+
+bool SqlLearnedHeadRepository::retire(int version) {
+  return connection_->with([&](Database& db) {
+    Statement update(db,
+                     "UPDATE learned_heads SET retired = 1 WHERE version = ?1 AND retired = 0 "
+                     "RETURNING version");
+    update.bind(1, static_cast<std::int64_t>(version));
+    bool any = false;
+    while (update.step()) any = true;
+    return any;
   });
 }
 

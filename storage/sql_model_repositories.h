@@ -16,6 +16,7 @@ class SqlLearnedHeadRepository : public LearnedHeadRepository {
       : connection_(std::move(connection)) {}
   int save(const LearnedHead& head) override;
   std::optional<LearnedHead> latest(const std::string& base_model) const override;
+  bool retire(int version) override;
 
  private:
   std::shared_ptr<StoreConnection> connection_;

@@ -23,10 +23,16 @@ bool ModelFollower::poll() {
 
 bool ModelFollower::follow_head(const ServingModel& current) {
   auto latest = heads_.latest(current.base->info().name);
-  if (!latest) return false;
-  if (current.head && current.head->version >= latest->version) return false;
   const std::size_t dimensions = current.base->info().feature_dimensions;
-  if (dimensions != 0 && latest->model.dimensions != dimensions) return false;
+  if (latest && dimensions != 0 && latest->model.dimensions != dimensions) latest.reset();
+  // The newest head not retired, whichever way it moved: a head trained by another server, or
+  // one retired there (DELETE /v1/models/head), which gives back the one before it or the base.
+  if (!latest) {
+    if (!current.head) return false;
+    serving_.serve(serving_model(current.base, current.base_fingerprint));
+    return true;
+  }
+  if (current.head && current.head->version == latest->version) return false;
   serving_.serve(serving_model_with_head(current, std::move(*latest)));
   return true;
 }

@@ -294,6 +294,30 @@ LearnedHead TrainingService::fitted_head(const std::vector<TrainingExample>& exa
   return head;
 }
 
+std::pair<int, std::shared_ptr<const ServingModel>> TrainingService::retire_head() {
+  std::lock_guard<std::mutex> guard(mutex_);
+  if (status_.state == TrainingStatus::State::kRunning) {
+    throw Error(ErrorCode::kConflict,
+                "a training job is running; retire its head, if it swaps one in, once it is done");
+  }
+  const std::shared_ptr<const ServingModel> current = serving_.require();
+  if (!current->head) {
+    throw Error(ErrorCode::kNotFound,
+                "no learned head is served: " + current->info().name + " is the model as shipped");
+  }
+  const int version = current->head->version;
+  heads_.retire(version);  // false when a replica retired it first: the same end
+  const ServingModel base = serving_model(current->base, current->base_fingerprint);
+  const std::size_t dimensions = base.base->info().feature_dimensions;
+  auto previous = heads_.latest(base.base->info().name);
+  if (previous && (dimensions == 0 || previous->model.dimensions == dimensions)) {
+    serving_.serve(serving_model_with_head(base, std::move(*previous)));
+  } else {
+    serving_.serve(base);
+  }
+  return {version, serving_.require()};
+}
+
 void TrainingService::swap_in(const ServingModel& current, LearnedHead head,
                               TrainingResult& result) {
   head.created_at = utc_now();

@@ -1,10 +1,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "annotation.h"
@@ -71,6 +73,12 @@ class TrainingService {
 
   // Runs a job in the calling thread (what start() runs in the background).
   TrainingResult train(const TrainingRequest& request);
+
+  // Takes the learned head served out of service: it is retired in the store (never served again,
+  // here, by a replica or after a restart), and the newest head before it over the same base is
+  // served, else the base model alone. Returns the retired head's version and the snapshot served
+  // then. not_found when no head is served; conflict while a job runs (it would swap its own in).
+  std::pair<int, std::shared_ptr<const ServingModel>> retire_head();
 
  private:
   void report(const std::string& stage, double progress);

@@ -294,6 +294,15 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(metadata["versions"], (json{"1"}));
   EXPECT_EQ(client.Get("/v2/models/colour-test-model+learned-v1/ready")->status, 200);
   EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/1/ready")->status, 200);
+
+  // And it can be taken back: the model as shipped is served again, and stays so.
+  const auto retired = client.Delete("/v1/models/head");
+  ASSERT_EQ(retired->status, 200) << retired->body;
+  EXPECT_EQ(json_of(retired), (json{{"retired", 1}, {"active", "colour-test-model"}}));
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model");
+  EXPECT_EQ(json_of(client.Post("/v1/recognize", blue))["model"]["kind"], "image_cnn");
+  EXPECT_TRUE(test::is_error(client.Delete("/v1/models/head"), 404, "not_found",
+                             "no learned head is served"));
 }
 
 TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo) {

@@ -536,6 +536,16 @@ TEST_P(ModelStore, LearnedHeadsKeepVersionsAndTheNewestIsServed) {
   EXPECT_EQ(latest->model.weights, head.model.weights);
   EXPECT_EQ(latest->model.dimensions, 1u);
   EXPECT_FALSE(heads.latest("other"));
+  // A retired head is kept but not served, and its version is never given again.
+  EXPECT_TRUE(heads.retire(2));
+  EXPECT_FALSE(heads.retire(2));
+  EXPECT_FALSE(heads.retire(9));
+  EXPECT_EQ(heads.latest("base")->version, 1);
+  EXPECT_EQ(heads.save(head), 3);
+  EXPECT_EQ(heads.latest("base")->version, 3);
+  EXPECT_TRUE(heads.retire(3));
+  EXPECT_TRUE(heads.retire(1));
+  EXPECT_FALSE(heads.latest("base"));
 }
 
 TEST_P(ModelStore, PriorsArePutFoundAndRemoved) {

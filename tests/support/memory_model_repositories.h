@@ -2,6 +2,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -37,12 +38,17 @@ class MemoryHeads : public LearnedHeadRepository {
   }
   std::optional<LearnedHead> latest(const std::string& base_model) const override {
     for (auto it = heads.rbegin(); it != heads.rend(); ++it) {
-      if (it->base_model == base_model) return *it;
+      if (it->base_model == base_model && retired.count(it->version) == 0) return *it;
     }
     return std::nullopt;
   }
+  bool retire(int version) override {
+    return version >= 1 && static_cast<std::size_t>(version) <= heads.size() &&
+           retired.insert(version).second;
+  }
 
   std::vector<LearnedHead> heads;
+  std::set<int> retired;
 };
 
 }  // namespace grasp::test

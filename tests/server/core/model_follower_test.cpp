@@ -74,6 +74,24 @@ TEST_F(FollowerTest, AHeadAnotherServerTrainedIsServedOverTheSameBase) {
   EXPECT_EQ(serving_.current()->base, current->base) << "heads do not pile up";
 }
 
+// DELETE /v1/models/head on another server: the head before it is served here, then the base.
+TEST_F(FollowerTest, AHeadRetiredElsewhereGivesBackTheOneBeforeItThenTheBase) {
+  another_server_trains();
+  another_server_trains();
+  EXPECT_TRUE(follower_.poll());
+  EXPECT_EQ(serving_.current()->head->version, 2);
+  heads_.retire(2);
+  ++changes_["learned_heads"];
+  EXPECT_TRUE(follower_.poll());
+  EXPECT_EQ(serving_.current()->head->version, 1);
+  heads_.retire(1);
+  ++changes_["learned_heads"];
+  EXPECT_TRUE(follower_.poll());
+  EXPECT_EQ(serving_.current()->head, nullptr);
+  EXPECT_EQ(serving_.current()->fingerprint, "f00d");
+  EXPECT_FALSE(follower_.poll());
+}
+
 TEST_F(FollowerTest, AHeadThatReadsOtherFeaturesIsNotServed) {
   another_server_trains(7);
   EXPECT_FALSE(follower_.poll());
