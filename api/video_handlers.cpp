@@ -45,6 +45,7 @@ void stream_video(Context& context, const VideoRecognitionService::Turn& turn,
 
 void post_recognize_video(Context& context, const httplib::Request& request,
                           httplib::Response& response) {
+  refuse_unknown_video_fields(request, false);
   std::shared_ptr<DecodedVideo> decoded = decode_video_request(request);
   // Every refusal that can be made before a network runs gets its own status.
   const VideoInfo info = context.video.check(decoded->request);
@@ -70,6 +71,7 @@ void post_recognize_video(Context& context, const httplib::Request& request,
 
 void post_annotation_video(Context& context, const httplib::Request& request,
                            httplib::Response& response) {
+  refuse_unknown_video_fields(request, true);
   const std::unique_ptr<DecodedVideo> decoded = decode_video_request(request);
   SegmentLabel segment = decode_segment_label(request, *decoded);
   segment.video.abandoned = abandonment_check();

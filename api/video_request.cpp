@@ -115,6 +115,14 @@ SegmentLabel decode_segment_label(const httplib::Request& request, const Decoded
   return segment;
 }
 
+void refuse_unknown_video_fields(const httplib::Request& request, bool segment) {
+  std::vector<std::string_view> fields = {"video",      "frame",      "object",    "objects",
+                                          "roi",        "affordance", "smoothing", "fps",
+                                          "frames_fps", "switch_cost"};
+  if (segment) fields.insert(fields.end(), {"from", "to", "grasp", "subject", "source", "purpose"});
+  refuse_unknown_fields(request, fields);
+}
+
 bool wants_ndjson(const httplib::Request& request) {
   return request.get_header_value("Accept").find("application/x-ndjson") != std::string::npos;
 }

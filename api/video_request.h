@@ -30,6 +30,10 @@ std::unique_ptr<DecodedVideo> decode_video_request(const httplib::Request& reque
 // and for a missing or malformed field.
 SegmentLabel decode_segment_label(const httplib::Request& request, const DecodedVideo& decoded);
 
+// Refuses (invalid_input) a form part or query parameter a video request does not read; a
+// segment's label (`segment`) reads its own fields besides the video's.
+void refuse_unknown_video_fields(const httplib::Request& request, bool segment);
+
 // Whether the client asked for NDJSON (Accept: application/x-ndjson).
 bool wants_ndjson(const httplib::Request& request);
 

@@ -86,6 +86,14 @@ TEST(ApiVideo, ABodyThatIsNotAVideoIsRefusedBeforeAnyNetworkRuns) {
   }
   httplib::MultipartFormDataItems bad_objects = {{"objects", "[{\"from\": 1}]", "", ""}};
   EXPECT_TRUE(is_error(post_video(client, "x", bad_objects), 400, "invalid_input", "objects"));
+  // A field no video request reads, and a segment's field on a recognition, are refused.
+  httplib::MultipartFormDataItems misspelt = {{"fsp", "5", "", ""}};
+  EXPECT_TRUE(is_error(post_video(client, "x", misspelt), 400, "invalid_input",
+                       "unknown field \"fsp\" (known: video, frame, object, objects, roi, "
+                       "affordance, smoothing, fps, frames_fps, switch_cost)"));
+  httplib::MultipartFormDataItems segment_field = {{"grasp", "medium_wrap", "", ""}};
+  EXPECT_TRUE(is_error(post_video(client, "x", segment_field), 400, "invalid_input",
+                       "unknown field \"grasp\""));
 }
 
 TEST(ApiVideo, ABodyOverTheLimitIs413InTheErrorShape) {
