@@ -74,6 +74,19 @@ void check_row_precondition(Database& db, const Precondition& precondition,
   }
 }
 
+// Observations add to counts; a count they took past what a PUT may set (1e9) is refused as a
+// PUT of it would be, and the write's transaction with it.
+void check_counts_bounded(Database& db, const char* table, const char* owner, std::int64_t id,
+                          const std::string& what) {
+  Statement over(db, std::string("SELECT grasp, count FROM ") + table + " WHERE " + owner +
+                         " = ?1 AND count > 1e9 LIMIT 1");
+  over.bind(1, id);
+  if (over.step()) {
+    throw Error(ErrorCode::kInvalidInput, "the observations would take the count of '" +
+                                              over.column_text(0) + "' on " + what + " over 1e9");
+  }
+}
+
 bool has_rows(Database& db, const char* sql, std::int64_t id) {
   Statement statement(db, sql);
   statement.bind(1, id);
@@ -272,6 +285,7 @@ TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::i
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
   }
+  check_counts_bounded(db, "task_counts", "task_id", *id, "task '" + change.task + "'");
   if (!task_has_affordance(db, *id)) {
     throw Error(ErrorCode::kConflict, "the task '" + change.task + "' of '" + change.object +
                                           "' would have no affordance, neither counts nor a "
@@ -370,6 +384,8 @@ WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t 
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
   }
+  check_counts_bounded(db, "counts", "object_id", *id,
+                       "'" + change.rename_to.value_or(change.name) + "'");
   if (!object_has_affordance(db, *id)) {
     const std::string name = change.rename_to.value_or(change.name);
     throw Error(ErrorCode::kConflict, "'" + name +

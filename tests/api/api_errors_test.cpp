@@ -412,6 +412,9 @@ TEST_F(ApiErrorsTest, BadObservationsAre400AndChangeNothing) {
       {R"({"observations": [{"grasp": "tripod"}], "grasp": "lateral"})", "either"},
       {R"({"observations": [{"grasp": "tripod"}, {"grasp": "tripod", "count": -2}]})",
        "above zero"},
+      // Added together past what a PUT may set (mug has 1 medium_wrap already).
+      {R"({"grasp": "medium_wrap", "count": 999999999.5})",
+       "would take the count of 'medium_wrap' on 'mug' over 1e9"},
   };
   for (const auto& [body, text] : cases) {
     SCOPED_TRACE(body);
