@@ -19,21 +19,33 @@ std::vector<Annotation> label_segment(const VideoRecognitionService& video,
   AnnotationRequest first = segment.label;
   first.object = object_at(segment.video, segment.from);
   annotations.check_label(first);
-  video.check(segment.video);
+  const VideoInfo info = video.check(segment.video);
+  const auto seconds = [](double s) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", s);
+    return std::string(text);
+  };
   // A frame's time is a float: one on the segment's edge, as the page shows it, is in it.
   constexpr double kEdge = 1e-6;
+  // Refused before any frame is recognized, as the container declares the video's length.
+  if (info.seconds > 0.0 && segment.from > info.seconds + kEdge) {
+    throw Error(ErrorCode::kInvalidInput, "the segment starts at " + seconds(segment.from) +
+                                              " s, after the video's end at " +
+                                              seconds(info.seconds) + " s");
+  }
+  // Frames come in time order: past the segment's end there is nothing more to label.
+  struct PastTheSegment {};
   std::map<std::string, std::vector<FrameRecognition>> by_object;
-  video.recognize(segment.video, [&](const FrameRecognition& frame) {
-    if (frame.time >= segment.from - kEdge && frame.time <= segment.to + kEdge) {
-      by_object[object_at(segment.video, frame.time)].push_back(frame);
-    }
-  });
+  try {
+    video.recognize(segment.video, [&](const FrameRecognition& frame) {
+      if (frame.time > segment.to + kEdge) throw PastTheSegment{};
+      if (frame.time >= segment.from - kEdge) {
+        by_object[object_at(segment.video, frame.time)].push_back(frame);
+      }
+    });
+  } catch (const PastTheSegment&) {
+  }
   if (by_object.empty()) {
-    const auto seconds = [](double s) {
-      char text[32];
-      std::snprintf(text, sizeof text, "%.6g", s);
-      return std::string(text);
-    };
     throw Error(ErrorCode::kInvalidInput, "no sampled frame lies between " + seconds(segment.from) +
                                               " and " + seconds(segment.to) + " s");
   }
