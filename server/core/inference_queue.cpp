@@ -56,7 +56,7 @@ InferenceQueue::~InferenceQueue() {
   for (std::thread& worker : workers_) worker.join();
 }
 
-void InferenceQueue::run_all(std::vector<std::function<void()>> jobs) {
+void InferenceQueue::run_all(std::vector<std::function<void()>> jobs, bool long_job) {
   if (jobs.empty()) return;
   if (on_worker) {
     for (auto& job : jobs) job();
@@ -89,7 +89,7 @@ void InferenceQueue::run_all(std::vector<std::function<void()>> jobs) {
                   retry_after_seconds());
     }
     for (std::size_t i = 0; i < jobs.size(); ++i) {
-      queue_.push_back({std::move(jobs[i]), &batch, i});
+      queue_.push_back({std::move(jobs[i]), &batch, i, long_job});
     }
   }
   ready_.notify_all();
@@ -112,7 +112,8 @@ void InferenceQueue::work() {
     queue_.pop_front();
     ++running_;
     const auto start = now_();
-    const auto since = running_since_.insert(start);
+    const auto since = job.long_job ? running_since_.end() : running_since_.insert(start);
+    if (job.long_job) ++running_long_;
     lock.unlock();
     std::exception_ptr error;
     try {
@@ -124,9 +125,13 @@ void InferenceQueue::work() {
     lock.lock();
     --running_;
     ++completed_;
-    running_since_.erase(since);
-    recent_seconds_.push_back(seconds);
-    if (recent_seconds_.size() > kPaceWindow) recent_seconds_.pop_front();
+    if (job.long_job) {
+      --running_long_;
+    } else {
+      running_since_.erase(since);
+      recent_seconds_.push_back(seconds);
+      if (recent_seconds_.size() > kPaceWindow) recent_seconds_.pop_front();
+    }
     job.batch->errors[job.index] = error;
     if (--job.batch->pending == 0) job.batch->done.notify_all();
   }
@@ -143,7 +148,11 @@ int InferenceQueue::retry_after_seconds() const {
   for (const auto& start : running_since_) {
     running_for.push_back(std::chrono::duration<double>(now - start).count());
   }
-  const double seconds = seconds_to_drain(pace, queue_.size(), running_for, workers_.size());
+  // Long jobs waiting are counted as images are (a hint of some seconds, not of their minutes);
+  // the workers long jobs hold take no images until they end.
+  const std::size_t free_workers =
+      workers_.size() > running_long_ ? workers_.size() - running_long_ : 1;
+  const double seconds = seconds_to_drain(pace, queue_.size(), running_for, free_workers);
   return static_cast<int>(std::clamp(std::ceil(seconds), 1.0, kMostRetrySeconds));
 }
 

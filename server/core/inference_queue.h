@@ -47,7 +47,11 @@ class InferenceQueue {
   // exception a job threw. All are admitted or none: when the queue cannot take them (it takes
   // a batch larger than `capacity` only when empty), throws unavailable with a retry hint and
   // runs nothing. Called from a worker (a job that recognizes again), runs the jobs inline.
-  void run_all(std::vector<std::function<void()>> jobs);
+  //
+  // A `long_job` (a whole video) is left out of the pace the retry hint is worked out at, and the
+  // worker it holds out of the workers the queue is taken to drain on: its minutes would
+  // otherwise make every image's hint minutes too.
+  void run_all(std::vector<std::function<void()>> jobs, bool long_job = false);
 
   Stats stats() const;
 
@@ -57,6 +61,7 @@ class InferenceQueue {
     std::function<void()> work;
     Batch* batch;
     std::size_t index;
+    bool long_job = false;
   };
 
   void work();
@@ -70,6 +75,7 @@ class InferenceQueue {
   std::deque<Job> queue_;
   bool stopping_ = false;
   std::size_t running_ = 0;
+  std::size_t running_long_ = 0;  // of `running_`, long jobs
   std::uint64_t completed_ = 0;
   std::uint64_t rejected_ = 0;
   std::deque<double> recent_seconds_;  // the last jobs' durations, for the retry hint

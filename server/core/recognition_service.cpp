@@ -134,12 +134,12 @@ std::vector<Recognition> RecognitionService::recognize_all(
   return results;
 }
 
-void RecognitionService::run_on_workers(const std::function<void()>& job) const {
+void RecognitionService::run_on_workers(const std::function<void()>& job, bool long_job) const {
   if (workers_ == nullptr) {
     job();
     return;
   }
-  workers_->run_all({job});
+  workers_->run_all({job}, long_job);
 }
 
 Recognition RecognitionService::fuse(std::shared_ptr<const ServingModel> model,

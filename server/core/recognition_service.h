@@ -94,8 +94,9 @@ class RecognitionService {
                    const RecognitionRequest& request) const;
 
   // Runs `job` as one job of the workers (inline without them); unavailable when the queue is
-  // full, and whatever `job` throws.
-  void run_on_workers(const std::function<void()>& job) const;
+  // full, and whatever `job` throws. A `long_job` (a whole video) stays out of the retry hint's
+  // pace (InferenceQueue::run_all).
+  void run_on_workers(const std::function<void()>& job, bool long_job = false) const;
 
  private:
   const ServingModelSlot& serving_;

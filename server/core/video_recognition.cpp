@@ -106,7 +106,7 @@ VideoRecognition VideoRecognitionService::recognize(
           stop_if_abandoned();
         });
   };
-  recognition_.run_on_workers(job);
+  recognition_.run_on_workers(job, /*long_job=*/true);
   if (result.frames < result.info.sampled_frames) {
     result.notes.push_back("only " + std::to_string(result.frames) + " of the " +
                            std::to_string(result.info.sampled_frames) +

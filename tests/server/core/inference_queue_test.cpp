@@ -236,5 +236,33 @@ TEST(InferenceQueueTest, ASlowQueueIsNotCappedAtAMinute) {
   waiting.get();
 }
 
+// A video holds its worker for minutes: its time is no image's pace, and the images waiting drain
+// on the other worker alone.
+TEST(InferenceQueueTest, ALongJobIsNoImagesPaceAndItsWorkerTakesNoImages) {
+  FakeClock clock;
+  InferenceQueue queue(2, 2, clock.clock());
+  for (int i = 0; i < 4; ++i) queue.run_all({[&] { clock.advance(2); }});  // images of 2 s
+  queue.run_all({[&] { clock.advance(300); }}, /*long_job=*/true);         // a video of 5 min
+  Gate video_gate;
+  auto video = std::async(std::launch::async,
+                          [&] { queue.run_all({[&] { video_gate.wait(); }}, /*long_job=*/true); });
+  ASSERT_TRUE(eventually([&] { return video_gate.waiting() == 1; }));
+  Gate image_gate;
+  auto image = std::async(std::launch::async, [&] { queue.run_all({[&] { image_gate.wait(); }}); });
+  ASSERT_TRUE(eventually([&] { return image_gate.waiting() == 1; }));
+  auto waiting = std::async(std::launch::async,
+                            [&] { queue.run_all(std::vector<std::function<void()>>(2, [] {})); });
+  ASSERT_TRUE(eventually([&] { return queue.stats().waiting == 2; }));
+  clock.advance(600);  // the video has run ten minutes: it still says nothing of an image's pace
+  // The image running is past the 2 s pace, so taken to end now; 2 images of 2 s wait, on the
+  // one worker the video leaves: 4 s, not the minute the videos' times would have made it.
+  EXPECT_EQ(retry_after_of_one_more(queue), 4);
+  image_gate.open();
+  video_gate.open();
+  image.get();
+  waiting.get();
+  video.get();
+}
+
 }  // namespace
 }  // namespace grasp
