@@ -11,14 +11,39 @@ namespace {
 
 std::atomic<LogFormat> log_format{LogFormat::kText};
 
-// Control bytes escaped (\r, \n, \t, else \xNN) and backslashes doubled: a client's CR/LF in a
-// path or header cannot end the line and start a forged one.
+// The length of the well-formed UTF-8 sequence starting at text[i], or 0.
+std::size_t utf8_length(const std::string& text, std::size_t i) {
+  const auto byte = static_cast<unsigned char>(text[i]);
+  const std::size_t length = byte >= 0xF0 && byte <= 0xF4   ? 4
+                             : byte >= 0xE0                 ? 3
+                             : byte >= 0xC2 && byte <= 0xDF ? 2
+                                                            : 0;
+  if (length == 0 || i + length > text.size()) return 0;
+  for (std::size_t k = 1; k < length; ++k) {
+    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
+  }
+  return length;
+}
+
+// Control bytes escaped (\r, \n, \t, else \xNN), bytes that are not UTF-8 as \xNN too, and
+// backslashes doubled: a client's CR/LF in a path or header cannot end the line and start a
+// forged one, and the line stays text a terminal or a log shipper reads.
 std::string text_escape(const std::string& text) {
   std::string out;
   out.reserve(text.size());
-  for (const char ch : text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
     const auto byte = static_cast<unsigned char>(ch);
-    if (ch == '\\') {
+    if (byte >= 0x80) {
+      if (const std::size_t length = utf8_length(text, i); length > 0) {
+        out.append(text, i, length);
+        i += length - 1;
+      } else {
+        char escaped[8];
+        std::snprintf(escaped, sizeof escaped, "\\x%02x", byte);
+        out += escaped;
+      }
+    } else if (ch == '\\') {
       out += "\\\\";
     } else if (ch == '\r') {
       out += "\\r";
@@ -58,20 +83,6 @@ std::string json_line(const std::string& time, const std::string& level, const s
 }  // namespace
 
 void set_log_format(LogFormat format) { log_format = format; }
-
-// The length of the well-formed UTF-8 sequence starting at text[i], or 0.
-static std::size_t utf8_length(const std::string& text, std::size_t i) {
-  const auto byte = static_cast<unsigned char>(text[i]);
-  const std::size_t length = byte >= 0xF0 && byte <= 0xF4   ? 4
-                             : byte >= 0xE0                 ? 3
-                             : byte >= 0xC2 && byte <= 0xDF ? 2
-                                                            : 0;
-  if (length == 0 || i + length > text.size()) return 0;
-  for (std::size_t k = 1; k < length; ++k) {
-    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
-  }
-  return length;
-}
 
 std::string json_escape(const std::string& text) {
   std::string out;

@@ -48,5 +48,19 @@ TEST(LogTest, ControlCharactersInATextLineCannotForgeAnotherLine) {
   EXPECT_NE(other.find(" info a\\nb\\tc\\x1b[31m\\x00d\\x7f\\\\e\n"), std::string::npos) << other;
 }
 
+// A client's bytes that are not UTF-8 are written as escapes; UTF-8 stays as it is.
+TEST(LogTest, ATextLineEscapesBytesThatAreNotUtf8) {
+  set_log_format(LogFormat::kText);
+  const std::string text = logged("request", {{"path",
+                                               "/v1/objects/\"\xff"
+                                               "ma\xc3\xb1"
+                                               "ana \xe2\x9c"}});
+  EXPECT_NE(text.find(" path=/v1/objects/\"\\xff"
+                      "ma\xc3\xb1"
+                      "ana \\xe2\\x9c\n"),
+            std::string::npos)
+      << text;
+}
+
 }  // namespace
 }  // namespace grasp
