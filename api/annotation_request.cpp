@@ -45,17 +45,15 @@ void fields(const httplib::Request& request, const Get& get, AnnotationRequest& 
   }
 }
 
-}  // namespace
-
-// The fields a label reads, in every form (the image's own field besides).
-const std::vector<std::string_view> kLabelFields = {"object", "grasp",   "subject", "source",
-                                                    "task",   "replace", "purpose"};
-
-std::vector<std::string_view> with_image() {
-  std::vector<std::string_view> fields = kLabelFields;
-  fields.emplace_back("image");
+// The fields a label reads in every form, and its "image" when the form carries it as a field.
+std::vector<std::string_view> label_fields(bool with_image) {
+  std::vector<std::string_view> fields = {"object", "grasp",   "subject", "source",
+                                          "task",   "replace", "purpose"};
+  if (with_image) fields.emplace_back("image");
   return fields;
 }
+
+}  // namespace
 
 AnnotationRequest decode_annotation(const httplib::Request& request, std::string& decoded) {
   AnnotationRequest out;
@@ -66,13 +64,13 @@ AnnotationRequest decode_annotation(const httplib::Request& request, std::string
     if (image == request.files.end()) bad("no \"image\" file part");
     if (request.files.count("image") > 1)
       bad("the form has more than one \"image\" part; a label is for one photo");
-    refuse_unknown_fields(request, with_image());
+    refuse_unknown_fields(request, label_fields(true));
     out.image = image->second.content;
     fields(
         request, [&](const char* key) { return form_field(request, key); }, out);
   } else if (type.rfind("application/json", 0) == 0) {
     const nlohmann::json body = parse_json_object(request.body);
-    refuse_unknown_fields(request, with_image(), &body);
+    refuse_unknown_fields(request, label_fields(true), &body);
     if (!body.contains("image") || !body["image"].is_string()) {
       bad("the JSON body needs \"image\": a base64-encoded JPEG, PNG, BMP or WebP");
     }
@@ -90,7 +88,7 @@ AnnotationRequest decode_annotation(const httplib::Request& request, std::string
         },
         out);
   } else if (type.rfind("image/", 0) == 0 || type.rfind("application/octet-stream", 0) == 0) {
-    refuse_unknown_fields(request, kLabelFields);
+    refuse_unknown_fields(request, label_fields(false));
     out.image = request.body;
     fields(
         request, [](const char*) -> std::optional<std::string> { return std::nullopt; }, out);

@@ -17,6 +17,12 @@ std::string etag(std::int64_t revision) { return "\"r" + std::to_string(revision
 
 Precondition precondition_of(const httplib::Request& request) {
   Precondition out;
+  for (const char* name : {"If-Match", "If-None-Match"}) {
+    if (request.get_header_value_count(name) > 1) {
+      throw Error(ErrorCode::kInvalidInput,
+                  std::string(name) + " on a write takes one ETag (or *), on one line");
+    }
+  }
   if (request.has_header("If-None-Match")) {
     if (request.get_header_value("If-None-Match") != "*") {
       throw Error(ErrorCode::kInvalidInput, "If-None-Match supports only \"*\" on writes");
@@ -74,8 +80,13 @@ void refuse_unknown_fields(const httplib::Request& request,
 }
 
 bool none_match(const httplib::Request& request, std::int64_t revision) {
-  if (!request.has_header("If-None-Match")) return false;
-  const std::string header = request.get_header_value("If-None-Match");
+  const std::size_t lines = request.get_header_value_count("If-None-Match");
+  if (lines == 0) return false;
+  // A list may come on several lines; they read as one, joined by commas (RFC 9110 5.3).
+  std::string header;
+  for (std::size_t i = 0; i < lines; ++i) {
+    header += (i == 0 ? "" : ",") + request.get_header_value("If-None-Match", i);
+  }
   const std::string tag = etag(revision);
   std::size_t at = 0;
   while (at <= header.size()) {

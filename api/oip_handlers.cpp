@@ -85,7 +85,8 @@ void oip_ready(Context& context, const httplib::Request&, httplib::Response& res
 
 void oip_model_metadata(Context& context, const httplib::Request& request,
                         httplib::Response& response) {
-  send_json(response, 200, encode_oip_model_metadata(protocol_info(*model_addressed(context, request))));
+  send_json(response, 200,
+            encode_oip_model_metadata(protocol_info(*model_addressed(context, request))));
 }
 
 void oip_model_ready(Context& context, const httplib::Request& request,

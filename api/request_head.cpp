@@ -159,8 +159,9 @@ std::optional<Refusal> frame(RequestHead& head) {
   std::vector<std::string> connection;
   // Fields that take one value (RFC 9110 5.3): sent twice, the library would read the first and
   // a proxy in front perhaps the last, so the two would act on different requests.
-  static constexpr const char* kSingle[] = {"Authorization", "Content-Type", "If-Match",
-                                            "If-None-Match"};
+  // (If-Match and If-None-Match are lists, which may come on several lines: precondition_of and
+  // none_match read them so.)
+  static constexpr const char* kSingle[] = {"Authorization", "Content-Type"};
   std::size_t seen[std::size(kSingle)] = {};
   for (const auto& [name, value] : head.headers) {
     for (std::size_t i = 0; i < std::size(kSingle); ++i) {

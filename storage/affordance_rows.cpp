@@ -77,13 +77,16 @@ void check_row_precondition(Database& db, const Precondition& precondition,
 // Observations add to counts; a count they took past what a PUT may set (1e9) is refused as a
 // PUT of it would be, and the write's transaction with it.
 void check_counts_bounded(Database& db, const char* table, const char* owner, std::int64_t id,
-                          const std::string& what) {
-  Statement over(db, std::string("SELECT grasp, count FROM ") + table + " WHERE " + owner +
-                         " = ?1 AND count > 1e9 LIMIT 1");
-  over.bind(1, id);
-  if (over.step()) {
-    throw Error(ErrorCode::kInvalidInput, "the observations would take the count of '" +
-                                              over.column_text(0) + "' on " + what + " over 1e9");
+                          const GraspDistribution& added, const std::string& what) {
+  Statement over(db, std::string("SELECT count FROM ") + table + " WHERE " + owner +
+                         " = ?1 AND grasp = ?2 AND count > 1e9");
+  for (const auto& [grasp, count] : added) {
+    over.bind(1, id).bind(2, grasp);
+    if (over.step()) {
+      throw Error(ErrorCode::kInvalidInput, "the observations would take the count of '" + grasp +
+                                                "' on " + what + " over 1e9");
+    }
+    over.reset();
   }
 }
 
@@ -285,7 +288,8 @@ TaskWriteResult apply_task_change(Database& db, const TaskChange& change, std::i
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
   }
-  check_counts_bounded(db, "task_counts", "task_id", *id, "task '" + change.task + "'");
+  check_counts_bounded(db, "task_counts", "task_id", *id, change.add_counts,
+                       "task '" + change.task + "'");
   if (!task_has_affordance(db, *id)) {
     throw Error(ErrorCode::kConflict, "the task '" + change.task + "' of '" + change.object +
                                           "' would have no affordance, neither counts nor a "
@@ -384,7 +388,7 @@ WriteResult apply_change(Database& db, const ObjectChange& change, std::int64_t 
     add.bind(1, *id).bind(2, grasp).bind(3, count).run();
     add.reset();
   }
-  check_counts_bounded(db, "counts", "object_id", *id,
+  check_counts_bounded(db, "counts", "object_id", *id, change.add_counts,
                        "'" + change.rename_to.value_or(change.name) + "'");
   if (!object_has_affordance(db, *id)) {
     const std::string name = change.rename_to.value_or(change.name);

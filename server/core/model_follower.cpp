@@ -24,7 +24,9 @@ bool ModelFollower::poll() {
 bool ModelFollower::follow_head(const ServingModel& current) {
   auto latest = heads_.latest(current.base->info().name);
   const std::size_t dimensions = current.base->info().feature_dimensions;
-  if (latest && dimensions != 0 && latest->model.dimensions != dimensions) latest.reset();
+  // The newest head reads another layout (a server of another version trained it): keep what is
+  // served rather than fall back to the base.
+  if (latest && dimensions != 0 && latest->model.dimensions != dimensions) return false;
   // The newest head not retired, whichever way it moved: a head trained by another server, or
   // one retired there (DELETE /v1/models/head), which gives back the one before it or the base.
   if (!latest) {

@@ -11,8 +11,9 @@
 namespace grasp {
 
 // Keeps this server serving what a store shared with other servers says: the newest learned head
-// over the served model's base, and the stored p(g) override. A head trained, or a prior set,
-// through another replica reaches this one by poll(), which reads the store only when
+// not retired over the served model's base (the base alone when none is left; what is served
+// stays when that head reads another layout), and the stored p(g) override. A head trained or
+// retired, or a prior set, through another replica reaches this one by poll(), which reads the store only when
 // `changes(table)` (what others changed in "learned_heads" or "model_priors") has moved.
 class ModelFollower {
  public:

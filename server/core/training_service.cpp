@@ -300,6 +300,17 @@ std::pair<int, std::shared_ptr<const ServingModel>> TrainingService::retire_head
     throw Error(ErrorCode::kConflict,
                 "a training job is running; retire its head, if it swaps one in, once it is done");
   }
+  // A job on another server sharing the store would swap its head in over the one retired.
+  if (lock_ && !lock_->try_acquire()) {
+    throw Error(ErrorCode::kConflict,
+                "a training job is running on another server that shares the database");
+  }
+  struct Release {
+    TrainingLock* lock;
+    ~Release() {
+      if (lock) lock->release();
+    }
+  } release{lock_};
   const std::shared_ptr<const ServingModel> current = serving_.require();
   if (!current->head) {
     throw Error(ErrorCode::kNotFound,

@@ -101,7 +101,6 @@ class VideoRecognitionService {
                              const std::function<void(const FrameRecognition&)>& each) const;
 
   const VideoLimits& limits() const { return limits_; }
-  std::size_t max_running() const { return max_running_; }
 
  private:
   const ServingModelSlot& serving_;

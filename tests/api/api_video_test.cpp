@@ -461,9 +461,9 @@ TEST_F(ApiVideoHandsTest, ALabelledSegmentStoresItsFramesAndRelabelsThemWhenSent
   EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);
   // Refused before anything is stored: a range with no frame, an unknown grasp, from > to.
   EXPECT_TRUE(is_error(label("medium_wrap", "5", "6"), 400, "invalid_input",
-                       "the segment starts at 5 s, after the video's end at 0.4 s"));
-  EXPECT_TRUE(is_error(label("medium_wrap", "0.38", "0.39"), 400, "invalid_input",
-                       "no sampled frame lies between 0.38 and 0.39 s"));
+                       "the segment starts at 5 s, after the video's last frame at 0.366667 s"));
+  EXPECT_TRUE(is_error(label("medium_wrap", "0.101", "0.13"), 400, "invalid_input",
+                       "no sampled frame lies between 0.101 and 0.13 s"));
   EXPECT_TRUE(is_error(label("pinch of salt", "0", "0.3"), 400, "invalid_input", "pinch"));
   EXPECT_TRUE(is_error(label("medium_wrap", "0.3", "0.1"), 400, "invalid_input", "from"));
   EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);

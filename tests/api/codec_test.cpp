@@ -89,6 +89,15 @@ TEST(NoneMatch, TakesAListStarAndWeakTags) {
   EXPECT_TRUE(none_match(with_header("If-None-Match", "*"), 7));
   EXPECT_FALSE(none_match(with_header("If-None-Match", "\"r6\""), 7));
   EXPECT_FALSE(none_match(with_header("If-None-Match", "\"r77\", r7"), 7));
+  // A list on two lines reads as one.
+  httplib::Request two = with_header("If-None-Match", "\"r5\"");
+  two.headers.emplace("If-None-Match", "W/\"r7\"");
+  EXPECT_TRUE(none_match(two, 7));
+  EXPECT_FALSE(none_match(two, 6));
+  // A write's precondition is one tag: on two lines it is refused, not half read.
+  httplib::Request twice = with_header("If-Match", "\"r5\"");
+  twice.headers.emplace("If-Match", "\"r7\"");
+  EXPECT_GRASP_ERROR(precondition_of(twice), ErrorCode::kInvalidInput, "one ETag");
 }
 
 TEST(EncodePathSegment, EscapesAllButUnreserved) {

@@ -88,7 +88,7 @@ TEST(RequestHeadTest, AmbiguousFramingIsRefused) {
 // A field of one value sent twice: the server would read the first, a proxy perhaps the last.
 TEST(RequestHeadTest, AFieldOfOneValueSentTwiceIsRefused) {
   const std::string post = "POST / HTTP/1.1\r\n" + kHost;
-  for (const char* name : {"Authorization", "Content-Type", "If-Match", "If-None-Match"}) {
+  for (const char* name : {"Authorization", "Content-Type"}) {
     SCOPED_TRACE(name);
     const std::string twice = std::string(name) + ": a\r\n" + name + ": b\r\n";
     auto parsed = parse(post + twice + "Content-Length: 0\r\n\r\n");

@@ -96,6 +96,12 @@ TEST_F(FollowerTest, AHeadThatReadsOtherFeaturesIsNotServed) {
   another_server_trains(7);
   EXPECT_FALSE(follower_.poll());
   EXPECT_EQ(serving_.current()->head, nullptr);
+  // Nor does it take away the head served (a server of another version trained it).
+  another_server_trains();
+  EXPECT_TRUE(follower_.poll());
+  another_server_trains(7);
+  EXPECT_FALSE(follower_.poll());
+  EXPECT_EQ(serving_.current()->head->version, 2);
 }
 
 TEST_F(FollowerTest, APriorSetOrClearedElsewhereIsServedHere) {
