@@ -1,6 +1,5 @@
 #include "annotation_filter.h"
 
-#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 #include <utility>
@@ -91,19 +90,10 @@ AnnotationFilter filter_from_query(const httplib::Request& request) {
 
 AnnotationFilter filter_from_json(const nlohmann::json& body,
                                   std::initializer_list<std::string_view> also) {
-  static constexpr std::string_view kKeys[] = {"object", "subjects", "exclude_subjects", "sources",
-                                               "purposes"};
-  for (const auto& [key, unused] : body.items()) {
-    if (std::find(std::begin(kKeys), std::end(kKeys), key) != std::end(kKeys) ||
-        std::find(also.begin(), also.end(), key) != also.end()) {
-      continue;
-    }
-    std::string known;
-    for (std::string_view name : kKeys)
-      known += std::string(known.empty() ? "" : ", ") + std::string(name);
-    for (std::string_view name : also) known += ", " + std::string(name);
-    bad("unknown field \"" + key + "\" (known: " + known + ")");
-  }
+  std::vector<std::string_view> known = {"object", "subjects", "exclude_subjects", "sources",
+                                         "purposes"};
+  known.insert(known.end(), also);
+  for (const auto& [key, unused] : body.items()) refuse_unknown_field(key, known);
   AnnotationFilter filter;
   if (body.contains("object")) {
     if (!body["object"].is_string()) bad("\"object\" must be a string");

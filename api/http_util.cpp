@@ -63,19 +63,21 @@ Precondition precondition_of(const httplib::Request& request) {
   return out;
 }
 
+void refuse_unknown_field(const std::string& key, const std::vector<std::string_view>& known) {
+  if (std::find(known.begin(), known.end(), key) != known.end()) return;
+  std::string names;
+  for (std::string_view name : known) {
+    names += std::string(names.empty() ? "" : ", ") + std::string(name);
+  }
+  throw Error(ErrorCode::kInvalidInput, "unknown field \"" + key + "\" (known: " + names + ")");
+}
+
 void refuse_unknown_fields(const httplib::Request& request,
                            const std::vector<std::string_view>& known, const nlohmann::json* body) {
-  const auto check = [&known](const std::string& key) {
-    if (std::find(known.begin(), known.end(), key) != known.end()) return;
-    std::string names;
-    for (std::string_view name : known)
-      names += std::string(names.empty() ? "" : ", ") + std::string(name);
-    throw Error(ErrorCode::kInvalidInput, "unknown field \"" + key + "\" (known: " + names + ")");
-  };
-  for (const auto& [key, unused] : request.params) check(key);
-  for (const auto& [key, unused] : request.files) check(key);
+  for (const auto& [key, unused] : request.params) refuse_unknown_field(key, known);
+  for (const auto& [key, unused] : request.files) refuse_unknown_field(key, known);
   if (body != nullptr && body->is_object()) {
-    for (const auto& [key, unused] : body->items()) check(key);
+    for (const auto& [key, unused] : body->items()) refuse_unknown_field(key, known);
   }
 }
 

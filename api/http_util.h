@@ -22,6 +22,10 @@ std::string etag(std::int64_t revision);
 // precondition_failed for a weak one in If-Match, which compares strongly (RFC 9110 13.1.1).
 Precondition precondition_of(const httplib::Request& request);
 
+// Refuses `key` (invalid_input, "unknown field", naming the known ones) unless it is one of
+// `known`.
+void refuse_unknown_field(const std::string& key, const std::vector<std::string_view>& known);
+
 // Refuses (invalid_input, naming the known ones) a query parameter, a form part, or a key of
 // `body` when one is given, that is none of `known`: a misspelt field ("purpse") must not be
 // taken for an absent one and the request done without it.
