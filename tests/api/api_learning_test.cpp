@@ -303,6 +303,15 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(json_of(client.Post("/v1/recognize", blue))["model"]["kind"], "image_cnn");
   EXPECT_TRUE(test::is_error(client.Delete("/v1/models/head"), 404, "not_found",
                              "no learned head is served"));
+
+  // Trained again, the head is a new version (the retired one's is not given again), and the
+  // protocol serves that version under the same name.
+  ASSERT_EQ(client.Post("/v1/models/train", "{}", "application/json")->status, 202);
+  ASSERT_TRUE(wait_for_training(client)["result"]["accepted"].get<bool>());
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model+learned-v2");
+  EXPECT_EQ(json_of(client.Get("/v2/models/colour-test-model"))["versions"], (json{"2"}));
+  EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/2/ready")->status, 200);
+  EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/1/ready")->status, 404);
 }
 
 TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo) {
