@@ -22,9 +22,13 @@ constexpr int kReadSeconds = 20;
 constexpr int kDownloadSeconds = 60;           // a whole image, however slowly it trickles
 constexpr std::size_t kTokenBytes = 64 << 10;  // a token exchange's answer
 
-// Why a fetch was not made or not finished: for the log, never for the caller.
+// Why a fetch was not made or not finished: for the log, never for the caller. `permanent` when
+// asking again cannot help (an address or a size this server will not fetch), so the caller is
+// told its request is at fault rather than to retry.
 struct Refused : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit Refused(const std::string& why, bool permanent = false)
+      : std::runtime_error(why), permanent(permanent) {}
+  bool permanent;
 };
 
 bool starts_with(std::string_view text, std::string_view prefix) {
@@ -76,7 +80,7 @@ std::unique_ptr<httplib::ClientImpl> client_for(const HttpUrl& url) {
 #ifdef CPPHTTPLIB_OPENSSL_SUPPORT
     client = std::make_unique<httplib::SSLClient>(url.host, url.port);
 #else
-    throw Refused("https needs cpp-httplib built with OpenSSL");
+    throw Refused("https needs cpp-httplib built with OpenSSL", true);
 #endif
   } else {
     client = std::make_unique<httplib::ClientImpl>(url.host, url.port);
@@ -142,12 +146,13 @@ std::string resolve_task_url(const std::string& url, const std::string& label_st
   const auto need_label_studio = [&] {
     if (base.empty()) {
       throw Refused("'" + loggable(url) + "' is on Label Studio: start the server with " +
-                    "--label-studio-url");
+                        "--label-studio-url",
+                    true);
     }
   };
   if (starts_with(url, "s3:") || starts_with(url, "gs:") || starts_with(url, "azure-blob:")) {
     need_label_studio();
-    if (!task_id) throw Refused("a cloud storage URI needs the task's id to be presigned");
+    if (!task_id) throw Refused("a cloud storage URI needs the task's id to be presigned", true);
     // label-studio io_storages/proxy_api.py decodes fileuri as URL-safe base64.
     std::string encoded;
     for (char c : encode_base64url(url))
@@ -163,8 +168,9 @@ std::string resolve_task_url(const std::string& url, const std::string& label_st
     return base + url;
   }
   if (starts_with(url, "http://") || starts_with(url, "https://")) return url;
-  throw Refused("'" + loggable(url) +
-                "' is not http(s), data:, a cloud storage URI or a Label Studio path");
+  throw Refused(
+      "'" + loggable(url) + "' is not http(s), data:, a cloud storage URI or a Label Studio path",
+      true);
 }
 
 bool host_allowed(const HttpUrl& url, const std::vector<std::string>& hosts) {
@@ -218,6 +224,11 @@ std::string HttpImageFetcher::fetch(const std::string& url, std::optional<std::i
               {{"url", loggable(url)},
                {"task", task_id ? std::to_string(*task_id) : ""},
                {"reason", refused.what()}});
+    if (refused.permanent) {
+      throw Error(ErrorCode::kInvalidInput,
+                  "the task's image is not one this server may fetch (its address or host: see "
+                  "--label-studio-url and --label-studio-image-host)");
+    }
     throw Error(ErrorCode::kUnavailable, "could not fetch the task's image");
   }
 }
@@ -227,11 +238,11 @@ std::string HttpImageFetcher::download(const std::string& absolute) {
   std::string current = absolute;
   for (int hop = 0; hop <= kMaxRedirects; ++hop) {
     const std::optional<HttpUrl> url = parse_http_url(current);
-    if (!url) throw Refused("'" + loggable(current) + "' is not a plain http(s) URL");
+    if (!url) throw Refused("'" + loggable(current) + "' is not a plain http(s) URL", true);
     const bool to_label_studio = label_studio_ && url->origin() == label_studio_->origin();
     if (!to_label_studio && !host_allowed(*url, options_.image_hosts)) {
-      throw Refused(url->origin() +
-                    " is neither --label-studio-url nor a --label-studio-image-host");
+      throw Refused(
+          url->origin() + " is neither --label-studio-url nor a --label-studio-image-host", true);
     }
     httplib::Headers headers;
     if (to_label_studio && !options_.token.empty()) {

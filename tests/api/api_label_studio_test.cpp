@@ -498,10 +498,13 @@ TEST_F(LabelStudioTest, OnlyLabelStudioAndTheImageHostsAreFetched) {
   EXPECT_EQ(images_->fetches(), 1);
   EXPECT_EQ(images_->with_authorization(), 0);
 
-  // A webhook's failed fetch says only that.
+  // A webhook's fetch refused says only that, and as the request's fault: asking again with the
+  // same address cannot help, so Label Studio is not told to retry (503).
   const json created =
-      webhook("ANNOTATION_CREATED", 41, "medium_wrap", 503, internal_->url() + "/admin");
-  EXPECT_EQ(created["error"]["message"], "could not fetch the task's image");
+      webhook("ANNOTATION_CREATED", 41, "medium_wrap", 400, internal_->url() + "/admin");
+  EXPECT_EQ(created["error"]["message"],
+            "the task's image is not one this server may fetch (its address or host: see "
+            "--label-studio-url and --label-studio-image-host)");
   EXPECT_EQ(internal_->hits(), 0);
 }
 
