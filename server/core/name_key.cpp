@@ -178,9 +178,18 @@ void check_name(std::string_view text, std::string_view field) {
                                                 std::to_string(i + 1) + " of " +
                                                 std::to_string(text.size()) + ")");
     }
-    if (c < 0x20 || c == 0x7f) {
-      // name_key drops them, so "mu\0g" would name the mug: refused on reads as on writes.
+    if (c < 0x20 || c == 0x7f || (c >= 0x80 && c <= 0x9f) || c == 0x2028 || c == 0x2029) {
+      // name_key drops them, so "mu\0g" would name the mug: refused on reads as on writes. The
+      // C1 controls and the line separators break lines or drive terminals as the C0 ones do.
       throw Error(ErrorCode::kInvalidInput, std::string(field) + " has a control character");
+    }
+    if ((c >= 0x202a && c <= 0x202e) || (c >= 0x2066 && c <= 0x2069)) {
+      // A bidirectional override or isolate shows a name other than it is ("\u202egnp.exe"
+      // reads as "exe.png"), in the page, a list or a log.
+      throw Error(ErrorCode::kInvalidInput,
+                  std::string(field) +
+                      " has a bidirectional control character, which would show "
+                      "the name other than it is");
     }
     i += length;
   }

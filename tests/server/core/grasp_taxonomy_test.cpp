@@ -107,6 +107,20 @@ TEST(CheckName, RefusesControlCharactersWhichNameKeyWouldDrop) {
                      "control character");
   EXPECT_NO_THROW(check_name("coffee mug", "object"));
   EXPECT_NO_THROW(check_name("", "task"));  // no task given
+  // C1 controls and the line separators too, and the bidirectional overrides and isolates.
+  EXPECT_GRASP_ERROR(check_name("mu\xc2\x85g", "object"), ErrorCode::kInvalidInput,
+                     "control character");
+  EXPECT_GRASP_ERROR(check_name("mu\xe2\x80\xa8g", "object"), ErrorCode::kInvalidInput,
+                     "control character");
+  EXPECT_GRASP_ERROR(check_name("\xe2\x80\xae"
+                                "gnp.exe",
+                                "object"),
+                     ErrorCode::kInvalidInput, "bidirectional control character");
+  EXPECT_GRASP_ERROR(check_name("a\xe2\x81\xa6"
+                                "b",
+                                "object"),
+                     ErrorCode::kInvalidInput, "bidirectional");
+  EXPECT_NO_THROW(check_name("\xd7\xa1\xd7\xa4\xd7\x9c", "object"));  // Hebrew letters are fine
 }
 
 TEST(NameKey, FoldsCaseAndDropsSeparators) {
