@@ -422,6 +422,10 @@ Config parse_config(const std::vector<std::string>& args,
       if (value) bad(flag + " takes no value");
     } else if (!value) {
       if (i + 1 >= args.size()) bad(arg + " needs a value");
+      // "--object --replace" forgot the object: the next flag is no value (write --object=--x).
+      if (args[i + 1].rfind("--", 0) == 0) {
+        bad(arg + " needs a value, not the flag " + args[i + 1] + " (write " + arg + "=VALUE)");
+      }
       value = args[++i];
     }
     spec->set(c, flag, value.value_or(""));

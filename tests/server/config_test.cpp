@@ -123,6 +123,9 @@ TEST(ParseConfig, BadValuesNameTheFlag) {
   EXPECT_NE(error_of({"--max-body-mb", "lots"}).find("--max-body-mb"), std::string::npos);
   EXPECT_NE(error_of({"--smoothing", "2"}).find("--smoothing"), std::string::npos);
   EXPECT_NE(error_of({"--port"}).find("needs a value"), std::string::npos);
+  EXPECT_EQ(error_of({"recognize", "x.jpg", "--object", "--roi", "1,2,3,4"}),
+            "--object needs a value, not the flag --roi (write --object=VALUE)");
+  EXPECT_EQ(parse({"recognize", "x.jpg", "--object=--odd"}).object, "--odd");
   EXPECT_NE(error_of({"--colour", "red"}).find("unknown flag --colour"), std::string::npos);
   EXPECT_NE(error_of({"dance"}).find("unknown command 'dance'"), std::string::npos);
   EXPECT_NE(error_of({"recognize"}).find("one IMAGE"), std::string::npos);
