@@ -26,8 +26,8 @@ constexpr std::size_t kTokenBytes = 64 << 10;  // a token exchange's answer
 // asking again cannot help (an address or a size this server will not fetch), so the caller is
 // told its request is at fault rather than to retry.
 struct Refused : std::runtime_error {
-  explicit Refused(const std::string& why, bool permanent = false)
-      : std::runtime_error(why), permanent(permanent) {}
+  explicit Refused(const std::string& why, bool for_good = false)
+      : std::runtime_error(why), permanent(for_good) {}
   bool permanent;
 };
 
