@@ -13,8 +13,9 @@ namespace grasp {
 // Keeps this server serving what a store shared with other servers says: the newest learned head
 // not retired over the served model's base (the base alone when none is left; what is served
 // stays when that head reads another layout), and the stored p(g) override. A head trained or
-// retired, or a prior set, through another replica reaches this one by poll(), which reads the store only when
-// `changes(table)` (what others changed in "learned_heads" or "model_priors") has moved.
+// retired, or a prior set, through another replica reaches this one by poll(), which reads the
+// store only when `changes(table)` (what others changed in "learned_heads" or "model_priors") has
+// moved.
 class ModelFollower {
  public:
   using Changes = std::function<std::int64_t(std::string_view table)>;
