@@ -17,9 +17,8 @@ namespace {
 
 std::vector<std::string> values(const httplib::Request& request, const char* key) {
   std::vector<std::string> out;
-  const std::size_t n = request.get_param_value_count(key);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::istringstream items(request.get_param_value(key, i));
+  for (const std::string& given : query_values(request, key)) {
+    std::istringstream items(given);
     std::string item;
     while (std::getline(items, item, ',')) {
       if (!item.empty()) out.push_back(item);

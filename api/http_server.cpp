@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <thread>
+#include <vector>
 
 #include "access_control.h"
 #include "connection_loop.h"
@@ -35,6 +37,11 @@ struct Route {
   const char* pattern;
   Handler handler;
   Access access;
+  // The query parameters the route reads, comma-separated; any other is refused, so that a
+  // misspelt filter ("?subjet=3") is not taken for none. kOwnFields: the handler refuses unknown
+  // fields itself (they may also come as form parts or JSON keys), or the path is a protocol's
+  // whose clients are not ours to refuse.
+  const char* query = "";
 };
 
 namespace {
@@ -42,13 +49,15 @@ namespace {
 // The name segment: anything but a slash (httplib 0.11 has no "/:name" parameters).
 #define NAME "([^/]+)"
 
+constexpr const char* kOwnFields = nullptr;
+
 const Route kRoutes[] = {
     {"GET", "/health", get_health, Access::kPublic},
     {"GET", "/metrics", get_metrics, Access::kOpen},
     {"GET", "/v1/grasp-types", get_grasp_types, Access::kOpen},
     {"GET", "/v1/models", get_models, Access::kOpen},
-    {"POST", "/v1/recognize", post_recognize, Access::kOpen},
-    {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen},
+    {"POST", "/v1/recognize", post_recognize, Access::kOpen, kOwnFields},
+    {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen, kOwnFields},
     {"GET", "/v1/objects", list_objects, Access::kOpen},
     {"GET", "/v1/objects/" NAME, get_object, Access::kOpen},
     {"PUT", "/v1/objects/" NAME, put_object, Access::kWrite},
@@ -60,12 +69,13 @@ const Route kRoutes[] = {
     {"POST", "/v1/objects/" NAME "/tasks/" NAME "/observations", post_task_observations,
      Access::kWrite},
     {"POST", "/v1/instructions/parse", post_parse_instruction, Access::kOpen},
-    {"GET", "/v1/affordances.csv", get_affordance_csv, Access::kOpen},
-    {"PUT", "/v1/affordances.csv", put_affordance_csv, Access::kWrite},
+    {"GET", "/v1/affordances.csv", get_affordance_csv, Access::kOpen, "affordance,layout"},
+    {"PUT", "/v1/affordances.csv", put_affordance_csv, Access::kWrite, "replace"},
     {"POST", "/v1/objects/" NAME "/rebuild", post_rebuild, Access::kWrite},
-    {"POST", "/v1/annotations", post_annotation, Access::kWrite},
-    {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite},
-    {"GET", "/v1/annotations", list_annotations, Access::kOpen},
+    {"POST", "/v1/annotations", post_annotation, Access::kWrite, kOwnFields},
+    {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite, kOwnFields},
+    {"GET", "/v1/annotations", list_annotations, Access::kOpen,
+     "object,subject,exclude_subject,source,purpose,limit,offset"},
     {"GET", "/v1/annotations/(\\d+)", get_annotation, Access::kOpen},
     {"DELETE", "/v1/annotations/(\\d+)", delete_annotation, Access::kWrite},
     {"GET", "/v1/models/prior", get_prior, Access::kOpen},
@@ -74,27 +84,27 @@ const Route kRoutes[] = {
     {"POST", "/v1/models/train", post_train, Access::kWrite},
     {"GET", "/v1/models/train", get_train, Access::kOpen},
     {"DELETE", "/v1/models/head", delete_head, Access::kWrite},
-    {"POST", "/v1/evaluate", post_evaluate, Access::kOpen},
+    {"POST", "/v1/evaluate", post_evaluate, Access::kOpen, "format"},
     {"GET", "/openapi.json", get_openapi, Access::kOpen},
     // The Open Inference Protocol v2 (KServe / Triton REST); errors there are {"error": "..."}.
-    {"GET", "/v2", oip_server_metadata, Access::kOpen},
-    {"GET", "/v2/", oip_server_metadata, Access::kOpen},
-    {"GET", "/v2/health/live", oip_live, Access::kPublic},
-    {"GET", "/v2/health/ready", oip_ready, Access::kPublic},
-    {"GET", "/v2/models/" NAME, oip_model_metadata, Access::kOpen},
-    {"GET", "/v2/models/" NAME "/ready", oip_model_ready, Access::kOpen},
-    {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen},
+    {"GET", "/v2", oip_server_metadata, Access::kOpen, kOwnFields},
+    {"GET", "/v2/", oip_server_metadata, Access::kOpen, kOwnFields},
+    {"GET", "/v2/health/live", oip_live, Access::kPublic, kOwnFields},
+    {"GET", "/v2/health/ready", oip_ready, Access::kPublic, kOwnFields},
+    {"GET", "/v2/models/" NAME, oip_model_metadata, Access::kOpen, kOwnFields},
+    {"GET", "/v2/models/" NAME "/ready", oip_model_ready, Access::kOpen, kOwnFields},
+    {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen, kOwnFields},
     // A version is digits, as Triton numbers them; only the serving one answers.
-    {"GET", "/v2/models/" NAME "/versions/(\\d+)", oip_model_metadata, Access::kOpen},
-    {"GET", "/v2/models/" NAME "/versions/(\\d+)/ready", oip_model_ready, Access::kOpen},
-    {"POST", "/v2/models/" NAME "/versions/(\\d+)/infer", oip_infer, Access::kOpen},
+    {"GET", "/v2/models/" NAME "/versions/(\\d+)", oip_model_metadata, Access::kOpen, kOwnFields},
+    {"GET", "/v2/models/" NAME "/versions/(\\d+)/ready", oip_model_ready, Access::kOpen, kOwnFields},
+    {"POST", "/v2/models/" NAME "/versions/(\\d+)/infer", oip_infer, Access::kOpen, kOwnFields},
     // The Label Studio ML backend.
-    {"GET", "/ls/health", ls_health, Access::kPublic},
-    {"GET", "/ls/", ls_health, Access::kPublic},
-    {"POST", "/ls/setup", ls_setup, Access::kOpen},
-    {"POST", "/ls/predict", ls_predict, Access::kOpen},
-    {"POST", "/ls/webhook", ls_webhook, Access::kWrite},
-    {"POST", "/ls/train", ls_train, Access::kWrite},
+    {"GET", "/ls/health", ls_health, Access::kPublic, kOwnFields},
+    {"GET", "/ls/", ls_health, Access::kPublic, kOwnFields},
+    {"POST", "/ls/setup", ls_setup, Access::kOpen, kOwnFields},
+    {"POST", "/ls/predict", ls_predict, Access::kOpen, kOwnFields},
+    {"POST", "/ls/webhook", ls_webhook, Access::kWrite, kOwnFields},
+    {"POST", "/ls/train", ls_train, Access::kWrite, kOwnFields},
 };
 
 #undef NAME
@@ -190,6 +200,25 @@ const Route* route_for(const std::string& method, const std::string& path) {
     if (as == route.method && matches_route_pattern(route.pattern, path)) return &route;
   }
   return nullptr;
+}
+
+// A query parameter the route does not read is refused (Route::query says which it reads).
+void refuse_unknown_query(const Route& route, const httplib::Request& request) {
+  if (route.query == kOwnFields) return;
+  const auto pairs = query_pairs(request);
+  if (pairs.empty()) return;
+  std::vector<std::string_view> known;
+  for (std::string_view list = route.query; !list.empty();) {
+    const std::size_t comma = std::min(list.find(','), list.size());
+    known.push_back(list.substr(0, comma));
+    list.remove_prefix(std::min(comma + 1, list.size()));
+  }
+  if (known.empty()) {
+    throw Error(ErrorCode::kInvalidInput, "unknown field \"" + pairs.front().first + "\" (" +
+                                              route.method + " " + request.path +
+                                              " reads no query parameters)");
+  }
+  for (const auto& [key, unused] : pairs) refuse_unknown_field(key, known);
 }
 
 constexpr const char* kCorsMethods = "GET, POST, PUT, DELETE, OPTIONS";
@@ -452,7 +481,8 @@ std::vector<RouteInfo> registered_routes() {
   std::vector<RouteInfo> out;
   for (const Route& route : kRoutes) {
     out.push_back({route.method, route.pattern, route.access == Access::kWrite,
-                   route.access == Access::kPublic});
+                   route.access == Access::kPublic, route.query != kOwnFields,
+                   route.query != kOwnFields ? route.query : ""});
   }
   return out;
 }
@@ -602,6 +632,7 @@ void HttpServer::register_route(const Route& route) {
     // The connection loop checked the key before reading the body; checked again here, where
     // the route is the one httplib chose.
     authorize(route.access, options_, request.path, request.get_header_value("Authorization"));
+    refuse_unknown_query(route, request);
     route.handler(*context_, request, response);
   };
   const std::string method = route.method;
@@ -628,6 +659,9 @@ void HttpServer::register_error_responses() {
 void HttpServer::register_request_hooks() {
   router_->set_pre_routing_handler(
       [this](const httplib::Request& request, httplib::Response& response) {
+        // httplib tells a HEAD "Accept-Ranges: bytes" unless the header is set already, but
+        // Range is dropped from every request (request_head.cpp): no ranges are served.
+        if (request.method == "HEAD") response.set_header("Accept-Ranges", "none");
         return answered_before_routing(request, response, options_, draining_)
                    ? httplib::Server::HandlerResponse::Handled
                    : httplib::Server::HandlerResponse::Unhandled;

@@ -73,6 +73,10 @@ struct RouteInfo {
   std::string pattern;
   bool needs_key = false;
   bool is_public = false;
+  // Whether the server refuses a query parameter not in `query` (comma-separated); when not, the
+  // handler checks its fields itself, or the path is a protocol's.
+  bool checks_query = true;
+  std::string query;
 };
 
 // Whether the (percent-decoded) `path` matches a route pattern of the table, whose segments are

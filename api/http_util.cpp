@@ -74,7 +74,7 @@ void refuse_unknown_field(const std::string& key, const std::vector<std::string_
 
 void refuse_unknown_fields(const httplib::Request& request,
                            const std::vector<std::string_view>& known, const nlohmann::json* body) {
-  for (const auto& [key, unused] : request.params) refuse_unknown_field(key, known);
+  for (const auto& [key, unused] : query_pairs(request)) refuse_unknown_field(key, known);
   for (const auto& [key, unused] : request.files) refuse_unknown_field(key, known);
   if (body != nullptr && body->is_object()) {
     for (const auto& [key, unused] : body->items()) refuse_unknown_field(key, known);
@@ -123,14 +123,49 @@ std::string query_or(const httplib::Request& request, const char* key,
   return query_param(request, key).value_or(fallback);
 }
 
-std::optional<std::string> query_param(const httplib::Request& request, const char* key) {
-  const std::size_t n = request.get_param_value_count(key);
-  if (n == 0) return std::nullopt;
-  if (n > 1) {
-    throw Error(ErrorCode::kInvalidInput, "the query gives \"" + std::string(key) + "\" " +
-                                              std::to_string(n) + " times; give it once");
+std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Request& request) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const std::size_t mark = request.target.find('?');
+  if (mark == std::string::npos) return out;
+  const std::string_view query = std::string_view(request.target).substr(mark + 1);
+  std::size_t at = 0;
+  while (at <= query.size()) {
+    std::size_t end = query.find('&', at);
+    if (end == std::string_view::npos) end = query.size();
+    const std::string_view pair = query.substr(at, end - at);
+    at = end + 1;
+    if (pair.empty()) continue;  // "a=1&&b=2", a trailing '&'
+    const std::size_t equals = pair.find('=');
+    std::string key = httplib::detail::decode_url(std::string(pair.substr(0, equals)), true);
+    if (key.empty()) {
+      throw Error(ErrorCode::kInvalidInput,
+                  "the query has a pair without a name (\"" + std::string(pair) + "\")");
+    }
+    std::string value = equals == std::string_view::npos
+                            ? std::string()
+                            : httplib::detail::decode_url(std::string(pair.substr(equals + 1)), true);
+    out.emplace_back(std::move(key), std::move(value));
   }
-  return request.get_param_value(key);
+  return out;
+}
+
+std::vector<std::string> query_values(const httplib::Request& request, std::string_view key) {
+  std::vector<std::string> out;
+  for (auto& [name, value] : query_pairs(request)) {
+    if (name == key) out.push_back(std::move(value));
+  }
+  return out;
+}
+
+std::optional<std::string> query_param(const httplib::Request& request, const char* key) {
+  std::vector<std::string> values = query_values(request, key);
+  if (values.empty()) return std::nullopt;
+  if (values.size() > 1) {
+    throw Error(ErrorCode::kInvalidInput, "the query gives \"" + std::string(key) + "\" " +
+                                              std::to_string(values.size()) +
+                                              " times; give it once");
+  }
+  return std::move(values.front());
 }
 
 std::optional<std::string> form_field(const httplib::Request& request, const char* key) {

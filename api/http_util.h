@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "affordance_repository.h"
@@ -39,6 +40,16 @@ bool none_match(const httplib::Request& request, std::int64_t revision);
 
 // Percent-encodes everything but unreserved characters, for a path segment.
 std::string encode_path_segment(const std::string& text);
+
+// The query's pairs as the client wrote them, in order: `request.target` after '?', split at
+// '&', each pair at its first '=', then percent-decoded ('+' is a space). Not httplib's
+// `params`, which keeps one of two identical pairs (so "?object=a&object=a" cannot be refused),
+// reads "a=b=c" as a=c, and holds a form-encoded body's fields too (a CSV sent by curl -d).
+// A pair without a name ("?=x") is refused (invalid_input).
+std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Request& request);
+
+// Every value the query gives `key`, in order.
+std::vector<std::string> query_values(const httplib::Request& request, std::string_view key);
 
 // The query parameter, or `fallback` when absent.
 std::string query_or(const httplib::Request& request, const char* key, const std::string& fallback);

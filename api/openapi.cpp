@@ -26,8 +26,9 @@ enum class Body {
 
 // One operation of the document. `json_in` and `json_out` name schemas under components;
 // `errors` and `query` are comma-separated lists; `others` lists further non-error answers as
-// "status:Schema" ("304:" for one without a body). Who may call it (the security, and 401) comes
-// from the route table, so the two cannot disagree.
+// "status:Schema" ("304:" for one without a body). Who may call it (the security, and 401) and,
+// where the server checks it, the query come from the route table, so the two cannot disagree;
+// `query` names the query fields of a handler that checks its own (a form's, a protocol's).
 struct Operation {
   const char* id;  // operationId
   const char* method;
@@ -99,10 +100,10 @@ const Operation kOperations[] = {
      Body::kJson, "InstructionRequest", "200", "InstructionParse", "400,415", ""},
     {"exportAffordances", "GET", "/v1/affordances.csv", "affordances",
      "Export in the reference CSV layout, or with layout=tasks a column per task too", Body::kNone,
-     "", "200", "csv", "400", "affordance,layout"},
+     "", "200", "csv", "400", ""},
     {"importAffordances", "PUT", "/v1/affordances.csv", "affordances",
      "Import the reference CSV layout or the task layout (If-Match on the table's ETag)",
-     Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413,415", "replace"},
+     Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413,415", ""},
     {"rebuildObject", "POST", "/v1/objects/{name}/rebuild", "annotations",
      "Replace an object's counts by its annotations' histogram (If-Match, If-None-Match)",
      Body::kOptionalJson, "Object", "200", "AffordanceObject", "400,404,409,412", ""},
@@ -117,8 +118,7 @@ const Operation kOperations[] = {
      Body::kVideoLabel, "", "201", "SegmentLabelled", "400,413,415,503",
      "object,objects,roi,fps,frames_fps,grasp,from,to,subject,source,purpose"},
     {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
-     Body::kNone, "", "200", "AnnotationList", "400",
-     "object,subject,exclude_subject,source,purpose,limit,offset"},
+     Body::kNone, "", "200", "AnnotationList", "400", ""},
     {"getAnnotation", "GET", "/v1/annotations/{id}", "annotations", "One annotation", Body::kNone,
      "", "200", "Annotation", "404", ""},
     {"deleteAnnotation", "DELETE", "/v1/annotations/{id}", "annotations",
@@ -138,7 +138,7 @@ const Operation kOperations[] = {
      "Stop serving the learned head: the one before it, or the model as shipped, is served",
      Body::kNone, "", "200", "RetiredHead", "404,409,503", ""},
     {"evaluate", "POST", "/v1/evaluate", "models", "The paper's Table I on the annotations",
-     Body::kOptionalJson, "Object", "200", "Evaluation", "400,415,503", "format", "200:text"},
+     Body::kOptionalJson, "Object", "200", "Evaluation", "400,415,503", "", "200:text"},
     {"oipServerMetadata", "GET", "/v2", kOip, "Server metadata", Body::kNone, "", "200",
      "OipServerMetadata", "", ""},
     {"oipServerMetadataSlash", "GET", "/v2/", kOip, "Server metadata, as at /v2", Body::kNone, "",
@@ -332,22 +332,27 @@ Json answer(const std::string& out, const std::string& description) {
   return response;
 }
 
+// The operation's route in the table (every operation has one: the OpenAPI tests check it).
+const RouteInfo* route_of(const Operation& op, const std::vector<RouteInfo>& routes) {
+  for (const RouteInfo& route : routes) {
+    if (route.method == op.method && path_template(route.pattern) == op.path) return &route;
+  }
+  return nullptr;
+}
+
 // Who may call the operation, from the route table: nobody needs a key for a public route; a
 // read needs one only when the server has --read-key; a write needs --api-key's when set. The
 // Label Studio routes also take HTTP Basic (--label-studio-basic-auth) and "Token <key>".
 Json security(const Operation& op, const std::vector<RouteInfo>& routes) {
-  for (const RouteInfo& route : routes) {
-    if (route.method != op.method || path_template(route.pattern) != op.path) continue;
-    if (route.is_public) return Json::array();
-    Json schemes = Json::array({{{"bearer", Json::array()}}});
-    if (std::string(op.path).rfind("/ls/", 0) == 0) {
-      schemes.push_back({{"basic", Json::array()}});
-      schemes.push_back({{"token", Json::array()}});
-    }
-    if (!route.needs_key) schemes.push_back(Json::object());  // open unless --read-key is set
-    return schemes;
+  const RouteInfo* route = route_of(op, routes);
+  if (route == nullptr || route->is_public) return Json::array();
+  Json schemes = Json::array({{{"bearer", Json::array()}}});
+  if (std::string(op.path).rfind("/ls/", 0) == 0) {
+    schemes.push_back({{"basic", Json::array()}});
+    schemes.push_back({{"token", Json::array()}});
   }
-  return Json::array();
+  if (!route->needs_key) schemes.push_back(Json::object());  // open unless --read-key is set
+  return schemes;
 }
 
 Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
@@ -361,7 +366,11 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
         text ? Json{{"type", "string"}} : Json{{"type", "string"}, {"pattern", "^[0-9]+$"}};
     parameters.push_back({{"name", name}, {"in", "path"}, {"required", true}, {"schema", schema}});
   }
-  for (const auto& name : split(op.query)) {
+  // The query a route checks is the table's; a handler that reads its fields from the query, a
+  // form or JSON alike says which in the operation.
+  const RouteInfo* route = route_of(op, routes);
+  const bool checked = route != nullptr && route->checks_query;
+  for (const auto& name : split(checked ? route->query.c_str() : op.query)) {
     parameters.push_back(
         {{"name", name}, {"in", "query"}, {"required", false}, {"schema", {{"type", "string"}}}});
   }
@@ -400,6 +409,10 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   out["security"] = who;
   std::vector<std::string> errors = split(op.errors);
   if (!who.empty()) errors.push_back("401");
+  // A query parameter the route does not read is refused.
+  if (checked && std::find(errors.begin(), errors.end(), "400") == errors.end()) {
+    errors.push_back("400");
+  }
   // Every body may be malformed or over --max-body-mb (or the JSON field limit).
   for (const char* status : {"400", "413"}) {
     if (op.body != Body::kNone && std::find(errors.begin(), errors.end(), status) == errors.end()) {

@@ -113,7 +113,57 @@ TEST_F(ApiErrorsTest, AFieldGivenTwiceIsRefused) {
   EXPECT_TRUE(
       is_error(client.Put("/v1/affordances.csv?replace=false&replace=true", csv_, "text/csv"), 400,
                "invalid_input", "\"replace\" 2 times"));
+  // The query as written: two identical pairs are two (the library keeps one), a value keeps
+  // what follows its first '=' (the library reads the last part), a pair needs a name.
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations?object=mug&object=mug"), 400, "invalid_input",
+                       "the query gives \"object\" 2 times"));
+  EXPECT_TRUE(is_error(client.Get("/v1/affordances.csv?layout=tasks=reference"), 400,
+                       "invalid_input", "layout must be"));
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations?=mug"), 400, "invalid_input",
+                       "a pair without a name (\"=mug\")"));
+  const auto empty_pairs = client.Get("/v1/annotations?limit=5&&offset=0&");
+  ASSERT_TRUE(empty_pairs);
+  EXPECT_EQ(empty_pairs->status, 200);
+  EXPECT_EQ(nlohmann::json::parse(empty_pairs->body)["limit"], 5);
   expect_unchanged();
+}
+
+// A query parameter a route does not read is refused, as a misspelt form field is: a filter
+// "?subjet=3" would otherwise list every annotation, "?replace=ture" import without replacing.
+TEST_F(ApiErrorsTest, AQueryParameterNoRouteReadsIsRefused) {
+  auto client = server_->client();
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations?subjet=3"), 400, "invalid_input",
+                       "unknown field \"subjet\" (known: object, subject, exclude_subject, "
+                       "source, purpose, limit, offset)"));
+  EXPECT_TRUE(is_error(client.Get("/v1/objects?limit=1"), 400, "invalid_input",
+                       "unknown field \"limit\" (GET /v1/objects reads no query parameters)"));
+  EXPECT_TRUE(is_error(client.Put("/v1/objects/mug?force=1",
+                                  R"({"affordance": {"medium_wrap": 1}})", "application/json"),
+                       400, "invalid_input", "unknown field \"force\""));
+  EXPECT_TRUE(is_error(client.Put("/v1/affordances.csv?replce=true", csv_, "text/csv"), 400,
+                       "invalid_input", "unknown field \"replce\" (known: replace)"));
+  EXPECT_TRUE(is_error(client.Get("/health?verbose=1"), 400, "invalid_input",
+                       "unknown field \"verbose\""));
+  // What a route reads still works, and a protocol's paths are its clients' to query.
+  const auto listed = client.Get("/v1/annotations?subject=3&subject=4&limit=2");
+  ASSERT_TRUE(listed);
+  EXPECT_EQ(listed->status, 200);
+  const auto ready = client.Get("/v2/health/live?client=triton");
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 200);
+  expect_unchanged();
+}
+
+// Range is dropped from every request, so no answer says ranges are served (httplib's HEAD did).
+TEST_F(ApiErrorsTest, AHeadSaysNoRangesAreServed) {
+  auto client = server_->client();
+  for (const char* path : {"/v1/objects", "/health"}) {
+    const auto head = client.Head(path);
+    ASSERT_TRUE(head);
+    EXPECT_EQ(head->status, 200) << path;
+    EXPECT_EQ(head->get_header_value_count("Accept-Ranges"), 1u) << path;
+    EXPECT_EQ(head->get_header_value("Accept-Ranges"), "none") << path;
+  }
 }
 
 TEST_F(ApiErrorsTest, AnAnnotationIdBeyond64BitsIsNotFound) {
