@@ -284,6 +284,11 @@ const FlagSpec* find_flag(std::string_view name) {
   return nullptr;
 }
 
+// The flags that take a list, one item (or a comma list) at a time.
+bool repeatable(const FlagSpec& spec) {
+  return spec.name == "cors-origin" || spec.name == "label-studio-image-host";
+}
+
 std::string env_name(std::string_view flag) {
   std::string name = "GRASP_";
   for (char ch : flag) name.push_back(ch == '-' ? '_' : static_cast<char>(std::toupper(ch)));
@@ -418,6 +423,10 @@ Config parse_config(const std::vector<std::string>& args,
     const FlagSpec* spec = find_flag(name);
     if (!spec) bad("unknown flag " + arg + " (see --help)");
     const std::string flag = "--" + name;
+    // Which of two values was meant cannot be told; only a list's flag adds one more each time.
+    if (!repeatable(*spec) && std::find(given.begin(), given.end(), spec) != given.end()) {
+      bad(flag + " is given twice; give it once");
+    }
     if (spec->metavar.empty()) {
       if (value) bad(flag + " takes no value");
     } else if (!value) {

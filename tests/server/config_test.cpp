@@ -138,6 +138,22 @@ TEST(ParseConfig, BadValuesNameTheFlag) {
   EXPECT_NE(error_of({"health", "extra"}).find("extra"), std::string::npos);
 }
 
+// A flag that takes one value, given twice, is refused (which was meant cannot be told); a list's
+// flag adds each; a flag beats its variable without counting as twice.
+TEST(ParseConfig, AFlagGivenTwiceIsRefusedUnlessItTakesAList) {
+  EXPECT_EQ(error_of({"--threads", "2", "--threads=3"}), "--threads is given twice; give it once");
+  EXPECT_EQ(error_of({"recognize", "x.jpg", "--object", "mug", "--object", "cup"}),
+            "--object is given twice; give it once");
+  EXPECT_EQ(error_of({"recognize", "x.jpg", "--json", "--json"}),
+            "--json is given twice; give it once");
+  const Config lists = parse({"--cors-origin", "https://a.example", "--cors-origin",
+                              "https://b.example", "--label-studio-image-host", "a.example",
+                              "--label-studio-image-host", "b.example:9000"});
+  EXPECT_EQ(lists.cors_origins.size(), 2u);
+  EXPECT_EQ(lists.label_studio_image_hosts.size(), 2u);
+  EXPECT_EQ(parse({"--port", "9000"}, {{"GRASP_PORT", "8000"}}).port, 9000);
+}
+
 // A command's flag given to another command is refused with who reads it, not ignored.
 TEST(ParseConfig, AOneShotFlagOfAnotherCommandIsRefused) {
   EXPECT_EQ(error_of({"health", "--replace"}),
