@@ -355,6 +355,21 @@ Json security(const Operation& op, const std::vector<RouteInfo>& routes) {
   return schemes;
 }
 
+// Whether `list` (comma-separated) holds `item`.
+bool has(const char* list, const std::string& item) {
+  const std::vector<std::string> items = split(list);
+  return std::find(items.begin(), items.end(), item) != items.end();
+}
+
+constexpr const char* kETag = "#/components/headers/ETag";
+
+// An object's, a task's or the table's answer carries the revision it shows as an ETag.
+bool sends_etag(const Operation& op) {
+  const std::string out = op.json_out;
+  return out == "AffordanceObject" || out == "TaskAffordance" || out == "ObjectList" ||
+         (out == "csv" && std::string(op.method) == "GET");
+}
+
 Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   Json out = {{"operationId", op.id}, {"tags", {op.tag}}, {"summary", op.summary}};
   Json parameters = Json::array();
@@ -373,6 +388,23 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   for (const auto& name : split(checked ? route->query.c_str() : op.query)) {
     parameters.push_back(
         {{"name", name}, {"in", "query"}, {"required", false}, {"schema", {{"type", "string"}}}});
+  }
+  const bool takes_if_match = has(op.errors, "412");
+  const bool takes_if_none_match = has(op.others, "304:");
+  if (takes_if_match) {
+    parameters.push_back(
+        {{"name", "If-Match"},
+         {"in", "header"},
+         {"required", false},
+         {"description", "the ETag last read (\"r7\"): the write is 412 when the revision moved"},
+         {"schema", {{"type", "string"}}}});
+  }
+  if (takes_if_none_match) {
+    parameters.push_back({{"name", "If-None-Match"},
+                          {"in", "header"},
+                          {"required", false},
+                          {"description", "ETags (a list, weak or strong) or *: 304 on a match"},
+                          {"schema", {{"type", "string"}}}});
   }
   if (op.body == Body::kOipInfer) {
     parameters.push_back({{"name", "Inference-Header-Content-Length"},
@@ -401,6 +433,11 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
       responses[status]["content"].update(more["content"]);  // another media type
     } else {
       responses[status] = more;
+    }
+  }
+  if (sends_etag(op)) {
+    for (const char* status : {op.ok, "304"}) {
+      if (responses.contains(status)) responses[status]["headers"]["ETag"] = {{"$ref", kETag}};
     }
   }
   const std::string error =
@@ -839,8 +876,19 @@ Json openapi_document(const std::string& version) {
     for (auto& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     paths[op.path][method] = operation(op, routes);
   }
-  const Json error_response = {{"description", "an error, in the one error shape"},
-                               {"content", json_content("Error")}};
+  const Json request_id = {{"$ref", "#/components/headers/X-Request-Id"}};
+  const Json error_response = {
+      {"description", "an error, in the one error shape"},
+      {"headers",
+       {{"X-Request-Id", request_id},
+        {"Retry-After", {{"$ref", "#/components/headers/Retry-After"}}},
+        {"WWW-Authenticate",
+         {{"description", "with 401: the scheme to answer (Basic on /ls, else Bearer)"},
+          {"schema", {{"type", "string"}}}}},
+        {"Allow",
+         {{"description", "with 405: the methods the path takes"},
+          {"schema", {{"type", "string"}}}}}}},
+      {"content", json_content("Error")}};
   const Json oip_error_response = {{"description", "an Open Inference Protocol error"},
                                    {"content", json_content("OipError")}};
   return {{"openapi", "3.0.3"},
@@ -855,6 +903,20 @@ Json openapi_document(const std::string& version) {
           {"components",
            {{"schemas", schemas()},
             {"responses", {{"Error", error_response}, {"OipError", oip_error_response}}},
+            {"headers",
+             {{"ETag",
+               {{"description", "the revision answered, as a strong ETag (\"r7\"): send it "
+                                "back as If-Match to write only that revision"},
+                {"required", true},
+                {"schema", {{"type", "string"}, {"pattern", "^\"r[0-9]+\"$"}}}}},
+              {"Retry-After",
+               {{"description", "with 503: seconds to wait before trying again"},
+                {"schema", {{"type", "integer"}, {"minimum", 1}}}}},
+              {"X-Request-Id",
+               {{"description", "the request's id, the client's own when it sent a sane one; "
+                                "the log line names it"},
+                {"required", true},
+                {"schema", {{"type", "string"}}}}}}},
             {"securitySchemes",
              {{"bearer",
                {{"type", "http"},

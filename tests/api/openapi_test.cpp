@@ -152,6 +152,46 @@ TEST(OpenApiTest, SecurityAnd401FollowTheRouteTable) {
   }
 }
 
+// A route the server checks the query of documents exactly the parameters it reads, and may be
+// 400 for any other; the conditional headers and the ETag are declared where they are used.
+TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
+  const nlohmann::json document = nlohmann::json::parse(api::dump(api::openapi_document("1")));
+  for (const auto& route : api::registered_routes()) {
+    if (!route.checks_query) continue;
+    std::string method = route.method;
+    for (auto& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const auto& op = document["paths"][api::path_template(route.pattern)][method];
+    SCOPED_TRACE(route.method + " " + route.pattern);
+    std::string declared;
+    for (const auto& p : op.value("parameters", nlohmann::json::array())) {
+      if (p["in"] != "query") continue;
+      declared += (declared.empty() ? "" : ",") + p["name"].get<std::string>();
+    }
+    EXPECT_EQ(declared, route.query);
+    EXPECT_TRUE(op["responses"].contains("400"));
+  }
+  const auto& paths = document["paths"];
+  EXPECT_EQ(paths["/v1/annotations"]["get"]["parameters"].size(), 7u);
+  const auto header_names = [](const nlohmann::json& op) {
+    std::set<std::string> names;
+    for (const auto& p : op.value("parameters", nlohmann::json::array())) {
+      if (p["in"] == "header") names.insert(p["name"].get<std::string>());
+    }
+    return names;
+  };
+  EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["put"]), std::set<std::string>{"If-Match"});
+  EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["get"]),
+            std::set<std::string>{"If-None-Match"});
+  const nlohmann::json etag = {{"$ref", "#/components/headers/ETag"}};
+  EXPECT_EQ(paths["/v1/objects/{name}"]["get"]["responses"]["200"]["headers"]["ETag"], etag);
+  EXPECT_EQ(paths["/v1/objects/{name}"]["get"]["responses"]["304"]["headers"]["ETag"], etag);
+  EXPECT_EQ(paths["/v1/objects"]["get"]["responses"]["200"]["headers"]["ETag"], etag);
+  EXPECT_FALSE(paths["/v1/objects/{name}"]["delete"]["responses"]["204"].contains("headers"));
+  const auto& error = document["components"]["responses"]["Error"]["headers"];
+  EXPECT_TRUE(error.contains("Retry-After"));
+  EXPECT_TRUE(error.contains("X-Request-Id"));
+}
+
 TEST(OpenApiTest, TheStatusesTheServerAnswersAreTheOnesDocumented) {
   const nlohmann::json document = nlohmann::json::parse(api::dump(api::openapi_document("1")));
   const auto& paths = document["paths"];

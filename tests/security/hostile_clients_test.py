@@ -49,16 +49,20 @@ class Server:
     """The binary on a free port, with keys, small limits and short timeouts."""
 
     def __init__(self, *extra):
+        """`extra`: flags and values, each replacing the default of that flag (the server takes
+        a flag once)."""
         self.work = tempfile.mkdtemp(prefix="grasp-hostile-")
         self.port = free_port()
         self.log = open(os.path.join(self.work, "server.log"), "wb")
+        flags = {"--host": "127.0.0.1", "--port": str(self.port),
+                 "--db": os.path.join(self.work, "affordances.db"), "--models": MODEL,
+                 "--static": os.path.join(self.work, "no-static"), "--threads": "2",
+                 "--api-key": ADMIN, "--read-key": READER, "--max-body-mb": str(MAX_BODY_MB),
+                 "--request-timeout-seconds": str(REQUEST_TIMEOUT), "--keep-alive-seconds": "5",
+                 "--drain-seconds": "3"}
+        flags.update(zip(extra[::2], extra[1::2]))
         self.process = subprocess.Popen(
-            [SERVER, "--host", "127.0.0.1", "--port", str(self.port),
-             "--db", os.path.join(self.work, "affordances.db"), "--models", MODEL,
-             "--static", os.path.join(self.work, "no-static"), "--threads", "2",
-             "--api-key", ADMIN, "--read-key", READER, "--max-body-mb", str(MAX_BODY_MB),
-             "--request-timeout-seconds", str(REQUEST_TIMEOUT), "--keep-alive-seconds", "5",
-             "--drain-seconds", "3"] + list(extra),
+            [SERVER] + [item for pair in flags.items() for item in pair],
             stdout=self.log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline:

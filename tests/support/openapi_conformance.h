@@ -172,9 +172,11 @@ inline Problems schema_problems(const Json& document, const Json& schema, const 
 
 // The problems of one response to `method path` (a query string is ignored). Paths outside the
 // document may only be the static page's files (GET, not JSON) or a 404 in the error shape.
+// With `headers`, each header the response declares `required` must be among them.
 inline Problems response_problems(const Json& document, const std::string& method,
                                   const std::string& path_and_query, int status,
-                                  const std::string& content_type, const std::string& body) {
+                                  const std::string& content_type, const std::string& body,
+                                  const httplib::Headers* headers = nullptr) {
   const std::string path = path_and_query.substr(0, path_and_query.find('?'));
   const std::string verb = detail::lower(method == "HEAD" ? std::string("GET") : method);
   const std::string media = detail::lower(content_type.substr(0, content_type.find(';')));
@@ -205,6 +207,13 @@ inline Problems response_problems(const Json& document, const std::string& metho
     return {};  // a CORS preflight
   } else {
     return {what + ": no operation in the document answers this"};
+  }
+  if (headers != nullptr && response.contains("headers")) {
+    for (const auto& [name, declared] : response["headers"].items()) {
+      if (detail::resolve(document, declared).value("required", false) && !headers->count(name)) {
+        return {what + ": the document says it carries " + name + ", the server sent none"};
+      }
+    }
   }
   if (method == "HEAD") return {};
   if (!response.contains("content")) {
@@ -243,7 +252,8 @@ inline void check_responses_against_openapi(httplib::Client& client,
         conformance_checks()++;
         const Problems problems =
             response_problems(document, request.method, request.path, response.status,
-                              response.get_header_value("Content-Type"), response.body);
+                              response.get_header_value("Content-Type"), response.body,
+                              &response.headers);
         for (const auto& problem : problems) ADD_FAILURE() << "OpenAPI conformance: " << problem;
       });
 }
