@@ -1,5 +1,6 @@
 #include "annotation_filter.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 #include <utility>
@@ -32,9 +33,12 @@ std::size_t count_param(const httplib::Request& request, const char* key, std::s
   const auto given = query_param(request, key);
   if (!given) return fallback;
   const std::string& text = *given;
-  char* end = nullptr;
-  const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || text[0] == '-' || end != text.c_str() + text.size() || value > most) {
+  // Digits only: strtoull would also take leading spaces and a sign ("+5", " 5", "-0").
+  const bool digits =
+      !text.empty() && text.size() <= 19 &&
+      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  const unsigned long long value = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
+  if (!digits || value > most) {
     bad(std::string(key) + " must be a whole number up to " + std::to_string(most));
   }
   return static_cast<std::size_t>(value);

@@ -8,6 +8,42 @@
 
 namespace grasp::api {
 
+namespace {
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// application/x-www-form-urlencoded decoding (the WHATWG URL standard's): %XX is the byte XX,
+// '+' a space, and anything else, a '%' not followed by two hex digits included, itself. Not
+// httplib's decode_url, which also reads the non-standard %uXXXX ("%u006fbject" as "object")
+// where a proxy or a filter in front would read other text.
+std::string decode_query_text(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '+') {
+      out.push_back(' ');
+    } else if (c == '%' && i + 2 < text.size() && hex_digit(text[i + 1]) >= 0 &&
+               hex_digit(text[i + 2]) >= 0) {
+      out.push_back(static_cast<char>(hex_digit(text[i + 1]) * 16 + hex_digit(text[i + 2])));
+      i += 2;
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+// Fields that carry an image or a video: a form part or a JSON key, never the query.
+constexpr std::string_view kBodyOnlyFields[] = {"image", "images", "video", "frame"};
+
+}  // namespace
+
 void send_json(httplib::Response& response, int status, const Json& body) {
   response.status = status;
   response.set_content(dump(body), "application/json");
@@ -74,7 +110,15 @@ void refuse_unknown_field(const std::string& key, const std::vector<std::string_
 
 void refuse_unknown_fields(const httplib::Request& request,
                            const std::vector<std::string_view>& known, const nlohmann::json* body) {
-  for (const auto& [key, unused] : query_pairs(request)) refuse_unknown_field(key, known);
+  for (const auto& [key, unused] : query_pairs(request)) {
+    if (std::find(std::begin(kBodyOnlyFields), std::end(kBodyOnlyFields), key) !=
+        std::end(kBodyOnlyFields)) {
+      throw Error(ErrorCode::kInvalidInput, "\"" + key +
+                                                "\" is sent in the body (a form part, a JSON key "
+                                                "or the body itself), not in the query");
+    }
+    refuse_unknown_field(key, known);
+  }
   for (const auto& [key, unused] : request.files) refuse_unknown_field(key, known);
   if (body != nullptr && body->is_object()) {
     for (const auto& [key, unused] : body->items()) refuse_unknown_field(key, known);
@@ -136,14 +180,14 @@ std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Requ
     at = end + 1;
     if (pair.empty()) continue;  // "a=1&&b=2", a trailing '&'
     const std::size_t equals = pair.find('=');
-    std::string key = httplib::detail::decode_url(std::string(pair.substr(0, equals)), true);
+    std::string key = decode_query_text(pair.substr(0, equals));
     if (key.empty()) {
       throw Error(ErrorCode::kInvalidInput,
                   "the query has a pair without a name (\"" + std::string(pair) + "\")");
     }
     std::string value = equals == std::string_view::npos
                             ? std::string()
-                            : httplib::detail::decode_url(std::string(pair.substr(equals + 1)), true);
+                            : decode_query_text(pair.substr(equals + 1));
     out.emplace_back(std::move(key), std::move(value));
   }
   return out;

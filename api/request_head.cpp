@@ -91,8 +91,8 @@ std::optional<std::string> origin_form(std::string_view target) {
   if (!target.empty() && target.front() == '/') return std::string(target);
   for (std::string_view scheme : {"http://", "https://"}) {
     if (target.size() > scheme.size() && same_token(target.substr(0, scheme.size()), scheme)) {
-      const std::size_t path = target.find_first_of("/?", scheme.size());
-      if (path == std::string_view::npos) return std::string("/");
+      const std::size_t path = target.find_first_of("/?#", scheme.size());
+      if (path == std::string_view::npos || target[path] == '#') return std::string("/");
       std::string out(target.substr(path));
       if (out.front() == '?') out.insert(out.begin(), '/');
       return out;
@@ -128,7 +128,19 @@ std::optional<Refusal> parse_request_line(std::string_view line, RequestHead& he
   auto origin = origin_form(target);
   if (!origin) return refuse("the request target must be a path starting with /");
   head.target = std::move(*origin);
-  head.path = head.target.substr(0, head.target.find_first_of("?#"));
+  // A fragment is the client's own and is never sent (RFC 9110 7.1); one that is goes. A query
+  // may hold '?' (RFC 3986 3.4), which the library refuses as a malformed line: a '?' after the
+  // first goes on as %3F, which reads back as '?' where the query is decoded.
+  if (const std::size_t hash = head.target.find('#'); hash != std::string::npos) {
+    head.target.erase(hash);
+  }
+  if (const std::size_t mark = head.target.find('?'); mark != std::string::npos) {
+    for (std::size_t at = head.target.find('?', mark + 1); at != std::string::npos;
+         at = head.target.find('?', at + 3)) {
+      head.target.replace(at, 1, "%3F");
+    }
+  }
+  head.path = head.target.substr(0, head.target.find('?'));
   return std::nullopt;
 }
 

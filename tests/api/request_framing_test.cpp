@@ -151,6 +151,19 @@ TEST(RequestHeadTest, AnAbsoluteTargetIsReducedToItsPath) {
       accepted("GET http://example.org:8080/v1/objects?x=1 HTTP/1.1\r\n" + kHost + "\r\n").target,
       "/v1/objects?x=1");
   EXPECT_EQ(accepted("GET http://example.org HTTP/1.1\r\n" + kHost + "\r\n").target, "/");
+  // The fragment ends the authority: this is "/", not /v1/objects.
+  EXPECT_EQ(accepted("GET http://example.org#/v1/objects HTTP/1.1\r\n" + kHost + "\r\n").target,
+            "/");
+}
+
+// A '?' inside the query goes on as %3F (the library refuses a second '?'); a fragment goes.
+TEST(RequestHeadTest, AQuestionMarkInTheQueryIsEncodedAndAFragmentDropped) {
+  const RequestHead head = accepted("GET /v1/objects?a?b=c?d HTTP/1.1\r\n" + kHost + "\r\n");
+  EXPECT_EQ(head.target, "/v1/objects?a%3Fb=c%3Fd");
+  EXPECT_EQ(head.path, "/v1/objects");
+  const RequestHead fragment = accepted("GET /v1/objects?x=1#top?y HTTP/1.1\r\n" + kHost + "\r\n");
+  EXPECT_EQ(fragment.target, "/v1/objects?x=1");
+  EXPECT_EQ(accepted("GET /index.html#x HTTP/1.1\r\n" + kHost + "\r\n").path, "/index.html");
 }
 
 TEST(RequestHeadTest, ExpectContinueIsNoted) {
