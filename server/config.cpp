@@ -289,6 +289,11 @@ bool repeatable(const FlagSpec& spec) {
   return spec.name == "cors-origin" || spec.name == "label-studio-image-host";
 }
 
+void clear_list(Config& c, const FlagSpec& spec) {
+  if (spec.name == "cors-origin") c.cors_origins.clear();
+  if (spec.name == "label-studio-image-host") c.label_studio_image_hosts.clear();
+}
+
 std::string env_name(std::string_view flag) {
   std::string name = "GRASP_";
   for (char ch : flag) name.push_back(ch == '-' ? '_' : static_cast<char>(std::toupper(ch)));
@@ -424,9 +429,11 @@ Config parse_config(const std::vector<std::string>& args,
     if (!spec) bad("unknown flag " + arg + " (see --help)");
     const std::string flag = "--" + name;
     // Which of two values was meant cannot be told; only a list's flag adds one more each time.
-    if (!repeatable(*spec) && std::find(given.begin(), given.end(), spec) != given.end()) {
-      bad(flag + " is given twice; give it once");
-    }
+    // A list given on the command line replaces its variable's, as any flag beats its variable:
+    // "--cors-origin https://app.example" must not leave GRASP_CORS_ORIGIN='*' standing.
+    const bool again = std::find(given.begin(), given.end(), spec) != given.end();
+    if (again && !repeatable(*spec)) bad(flag + " is given twice; give it once");
+    if (!again && repeatable(*spec)) clear_list(c, *spec);
     if (spec->metavar.empty()) {
       if (value) bad(flag + " takes no value");
     } else if (!value) {

@@ -152,6 +152,17 @@ TEST(ParseConfig, AFlagGivenTwiceIsRefusedUnlessItTakesAList) {
   EXPECT_EQ(lists.cors_origins.size(), 2u);
   EXPECT_EQ(lists.label_studio_image_hosts.size(), 2u);
   EXPECT_EQ(parse({"--port", "9000"}, {{"GRASP_PORT", "8000"}}).port, 9000);
+  // A list on the command line replaces its variable's: it narrows, never widens.
+  const Config narrowed =
+      parse({"--cors-origin", "https://app.example"},
+            {{"GRASP_CORS_ORIGIN", "*"}, {"GRASP_LABEL_STUDIO_IMAGE_HOST", "cdn.example"}});
+  EXPECT_EQ(narrowed.cors_origins, std::vector<std::string>{"https://app.example"});
+  EXPECT_EQ(narrowed.label_studio_image_hosts, std::vector<std::string>{"cdn.example"});
+  EXPECT_EQ(
+      parse({"--label-studio-image-host", "a.example", "--label-studio-image-host", "b.example"},
+            {{"GRASP_LABEL_STUDIO_IMAGE_HOST", "cdn.example"}})
+          .label_studio_image_hosts,
+      (std::vector<std::string>{"a.example", "b.example"}));
 }
 
 // A command's flag given to another command is refused with who reads it, not ignored.
