@@ -42,6 +42,10 @@ struct Route {
   // fields itself (they may also come as form parts or JSON keys), or the path is a protocol's
   // whose clients are not ours to refuse.
   const char* query = "";
+  // A write made only while If-Match holds (the object, task or table has an ETag). On any other
+  // write an If-Match other than * is 412: nothing there has the ETag it names (RFC 9110 13.1.1),
+  // and going ahead would make unconditionally a write its client meant to be conditional.
+  bool conditional = false;
 };
 
 namespace {
@@ -60,18 +64,18 @@ const Route kRoutes[] = {
     {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen, kOwnFields},
     {"GET", "/v1/objects", list_objects, Access::kOpen},
     {"GET", "/v1/objects/" NAME, get_object, Access::kOpen},
-    {"PUT", "/v1/objects/" NAME, put_object, Access::kWrite},
-    {"DELETE", "/v1/objects/" NAME, delete_object, Access::kWrite},
-    {"POST", "/v1/objects/" NAME "/observations", post_observations, Access::kWrite},
+    {"PUT", "/v1/objects/" NAME, put_object, Access::kWrite, "", true},
+    {"DELETE", "/v1/objects/" NAME, delete_object, Access::kWrite, "", true},
+    {"POST", "/v1/objects/" NAME "/observations", post_observations, Access::kWrite, "", true},
     {"GET", "/v1/objects/" NAME "/tasks/" NAME, get_task, Access::kOpen},
-    {"PUT", "/v1/objects/" NAME "/tasks/" NAME, put_task, Access::kWrite},
-    {"DELETE", "/v1/objects/" NAME "/tasks/" NAME, delete_task, Access::kWrite},
+    {"PUT", "/v1/objects/" NAME "/tasks/" NAME, put_task, Access::kWrite, "", true},
+    {"DELETE", "/v1/objects/" NAME "/tasks/" NAME, delete_task, Access::kWrite, "", true},
     {"POST", "/v1/objects/" NAME "/tasks/" NAME "/observations", post_task_observations,
-     Access::kWrite},
+     Access::kWrite, "", true},
     {"POST", "/v1/instructions/parse", post_parse_instruction, Access::kOpen},
     {"GET", "/v1/affordances.csv", get_affordance_csv, Access::kOpen, "affordance,layout"},
-    {"PUT", "/v1/affordances.csv", put_affordance_csv, Access::kWrite, "replace"},
-    {"POST", "/v1/objects/" NAME "/rebuild", post_rebuild, Access::kWrite},
+    {"PUT", "/v1/affordances.csv", put_affordance_csv, Access::kWrite, "replace", true},
+    {"POST", "/v1/objects/" NAME "/rebuild", post_rebuild, Access::kWrite, "", true},
     {"POST", "/v1/annotations", post_annotation, Access::kWrite, kOwnFields},
     {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite, kOwnFields},
     {"GET", "/v1/annotations", list_annotations, Access::kOpen,
@@ -96,7 +100,8 @@ const Route kRoutes[] = {
     {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen, kOwnFields},
     // A version is digits, as Triton numbers them; only the serving one answers.
     {"GET", "/v2/models/" NAME "/versions/(\\d+)", oip_model_metadata, Access::kOpen, kOwnFields},
-    {"GET", "/v2/models/" NAME "/versions/(\\d+)/ready", oip_model_ready, Access::kOpen, kOwnFields},
+    {"GET", "/v2/models/" NAME "/versions/(\\d+)/ready", oip_model_ready, Access::kOpen,
+     kOwnFields},
     {"POST", "/v2/models/" NAME "/versions/(\\d+)/infer", oip_infer, Access::kOpen, kOwnFields},
     // The Label Studio ML backend.
     {"GET", "/ls/health", ls_health, Access::kPublic, kOwnFields},
@@ -219,6 +224,15 @@ void refuse_unknown_query(const Route& route, const httplib::Request& request) {
                                               " reads no query parameters)");
   }
   for (const auto& [key, unused] : pairs) refuse_unknown_field(key, known);
+}
+
+void refuse_unheld_if_match(const Route& route, const httplib::Request& request) {
+  if (route.conditional || std::string_view(route.method) == "GET") return;
+  if (!request.has_header("If-Match") || request.get_header_value("If-Match") == "*") return;
+  throw Error(ErrorCode::kPreconditionFailed,
+              std::string(route.method) + " " + request.path +
+                  " has no ETag for If-Match to match, so the condition cannot hold; send the "
+                  "write without it");
 }
 
 constexpr const char* kCorsMethods = "GET, POST, PUT, DELETE, OPTIONS";
@@ -482,7 +496,7 @@ std::vector<RouteInfo> registered_routes() {
   for (const Route& route : kRoutes) {
     out.push_back({route.method, route.pattern, route.access == Access::kWrite,
                    route.access == Access::kPublic, route.query != kOwnFields,
-                   route.query != kOwnFields ? route.query : ""});
+                   route.query != kOwnFields ? route.query : "", route.conditional});
   }
   return out;
 }
@@ -633,6 +647,7 @@ void HttpServer::register_route(const Route& route) {
     // the route is the one httplib chose.
     authorize(route.access, options_, request.path, request.get_header_value("Authorization"));
     refuse_unknown_query(route, request);
+    refuse_unheld_if_match(route, request);
     route.handler(*context_, request, response);
   };
   const std::string method = route.method;

@@ -77,6 +77,7 @@ struct RouteInfo {
   // handler checks its fields itself, or the path is a protocol's.
   bool checks_query = true;
   std::string query;
+  bool conditional = false;  // a write that takes If-Match; on other writes a tag is 412
 };
 
 // Whether the (percent-decoded) `path` matches a route pattern of the table, whose segments are

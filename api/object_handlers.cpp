@@ -43,12 +43,17 @@ void send_task_write(httplib::Response& response, const TaskWriteResult& result)
 
 }  // namespace
 
-void list_objects(Context& context, const httplib::Request&, httplib::Response& response) {
+void list_objects(Context& context, const httplib::Request& request, httplib::Response& response) {
+  const std::int64_t revision = context.affordances.revision();
+  if (none_match(request, revision)) {
+    response.status = 304;
+    response.set_header("ETag", etag(revision));
+    return;
+  }
   Json objects = Json::array();
   for (const auto& object : context.affordances.list()) {
     objects.push_back(encode_object_summary(object));
   }
-  const std::int64_t revision = context.affordances.revision();
   response.set_header("ETag", etag(revision));
   send_json(response, 200,
             {{"revision", revision}, {"count", objects.size()}, {"objects", objects}});
@@ -89,8 +94,13 @@ void get_affordance_csv(Context& context, const httplib::Request& request,
   if (layout != "reference" && layout != "tasks") {
     throw Error(ErrorCode::kInvalidInput, "layout must be \"reference\" or \"tasks\"");
   }
+  const std::int64_t revision = context.affordances.revision();
+  response.set_header("ETag", etag(revision));
+  if (none_match(request, revision)) {
+    response.status = 304;
+    return;
+  }
   response.status = 200;
-  response.set_header("ETag", etag(context.affordances.revision()));
   response.set_header("Content-Disposition", "attachment; filename=\"affordances.csv\"");
   response.set_content(context.affordances.export_csv(kind, layout == "tasks"), "text/csv");
 }

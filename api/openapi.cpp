@@ -68,8 +68,10 @@ const Operation kOperations[] = {
      "the grasp segments; with Accept: application/x-ndjson, a line per frame as it is done",
      Body::kVideo, "", "200", "VideoAnswer", "400,413,415,503",
      "object,objects,roi,affordance,smoothing,fps,frames_fps,switch_cost", "200:ndjson"},
-    {"listObjects", "GET", "/v1/objects", "affordances", "Every object with its affordance",
-     Body::kNone, "", "200", "ObjectList", "", ""},
+    {"listObjects", "GET", "/v1/objects", "affordances",
+     "Every object with its affordance (with the table's ETag; 304 for a matching "
+     "If-None-Match)",
+     Body::kNone, "", "200", "ObjectList", "", "", "304:"},
     {"getObject", "GET", "/v1/objects/{name}", "affordances",
      "One object (with an ETag; 304 for a matching If-None-Match)", Body::kNone, "", "200",
      "AffordanceObject", "400,404", "affordance", "304:"},
@@ -99,8 +101,9 @@ const Operation kOperations[] = {
      "each choice",
      Body::kJson, "InstructionRequest", "200", "InstructionParse", "400,415", ""},
     {"exportAffordances", "GET", "/v1/affordances.csv", "affordances",
-     "Export in the reference CSV layout, or with layout=tasks a column per task too", Body::kNone,
-     "", "200", "csv", "400", ""},
+     "Export in the reference CSV layout, or with layout=tasks a column per task too (with the "
+     "table's ETag; 304 for a matching If-None-Match)",
+     Body::kNone, "", "200", "csv", "400", "", "304:"},
     {"importAffordances", "PUT", "/v1/affordances.csv", "affordances",
      "Import the reference CSV layout or the task layout (If-Match on the table's ETag)",
      Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413,415", ""},
@@ -116,7 +119,8 @@ const Operation kOperations[] = {
      "Label a segment of a video: each frame sampled from \"from\" to \"to\" seconds becomes "
      "an annotation (source \"<source>#<frame index>\"; sent again, it relabels them)",
      Body::kVideoLabel, "", "201", "SegmentLabelled", "400,413,415,503",
-     "object,objects,roi,fps,frames_fps,grasp,from,to,subject,source,purpose"},
+     "object,objects,roi,affordance,smoothing,fps,frames_fps,switch_cost,grasp,from,to,subject,"
+     "source,purpose"},
     {"listAnnotations", "GET", "/v1/annotations", "annotations", "Annotations, newest first",
      Body::kNone, "", "200", "AnnotationList", "400", ""},
     {"getAnnotation", "GET", "/v1/annotations/{id}", "annotations", "One annotation", Body::kNone,
@@ -386,20 +390,39 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   const RouteInfo* route = route_of(op, routes);
   const bool checked = route != nullptr && route->checks_query;
   for (const auto& name : split(checked ? route->query.c_str() : op.query)) {
+    // The annotation filters take a list: the parameter repeated, or items joined by commas.
+    const bool list =
+        checked && std::string(op.path) == "/v1/annotations" &&
+        (name == "subject" || name == "exclude_subject" || name == "source" || name == "purpose");
+    if (list) {
+      parameters.push_back({{"name", name},
+                            {"in", "query"},
+                            {"required", false},
+                            {"style", "form"},
+                            {"explode", true},
+                            {"description", "repeatable; each value may be a comma list"},
+                            {"schema", {{"type", "array"}, {"items", {{"type", "string"}}}}}});
+      continue;
+    }
     parameters.push_back(
         {{"name", name}, {"in", "query"}, {"required", false}, {"schema", {{"type", "string"}}}});
   }
-  const bool takes_if_match = has(op.errors, "412");
-  const bool takes_if_none_match = has(op.others, "304:");
-  if (takes_if_match) {
-    parameters.push_back(
-        {{"name", "If-Match"},
-         {"in", "header"},
-         {"required", false},
-         {"description", "the ETag last read (\"r7\"): the write is 412 when the revision moved"},
-         {"schema", {{"type", "string"}}}});
+  const bool conditional = route != nullptr && route->conditional;
+  if (conditional) {
+    parameters.push_back({{"name", "If-Match"},
+                          {"in", "header"},
+                          {"required", false},
+                          {"description",
+                           "the ETag last read (\"r7\") or *: the write is 412 when it no longer "
+                           "holds"},
+                          {"schema", {{"type", "string"}}}});
+    parameters.push_back({{"name", "If-None-Match"},
+                          {"in", "header"},
+                          {"required", false},
+                          {"description", "*: the write is made only where nothing exists yet"},
+                          {"schema", {{"type", "string"}, {"enum", {"*"}}}}});
   }
-  if (takes_if_none_match) {
+  if (has(op.others, "304:")) {
     parameters.push_back({{"name", "If-None-Match"},
                           {"in", "header"},
                           {"required", false},
@@ -436,9 +459,17 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
     }
   }
   if (sends_etag(op)) {
-    for (const char* status : {op.ok, "304"}) {
+    for (const char* status : {op.ok, "201", "304"}) {
       if (responses.contains(status)) responses[status]["headers"]["ETag"] = {{"$ref", kETag}};
     }
+  }
+  if (responses.contains("201") && (sends_etag(op) || std::string(op.id) == "addAnnotation")) {
+    responses["201"]["headers"]["Location"] = {{"description", "the path of what was made"},
+                                               {"required", true},
+                                               {"schema", {{"type", "string"}}}};
+  }
+  for (auto& [status, response] : responses.items()) {
+    response["headers"]["X-Request-Id"] = {{"$ref", "#/components/headers/X-Request-Id"}};
   }
   const std::string error =
       is_oip(op) ? "#/components/responses/OipError" : "#/components/responses/Error";
@@ -449,6 +480,11 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   // A query parameter the route does not read is refused.
   if (checked && std::find(errors.begin(), errors.end(), "400") == errors.end()) {
     errors.push_back("400");
+  }
+  // A write without an ETag refuses an If-Match that names one.
+  if (route != nullptr && !conditional && std::string(op.method) != "GET" &&
+      std::find(errors.begin(), errors.end(), "412") == errors.end()) {
+    errors.push_back("412");
   }
   // Every body may be malformed or over --max-body-mb (or the JSON field limit).
   for (const char* status : {"400", "413"}) {
@@ -905,16 +941,18 @@ Json openapi_document(const std::string& version) {
             {"responses", {{"Error", error_response}, {"OipError", oip_error_response}}},
             {"headers",
              {{"ETag",
-               {{"description", "the revision answered, as a strong ETag (\"r7\"): send it "
-                                "back as If-Match to write only that revision"},
+               {{"description",
+                 "the revision answered, as a strong ETag (\"r7\"): send it "
+                 "back as If-Match to write only that revision"},
                 {"required", true},
                 {"schema", {{"type", "string"}, {"pattern", "^\"r[0-9]+\"$"}}}}},
               {"Retry-After",
                {{"description", "with 503: seconds to wait before trying again"},
                 {"schema", {{"type", "integer"}, {"minimum", 1}}}}},
               {"X-Request-Id",
-               {{"description", "the request's id, the client's own when it sent a sane one; "
-                                "the log line names it"},
+               {{"description",
+                 "the request's id, the client's own when it sent a sane one; "
+                 "the log line names it"},
                 {"required", true},
                 {"schema", {{"type", "string"}}}}}}},
             {"securitySchemes",

@@ -125,6 +125,25 @@ TEST_F(ApiErrorsTest, AFieldGivenTwiceIsRefused) {
   ASSERT_TRUE(empty_pairs);
   EXPECT_EQ(empty_pairs->status, 200);
   EXPECT_EQ(nlohmann::json::parse(empty_pairs->body)["limit"], 5);
+  // Only %XX decodes: httplib's %uXXXX would have read "%u006fbject" as "object".
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations?%u006fbject=mug"), 400, "invalid_input",
+                       "unknown field \"%u006fbject\""));
+  // A '?' inside the query is the query's (the library refused the line as malformed).
+  const auto question = client.Get("/v1/annotations?object=what?&limit=1");
+  ASSERT_TRUE(question);
+  EXPECT_EQ(question->status, 200);
+  EXPECT_TRUE(is_error(client.Get("/health?a?b"), 400, "invalid_input", "unknown field \"a?b\""));
+  // A count is digits, not what strtoull takes ("+5", " 5").
+  for (const char* limit : {"+5", "%205", "-0", "5%20", "0x5"}) {
+    EXPECT_TRUE(is_error(client.Get(std::string("/v1/annotations?limit=") + limit), 400,
+                         "invalid_input", "limit must be a whole number"))
+        << limit;
+  }
+  // An image is the body's: "?image=" is not a field the form forgot.
+  EXPECT_TRUE(is_error(client.Post("/v1/recognize?image=x",
+                                   httplib::MultipartFormDataItems{
+                                       {"image", png, "upload", "application/octet-stream"}}),
+                       400, "invalid_input", "\"image\" is sent in the body"));
   expect_unchanged();
 }
 
@@ -142,8 +161,8 @@ TEST_F(ApiErrorsTest, AQueryParameterNoRouteReadsIsRefused) {
                        400, "invalid_input", "unknown field \"force\""));
   EXPECT_TRUE(is_error(client.Put("/v1/affordances.csv?replce=true", csv_, "text/csv"), 400,
                        "invalid_input", "unknown field \"replce\" (known: replace)"));
-  EXPECT_TRUE(is_error(client.Get("/health?verbose=1"), 400, "invalid_input",
-                       "unknown field \"verbose\""));
+  EXPECT_TRUE(
+      is_error(client.Get("/health?verbose=1"), 400, "invalid_input", "unknown field \"verbose\""));
   // What a route reads still works, and a protocol's paths are its clients' to query.
   const auto listed = client.Get("/v1/annotations?subject=3&subject=4&limit=2");
   ASSERT_TRUE(listed);
@@ -152,6 +171,41 @@ TEST_F(ApiErrorsTest, AQueryParameterNoRouteReadsIsRefused) {
   ASSERT_TRUE(ready);
   EXPECT_EQ(ready->status, 200);
   expect_unchanged();
+}
+
+// A write whose target has no ETag cannot hold an If-Match naming one: 412, and nothing done.
+TEST_F(ApiErrorsTest, AnIfMatchOnAWriteWithoutAnETagIs412) {
+  auto client = server_->client();
+  const std::string png = encode(solid(32, 32, test::kRed), ".png");
+  httplib::Headers stale = {{"If-Match", "\"r1\""}};
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations?grasp=medium_wrap", stale, png, "image/png"),
+                       412, "precondition_failed", "has no ETag for If-Match to match"));
+  EXPECT_TRUE(is_error(client.Delete("/v1/annotations/1", stale), 412, "precondition_failed"));
+  EXPECT_TRUE(is_error(client.Delete("/v1/models/prior", stale), 412, "precondition_failed"));
+  expect_unchanged();
+  // "*" asks only that something be there, which a write's own answer tells.
+  const auto any = client.Delete("/v1/annotations/1", {{"If-Match", "*"}});
+  ASSERT_TRUE(any);
+  EXPECT_EQ(any->status, 404);
+}
+
+// The table's reads answer 304 to their own ETag, as an object's and a task's do.
+TEST_F(ApiErrorsTest, TheListAndTheCsvAnswer304ToTheirETag) {
+  auto client = server_->client();
+  for (const char* path : {"/v1/objects", "/v1/affordances.csv"}) {
+    const auto first = client.Get(path);
+    ASSERT_TRUE(first);
+    ASSERT_EQ(first->status, 200) << path;
+    const std::string tag = first->get_header_value("ETag");
+    const auto again = client.Get(path, {{"If-None-Match", tag}});
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 304) << path;
+    EXPECT_EQ(again->get_header_value("ETag"), tag) << path;
+    EXPECT_TRUE(again->body.empty()) << path;
+    const auto other = client.Get(path, {{"If-None-Match", "\"r999\""}});
+    ASSERT_TRUE(other);
+    EXPECT_EQ(other->status, 200) << path;
+  }
 }
 
 // Range is dropped from every request, so no answer says ranges are served (httplib's HEAD did).

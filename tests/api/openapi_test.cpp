@@ -179,14 +179,22 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
     }
     return names;
   };
-  EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["put"]), std::set<std::string>{"If-Match"});
+  EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["put"]),
+            (std::set<std::string>{"If-Match", "If-None-Match"}));
+  EXPECT_EQ(header_names(paths["/v1/annotations/{id}"]["delete"]), std::set<std::string>{});
+  EXPECT_TRUE(paths["/v1/annotations/{id}"]["delete"]["responses"].contains("412"));
   EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["get"]),
             std::set<std::string>{"If-None-Match"});
   const nlohmann::json etag = {{"$ref", "#/components/headers/ETag"}};
   EXPECT_EQ(paths["/v1/objects/{name}"]["get"]["responses"]["200"]["headers"]["ETag"], etag);
   EXPECT_EQ(paths["/v1/objects/{name}"]["get"]["responses"]["304"]["headers"]["ETag"], etag);
   EXPECT_EQ(paths["/v1/objects"]["get"]["responses"]["200"]["headers"]["ETag"], etag);
-  EXPECT_FALSE(paths["/v1/objects/{name}"]["delete"]["responses"]["204"].contains("headers"));
+  EXPECT_FALSE(
+      paths["/v1/objects/{name}"]["delete"]["responses"]["204"]["headers"].contains("ETag"));
+  EXPECT_TRUE(
+      paths["/v1/objects/{name}"]["put"]["responses"]["201"]["headers"].contains("Location"));
+  EXPECT_EQ(paths["/v1/objects/{name}"]["put"]["responses"]["201"]["headers"]["ETag"], etag);
+  EXPECT_EQ(paths["/v1/affordances.csv"]["get"]["responses"]["304"]["headers"]["ETag"], etag);
   const auto& error = document["components"]["responses"]["Error"]["headers"];
   EXPECT_TRUE(error.contains("Retry-After"));
   EXPECT_TRUE(error.contains("X-Request-Id"));

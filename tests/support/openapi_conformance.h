@@ -250,10 +250,9 @@ inline void check_responses_against_openapi(httplib::Client& client,
   client.set_logger(
       [&document](const httplib::Request& request, const httplib::Response& response) {
         conformance_checks()++;
-        const Problems problems =
-            response_problems(document, request.method, request.path, response.status,
-                              response.get_header_value("Content-Type"), response.body,
-                              &response.headers);
+        const Problems problems = response_problems(
+            document, request.method, request.path, response.status,
+            response.get_header_value("Content-Type"), response.body, &response.headers);
         for (const auto& problem : problems) ADD_FAILURE() << "OpenAPI conformance: " << problem;
       });
 }
