@@ -10,6 +10,13 @@
 namespace grasp {
 namespace {
 
+// Without its surrounding spaces and tabs.
+std::string trim_name(std::string_view name) {
+  const auto first = name.find_first_not_of(" \t");
+  const auto last = name.find_last_not_of(" \t");
+  return first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
+}
+
 constexpr std::size_t kMaxAliases = 50;
 // Counts past this are a typo or an attack, and would swamp every other observation.
 constexpr double kMaxValue = 1e9;
@@ -53,10 +60,7 @@ std::string task_names(const ObjectAffordance& object) {
 }  // namespace
 
 std::string validate_object_name(std::string_view name, std::string_view what) {
-  const auto first = name.find_first_not_of(" \t");
-  const auto last = name.find_last_not_of(" \t");
-  const std::string trimmed =
-      first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
+  const std::string trimmed = trim_name(name);
   const std::string field(what);
   if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, field + " is empty");
   check_name(trimmed, field);
@@ -70,10 +74,29 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
     throw Error(ErrorCode::kInvalidInput,
                 field + " '" + trimmed + "' is only spaces and punctuation");
   }
+  if (begins_with_combining_mark(trimmed)) {
+    throw Error(ErrorCode::kInvalidInput,
+                field +
+                    " begins with a combining mark or a variation selector, which would join "
+                    "whatever is shown before it");
+  }
   return trimmed;
 }
 
 std::string validate_task_name(std::string_view task) { return validate_object_name(task, "task"); }
+
+namespace {
+
+// The name of something to delete: trimmed and checked as any name read is, without the rules a
+// new name must meet, so that a name written before a rule can still be deleted.
+std::string name_to_remove(std::string_view name, std::string_view what) {
+  const std::string trimmed = trim_name(name);
+  if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, std::string(what) + " is empty");
+  check_name(trimmed, what);
+  return trimmed;
+}
+
+}  // namespace
 
 GraspDistribution validate_grasp_values(const NamedValues& values, std::string_view what) {
   const std::string field(what);
@@ -152,7 +175,7 @@ WriteResult AffordanceService::add_observations(std::string_view name,
 }
 
 void AffordanceService::remove(std::string_view name, const Precondition& precondition) {
-  repository_.remove(validate_object_name(name), precondition);
+  repository_.remove(name_to_remove(name, "object name"), precondition);
 }
 
 ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_all,
@@ -239,7 +262,8 @@ TaskWriteResult AffordanceService::add_task_observations(
 
 void AffordanceService::remove_task(std::string_view object, std::string_view task,
                                     const Precondition& precondition) {
-  repository_.remove_task(validate_object_name(object), validate_task_name(task), precondition);
+  repository_.remove_task(name_to_remove(object, "object name"), name_to_remove(task, "task"),
+                          precondition);
 }
 
 }  // namespace grasp

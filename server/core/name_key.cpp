@@ -79,14 +79,21 @@ bool dropped(char32_t c) {
   return after != std::begin(kDropped) && c <= std::prev(after)->last;
 }
 
-char32_t fold(char32_t c) {
-  if (c < 0x80) return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c;
+// glibc's C.UTF-8, whose character classes cover Unicode (its "combining" class is the marks,
+// Mn, Mc and Me, and the variation selectors).
+locale_t utf8_locale() {
   static const locale_t utf8 = newlocale(LC_CTYPE_MASK, "C.UTF-8", static_cast<locale_t>(0));
   if (utf8 == static_cast<locale_t>(0)) {
     throw Error(ErrorCode::kInternal,
                 "the C.UTF-8 locale is missing (libc-bin's /usr/lib/locale/C.utf8): names with "
                 "non-ASCII letters cannot be compared");
   }
+  return utf8;
+}
+
+char32_t fold(char32_t c) {
+  if (c < 0x80) return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c;
+  const locale_t utf8 = utf8_locale();
   // Lowercase of uppercase is Unicode's simple case folding for all but a few letters ("ς" and
   // "σ" both fold to "σ"); a fold onto ASCII ("K" Kelvin to "k", "ı" to "i") is not taken.
   const auto folded =
@@ -193,6 +200,14 @@ void check_name(std::string_view text, std::string_view field) {
     }
     i += length;
   }
+}
+
+bool begins_with_combining_mark(std::string_view text) {
+  if (text.empty() || static_cast<unsigned char>(text[0]) < 0x80) return false;
+  char32_t c = 0;
+  if (decode(text, 0, c) == 0) return false;
+  static const wctype_t combining = wctype_l("combining", utf8_locale());
+  return combining != 0 && iswctype_l(static_cast<wint_t>(c), combining, utf8_locale()) != 0;
 }
 
 namespace {

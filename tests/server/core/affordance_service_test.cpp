@@ -80,6 +80,33 @@ TEST_F(AffordanceServiceTest, BadNamesAreRefused) {
   EXPECT_EQ(service_.revision(), 0);
 }
 
+// A name may not begin with a combining mark or a variation selector: it would join whatever is
+// shown before it, and one of only such marks shows as nothing. One written before the rule can
+// still be deleted.
+TEST_F(AffordanceServiceTest, ANameBeginningWithACombiningMarkIsRefusedButCanBeDeleted) {
+  for (const char* name : {"\xcc\x81mug", "\xef\xb8\x8f",
+                           "\xf3\xa0\x84\x80"
+                           "cup"}) {
+    EXPECT_GRASP_ERROR(service_.put(counts_edit(name, {{"tripod", 1}}), {}),
+                       ErrorCode::kInvalidInput, "begins with a combining mark");
+  }
+  ObjectEdit alias = counts_edit("mug", {{"tripod", 1}});
+  alias.aliases = std::vector<std::string>{
+      "\xcc\x81"
+      "cup"};
+  EXPECT_GRASP_ERROR(service_.put(alias, {}), ErrorCode::kInvalidInput,
+                     "alias begins with a combining mark");
+  EXPECT_EQ(service_.revision(), 0);
+  // A mark inside a name is a letter's: "cafe" + U+0301 is "café".
+  EXPECT_NO_THROW(service_.put(counts_edit("cafe\xcc\x81", {{"tripod", 1}}), {}));
+  ObjectChange legacy;
+  legacy.name = "\xcc\x81old";
+  legacy.counts = GraspDistribution{{"tripod", 1.0}};
+  repository_.apply(legacy);
+  EXPECT_NO_THROW(service_.remove("\xcc\x81old", {}));
+  EXPECT_FALSE(repository_.find("\xcc\x81old"));
+}
+
 TEST_F(AffordanceServiceTest, ANewObjectNeedsAnAffordance) {
   ObjectEdit edit;
   edit.name = "mug";
