@@ -87,6 +87,9 @@ struct FlagSpec {
   std::string_view help;           // --help's line
   std::string_view meaning;        // README's cell, Markdown
   void (*set)(Config&, const std::string& flag, const std::string& value);
+  // A list's flag, which may be given again to add to it: empties the list, which the flag's
+  // first appearance on the command line does (the command line replaces the variable's list).
+  void (*clear)(Config&) = nullptr;
 };
 
 const FlagSpec kFlags[] = {
@@ -181,7 +184,8 @@ const FlagSpec kFlags[] = {
      "gets `Access-Control-Allow-Origin`, and a preflight `OPTIONS` is answered 204 without a key",
      [](Config& c, const std::string& /*flag*/, const std::string& v) {
        c.cors_origins.push_back(v);
-     }},
+     },
+     [](Config& c) { c.cors_origins.clear(); }},
     {"drain-seconds", "N", Scope::kServe, "10", "",
      "on SIGTERM, how long in-flight requests may finish while new ones get 503",
      "on SIGTERM/SIGINT, how long requests in flight may take to finish while new ones (and "
@@ -229,7 +233,8 @@ const FlagSpec kFlags[] = {
      "another host task images may be fetched from (presigned storage, a CDN); repeatable, or a "
      "comma list; without a port, the scheme's default one. No host but these and "
      "`--label-studio-url`'s is fetched",
-     [](Config& c, const std::string& f, const std::string& v) { add_image_hosts(c, f, v); }},
+     [](Config& c, const std::string& f, const std::string& v) { add_image_hosts(c, f, v); },
+     [](Config& c) { c.label_studio_image_hosts.clear(); }},
     {"label-studio-object-field", "F", Scope::kServe, "object", "",
      "task data field with the object", "the task data field naming the object",
      [](Config& c, const std::string& f, const std::string& v) {
@@ -282,16 +287,6 @@ const FlagSpec* find_flag(std::string_view name) {
     if (spec.name == name) return &spec;
   }
   return nullptr;
-}
-
-// The flags that take a list, one item (or a comma list) at a time.
-bool repeatable(const FlagSpec& spec) {
-  return spec.name == "cors-origin" || spec.name == "label-studio-image-host";
-}
-
-void clear_list(Config& c, const FlagSpec& spec) {
-  if (spec.name == "cors-origin") c.cors_origins.clear();
-  if (spec.name == "label-studio-image-host") c.label_studio_image_hosts.clear();
 }
 
 std::string env_name(std::string_view flag) {
@@ -432,8 +427,8 @@ Config parse_config(const std::vector<std::string>& args,
     // A list given on the command line replaces its variable's, as any flag beats its variable:
     // "--cors-origin https://app.example" must not leave GRASP_CORS_ORIGIN='*' standing.
     const bool again = std::find(given.begin(), given.end(), spec) != given.end();
-    if (again && !repeatable(*spec)) bad(flag + " is given twice; give it once");
-    if (!again && repeatable(*spec)) clear_list(c, *spec);
+    if (again && !spec->clear) bad(flag + " is given twice; give it once");
+    if (!again && spec->clear) spec->clear(c);
     if (spec->metavar.empty()) {
       if (value) bad(flag + " takes no value");
     } else if (!value) {

@@ -51,11 +51,12 @@ TEST(LabelStudioConfigTest, ImageHostsRepeatTakeCommaListsAndComeFromTheEnvironm
   const Config from_env = parse({}, {{"GRASP_LABEL_STUDIO_IMAGE_HOST", "a.example,b.example:81"}});
   EXPECT_EQ(from_env.label_studio_image_hosts,
             (std::vector<std::string>{"a.example", "b.example:81"}));
-  // A flag adds to its variable's list, as --cors-origin does.
+  // The command line's list replaces its variable's, as --cors-origin's does: an allow-list
+  // given as a flag narrows, never widens.
   EXPECT_EQ(parse({"--label-studio-image-host", "c.example"},
                   {{"GRASP_LABEL_STUDIO_IMAGE_HOST", "a.example"}})
                 .label_studio_image_hosts,
-            (std::vector<std::string>{"a.example", "c.example"}));
+            (std::vector<std::string>{"c.example"}));
   EXPECT_NE(usage().find("--label-studio-image-host"), std::string::npos);
 }
 
