@@ -1,5 +1,6 @@
 // decode_recognize on a request built from the input: the first byte picks the form (multipart
-// parts, a JSON body, or a raw body with query parameters). The HTTP layer maps grasp::Error and
+// parts, a JSON body, or a raw body with a query, whose text the server parses itself from the
+// request target). The HTTP layer maps grasp::Error and
 // nlohmann's exceptions to 4xx; anything else escaping, or a sanitizer report, is a finding.
 #include <httplib.h>
 
@@ -42,16 +43,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       request.set_header("Content-Type", "application/json");
       request.body = std::string(rest);
       break;
-    default:  // raw: key \1 value ... then the body after the last pair
+    default:  // raw: the query's text as a client wrote it \1 the body
       request.set_header("Content-Type", "image/png");
-      while (!rest.empty()) {
-        std::string key = take(rest);
-        if (rest.empty()) {
-          request.body = key;
-          break;
-        }
-        request.params.emplace(key, take(rest));
-      }
+      request.target = "/v1/recognize?" + take(rest);
+      request.body = std::string(rest);
   }
   try {
     const grasp::api::DecodedRecognize decoded = grasp::api::decode_recognize(request);
