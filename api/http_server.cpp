@@ -38,9 +38,10 @@ struct Route {
   Handler handler;
   Access access;
   // The query parameters the route reads, comma-separated; any other is refused, so that a
-  // misspelt filter ("?subjet=3") is not taken for none. kOwnFields: the handler refuses unknown
-  // fields itself (they may also come as form parts or JSON keys), or the path is a protocol's
-  // whose clients are not ours to refuse.
+  // misspelt filter ("?subjet=3") is not taken for none. kUncheckedQuery: the handler refuses
+  // unknown fields itself (they may also come as form parts or JSON keys), or the query is ignored:
+  // a protocol's paths, whose clients are not ours to refuse, and the probes and the document,
+  // which read nothing a cache-buster or a scraper's params could change.
   const char* query = "";
   // A write made only while If-Match holds (the object, task or table has an ETag). On any other
   // write an If-Match other than * is 412: nothing there has the ETag it names (RFC 9110 13.1.1),
@@ -53,15 +54,15 @@ namespace {
 // The name segment: anything but a slash (httplib 0.11 has no "/:name" parameters).
 #define NAME "([^/]+)"
 
-constexpr const char* kOwnFields = nullptr;
+constexpr const char* kUncheckedQuery = nullptr;
 
 const Route kRoutes[] = {
-    {"GET", "/health", get_health, Access::kPublic},
-    {"GET", "/metrics", get_metrics, Access::kOpen},
+    {"GET", "/health", get_health, Access::kPublic, kUncheckedQuery},
+    {"GET", "/metrics", get_metrics, Access::kOpen, kUncheckedQuery},
     {"GET", "/v1/grasp-types", get_grasp_types, Access::kOpen},
     {"GET", "/v1/models", get_models, Access::kOpen},
-    {"POST", "/v1/recognize", post_recognize, Access::kOpen, kOwnFields},
-    {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen, kOwnFields},
+    {"POST", "/v1/recognize", post_recognize, Access::kOpen, kUncheckedQuery},
+    {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen, kUncheckedQuery},
     {"GET", "/v1/objects", list_objects, Access::kOpen},
     {"GET", "/v1/objects/" NAME, get_object, Access::kOpen},
     {"PUT", "/v1/objects/" NAME, put_object, Access::kWrite, "", true},
@@ -76,8 +77,8 @@ const Route kRoutes[] = {
     {"GET", "/v1/affordances.csv", get_affordance_csv, Access::kOpen, "affordance,layout"},
     {"PUT", "/v1/affordances.csv", put_affordance_csv, Access::kWrite, "replace", true},
     {"POST", "/v1/objects/" NAME "/rebuild", post_rebuild, Access::kWrite, "", true},
-    {"POST", "/v1/annotations", post_annotation, Access::kWrite, kOwnFields},
-    {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite, kOwnFields},
+    {"POST", "/v1/annotations", post_annotation, Access::kWrite, kUncheckedQuery},
+    {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite, kUncheckedQuery},
     {"GET", "/v1/annotations", list_annotations, Access::kOpen,
      "object,subject,exclude_subject,source,purpose,limit,offset"},
     {"GET", "/v1/annotations/(\\d+)", get_annotation, Access::kOpen},
@@ -89,27 +90,29 @@ const Route kRoutes[] = {
     {"GET", "/v1/models/train", get_train, Access::kOpen},
     {"DELETE", "/v1/models/head", delete_head, Access::kWrite},
     {"POST", "/v1/evaluate", post_evaluate, Access::kOpen, "format"},
-    {"GET", "/openapi.json", get_openapi, Access::kOpen},
+    {"GET", "/openapi.json", get_openapi, Access::kOpen, kUncheckedQuery},
     // The Open Inference Protocol v2 (KServe / Triton REST); errors there are {"error": "..."}.
-    {"GET", "/v2", oip_server_metadata, Access::kOpen, kOwnFields},
-    {"GET", "/v2/", oip_server_metadata, Access::kOpen, kOwnFields},
-    {"GET", "/v2/health/live", oip_live, Access::kPublic, kOwnFields},
-    {"GET", "/v2/health/ready", oip_ready, Access::kPublic, kOwnFields},
-    {"GET", "/v2/models/" NAME, oip_model_metadata, Access::kOpen, kOwnFields},
-    {"GET", "/v2/models/" NAME "/ready", oip_model_ready, Access::kOpen, kOwnFields},
-    {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen, kOwnFields},
+    {"GET", "/v2", oip_server_metadata, Access::kOpen, kUncheckedQuery},
+    {"GET", "/v2/", oip_server_metadata, Access::kOpen, kUncheckedQuery},
+    {"GET", "/v2/health/live", oip_live, Access::kPublic, kUncheckedQuery},
+    {"GET", "/v2/health/ready", oip_ready, Access::kPublic, kUncheckedQuery},
+    {"GET", "/v2/models/" NAME, oip_model_metadata, Access::kOpen, kUncheckedQuery},
+    {"GET", "/v2/models/" NAME "/ready", oip_model_ready, Access::kOpen, kUncheckedQuery},
+    {"POST", "/v2/models/" NAME "/infer", oip_infer, Access::kOpen, kUncheckedQuery},
     // A version is digits, as Triton numbers them; only the serving one answers.
-    {"GET", "/v2/models/" NAME "/versions/(\\d+)", oip_model_metadata, Access::kOpen, kOwnFields},
+    {"GET", "/v2/models/" NAME "/versions/(\\d+)", oip_model_metadata, Access::kOpen,
+     kUncheckedQuery},
     {"GET", "/v2/models/" NAME "/versions/(\\d+)/ready", oip_model_ready, Access::kOpen,
-     kOwnFields},
-    {"POST", "/v2/models/" NAME "/versions/(\\d+)/infer", oip_infer, Access::kOpen, kOwnFields},
+     kUncheckedQuery},
+    {"POST", "/v2/models/" NAME "/versions/(\\d+)/infer", oip_infer, Access::kOpen,
+     kUncheckedQuery},
     // The Label Studio ML backend.
-    {"GET", "/ls/health", ls_health, Access::kPublic, kOwnFields},
-    {"GET", "/ls/", ls_health, Access::kPublic, kOwnFields},
-    {"POST", "/ls/setup", ls_setup, Access::kOpen, kOwnFields},
-    {"POST", "/ls/predict", ls_predict, Access::kOpen, kOwnFields},
-    {"POST", "/ls/webhook", ls_webhook, Access::kWrite, kOwnFields},
-    {"POST", "/ls/train", ls_train, Access::kWrite, kOwnFields},
+    {"GET", "/ls/health", ls_health, Access::kPublic, kUncheckedQuery},
+    {"GET", "/ls/", ls_health, Access::kPublic, kUncheckedQuery},
+    {"POST", "/ls/setup", ls_setup, Access::kOpen, kUncheckedQuery},
+    {"POST", "/ls/predict", ls_predict, Access::kOpen, kUncheckedQuery},
+    {"POST", "/ls/webhook", ls_webhook, Access::kWrite, kUncheckedQuery},
+    {"POST", "/ls/train", ls_train, Access::kWrite, kUncheckedQuery},
 };
 
 #undef NAME
@@ -209,15 +212,10 @@ const Route* route_for(const std::string& method, const std::string& path) {
 
 // A query parameter the route does not read is refused (Route::query says which it reads).
 void refuse_unknown_query(const Route& route, const httplib::Request& request) {
-  if (route.query == kOwnFields) return;
+  if (route.query == kUncheckedQuery) return;
   const auto pairs = query_pairs(request);
   if (pairs.empty()) return;
-  std::vector<std::string_view> known;
-  for (std::string_view list = route.query; !list.empty();) {
-    const std::size_t comma = std::min(list.find(','), list.size());
-    known.push_back(list.substr(0, comma));
-    list.remove_prefix(std::min(comma + 1, list.size()));
-  }
+  const std::vector<std::string_view> known = split_names(route.query);
   if (known.empty()) {
     throw Error(ErrorCode::kInvalidInput, "unknown field \"" + pairs.front().first + "\" (" +
                                               route.method + " " + request.path +
@@ -228,7 +226,8 @@ void refuse_unknown_query(const Route& route, const httplib::Request& request) {
 
 void refuse_unheld_if_match(const Route& route, const httplib::Request& request) {
   if (route.conditional || std::string_view(route.method) == "GET") return;
-  if (!request.has_header("If-Match") || request.get_header_value("If-Match") == "*") return;
+  // Read as a conditional write reads it: one line, a tag the server writes (else 400).
+  if (precondition_of(request).kind != Precondition::Kind::kRevision) return;
   throw Error(ErrorCode::kPreconditionFailed,
               std::string(route.method) + " " + request.path +
                   " has no ETag for If-Match to match, so the condition cannot hold; send the "
@@ -495,8 +494,8 @@ std::vector<RouteInfo> registered_routes() {
   std::vector<RouteInfo> out;
   for (const Route& route : kRoutes) {
     out.push_back({route.method, route.pattern, route.access == Access::kWrite,
-                   route.access == Access::kPublic, route.query != kOwnFields,
-                   route.query != kOwnFields ? route.query : "", route.conditional});
+                   route.access == Access::kPublic, route.query != kUncheckedQuery,
+                   route.query != kUncheckedQuery ? route.query : "", route.conditional});
   }
   return out;
 }
@@ -648,6 +647,7 @@ void HttpServer::register_route(const Route& route) {
     authorize(route.access, options_, request.path, request.get_header_value("Authorization"));
     refuse_unknown_query(route, request);
     refuse_unheld_if_match(route, request);
+    const DeclaredQuery declared(route.query);
     route.handler(*context_, request, response);
   };
   const std::string method = route.method;
@@ -675,8 +675,9 @@ void HttpServer::register_request_hooks() {
   router_->set_pre_routing_handler(
       [this](const httplib::Request& request, httplib::Response& response) {
         // httplib tells a HEAD "Accept-Ranges: bytes" unless the header is set already, but
-        // Range is dropped from every request (request_head.cpp): no ranges are served.
-        if (request.method == "HEAD") response.set_header("Accept-Ranges", "none");
+        // Range is dropped from every request (request_head.cpp): no ranges are served. Said on
+        // every answer, since a HEAD's headers are its GET's (RFC 9110 9.3.2).
+        response.set_header("Accept-Ranges", "none");
         return answered_before_routing(request, response, options_, draining_)
                    ? httplib::Server::HandlerResponse::Handled
                    : httplib::Server::HandlerResponse::Unhandled;

@@ -39,6 +39,17 @@ std::string decode_query_text(std::string_view text) {
   return out;
 }
 
+// The route's declared query parameters (DeclaredQuery), or nullptr.
+thread_local const char* tl_declared_query = nullptr;
+
+void check_declared(std::string_view key) {
+  if (tl_declared_query == nullptr) return;
+  const std::vector<std::string_view> names = split_names(tl_declared_query);
+  if (std::find(names.begin(), names.end(), key) != names.end()) return;
+  throw Error(ErrorCode::kInternal, "the handler reads the query parameter \"" + std::string(key) +
+                                        "\", which its route's table entry does not list");
+}
+
 // Fields that carry an image or a video: a form part or a JSON key, never the query.
 constexpr std::string_view kBodyOnlyFields[] = {"image", "images", "video", "frame"};
 
@@ -193,7 +204,24 @@ std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Requ
   return out;
 }
 
+std::vector<std::string_view> split_names(std::string_view list) {
+  std::vector<std::string_view> out;
+  while (!list.empty()) {
+    const std::size_t comma = std::min(list.find(','), list.size());
+    if (comma > 0) out.push_back(list.substr(0, comma));
+    list.remove_prefix(std::min(comma + 1, list.size()));
+  }
+  return out;
+}
+
+DeclaredQuery::DeclaredQuery(const char* names) : previous_(tl_declared_query) {
+  tl_declared_query = names;
+}
+
+DeclaredQuery::~DeclaredQuery() { tl_declared_query = previous_; }
+
 std::vector<std::string> query_values(const httplib::Request& request, std::string_view key) {
+  check_declared(key);
   std::vector<std::string> out;
   for (auto& [name, value] : query_pairs(request)) {
     if (name == key) out.push_back(std::move(value));

@@ -48,6 +48,24 @@ std::string encode_path_segment(const std::string& text);
 // A pair without a name ("?=x") is refused (invalid_input).
 std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Request& request);
 
+// The items of a comma-separated list of names, empty ones skipped ("a,b" -> {"a", "b"}).
+std::vector<std::string_view> split_names(std::string_view list);
+
+// While alive, the query parameters (comma-separated) the route being answered on this thread
+// declares in the route table: reading any other is an internal error (500), since the table
+// would refuse every request that sends it. Without one (a route that checks its own fields),
+// any may be read.
+class DeclaredQuery {
+ public:
+  explicit DeclaredQuery(const char* names);
+  ~DeclaredQuery();
+  DeclaredQuery(const DeclaredQuery&) = delete;
+  DeclaredQuery& operator=(const DeclaredQuery&) = delete;
+
+ private:
+  const char* previous_;
+};
+
 // Every value the query gives `key`, in order.
 std::vector<std::string> query_values(const httplib::Request& request, std::string_view key);
 

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <map>
-#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "handlers.h"
@@ -74,7 +75,7 @@ const Operation kOperations[] = {
      Body::kNone, "", "200", "ObjectList", "", "", "304:"},
     {"getObject", "GET", "/v1/objects/{name}", "affordances",
      "One object (with an ETag; 304 for a matching If-None-Match)", Body::kNone, "", "200",
-     "AffordanceObject", "400,404", "affordance", "304:"},
+     "AffordanceObject", "400,404", "", "304:"},
     {"putObject", "PUT", "/v1/objects/{name}", "affordances",
      "Edit an object (200) or create it (201); If-Match honoured; a \"name\" renames it",
      Body::kJson, "ObjectEdit", "200", "AffordanceObject", "400,404,409,412,415", "",
@@ -195,10 +196,7 @@ const Operation kOperations[] = {
 
 std::vector<std::string> split(const char* list) {
   std::vector<std::string> out;
-  std::stringstream stream(list);
-  for (std::string item; std::getline(stream, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
+  for (std::string_view item : split_names(list)) out.emplace_back(item);
   return out;
 }
 
@@ -359,10 +357,14 @@ Json security(const Operation& op, const std::vector<RouteInfo>& routes) {
   return schemes;
 }
 
-// Whether `list` (comma-separated) holds `item`.
-bool has(const char* list, const std::string& item) {
-  const std::vector<std::string> items = split(list);
-  return std::find(items.begin(), items.end(), item) != items.end();
+// Whether the operation answers `status` other than with an error: its success or one of
+// `others` ("201:Schema", "304:").
+bool answers(const Operation& op, const std::string& status) {
+  if (op.ok == status) return true;
+  for (const auto& other : split(op.others)) {
+    if (other.substr(0, other.find(':')) == status) return true;
+  }
+  return false;
 }
 
 constexpr const char* kETag = "#/components/headers/ETag";
@@ -389,6 +391,9 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   // form or JSON alike says which in the operation.
   const RouteInfo* route = route_of(op, routes);
   const bool checked = route != nullptr && route->checks_query;
+  if (checked && *op.query != '\0') {
+    throw std::logic_error(std::string(op.id) + " lists a query its route's table entry holds");
+  }
   for (const auto& name : split(checked ? route->query.c_str() : op.query)) {
     // The annotation filters take a list: the parameter repeated, or items joined by commas.
     const bool list =
@@ -416,13 +421,16 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
                            "the ETag last read (\"r7\") or *: the write is 412 when it no longer "
                            "holds"},
                           {"schema", {{"type", "string"}}}});
-    parameters.push_back({{"name", "If-None-Match"},
-                          {"in", "header"},
-                          {"required", false},
-                          {"description", "*: the write is made only where nothing exists yet"},
-                          {"schema", {{"type", "string"}, {"enum", {"*"}}}}});
+    // Only where a write may create: elsewhere (a delete, the table's import) it cannot hold.
+    if (answers(op, "201")) {
+      parameters.push_back({{"name", "If-None-Match"},
+                            {"in", "header"},
+                            {"required", false},
+                            {"description", "*: the write is made only where nothing exists yet"},
+                            {"schema", {{"type", "string"}, {"enum", {"*"}}}}});
+    }
   }
-  if (has(op.others, "304:")) {
+  if (answers(op, "304")) {
     parameters.push_back({{"name", "If-None-Match"},
                           {"in", "header"},
                           {"required", false},

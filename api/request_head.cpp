@@ -252,7 +252,7 @@ bool names_oip_path(std::string_view pending) {
   const std::size_t space = pending.find(' ');
   if (space == std::string_view::npos) return false;
   std::string_view target = pending.substr(space + 1);
-  target = target.substr(0, target.find_first_of(" ?\r\n"));
+  target = target.substr(0, target.find_first_of(" ?#\r\n"));
   return target == "/v2" || target.substr(0, 4) == "/v2/";
 }
 

@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <map>
+#include <sstream>
 
 #include "api_server.h"
 #include "http_errors.h"
+#include "http_server.h"
+#include "openapi.h"
 #include "raw_http.h"
 #include "test_images.h"
 
@@ -132,7 +136,8 @@ TEST_F(ApiErrorsTest, AFieldGivenTwiceIsRefused) {
   const auto question = client.Get("/v1/annotations?object=what?&limit=1");
   ASSERT_TRUE(question);
   EXPECT_EQ(question->status, 200);
-  EXPECT_TRUE(is_error(client.Get("/health?a?b"), 400, "invalid_input", "unknown field \"a?b\""));
+  EXPECT_TRUE(
+      is_error(client.Get("/v1/grasp-types?a?b"), 400, "invalid_input", "unknown field \"a?b\""));
   // A count is digits, not what strtoull takes ("+5", " 5").
   for (const char* limit : {"+5", "%205", "-0", "5%20", "0x5"}) {
     EXPECT_TRUE(is_error(client.Get(std::string("/v1/annotations?limit=") + limit), 400,
@@ -161,9 +166,15 @@ TEST_F(ApiErrorsTest, AQueryParameterNoRouteReadsIsRefused) {
                        400, "invalid_input", "unknown field \"force\""));
   EXPECT_TRUE(is_error(client.Put("/v1/affordances.csv?replce=true", csv_, "text/csv"), 400,
                        "invalid_input", "unknown field \"replce\" (known: replace)"));
-  EXPECT_TRUE(
-      is_error(client.Get("/health?verbose=1"), 400, "invalid_input", "unknown field \"verbose\""));
-  // What a route reads still works, and a protocol's paths are its clients' to query.
+  EXPECT_TRUE(is_error(client.Get("/v1/models?verbose=1"), 400, "invalid_input",
+                       "unknown field \"verbose\""));
+  // A probe's, a scraper's or the document's query is ignored (a cache-buster, Prometheus's
+  // params); what a route reads still works, and a protocol's paths are its clients' to query.
+  for (const char* path : {"/health?ts=1", "/metrics?format=prometheus", "/openapi.json?v=2"}) {
+    const auto probe = client.Get(path);
+    ASSERT_TRUE(probe);
+    EXPECT_EQ(probe->status, 200) << path;
+  }
   const auto listed = client.Get("/v1/annotations?subject=3&subject=4&limit=2");
   ASSERT_TRUE(listed);
   EXPECT_EQ(listed->status, 200);
@@ -173,9 +184,48 @@ TEST_F(ApiErrorsTest, AQueryParameterNoRouteReadsIsRefused) {
   expect_unchanged();
 }
 
+// The table and the handlers agree: each parameter a route declares, sent with a valid value, is
+// taken (a name the table misspells would be refused), and a handler reading a name the table
+// lacks is an internal error on its every request (DeclaredQuery), which no answer here may be.
+TEST_F(ApiErrorsTest, EveryQueryParameterARouteDeclaresIsOneItReads) {
+  auto client = server_->client();
+  const std::map<std::string, std::string> valid = {
+      {"object", "mug"},    {"subject", "s1"},        {"exclude_subject", "s2"},
+      {"source", "lab"},    {"purpose", "training"},  {"limit", "1"},
+      {"offset", "0"},      {"affordance", "varied"}, {"layout", "reference"},
+      {"replace", "false"}, {"format", "json"}};
+  int checked = 0;
+  for (const auto& route : api::registered_routes()) {
+    if (!route.checks_query || route.query.empty()) continue;
+    std::string path = api::path_template(route.pattern) + "?";
+    std::istringstream names(route.query);
+    for (std::string name; std::getline(names, name, ',');) {
+      ASSERT_TRUE(valid.count(name)) << name << " of " << route.pattern << " has no test value";
+      path += name + "=" + valid.at(name) + "&";
+    }
+    httplib::Result answer = route.method == "GET" ? client.Get(path)
+                             : route.method == "PUT"
+                                 ? client.Put(path, "no,csv\nat all", "text/csv")
+                                 : client.Post(path, "", "application/json");
+    ASSERT_TRUE(answer) << path;
+    EXPECT_EQ(answer->body.find("unknown field"), std::string::npos)
+        << path << ": " << answer->body;
+    EXPECT_NE(answer->status, 500) << path << ": " << answer->body;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+  expect_unchanged();  // the import's body is no table, so nothing was written
+}
+
 // A write whose target has no ETag cannot hold an If-Match naming one: 412, and nothing done.
 TEST_F(ApiErrorsTest, AnIfMatchOnAWriteWithoutAnETagIs412) {
   auto client = server_->client();
+  // Read as a conditional write reads it: two lines, or a tag never written, are 400.
+  EXPECT_TRUE(
+      is_error(client.Delete("/v1/annotations/1", {{"If-Match", "*"}, {"If-Match", "\"r5\""}}), 400,
+               "invalid_input", "on one line"));
+  EXPECT_TRUE(is_error(client.Delete("/v1/models/prior", {{"If-Match", "\"r02\""}}), 400,
+                       "invalid_input", "an ETag this server sent"));
   const std::string png = encode(solid(32, 32, test::kRed), ".png");
   httplib::Headers stale = {{"If-Match", "\"r1\""}};
   EXPECT_TRUE(is_error(client.Post("/v1/annotations?grasp=medium_wrap", stale, png, "image/png"),

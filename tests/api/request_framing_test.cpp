@@ -6,7 +6,9 @@
 #include <variant>
 
 #include "chunked_body.h"
+#include "error.h"
 #include "http_server.h"
+#include "http_util.h"
 #include "multipart_check.h"
 #include "request_head.h"
 
@@ -164,6 +166,46 @@ TEST(RequestHeadTest, AQuestionMarkInTheQueryIsEncodedAndAFragmentDropped) {
   const RequestHead fragment = accepted("GET /v1/objects?x=1#top?y HTTP/1.1\r\n" + kHost + "\r\n");
   EXPECT_EQ(fragment.target, "/v1/objects?x=1");
   EXPECT_EQ(accepted("GET /index.html#x HTTP/1.1\r\n" + kHost + "\r\n").path, "/index.html");
+}
+
+// The query as written: '&' splits pairs, the first '=' splits a pair, only %XX and '+' decode.
+TEST(QueryPairsTest, ReadsThePairsAsWritten) {
+  httplib::Request request;
+  request.target = "/v1/annotations?object=a=b&&subject=x%2Cy&subject=x%2Cy&source=%u0041+%zz%4&";
+  const auto pairs = query_pairs(request);
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"object", "a=b"}, {"subject", "x,y"}, {"subject", "x,y"}, {"source", "%u0041 %zz%4"}};
+  EXPECT_EQ(pairs, expected);
+  EXPECT_EQ(query_values(request, "subject"), (std::vector<std::string>{"x,y", "x,y"}));
+  EXPECT_EQ(query_param(request, "object"), "a=b");
+  EXPECT_FALSE(query_param(request, "purpose"));
+  EXPECT_THROW(query_param(request, "subject"), Error);  // twice, though the same
+  request.target = "/health?%00=%ff&flag";
+  EXPECT_EQ(query_pairs(request), (std::vector<std::pair<std::string, std::string>>{
+                                      {std::string(1, '\0'), "\xff"}, {"flag", ""}}));
+  request.target = "/health?=x";
+  EXPECT_THROW(query_pairs(request), Error);
+  request.target = "/health";
+  EXPECT_TRUE(query_pairs(request).empty());
+}
+
+// A handler may read only what its route declares; the guard ends with its scope.
+TEST(QueryPairsTest, AParameterTheRouteDoesNotDeclareIsAnInternalError) {
+  httplib::Request request;
+  request.target = "/v1/annotations?object=mug";
+  {
+    const DeclaredQuery declared("limit,object");
+    EXPECT_EQ(query_param(request, "object"), "mug");
+    EXPECT_FALSE(query_param(request, "limit"));
+    try {
+      query_param(request, "subject");
+      ADD_FAILURE() << "read";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInternal);
+      EXPECT_NE(std::string(e.what()).find("\"subject\""), std::string::npos);
+    }
+  }
+  EXPECT_FALSE(query_param(request, "subject"));
 }
 
 TEST(RequestHeadTest, ExpectContinueIsNoted) {
