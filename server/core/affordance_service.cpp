@@ -17,6 +17,15 @@ std::string trim_name(std::string_view name) {
   return first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
 }
 
+// The name of something to delete: trimmed and checked as any name read is, without the rules a
+// new name must meet, so that a name written before a rule can still be deleted.
+std::string name_to_remove(std::string_view name, std::string_view what) {
+  const std::string trimmed = trim_name(name);
+  if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, std::string(what) + " is empty");
+  check_name(trimmed, what);
+  return trimmed;
+}
+
 constexpr std::size_t kMaxAliases = 50;
 // Counts past this are a typo or an attack, and would swamp every other observation.
 constexpr double kMaxValue = 1e9;
@@ -84,19 +93,6 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
 }
 
 std::string validate_task_name(std::string_view task) { return validate_object_name(task, "task"); }
-
-namespace {
-
-// The name of something to delete: trimmed and checked as any name read is, without the rules a
-// new name must meet, so that a name written before a rule can still be deleted.
-std::string name_to_remove(std::string_view name, std::string_view what) {
-  const std::string trimmed = trim_name(name);
-  if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, std::string(what) + " is empty");
-  check_name(trimmed, what);
-  return trimmed;
-}
-
-}  // namespace
 
 GraspDistribution validate_grasp_values(const NamedValues& values, std::string_view what) {
   const std::string field(what);
@@ -183,11 +179,22 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
   const std::vector<CsvColumn> columns = parse_affordance_csv(csv);
   std::vector<ObjectChange> changes;
   std::vector<TaskChange> tasks;
-  for (const auto& column : columns) {
+  // A name refused says where it is, as a number does: the header's line, then the task row.
+  const auto named = [](std::size_t line, std::size_t index, const std::string& name,
+                        std::string_view what) {
+    try {
+      return validate_object_name(name, what);
+    } catch (const Error& e) {
+      throw Error(e.code(), "CSV line " + std::to_string(line) + ": column " +
+                                std::to_string(index + 2) + ": " + e.what());
+    }
+  };
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    const CsvColumn& column = columns[i];
     if (!column.task.empty()) {
       TaskChange task;
-      task.object = validate_object_name(column.object);
-      task.task = validate_task_name(column.task);
+      task.object = named(1, i, column.object, "object name");
+      task.task = named(2, i, column.task, "task");
       task.match = WriteMatch::kSameSpelling;
       task.distribution = validate_grasp_values(
           column.values, "column '" + column.object + "', task '" + column.task + "'");
@@ -195,7 +202,7 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
       continue;
     }
     ObjectChange change;
-    change.name = validate_object_name(column.object);
+    change.name = named(1, i, column.object, "object name");
     // The paper's files say "Mug" where the seed says "mug", and import as they are; a column
     // that is another object's alias would overwrite that object, and is refused.
     change.match = WriteMatch::kSameSpelling;

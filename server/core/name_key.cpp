@@ -203,11 +203,23 @@ void check_name(std::string_view text, std::string_view field) {
 }
 
 bool begins_with_combining_mark(std::string_view text) {
-  if (text.empty() || static_cast<unsigned char>(text[0]) < 0x80) return false;
-  char32_t c = 0;
-  if (decode(text, 0, c) == 0) return false;
   static const wctype_t combining = wctype_l("combining", utf8_locale());
-  return combining != 0 && iswctype_l(static_cast<wint_t>(c), combining, utf8_locale()) != 0;
+  if (combining == 0) {
+    throw Error(ErrorCode::kInternal,
+                "the C.UTF-8 locale has no \"combining\" class: names cannot be checked");
+  }
+  // The first character name_key keeps: an invisible one before the mark (U+200B, U+FEFF)
+  // would hide it from the check, not from the eye.
+  for (std::size_t i = 0; i < text.size();) {
+    char32_t c = static_cast<unsigned char>(text[i]);
+    const std::size_t length = c < 0x80 ? 1 : decode(text, i, c);
+    if (length == 0) return false;
+    if (!dropped(c)) {
+      return iswctype_l(static_cast<wint_t>(c), combining, utf8_locale()) != 0;
+    }
+    i += length;
+  }
+  return false;
 }
 
 namespace {

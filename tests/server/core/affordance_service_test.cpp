@@ -103,8 +103,24 @@ TEST_F(AffordanceServiceTest, ANameBeginningWithACombiningMarkIsRefusedButCanBeD
   legacy.name = "\xcc\x81old";
   legacy.counts = GraspDistribution{{"tripod", 1.0}};
   repository_.apply(legacy);
+  TaskChange legacy_task;
+  legacy_task.object = "cafe\xcc\x81";
+  legacy_task.task = "\xcc\x81pour";
+  legacy_task.distribution = GraspDistribution{{"tripod", 1.0}};
+  repository_.apply_task(legacy_task);
+  EXPECT_NO_THROW(service_.remove_task("cafe\xcc\x81", "\xcc\x81pour", {}));
   EXPECT_NO_THROW(service_.remove("\xcc\x81old", {}));
   EXPECT_FALSE(repository_.find("\xcc\x81old"));
+  // An invisible character before the mark does not hide it (U+200B, U+FEFF).
+  for (const char* hidden : {"\xe2\x80\x8b\xcc\x81x", "\xef\xbb\xbf\xcc\x81y"}) {
+    EXPECT_GRASP_ERROR(service_.put(counts_edit(hidden, {{"tripod", 1}}), {}),
+                       ErrorCode::kInvalidInput, "begins with a combining mark");
+  }
+  // In a CSV the refusal says where the name is.
+  EXPECT_GRASP_ERROR(service_.import_csv(",pen,\xcc\x81"
+                                         "cup\ntripod,1,1\n",
+                                         false, {}),
+                     ErrorCode::kInvalidInput, "CSV line 1: column 3: object name begins");
 }
 
 TEST_F(AffordanceServiceTest, ANewObjectNeedsAnAffordance) {
