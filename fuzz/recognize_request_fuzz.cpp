@@ -1,7 +1,7 @@
 // decode_recognize on a request built from the input: the first byte picks the form (multipart
 // parts, a JSON body, or a raw body with a query, whose text the server parses itself from the
-// request target). The HTTP layer maps grasp::Error and
-// nlohmann's exceptions to 4xx; anything else escaping, or a sanitizer report, is a finding.
+// request target). The HTTP layer maps grasp::Error and nlohmann's exceptions to 4xx; anything
+// else escaping, or a sanitizer report, is a finding.
 #include <httplib.h>
 
 #include <cstddef>
