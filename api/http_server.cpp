@@ -594,7 +594,7 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
   std::string out =
       "HTTP/1.1 " + std::to_string(refusal.status) + " " + reason_phrase(refusal.status) +
       "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
-      "\r\nX-Request-Id: " + id + "\r\n";
+      "\r\nAccept-Ranges: none\r\nX-Request-Id: " + id + "\r\n";
   if (close) out += "Connection: close\r\n";
   if (refusal.status == 401) out += "WWW-Authenticate: " + challenge(path) + "\r\n";
   if (refusal.status == 405) out += "Allow: " + allowed_methods(path) + ", OPTIONS\r\n";

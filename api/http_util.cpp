@@ -70,6 +70,11 @@ Precondition precondition_of(const httplib::Request& request) {
                   std::string(name) + " on a write takes one ETag (or *), on one line");
     }
   }
+  // If-Match is evaluated first (RFC 9110 13.2.2), so one that is given must not be skipped for
+  // If-None-Match; a write states one condition.
+  if (request.has_header("If-None-Match") && request.has_header("If-Match")) {
+    throw Error(ErrorCode::kInvalidInput, "a write takes If-Match or If-None-Match, not both");
+  }
   if (request.has_header("If-None-Match")) {
     if (request.get_header_value("If-None-Match") != "*") {
       throw Error(ErrorCode::kInvalidInput, "If-None-Match supports only \"*\" on writes");

@@ -109,8 +109,8 @@ const Operation kOperations[] = {
      "Import the reference CSV layout or the task layout (If-Match on the table's ETag)",
      Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413,415", ""},
     {"rebuildObject", "POST", "/v1/objects/{name}/rebuild", "annotations",
-     "Replace an object's counts by its annotations' histogram (If-Match, If-None-Match)",
-     Body::kOptionalJson, "Object", "200", "AffordanceObject", "400,404,409,412", ""},
+     "Replace an object's counts by its annotations' histogram (If-Match)", Body::kOptionalJson,
+     "Object", "200", "AffordanceObject", "400,404,409,412", ""},
     {"addAnnotation", "POST", "/v1/annotations", "annotations",
      "Label an image with the grasp seen: multipart, JSON (base64 image) or the image itself "
      "with the fields in the query",

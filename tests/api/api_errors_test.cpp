@@ -4,11 +4,11 @@
 
 #include <chrono>
 #include <map>
-#include <sstream>
 
 #include "api_server.h"
 #include "http_errors.h"
 #include "http_server.h"
+#include "http_util.h"
 #include "openapi.h"
 #include "raw_http.h"
 #include "test_images.h"
@@ -196,12 +196,17 @@ TEST_F(ApiErrorsTest, EveryQueryParameterARouteDeclaresIsOneItReads) {
       {"replace", "false"}, {"format", "json"}};
   int checked = 0;
   for (const auto& route : api::registered_routes()) {
-    if (!route.checks_query || route.query.empty()) continue;
+    if (!route.checks_query) continue;
+    // A route that declares none is called without a query: its handler must read none.
     std::string path = api::path_template(route.pattern) + "?";
-    std::istringstream names(route.query);
-    for (std::string name; std::getline(names, name, ',');) {
-      ASSERT_TRUE(valid.count(name)) << name << " of " << route.pattern << " has no test value";
-      path += name + "=" + valid.at(name) + "&";
+    for (const auto& segment : {"{name}", "{task}", "{id}"}) {
+      const auto at = path.find(segment);
+      if (at != std::string::npos) path.replace(at, std::string(segment).size(), "mug");
+    }
+    if (route.method == "DELETE" || route.pattern.find("(\\d+)") != std::string::npos) continue;
+    for (std::string_view name : api::split_names(route.query)) {
+      ASSERT_TRUE(valid.count(std::string(name))) << name << " of " << route.pattern;
+      path += std::string(name) + "=" + valid.at(std::string(name)) + "&";
     }
     httplib::Result answer = route.method == "GET" ? client.Get(path)
                              : route.method == "PUT"
@@ -213,20 +218,25 @@ TEST_F(ApiErrorsTest, EveryQueryParameterARouteDeclaresIsOneItReads) {
     EXPECT_NE(answer->status, 500) << path << ": " << answer->body;
     ++checked;
   }
-  EXPECT_GE(checked, 4);
+  EXPECT_GE(checked, 15);
   expect_unchanged();  // the import's body is no table, so nothing was written
 }
 
 // A write whose target has no ETag cannot hold an If-Match naming one: 412, and nothing done.
 TEST_F(ApiErrorsTest, AnIfMatchOnAWriteWithoutAnETagIs412) {
   auto client = server_->client();
-  // Read as a conditional write reads it: two lines, or a tag never written, are 400.
+  const std::string png = encode(solid(32, 32, test::kRed), ".png");
+  // Read as a conditional write reads it: two lines, a tag never written, or If-Match beside
+  // If-None-Match (which would skip it), are 400.
+  EXPECT_TRUE(
+      is_error(client.Post("/v1/annotations?grasp=medium_wrap",
+                           {{"If-Match", "\"r1\""}, {"If-None-Match", "*"}}, png, "image/png"),
+               400, "invalid_input", "not both"));
   EXPECT_TRUE(
       is_error(client.Delete("/v1/annotations/1", {{"If-Match", "*"}, {"If-Match", "\"r5\""}}), 400,
                "invalid_input", "on one line"));
   EXPECT_TRUE(is_error(client.Delete("/v1/models/prior", {{"If-Match", "\"r02\""}}), 400,
                        "invalid_input", "an ETag this server sent"));
-  const std::string png = encode(solid(32, 32, test::kRed), ".png");
   httplib::Headers stale = {{"If-Match", "\"r1\""}};
   EXPECT_TRUE(is_error(client.Post("/v1/annotations?grasp=medium_wrap", stale, png, "image/png"),
                        412, "precondition_failed", "has no ETag for If-Match to match"));
@@ -259,14 +269,20 @@ TEST_F(ApiErrorsTest, TheListAndTheCsvAnswer304ToTheirETag) {
 }
 
 // Range is dropped from every request, so no answer says ranges are served (httplib's HEAD did).
-TEST_F(ApiErrorsTest, AHeadSaysNoRangesAreServed) {
+TEST_F(ApiErrorsTest, EveryAnswerSaysNoRangesAreServed) {
   auto client = server_->client();
-  for (const char* path : {"/v1/objects", "/health"}) {
-    const auto head = client.Head(path);
-    ASSERT_TRUE(head);
-    EXPECT_EQ(head->status, 200) << path;
-    EXPECT_EQ(head->get_header_value_count("Accept-Ranges"), 1u) << path;
-    EXPECT_EQ(head->get_header_value("Accept-Ranges"), "none") << path;
+  const std::string etag = client.Get("/v1/objects/mug")->get_header_value("ETag");
+  std::vector<std::pair<std::string, httplib::Result>> answers;
+  answers.emplace_back("HEAD /v1/objects", client.Head("/v1/objects"));
+  answers.emplace_back("HEAD /health", client.Head("/health"));
+  answers.emplace_back("GET /v1/objects", client.Get("/v1/objects"));
+  answers.emplace_back("GET /v1/objects/ghost", client.Get("/v1/objects/ghost"));
+  answers.emplace_back("GET 304", client.Get("/v1/objects/mug", {{"If-None-Match", etag}}));
+  answers.emplace_back("DELETE /nothing", client.Delete("/nothing"));  // refused before routing
+  for (const auto& [what, answer] : answers) {
+    ASSERT_TRUE(answer) << what;
+    EXPECT_EQ(answer->get_header_value_count("Accept-Ranges"), 1u) << what;
+    EXPECT_EQ(answer->get_header_value("Accept-Ranges"), "none") << what;
   }
 }
 

@@ -182,6 +182,11 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
   EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["put"]),
             (std::set<std::string>{"If-Match", "If-None-Match"}));
   EXPECT_EQ(header_names(paths["/v1/annotations/{id}"]["delete"]), std::set<std::string>{});
+  // If-None-Match: * only where a write may create: never on a delete, the import or a rebuild.
+  EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["delete"]), std::set<std::string>{"If-Match"});
+  EXPECT_EQ(header_names(paths["/v1/affordances.csv"]["put"]), std::set<std::string>{"If-Match"});
+  EXPECT_EQ(header_names(paths["/v1/objects/{name}/rebuild"]["post"]),
+            std::set<std::string>{"If-Match"});
   EXPECT_TRUE(paths["/v1/annotations/{id}"]["delete"]["responses"].contains("412"));
   EXPECT_EQ(header_names(paths["/v1/objects/{name}"]["get"]),
             std::set<std::string>{"If-None-Match"});
