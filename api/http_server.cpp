@@ -359,9 +359,11 @@ bool answered_before_routing(const httplib::Request& request, httplib::Response&
   const std::string client_id = request.get_header_value("X-Request-Id");
   response.set_header("X-Request-Id", is_sane_request_id(client_id) ? client_id : new_request_id());
   const std::string origin = request.get_header_value("Origin");
+  // With CORS on, every answer depends on Origin (allowed or not, or none sent): a cache that
+  // kept one without Access-Control-Allow-Origin must not give it to an allowed page.
+  if (!options.cors_origins.empty()) response.set_header("Vary", "Origin");
   if (origin_allowed(options.cors_origins, origin)) {
     response.set_header("Access-Control-Allow-Origin", origin);
-    response.set_header("Vary", "Origin");
     response.set_header("Access-Control-Expose-Headers", "ETag, X-Request-Id, Retry-After");
     // A preflight carries no credentials, so it is answered before any key is asked for.
     if (request.method == "OPTIONS") {
@@ -602,9 +604,10 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
     out += "Retry-After: " + std::to_string(std::max(1, refusal.retry_after_seconds)) + "\r\n";
   }
   const std::string origin = head ? head->header("Origin").value_or("") : "";
+  if (!options_.cors_origins.empty()) out += "Vary: Origin\r\n";  // as answered_before_routing
   if (origin_allowed(options_.cors_origins, origin)) {
     out += "Access-Control-Allow-Origin: " + origin +
-           "\r\nVary: Origin\r\nAccess-Control-Expose-Headers: ETag, X-Request-Id, Retry-After\r\n";
+           "\r\nAccess-Control-Expose-Headers: ETag, X-Request-Id, Retry-After\r\n";
   }
   out += "\r\n" + body;
   const std::string method = head ? head->method : "-";

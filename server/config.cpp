@@ -181,7 +181,8 @@ const FlagSpec kFlags[] = {
      "allow this browser origin (repeatable, or a comma list; \"*\" for any); without one, CORS "
      "is off",
      "allow this browser origin (repeatable, or a comma list; `*` for any): a matching `Origin` "
-     "gets `Access-Control-Allow-Origin`, and a preflight `OPTIONS` is answered 204 without a key",
+     "gets `Access-Control-Allow-Origin`, and a preflight `OPTIONS` is answered 204 without a "
+     "key; every answer then says `Vary: Origin`",
      [](Config& c, const std::string& /*flag*/, const std::string& v) {
        c.cors_origins.push_back(v);
      },

@@ -181,6 +181,12 @@ TEST_F(CorsTest, AllowlistedOriginsOnly) {
   auto other = client.Get("/health", {{"Origin", "https://evil.example"}});
   ASSERT_TRUE(other);
   EXPECT_FALSE(other->has_header("Access-Control-Allow-Origin"));
+  // Every answer varies by Origin, so a cache never gives another origin's (or none's) answer.
+  EXPECT_EQ(other->get_header_value("Vary"), "Origin");
+  auto none = client.Get("/health");
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->get_header_value("Vary"), "Origin");
+  EXPECT_EQ(none->get_header_value_count("Vary"), 1u);
 }
 
 TEST_F(CorsTest, PreflightIsAnsweredWithoutAKey) {
