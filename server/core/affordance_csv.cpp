@@ -180,7 +180,7 @@ std::vector<CsvColumn> parse_affordance_csv(std::string_view text) {
       fail(1, "object '" + name + "'" + (task.empty() ? "" : " with task '" + task + "'") +
                   " appears twice");
     }
-    columns.push_back({name, {}, task});
+    columns.push_back({name, {}, task, c + 1, tasks ? records[1].line : 0});
   }
   const std::size_t first_row = tasks ? 2 : 1;
   if (records.size() <= first_row) fail(first_row + 1, "no grasp rows after the header");

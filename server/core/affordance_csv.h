@@ -14,8 +14,10 @@ using NamedValues = std::vector<std::pair<std::string, double>>;
 
 struct CsvColumn {
   std::string object;
-  NamedValues values;  // one per grasp row
-  std::string task;    // the task layout's: empty for the object's own affordance
+  NamedValues values;         // one per grasp row
+  std::string task;           // the task layout's: empty for the object's own affordance
+  std::size_t column = 0;     // where it is in the file, 1-based (the grasp names are column 1)
+  std::size_t task_line = 0;  // the task row's line (a quoted cell may span lines); 0: none
 };
 
 // Parses the reference implementation's layout: a header row of an empty cell then object names,

@@ -10,17 +10,14 @@
 namespace grasp {
 namespace {
 
-// Without its surrounding spaces and tabs.
-std::string trim_name(std::string_view name) {
+// The name of something to delete: without its surrounding spaces and tabs, and checked as any
+// name read is, without the rules a new name must meet, so that a name written before a rule can
+// still be deleted.
+std::string name_to_remove(std::string_view name, std::string_view what) {
   const auto first = name.find_first_not_of(" \t");
   const auto last = name.find_last_not_of(" \t");
-  return first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
-}
-
-// The name of something to delete: trimmed and checked as any name read is, without the rules a
-// new name must meet, so that a name written before a rule can still be deleted.
-std::string name_to_remove(std::string_view name, std::string_view what) {
-  const std::string trimmed = trim_name(name);
+  const std::string trimmed =
+      first == std::string_view::npos ? "" : std::string(name.substr(first, last - first + 1));
   if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, std::string(what) + " is empty");
   check_name(trimmed, what);
   return trimmed;
@@ -69,10 +66,8 @@ std::string task_names(const ObjectAffordance& object) {
 }  // namespace
 
 std::string validate_object_name(std::string_view name, std::string_view what) {
-  const std::string trimmed = trim_name(name);
+  const std::string trimmed = name_to_remove(name, what);  // trimmed, and checked as reads are
   const std::string field(what);
-  if (trimmed.empty()) throw Error(ErrorCode::kInvalidInput, field + " is empty");
-  check_name(trimmed, field);
   // A name is a path segment (/v1/objects/{name}/tasks/{task}), and the HTTP library decodes %2F
   // before routing: a name holding '/' could be written but never read, edited or deleted again.
   if (trimmed.find('/') != std::string::npos) {
@@ -179,22 +174,21 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
   const std::vector<CsvColumn> columns = parse_affordance_csv(csv);
   std::vector<ObjectChange> changes;
   std::vector<TaskChange> tasks;
-  // A name refused says where it is, as a number does: the header's line, then the task row.
-  const auto named = [](std::size_t line, std::size_t index, const std::string& name,
+  // A name refused says where it is, as a number does: the header's line, or the task row's.
+  const auto named = [](std::size_t line, const CsvColumn& column, const std::string& name,
                         std::string_view what) {
     try {
       return validate_object_name(name, what);
     } catch (const Error& e) {
       throw Error(e.code(), "CSV line " + std::to_string(line) + ": column " +
-                                std::to_string(index + 2) + ": " + e.what());
+                                std::to_string(column.column) + ": " + e.what());
     }
   };
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    const CsvColumn& column = columns[i];
+  for (const CsvColumn& column : columns) {
     if (!column.task.empty()) {
       TaskChange task;
-      task.object = named(1, i, column.object, "object name");
-      task.task = named(2, i, column.task, "task");
+      task.object = named(1, column, column.object, "object name");
+      task.task = named(column.task_line, column, column.task, "task");
       task.match = WriteMatch::kSameSpelling;
       task.distribution = validate_grasp_values(
           column.values, "column '" + column.object + "', task '" + column.task + "'");
@@ -202,7 +196,7 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
       continue;
     }
     ObjectChange change;
-    change.name = named(1, i, column.object, "object name");
+    change.name = named(1, column, column.object, "object name");
     // The paper's files say "Mug" where the seed says "mug", and import as they are; a column
     // that is another object's alias would overwrite that object, and is refused.
     change.match = WriteMatch::kSameSpelling;

@@ -121,6 +121,11 @@ TEST_F(AffordanceServiceTest, ANameBeginningWithACombiningMarkIsRefusedButCanBeD
                                          "cup\ntripod,1,1\n",
                                          false, {}),
                      ErrorCode::kInvalidInput, "CSV line 1: column 3: object name begins");
+  // A task's line is its row's, after a header whose quoted corner cell spans two lines.
+  EXPECT_GRASP_ERROR(service_.import_csv("\"\n\",mug\ntask,\xcc\x81"
+                                         "pour\ntripod,1\n",
+                                         false, {}),
+                     ErrorCode::kInvalidInput, "CSV line 3: column 2: task begins");
 }
 
 TEST_F(AffordanceServiceTest, ANewObjectNeedsAnAffordance) {
