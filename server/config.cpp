@@ -7,6 +7,8 @@
 #include <optional>
 #include <string_view>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "error.h"
 #include "number_text.h"
@@ -387,6 +389,9 @@ void check_arguments(const Config& c) {
 Config parse_config(const std::vector<std::string>& args,
                     const std::function<const char*(const char*)>& getenv) {
   Config c;
+  // A variable's bad value is held back until the command line is read: a flag given there
+  // replaces it, so `GRASP_PORT=http grasp-server --port 9000` serves on 9000.
+  std::vector<std::pair<const FlagSpec*, std::string>> variable_errors;
   for (const FlagSpec& spec : kFlags) {
     if (spec.scope != Scope::kServe) continue;
     const std::string variable = env_name(spec.name);
@@ -394,15 +399,25 @@ Config parse_config(const std::vector<std::string>& args,
       try {
         spec.set(c, "--" + std::string(spec.name), value);
       } catch (const Error& e) {
-        bad(variable + ": " + e.what());
+        variable_errors.emplace_back(&spec, variable + ": " + e.what());
       }
     }
   }
   std::size_t i = 0;
-  if (!args.empty() && args[0].rfind("-", 0) != 0) c.command = to_command(args[i++]);
+  std::optional<Command> named;  // the command word, when one is given
+  if (!args.empty() && args[0].rfind("-", 0) != 0) c.command = *(named = to_command(args[i++]));
   std::vector<const FlagSpec*> given;
+  bool options_ended = false;  // after "--", every argument is a file, "-x.jpg" too
   for (; i < args.size(); ++i) {
     const std::string& arg = args[i];
+    if (options_ended) {
+      c.files.push_back(arg);
+      continue;
+    }
+    if (arg == "--") {
+      options_ended = true;
+      continue;
+    }
     if (arg == "-h" || arg == "--help") {
       c.command = Command::kHelp;
       continue;
@@ -443,7 +458,14 @@ Config parse_config(const std::vector<std::string>& args,
     spec->set(c, flag, value.value_or(""));
     given.push_back(spec);
   }
+  for (const auto& [spec, message] : variable_errors) {
+    if (std::find(given.begin(), given.end(), spec) == given.end()) bad(message);
+  }
   for (const FlagSpec* spec : given) check_flag_is_read(c.command, *spec);
+  // `help junk` and `version 2` are mistakes; --help anywhere else asks for the usage.
+  if (named && (*named == Command::kHelp || *named == Command::kVersion) && !c.files.empty()) {
+    bad(std::string(command_name(*named)) + " takes no arguments, not '" + c.files[0] + "'");
+  }
   check_arguments(c);
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   if (c.threads == 0) c.threads = cores;

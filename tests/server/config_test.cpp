@@ -96,6 +96,33 @@ TEST(ParseConfig, TheEnvironmentSetsDefaultsAndFlagsBeatIt) {
   EXPECT_EQ(parse({"--port", "7001"}, env).port, 7001);
 }
 
+// A variable's bad value is refused only when no flag replaces it.
+TEST(ParseConfig, AFlagReplacesABadVariable) {
+  const Env env = {{"GRASP_PORT", "http"}, {"GRASP_LABEL_STUDIO_IMAGE_HOST", "https://x/"}};
+  EXPECT_EQ(error_of({"--label-studio-image-host", "cdn.example"}, env),
+            "GRASP_PORT: --port must be a whole number from 0 to 65535, not 'http'");
+  const Config c = parse({"--port", "9000", "--label-studio-image-host", "cdn.example"}, env);
+  EXPECT_EQ(c.port, 9000);
+  EXPECT_EQ(c.label_studio_image_hosts, std::vector<std::string>{"cdn.example"});
+}
+
+// After "--" every argument is a file, one that begins with a dash too.
+TEST(ParseConfig, DoubleDashEndsTheFlags) {
+  const Config c = parse({"recognize", "--object", "mug", "--", "--odd.jpg"});
+  ASSERT_EQ(c.files, std::vector<std::string>{"--odd.jpg"});
+  EXPECT_EQ(c.object, "mug");
+  EXPECT_EQ(parse({"import-csv", "--", "-a.csv"}).files, std::vector<std::string>{"-a.csv"});
+  EXPECT_EQ(parse({"recognize", "--", "--help"}).command, Command::kRecognize);
+  EXPECT_EQ(error_of({"--", "x"}), "unexpected argument 'x'");
+}
+
+TEST(ParseConfig, HelpAndVersionTakeNoArguments) {
+  EXPECT_EQ(error_of({"help", "junk"}), "help takes no arguments, not 'junk'");
+  EXPECT_EQ(error_of({"version", "2"}), "version takes no arguments, not '2'");
+  EXPECT_EQ(parse({"help"}).command, Command::kHelp);
+  EXPECT_EQ(parse({"recognize", "x.jpg", "--help"}).command, Command::kHelp);
+}
+
 TEST(ParseConfig, ReadsTheOneShotCommands) {
   const Config r = parse({"recognize", "photo.jpg", "--object", "mug", "--roi", "1,2,30,40",
                           "--affordance", "uniform", "--smoothing", "0.25"});
