@@ -378,6 +378,12 @@ bool answered_before_routing(const httplib::Request& request, httplib::Response&
   // Any other OPTIONS on a path of the API says which methods it takes (RFC 9110 9.3.7); a
   // browser's preflight without an allowed Origin gets no CORS headers, so it fails there.
   if (request.method == "OPTIONS") {
+    if (request.path == "*") {  // the server as a whole: every method some route takes
+      trace.route = "options";
+      response.status = 204;
+      response.set_header("Allow", "GET, HEAD, POST, PUT, DELETE, OPTIONS");
+      return true;
+    }
     if (const std::string allow = allowed_methods(request.path); !allow.empty()) {
       trace.route = "options";
       response.status = 204;

@@ -125,8 +125,10 @@ std::optional<Refusal> parse_request_line(std::string_view line, RequestHead& he
       })) {
     return refuse("the request target is empty or holds control characters");
   }
-  auto origin = origin_form(target);
-  if (!origin) return refuse("the request target must be a path starting with /");
+  // "OPTIONS *" asks about the server as a whole (RFC 9112 3.2.4): answered before routing.
+  auto origin = target == "*" && head.method == "OPTIONS" ? std::string("*") : origin_form(target);
+  if (!origin)
+    return refuse("the request target must be a path starting with / (or * with OPTIONS)");
   head.target = std::move(*origin);
   // A fragment is the client's own and is never sent (RFC 9110 7.1); one that is goes. A query
   // may hold '?' (RFC 3986 3.4), which the library refuses as a malformed line: a '?' after the
@@ -198,6 +200,12 @@ std::optional<Refusal> frame(RequestHead& head) {
     } else if (same_token(name, "Transfer-Encoding")) {
       for (std::string_view element : list_elements(value)) codings.push_back(lower(element));
       if (list_elements(value).empty()) return refuse("Transfer-Encoding is empty");
+    } else if (same_token(name, "If-Match")) {
+      // The handlers' library drops a header with no value, so "If-Match:" (an unset variable in
+      // a script) would write with no condition at all.
+      if (list_elements(value).empty()) {
+        return refuse("If-Match is empty: send an ETag this server sent (like \"r12\"), or *");
+      }
     } else if (same_token(name, "Host")) {
       ++hosts;
     } else if (same_token(name, "Connection")) {

@@ -83,6 +83,16 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_EQ(options->get_header_value("Allow"), "GET, HEAD, PUT, DELETE, OPTIONS");
   EXPECT_FALSE(options->has_header("Access-Control-Allow-Origin"));
   EXPECT_TRUE(is_error(client.Options("/v3/nothing"), 404, "not_found"));
+  // "OPTIONS *" asks about the server as a whole (RFC 9112 3.2.4); no other method takes "*".
+  const std::string server_wide =
+      raw_exchange(server_->port(), "OPTIONS * HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(server_wide.rfind("HTTP/1.1 204", 0), 0u) << server_wide;
+  EXPECT_NE(server_wide.find("Allow: GET, HEAD, POST, PUT, DELETE, OPTIONS\r\n"), std::string::npos)
+      << server_wide;
+  const std::string get_star =
+      raw_exchange(server_->port(), "GET * HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(get_star.rfind("HTTP/1.1 400", 0), 0u) << get_star;
+  EXPECT_NE(get_star.find("or * with OPTIONS"), std::string::npos) << get_star;
 }
 
 // A field that takes one value, sent twice, is refused: which of the two was meant cannot be

@@ -132,6 +132,20 @@ TEST(RequestHeadTest, MalformedHeadsAreRefused) {
   EXPECT_EQ(refused("POST / HTTP/1.1\r\n" + kHost + "Content-Encoding: gzip\r\n\r\n"), 415);
 }
 
+// An empty If-Match would reach the handlers as no If-Match (their library drops a header
+// without a value): a write meant to be conditional would be made unconditionally.
+TEST(RequestHeadTest, AnEmptyIfMatchIsRefused) {
+  for (const char* line : {"If-Match:\r\n", "If-Match:  \r\n", "If-Match: ,\r\n"}) {
+    SCOPED_TRACE(line);
+    const auto parsed = parse("PUT /v1/objects/mug HTTP/1.1\r\n" + kHost + line + "\r\n");
+    const auto* refusal = std::get_if<Refusal>(&parsed);
+    ASSERT_NE(refusal, nullptr);
+    EXPECT_EQ(refusal->status, 400);
+    EXPECT_NE(refusal->message.find("If-Match is empty"), std::string::npos);
+  }
+  EXPECT_EQ(refused("PUT /v1/objects/mug HTTP/1.1\r\n" + kHost + "If-Match: \"r1\"\r\n\r\n"), 0);
+}
+
 TEST(RequestHeadTest, LimitsGive414And431) {
   EXPECT_EQ(refused("GET /" + std::string(9000, 'a') + " HTTP/1.1\r\n" + kHost + "\r\n"), 414);
   std::string many = "GET / HTTP/1.1\r\n" + kHost;
