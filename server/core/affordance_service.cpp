@@ -81,7 +81,8 @@ std::string validate_object_name(std::string_view name, std::string_view what) {
   if (begins_with_combining_mark(trimmed)) {
     throw Error(ErrorCode::kInvalidInput,
                 field +
-                    " begins with a combining mark or a variation selector, which would join "
+                    " begins with a combining mark, a variation selector or a skin-tone modifier, "
+                    "which would join "
                     "whatever is shown before it");
   }
   return trimmed;

@@ -215,7 +215,9 @@ bool begins_with_combining_mark(std::string_view text) {
     const std::size_t length = c < 0x80 ? 1 : decode(text, i, c);
     if (length == 0) return false;
     if (!dropped(c)) {
-      return iswctype_l(static_cast<wint_t>(c), combining, utf8_locale()) != 0;
+      // A skin-tone modifier (U+1F3FB-U+1F3FF) is no mark, but it too joins the emoji before it.
+      const bool skin_tone = c >= 0x1F3FB && c <= 0x1F3FF;
+      return skin_tone || iswctype_l(static_cast<wint_t>(c), combining, utf8_locale()) != 0;
     }
     i += length;
   }

@@ -35,7 +35,8 @@ std::optional<std::string> nearest_name(std::string_view query,
 // control character (a tab included; callers trim a name's surrounding spaces and tabs first).
 void check_name(std::string_view text, std::string_view field);
 
-// Whether `text` begins with a combining mark (U+0301) or a variation selector (U+FE0F): shown
+// Whether `text` begins with a combining mark (U+0301), a variation selector (U+FE0F) or a
+// skin-tone modifier (U+1F3FB), leading characters name_key drops aside: shown
 // after a quote, a comma or another name it joins that character, and a name of only such marks
 // shows as nothing at all.
 bool begins_with_combining_mark(std::string_view text);

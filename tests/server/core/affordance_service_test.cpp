@@ -86,6 +86,8 @@ TEST_F(AffordanceServiceTest, BadNamesAreRefused) {
 TEST_F(AffordanceServiceTest, ANameBeginningWithACombiningMarkIsRefusedButCanBeDeleted) {
   for (const char* name : {"\xcc\x81mug", "\xef\xb8\x8f",
                            "\xf3\xa0\x84\x80"
+                           "cup",
+                           "\xf0\x9f\x8f\xbb"
                            "cup"}) {
     EXPECT_GRASP_ERROR(service_.put(counts_edit(name, {{"tripod", 1}}), {}),
                        ErrorCode::kInvalidInput, "begins with a combining mark");
@@ -99,6 +101,9 @@ TEST_F(AffordanceServiceTest, ANameBeginningWithACombiningMarkIsRefusedButCanBeD
   EXPECT_EQ(service_.revision(), 0);
   // A mark inside a name is a letter's: "cafe" + U+0301 is "café".
   EXPECT_NO_THROW(service_.put(counts_edit("cafe\xcc\x81", {{"tripod", 1}}), {}));
+  // A skin tone after its emoji is part of it (U+1F44D U+1F3FD).
+  EXPECT_NO_THROW(
+      service_.put(counts_edit("\xf0\x9f\x91\x8d\xf0\x9f\x8f\xbd", {{"tripod", 1}}), {}));
   ObjectChange legacy;
   legacy.name = "\xcc\x81old";
   legacy.counts = GraspDistribution{{"tripod", 1.0}};
