@@ -80,7 +80,7 @@ const Route kRoutes[] = {
     {"POST", "/v1/annotations", post_annotation, Access::kWrite, kUncheckedQuery},
     {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite, kUncheckedQuery},
     {"GET", "/v1/annotations", list_annotations, Access::kOpen,
-     "object,subject,exclude_subject,source,purpose,limit,offset"},
+     "object,subject[],exclude_subject[],source[],purpose[],limit,offset"},
     {"GET", "/v1/annotations/(\\d+)", get_annotation, Access::kOpen},
     {"DELETE", "/v1/annotations/(\\d+)", delete_annotation, Access::kWrite},
     {"GET", "/v1/models/prior", get_prior, Access::kOpen},
@@ -215,7 +215,10 @@ void refuse_unknown_query(const Route& route, const httplib::Request& request) {
   if (route.query == kUncheckedQuery) return;
   const auto pairs = query_pairs(request);
   if (pairs.empty()) return;
-  const std::vector<std::string_view> known = split_names(route.query);
+  std::vector<std::string_view> known;
+  for (const DeclaredParameter& declared : declared_parameters(route.query)) {
+    known.push_back(declared.name);
+  }
   if (known.empty()) {
     throw Error(ErrorCode::kInvalidInput, "unknown field \"" + pairs.front().first + "\" (" +
                                               route.method + " " + request.path +

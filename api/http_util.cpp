@@ -42,12 +42,25 @@ std::string decode_query_text(std::string_view text) {
 // The route's declared query parameters (DeclaredQuery), or nullptr.
 thread_local const char* tl_declared_query = nullptr;
 
-void check_declared(std::string_view key) {
+void check_declared(std::string_view key, bool list) {
   if (tl_declared_query == nullptr) return;
-  const std::vector<std::string_view> names = split_names(tl_declared_query);
-  if (std::find(names.begin(), names.end(), key) != names.end()) return;
+  for (const DeclaredParameter& declared : declared_parameters(tl_declared_query)) {
+    if (declared.name != key) continue;
+    if (declared.list == list) return;
+    throw Error(ErrorCode::kInternal,
+                "the handler reads the query parameter \"" + std::string(key) + "\" as " +
+                    (list ? "a list" : "one value") + ", which its route's table entry does not");
+  }
   throw Error(ErrorCode::kInternal, "the handler reads the query parameter \"" + std::string(key) +
                                         "\", which its route's table entry does not list");
+}
+
+std::vector<std::string> values_of(const httplib::Request& request, std::string_view key) {
+  std::vector<std::string> out;
+  for (auto& [name, value] : query_pairs(request)) {
+    if (name == key) out.push_back(std::move(value));
+  }
+  return out;
 }
 
 // Fields that carry an image or a video: a form part or a JSON key, never the query.
@@ -225,17 +238,23 @@ DeclaredQuery::DeclaredQuery(const char* names) : previous_(tl_declared_query) {
 
 DeclaredQuery::~DeclaredQuery() { tl_declared_query = previous_; }
 
-std::vector<std::string> query_values(const httplib::Request& request, std::string_view key) {
-  check_declared(key);
-  std::vector<std::string> out;
-  for (auto& [name, value] : query_pairs(request)) {
-    if (name == key) out.push_back(std::move(value));
+std::vector<DeclaredParameter> declared_parameters(std::string_view declared) {
+  std::vector<DeclaredParameter> out;
+  for (std::string_view name : split_names(declared)) {
+    const bool list = name.size() > 2 && name.substr(name.size() - 2) == "[]";
+    out.push_back({list ? name.substr(0, name.size() - 2) : name, list});
   }
   return out;
 }
 
+std::vector<std::string> query_values(const httplib::Request& request, std::string_view key) {
+  check_declared(key, true);
+  return values_of(request, key);
+}
+
 std::optional<std::string> query_param(const httplib::Request& request, const char* key) {
-  std::vector<std::string> values = query_values(request, key);
+  check_declared(key, false);
+  std::vector<std::string> values = values_of(request, key);
   if (values.empty()) return std::nullopt;
   if (values.size() > 1) {
     throw Error(ErrorCode::kInvalidInput, "the query gives \"" + std::string(key) + "\" " +

@@ -51,10 +51,19 @@ std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Requ
 // The items of a comma-separated list of names, empty ones skipped ("a,b" -> {"a", "b"}).
 std::vector<std::string_view> split_names(std::string_view list);
 
-// While alive, the query parameters (comma-separated) the route being answered on this thread
-// declares in the route table: reading any other is an internal error (500), since the table
-// would refuse every request that sends it. Without one (a route that checks its own fields),
-// any may be read.
+// One parameter of a route's declared query (the route table's comma list): "limit", or
+// "subject[]" for one that takes a list (the parameter repeated, or items joined by commas).
+struct DeclaredParameter {
+  std::string_view name;
+  bool list = false;
+};
+std::vector<DeclaredParameter> declared_parameters(std::string_view declared);
+
+// While alive, the query parameters the route being answered on this thread declares in the
+// route table (declared_parameters' form): reading any other, or a list's as one value or one
+// value's as a list, is an internal error (500), since the table would refuse every request that
+// sends it or document it wrongly. Without one (a route that checks its own fields), any may be
+// read.
 class DeclaredQuery {
  public:
   explicit DeclaredQuery(const char* names);
@@ -66,7 +75,7 @@ class DeclaredQuery {
   const char* previous_;
 };
 
-// Every value the query gives `key`, in order.
+// Every value the query gives the list parameter `key`, in order (each may hold commas).
 std::vector<std::string> query_values(const httplib::Request& request, std::string_view key);
 
 // The query parameter, or `fallback` when absent.

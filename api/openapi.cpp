@@ -394,11 +394,9 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
   if (checked && *op.query != '\0') {
     throw std::logic_error(std::string(op.id) + " lists a query its route's table entry holds");
   }
-  for (const auto& name : split(checked ? route->query.c_str() : op.query)) {
-    // The annotation filters take a list: the parameter repeated, or items joined by commas.
-    const bool list =
-        checked && std::string(op.path) == "/v1/annotations" &&
-        (name == "subject" || name == "exclude_subject" || name == "source" || name == "purpose");
+  const std::string declared = checked ? route->query : std::string(op.query);
+  for (const auto& [view, list] : declared_parameters(declared)) {
+    const std::string name(view);
     if (list) {
       parameters.push_back({{"name", name},
                             {"in", "query"},

@@ -214,7 +214,7 @@ TEST_F(ApiErrorsTest, EveryQueryParameterARouteDeclaresIsOneItReads) {
       if (at != std::string::npos) path.replace(at, std::string(segment).size(), "mug");
     }
     if (route.method == "DELETE" || route.pattern.find("(\\d+)") != std::string::npos) continue;
-    for (std::string_view name : api::split_names(route.query)) {
+    for (const auto& [name, list] : api::declared_parameters(route.query)) {
       ASSERT_TRUE(valid.count(std::string(name))) << name << " of " << route.pattern;
       path += std::string(name) + "=" + valid.at(std::string(name)) + "&";
     }

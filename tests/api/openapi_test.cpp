@@ -12,6 +12,7 @@
 #include "api_server.h"
 #include "error.h"
 #include "http_server.h"
+#include "http_util.h"
 
 namespace grasp {
 namespace {
@@ -167,7 +168,11 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
       if (p["in"] != "query") continue;
       declared += (declared.empty() ? "" : ",") + p["name"].get<std::string>();
     }
-    EXPECT_EQ(declared, route.query);
+    std::string names;
+    for (const auto& parameter : api::declared_parameters(route.query)) {
+      names += (names.empty() ? "" : ",") + std::string(parameter.name);
+    }
+    EXPECT_EQ(declared, names);
     EXPECT_TRUE(op["responses"].contains("400"));
   }
   const auto& paths = document["paths"];

@@ -7,6 +7,7 @@
 
 #include "chunked_body.h"
 #include "error.h"
+#include "expect_error.h"
 #include "http_server.h"
 #include "http_util.h"
 #include "multipart_check.h"
@@ -220,6 +221,18 @@ TEST(QueryPairsTest, AParameterTheRouteDoesNotDeclareIsAnInternalError) {
     }
   }
   EXPECT_FALSE(query_param(request, "subject"));
+  // A list is declared "name[]", and read only as a list; one value only as one.
+  {
+    const DeclaredQuery declared("object,subject[]");
+    EXPECT_TRUE(query_values(request, "subject").empty());
+    EXPECT_GRASP_ERROR(query_values(request, "object"), ErrorCode::kInternal, "as a list");
+    EXPECT_GRASP_ERROR(query_param(request, "subject"), ErrorCode::kInternal, "as one value");
+  }
+  const auto parameters = declared_parameters("object,subject[],,limit");
+  ASSERT_EQ(parameters.size(), 3u);
+  EXPECT_EQ(parameters[1].name, "subject");
+  EXPECT_TRUE(parameters[1].list);
+  EXPECT_FALSE(parameters[2].list);
 }
 
 TEST(RequestHeadTest, ExpectContinueIsNoted) {
