@@ -122,18 +122,20 @@ void Application::follow_store() {
 void Application::load_model() {
   ServingModel model =
       load_serving_model(config_.models, {config_.threads, config_.max_image_pixels});
-  if (auto head = head_store_.latest(model.info().name)) {
-    const std::size_t dimensions = model.info().feature_dimensions;
-    if (dimensions != 0 && head->model.dimensions != dimensions) {
-      log_event(LogLevel::kWarning,
-                "learned head v" + std::to_string(head->version) + " reads " +
-                    std::to_string(head->model.dimensions) + " features and " + model.info().name +
-                    " now gives " + std::to_string(dimensions) +
-                    "; serving the model without it until a head is trained again");
-    } else {
-      model = serving_model_with_head(model, std::move(*head));
-    }
+  const std::size_t dimensions = model.info().feature_dimensions;
+  auto head = head_store_.latest(model.info().name, dimensions);
+  // A newer head of another layout (trained by another version of the server) is passed over.
+  if (auto newest = head_store_.latest(model.info().name, 0);
+      newest && (!head || newest->version != head->version)) {
+    log_event(LogLevel::kWarning,
+              "learned head v" + std::to_string(newest->version) + " reads " +
+                  std::to_string(newest->model.dimensions) + " features and " + model.info().name +
+                  " now gives " + std::to_string(dimensions) + "; serving " +
+                  (head ? "head v" + std::to_string(head->version) + ", the newest it can feed,"
+                        : std::string("the model without a head")) +
+                  " until a head is trained again");
   }
+  if (head) model = serving_model_with_head(model, std::move(*head));
   serving_.serve(std::move(model));
 }
 

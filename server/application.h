@@ -74,6 +74,7 @@ class Application {
   TrainingService& training() { return training_; }
   SqlAffordanceRepository& affordance_store() { return affordance_store_; }
   SqlAnnotationRepository& annotation_store() { return annotation_store_; }
+  SqlLearnedHeadRepository& head_store() { return head_store_; }
 
  private:
   Config config_;

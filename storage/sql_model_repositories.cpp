@@ -1,6 +1,8 @@
 #include "sql_model_repositories.h"
 
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "blob_codec.h"
 
@@ -51,31 +53,37 @@ int SqlLearnedHeadRepository::save(const LearnedHead& head) {
   });
 }
 
-std::optional<LearnedHead> SqlLearnedHeadRepository::latest(const std::string& base_model) const {
+std::optional<LearnedHead> SqlLearnedHeadRepository::latest(const std::string& base_model,
+                                                            std::size_t dimensions) const {
   return connection_->with([&](Database& db) -> std::optional<LearnedHead> {
     Statement read(db,
                    "SELECT version, created_at, labels, prior, mean, scale, weights, examples, "
                    "l2, cv_accuracy, held_out_accuracy, baseline_accuracy FROM learned_heads "
-                   "WHERE base_model = ?1 AND retired = 0 ORDER BY version DESC LIMIT 1");
+                   "WHERE base_model = ?1 AND retired = 0 ORDER BY version DESC");
     read.bind(1, base_model);
-    if (!read.step()) return std::nullopt;
-    LearnedHead head;
-    head.version = static_cast<int>(read.column_int(0));
-    head.base_model = base_model;
-    head.created_at = read.column_text(1);
-    head.labels = split(read.column_text(2));
-    head.prior = blob_codec::decode<double>(read.column_blob(3));
-    head.model.mean = blob_codec::decode<double>(read.column_blob(4));
-    head.model.scale = blob_codec::decode<double>(read.column_blob(5));
-    head.model.weights = blob_codec::decode<double>(read.column_blob(6));
-    head.model.classes = head.labels.size();
-    head.model.dimensions = head.model.mean.size();
-    head.examples = static_cast<std::size_t>(read.column_int(7));
-    head.l2 = read.column_double(8);
-    head.cv_accuracy = read.column_double(9);
-    head.held_out_accuracy = read.column_double(10);
-    head.baseline_accuracy = read.column_double(11);
-    return head;
+    while (read.step()) {
+      // A head's dimensions are its mean's.
+      std::vector<double> mean = blob_codec::decode<double>(read.column_blob(4));
+      if (dimensions != 0 && mean.size() != dimensions) continue;
+      LearnedHead head;
+      head.version = static_cast<int>(read.column_int(0));
+      head.base_model = base_model;
+      head.created_at = read.column_text(1);
+      head.labels = split(read.column_text(2));
+      head.prior = blob_codec::decode<double>(read.column_blob(3));
+      head.model.mean = std::move(mean);
+      head.model.scale = blob_codec::decode<double>(read.column_blob(5));
+      head.model.weights = blob_codec::decode<double>(read.column_blob(6));
+      head.model.classes = head.labels.size();
+      head.model.dimensions = head.model.mean.size();
+      head.examples = static_cast<std::size_t>(read.column_int(7));
+      head.l2 = read.column_double(8);
+      head.cv_accuracy = read.column_double(9);
+      head.held_out_accuracy = read.column_double(10);
+      head.baseline_accuracy = read.column_double(11);
+      return head;
+    }
+    return std::nullopt;
   });
 }
 

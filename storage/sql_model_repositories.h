@@ -15,7 +15,8 @@ class SqlLearnedHeadRepository : public LearnedHeadRepository {
   explicit SqlLearnedHeadRepository(std::shared_ptr<StoreConnection> connection)
       : connection_(std::move(connection)) {}
   int save(const LearnedHead& head) override;
-  std::optional<LearnedHead> latest(const std::string& base_model) const override;
+  std::optional<LearnedHead> latest(const std::string& base_model,
+                                    std::size_t dimensions) const override;
   bool retire(int version) override;
 
  private:

@@ -22,13 +22,11 @@ bool ModelFollower::poll() {
 }
 
 bool ModelFollower::follow_head(const ServingModel& current) {
-  auto latest = heads_.latest(current.base->info().name);
-  const std::size_t dimensions = current.base->info().feature_dimensions;
-  // The newest head reads another layout (a server of another version trained it): keep what is
-  // served rather than fall back to the base.
-  if (latest && dimensions != 0 && latest->model.dimensions != dimensions) return false;
-  // The newest head not retired, whichever way it moved: a head trained by another server, or
-  // one retired there (DELETE /v1/models/head), which gives back the one before it or the base.
+  // The newest head not retired that this base can feed, whichever way it moved: a head trained
+  // by another server, or one retired there (DELETE /v1/models/head), which gives back the one
+  // before it or the base. One of another layout (a server of another version trained it) is
+  // passed over.
+  auto latest = heads_.latest(current.base->info().name, current.base->info().feature_dimensions);
   if (!latest) {
     if (!current.head) return false;
     serving_.serve(serving_model(current.base, current.base_fingerprint));

@@ -320,8 +320,8 @@ std::pair<int, std::shared_ptr<const ServingModel>> TrainingService::retire_head
   heads_.retire(version);  // false when a replica retired it first: the same end
   const ServingModel base = serving_model(current->base, current->base_fingerprint);
   const std::size_t dimensions = base.base->info().feature_dimensions;
-  auto previous = heads_.latest(base.base->info().name);
-  if (previous && (dimensions == 0 || previous->model.dimensions == dimensions)) {
+  // The newest head before it that this base can feed, else the base.
+  if (auto previous = heads_.latest(base.base->info().name, dimensions)) {
     serving_.serve(serving_model_with_head(base, std::move(*previous)));
   } else {
     serving_.serve(base);

@@ -314,6 +314,44 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/1/ready")->status, 404);
 }
 
+// A head stored for the fake model's features, of `dimensions` features that weigh nothing.
+LearnedHead stored_head(std::size_t dimensions) {
+  LearnedHead head;
+  head.base_model = "fake";
+  head.labels = {"medium_wrap", "tripod"};
+  head.prior = {0.5, 0.5};
+  head.model.classes = 2;
+  head.model.dimensions = dimensions;
+  head.model.mean.assign(dimensions, 0.0);
+  head.model.scale.assign(dimensions, 1.0);
+  head.model.weights.assign(2 * (dimensions + 1), 0.0);
+  return head;
+}
+
+// Retiring a head gives back the newest one before it that reads this model's features, past
+// one of another layout (a server of another version trained it), not the model without a head.
+TEST(RetireHeadTest, RetiringAHeadGivesBackTheNewestOneOfItsLayout) {
+  auto model = std::make_shared<test::FakeClassifier>(
+      std::vector<std::string>{"medium_wrap", "tripod"}, Probabilities{0.5, 0.5});
+  model->set_feature_dimensions(3);
+  test::ApiServer::Setup setup;
+  setup.model = model;
+  setup.load_colour_model = false;
+  ApiServer server(setup);
+  ASSERT_EQ(server.head_store().save(stored_head(3)), 1);
+  ASSERT_EQ(server.head_store().save(stored_head(7)), 2);
+  ASSERT_EQ(server.head_store().save(stored_head(3)), 3);
+  server.serve(
+      serving_model_with_head(serving_model(model, ""), *server.head_store().latest("fake", 3)));
+  auto client = server.client();
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "fake+learned-v3");
+  const auto retired = client.Delete("/v1/models/head");
+  ASSERT_EQ(retired->status, 200) << retired->body;
+  EXPECT_EQ(json_of(retired), (json{{"retired", 3}, {"active", "fake+learned-v1"}}));
+  ASSERT_EQ(client.Delete("/v1/models/head")->status, 200);
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "fake");
+}
+
 TEST_F(LearningApiTest, TheHeadServedIsFittedOnEveryAnnotationTheHeldOutOnesToo) {
   ApiServer server;
   auto client = server.client();

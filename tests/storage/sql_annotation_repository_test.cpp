@@ -513,7 +513,7 @@ using ModelStore = test::StoreTest;
 
 TEST_P(ModelStore, LearnedHeadsKeepVersionsAndTheNewestIsServed) {
   SqlLearnedHeadRepository heads(connect());
-  EXPECT_FALSE(heads.latest("base"));
+  EXPECT_FALSE(heads.latest("base", 0));
   LearnedHead head;
   head.base_model = "base";
   head.labels = {"medium_wrap", "tripod"};
@@ -528,24 +528,35 @@ TEST_P(ModelStore, LearnedHeadsKeepVersionsAndTheNewestIsServed) {
   EXPECT_EQ(heads.save(head), 1);
   head.model.weights = {2.0, 0.0, -2.0, 0.5};
   EXPECT_EQ(heads.save(head), 2);
-  const auto latest = heads.latest("base");
+  const auto latest = heads.latest("base", 0);
   ASSERT_TRUE(latest);
   EXPECT_EQ(latest->version, 2);
   EXPECT_EQ(latest->labels, head.labels);
   EXPECT_EQ(latest->prior, head.prior);
   EXPECT_EQ(latest->model.weights, head.model.weights);
   EXPECT_EQ(latest->model.dimensions, 1u);
-  EXPECT_FALSE(heads.latest("other"));
+  EXPECT_FALSE(heads.latest("other", 0));
   // A retired head is kept but not served, and its version is never given again.
   EXPECT_TRUE(heads.retire(2));
   EXPECT_FALSE(heads.retire(2));
   EXPECT_FALSE(heads.retire(9));
-  EXPECT_EQ(heads.latest("base")->version, 1);
+  EXPECT_EQ(heads.latest("base", 0)->version, 1);
   EXPECT_EQ(heads.save(head), 3);
-  EXPECT_EQ(heads.latest("base")->version, 3);
+  EXPECT_EQ(heads.latest("base", 0)->version, 3);
   EXPECT_TRUE(heads.retire(3));
   EXPECT_TRUE(heads.retire(1));
-  EXPECT_FALSE(heads.latest("base"));
+  EXPECT_FALSE(heads.latest("base", 0));
+  // Asked for a layout, the newest head of it is found, newer ones of another passed over.
+  EXPECT_EQ(heads.save(head), 4);
+  head.model.dimensions = 2;
+  head.model.mean = {0.5, 0.5};
+  head.model.scale = {2.0, 2.0};
+  head.model.weights = {1.0, 0.0, 0.0, -1.0, 0.5, 0.0};
+  EXPECT_EQ(heads.save(head), 5);
+  EXPECT_EQ(heads.latest("base", 0)->version, 5);
+  EXPECT_EQ(heads.latest("base", 1)->version, 4);
+  EXPECT_EQ(heads.latest("base", 2)->version, 5);
+  EXPECT_FALSE(heads.latest("base", 3));
 }
 
 TEST_P(ModelStore, PriorsArePutFoundAndRemoved) {

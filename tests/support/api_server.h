@@ -83,6 +83,8 @@ class ApiServer {
   RecognitionService& recognition() { return app_.recognition(); }
   TrainingService& training() { return app_.training(); }
   SqlAnnotationRepository& annotation_store() { return app_.annotation_store(); }
+  SqlLearnedHeadRepository& head_store() { return app_.head_store(); }
+  void serve(ServingModel model) { app_.serve(std::move(model)); }
   api::HttpServer& server() { return server_; }
 
  private:

@@ -36,9 +36,13 @@ class MemoryHeads : public LearnedHeadRepository {
     heads.back().version = static_cast<int>(heads.size());
     return heads.back().version;
   }
-  std::optional<LearnedHead> latest(const std::string& base_model) const override {
+  std::optional<LearnedHead> latest(const std::string& base_model,
+                                    std::size_t dimensions) const override {
     for (auto it = heads.rbegin(); it != heads.rend(); ++it) {
-      if (it->base_model == base_model && retired.count(it->version) == 0) return *it;
+      if (it->base_model == base_model && retired.count(it->version) == 0 &&
+          (dimensions == 0 || it->model.dimensions == dimensions)) {
+        return *it;
+      }
     }
     return std::nullopt;
   }
