@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/videoio.hpp>
 
+#include "avi_frames.h"
 #include "error.h"
 #include "image_decoder.h"
 
@@ -102,7 +103,8 @@ VideoFrames::VideoFrames(const VideoInput& video, const VideoLimits& limits)
     check_declared(info_, limits_);
     return;
   }
-  if (!video_container(file_head(video.path))) {
+  const std::optional<std::string> container = video_container(file_head(video.path));
+  if (!container) {
     throw Error(ErrorCode::kUnsupportedMedia,
                 "the file is not a video read here: send MP4 (H.264), WebM, AVI (MJPEG), Ogg or "
                 "MPEG");
@@ -135,6 +137,19 @@ VideoFrames::VideoFrames(const VideoInput& video, const VideoLimits& limits)
   info_.seconds = counted / info_.fps;
   info_.sampled_frames = count_sampled(info_.frames, info_.fps, video.sample_fps);
   check_declared(info_, limits_);
+  // FFmpeg decodes an MJPEG frame at the size it states, whatever the header says, before
+  // scaling it to the header's: an AVI's frames are held to the limit from their own headers.
+  if (*container == "AVI" && limits_.max_frame_pixels > 0) {
+    if (const auto largest = largest_avi_jpeg_frame(video.path)) {
+      const double pixels = static_cast<double>(largest->width) * largest->height;
+      if (pixels > static_cast<double>(limits_.max_frame_pixels)) {
+        too_large("frame " + std::to_string(largest->index) + " of the video is " +
+                  std::to_string(largest->width) + "x" + std::to_string(largest->height) +
+                  ", over the limit of " + std::to_string(limits_.max_frame_pixels) +
+                  " pixels a frame (--max-image-pixels)");
+      }
+    }
+  }
 }
 
 VideoFrames::~VideoFrames() = default;

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
+#include "avi_frames.h"
 #include "error.h"
 #include "temp_dir.h"
 #include "test_videos.h"
@@ -159,6 +161,53 @@ TEST_F(VideoFramesTest, RefusesPastTheLimitsFromTheHeader) {
   limits = {};
   limits.max_frame_pixels = 160 * 120 - 1;
   EXPECT_EQ(code_of([&] { VideoFrames frames(input, limits); }), ErrorCode::kTooLarge);
+}
+
+// Each MJPEG frame states its own size, which FFmpeg decodes at before scaling it to the
+// header's: a frame stating more pixels than the limit is refused before any frame decodes.
+TEST_F(VideoFramesTest, AnAviFrameStatingMorePixelsThanItsHeaderIsRefusedBeforeDecoding) {
+  const std::string path = clip("clip.avi", 6, 10.0, "MJPG");
+  ASSERT_FALSE(path.empty());
+  auto largest = largest_avi_jpeg_frame(path);
+  ASSERT_TRUE(largest);
+  EXPECT_EQ(largest->width, 160);
+  EXPECT_EQ(largest->height, 120);
+  // Frame 3's SOF says 4000x3000 (the file keeps its length; its scan data stays 160x120's).
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string sof("\xFF\xC0\x00\x11\x08\x00\x78\x00\xA0", 9);
+  std::size_t at = bytes.find(sof);
+  for (int frame = 0; frame < 3 && at != std::string::npos; ++frame) at = bytes.find(sof, at + 1);
+  ASSERT_NE(at, std::string::npos) << "no fourth baseline SOF of 160x120";
+  bytes.replace(at + 5, 4, std::string("\x0B\xB8\x0F\xA0", 4));
+  const std::string patched = write_bytes(dir_, "patched.avi", bytes);
+  largest = largest_avi_jpeg_frame(patched);
+  ASSERT_TRUE(largest);
+  EXPECT_EQ(largest->index, 3u);
+  EXPECT_EQ(largest->width, 4000);
+  EXPECT_EQ(largest->height, 3000);
+  VideoInput input;
+  input.path = patched;
+  VideoLimits limits;
+  limits.max_frame_pixels = 1'000'000;
+  try {
+    VideoFrames frames(input, limits);
+    ADD_FAILURE() << "opened";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kTooLarge);
+    EXPECT_EQ(std::string(e.what()),
+              "frame 3 of the video is 4000x3000, over the limit of 1000000 pixels a frame "
+              "(--max-image-pixels)");
+  }
+  input.path = path;
+  EXPECT_NO_THROW(VideoFrames(input, limits));
+  // Not a RIFF file, or one without JPEG chunks: nothing to say.
+  EXPECT_FALSE(largest_avi_jpeg_frame(write_bytes(dir_, "junk", "not a video")));
+  EXPECT_FALSE(largest_avi_jpeg_frame(
+      write_bytes(dir_, "bare", std::string("RIFF\x14\0\0\0AVI 00dc\x04\0\0\0abcd", 24))));
 }
 
 TEST_F(VideoFramesTest, TakesImagesAsFramesAtTheirRate) {
