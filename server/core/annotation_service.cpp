@@ -101,6 +101,17 @@ AnnotationResult AnnotationService::replace_source(const AnnotationRequest& requ
   return {repository_.replace_source(annotation), std::move(recognition)};
 }
 
+std::vector<Annotation> AnnotationService::replace_sources(
+    const std::vector<AnnotationRequest>& requests) {
+  std::vector<Annotation> prepared;
+  for (const AnnotationRequest& request : requests) prepared.push_back(prepare(request).first);
+  std::vector<Annotation> stored;
+  for (const Annotation& annotation : prepared) {
+    stored.push_back(repository_.replace_source(annotation));
+  }
+  return stored;
+}
+
 std::size_t AnnotationService::remove_source(const std::string& source) {
   return repository_.remove_source(validate_label_text(source, "source"));
 }

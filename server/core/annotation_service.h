@@ -51,6 +51,9 @@ class AnnotationService {
   // Like add(), but the new annotation takes the place of every one with request.source, in one
   // transaction; the image is recognized first, so a failure leaves them as they were.
   AnnotationResult replace_source(const AnnotationRequest& request);
+  // replace_source() for each request, every image recognized (and label checked) before any is
+  // stored, so that one that fails leaves them all as they were; the stored ones, in order.
+  std::vector<Annotation> replace_sources(const std::vector<AnnotationRequest>& requests);
   // Removes every annotation with this source; how many there were.
   std::size_t remove_source(const std::string& source);
   // not_found when there is no such annotation.

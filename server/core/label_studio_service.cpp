@@ -115,40 +115,65 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
   return out;
 }
 
-SyncOutcome LabelStudioService::upsert(const LabelStudioAnnotation& annotation) {
+LabelStudioService::Planned LabelStudioService::plan(const LabelStudioAnnotation& annotation) {
+  Planned out;
+  out.source = source_of(annotation.id);
   AnnotationFilter filter;
-  filter.sources = {source_of(annotation.id)};
+  filter.sources = {out.source};
   const std::vector<Annotation> existing = annotations_.list(filter);
   if (!annotation.choice) {  // nothing chosen (any more): what we had goes
-    const std::size_t removed = annotations_.remove_source(source_of(annotation.id));
-    return {removed ? "deleted" : "unchanged", std::nullopt};
+    out.status = existing.empty() ? "unchanged" : "deleted";
+    return out;
   }
   const std::string grasp = std::string(resolve_grasp_type(*annotation.choice).id);
   const auto resolved = objects_.resolve(annotation.task.object).first.name;
   if (existing.size() == 1 && existing[0].grasp == grasp &&
       existing[0].object == resolved.value_or(annotation.task.object)) {
-    return {"unchanged", existing[0].id};
+    out.status = "unchanged";
+    out.annotation = existing[0].id;
+    return out;
   }
   if (annotation.task.image_url.empty()) {
     throw Error(ErrorCode::kInvalidInput, "the annotation's task has no image in its data");
   }
-  const std::string image = fetcher_.fetch(annotation.task.image_url, annotation.task.id);
-  AnnotationRequest request;
-  request.image = image;
-  request.object = annotation.task.object;
-  request.grasp = grasp;
-  request.subject = annotation.subject;
-  request.source = source_of(annotation.id);
-  request.keep_image = keep_images_;
-  const AnnotationResult added = annotations_.replace_source(request);
-  return {existing.empty() ? "created" : "updated", added.annotation.id};
+  out.status = existing.empty() ? "created" : "updated";
+  out.image = fetcher_.fetch(annotation.task.image_url, annotation.task.id);
+  out.request.object = annotation.task.object;
+  out.request.grasp = grasp;
+  out.request.subject = annotation.subject;
+  out.request.source = out.source;
+  out.request.keep_image = keep_images_;
+  annotations_.check_label(out.request);
+  return out;
+}
+
+std::vector<SyncOutcome> LabelStudioService::upsert(
+    const std::vector<LabelStudioAnnotation>& annotations) {
+  std::vector<Planned> plans;
+  plans.reserve(annotations.size());
+  for (const auto& annotation : annotations) plans.push_back(plan(annotation));
+  std::vector<AnnotationRequest> writes;
+  for (Planned& planned : plans) {
+    if (planned.status != "created" && planned.status != "updated") continue;
+    planned.request.image = planned.image;
+    writes.push_back(planned.request);
+  }
+  const std::vector<Annotation> written = annotations_.replace_sources(writes);
+  std::vector<SyncOutcome> out;
+  std::size_t next = 0;
+  for (const Planned& planned : plans) {
+    if (planned.status == "deleted") annotations_.remove_source(planned.source);
+    const bool wrote = planned.status == "created" || planned.status == "updated";
+    out.push_back({planned.status, wrote ? written[next++].id : planned.annotation});
+  }
+  return out;
 }
 
 EventOutcome LabelStudioService::handle(const LabelStudioEvent& event) {
   EventOutcome out;
   switch (event.kind) {
     case LabelStudioEvent::Kind::kUpsert:
-      for (const auto& annotation : event.annotations) out.synced.push_back(upsert(annotation));
+      out.synced = upsert(event.annotations);
       break;
     case LabelStudioEvent::Kind::kRemove:
       for (std::int64_t id : event.removed)

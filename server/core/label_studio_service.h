@@ -117,12 +117,23 @@ class LabelStudioService {
   // A task whose image cannot be had or read gets no choice (score 0) and a log line; the others
   // are answered. unavailable only while the model loads.
   PredictionBatch predict(const LabelConfig& config, const std::vector<LabelStudioTask>& tasks);
+  // An event's annotations are all read, their images fetched and recognized, before any is
+  // written: one that fails (an unknown grasp type, an image refused) leaves every one as it was.
   EventOutcome handle(const LabelStudioEvent& event);
   // The server's own training (POST /v1/models/train with no filter); conflict while one runs.
   TrainingStatus train();
 
  private:
-  SyncOutcome upsert(const LabelStudioAnnotation& annotation);
+  // What one annotation asks, read and its image fetched, but nothing written.
+  struct Planned {
+    std::string source;
+    std::string status;                      // created | updated | unchanged | deleted
+    std::optional<std::int64_t> annotation;  // unchanged: the one standing for it
+    std::string image;                       // created, updated: the task's image
+    AnnotationRequest request;               // created, updated: its image set when written
+  };
+  Planned plan(const LabelStudioAnnotation& annotation);
+  std::vector<SyncOutcome> upsert(const std::vector<LabelStudioAnnotation>& annotations);
   std::string version_of(const ServingModel& model) const;
 
   const ServingModelSlot& serving_;

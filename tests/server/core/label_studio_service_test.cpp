@@ -151,6 +151,37 @@ TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNot
   EXPECT_TRUE(stored(42).empty());
 }
 
+// An event with several annotations is read whole before any is written: one that fails (an
+// unknown type, an image refused or unreadable) leaves every one of them as it was.
+TEST_F(LabelStudioServiceTest, AnEventWithAFailingAnnotationWritesNoneOfIt) {
+  EXPECT_EQ(upsert(annotation(50, "Medium Wrap")).status, "created");
+  const auto counts = objects_.find("widget")->counts;
+  const std::int64_t revision = objects_.revision();
+  LabelStudioEvent event;
+  event.kind = LabelStudioEvent::Kind::kUpsert;
+  for (const auto& last :
+       {annotation(52, "karate chop"), annotation(52, "Power Sphere", "gone.png"),
+        annotation(52, "Power Sphere", "bad.png")}) {
+    event.annotations = {annotation(51, "Medium Wrap", "b.png"), annotation(50, std::nullopt),
+                         last};
+    EXPECT_THROW(service_.handle(event), Error);
+    EXPECT_TRUE(stored(51).empty());
+    EXPECT_EQ(stored(50).size(), 1u);
+    EXPECT_TRUE(stored(52).empty());
+    EXPECT_EQ(objects_.find("widget")->counts, counts);
+    EXPECT_EQ(objects_.revision(), revision);
+  }
+  event.annotations = {annotation(51, "Medium Wrap", "b.png"), annotation(50, std::nullopt),
+                       annotation(52, "Power Sphere")};
+  const EventOutcome done = service_.handle(event);
+  ASSERT_EQ(done.synced.size(), 3u);
+  EXPECT_EQ(done.synced[0].status, "created");
+  EXPECT_EQ(done.synced[1].status, "deleted");
+  EXPECT_EQ(done.synced[2].status, "created");
+  EXPECT_EQ(done.synced[2].annotation, stored(52).at(0).id);
+  EXPECT_TRUE(stored(50).empty());
+}
+
 TEST_F(LabelStudioServiceTest, RemoveAndTrainEvents) {
   upsert(annotation(41, "Medium Wrap"));
   upsert(annotation(42, "Power Sphere", "b.png"));
