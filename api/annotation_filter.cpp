@@ -29,7 +29,7 @@ std::vector<std::string> values(const httplib::Request& request, const char* key
 }
 
 std::size_t count_param(const httplib::Request& request, const char* key, std::size_t fallback,
-                        std::size_t most) {
+                        std::size_t least, std::size_t most) {
   const auto given = query_param(request, key);
   if (!given) return fallback;
   const std::string& text = *given;
@@ -38,8 +38,9 @@ std::size_t count_param(const httplib::Request& request, const char* key, std::s
       !text.empty() && text.size() <= 19 &&
       std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
   const unsigned long long value = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
-  if (!digits || value > most) {
-    bad(std::string(key) + " must be a whole number up to " + std::to_string(most));
+  if (!digits || value < least || value > most) {
+    bad(std::string(key) + " must be a whole number from " + std::to_string(least) + " to " +
+        std::to_string(most));
   }
   return static_cast<std::size_t>(value);
 }
@@ -86,8 +87,9 @@ AnnotationFilter filter_from_query(const httplib::Request& request) {
   filter.exclude_subjects = values(request, "exclude_subject");
   filter.sources = values(request, "source");
   filter.purposes = purposes(values(request, "purpose"));
-  filter.limit = count_param(request, "limit", 100, 10000);
-  filter.offset = count_param(request, "offset", 0, 1u << 30);
+  // A limit of 0 would be the repository's "no limit": the whole table, past the page's cap.
+  filter.limit = count_param(request, "limit", 100, 1, 10000);
+  filter.offset = count_param(request, "offset", 0, 0, 1u << 30);
   return checked(std::move(filter));
 }
 

@@ -230,11 +230,21 @@ void refuse_unknown_query(const Route& route, const httplib::Request& request) {
 void refuse_unheld_if_match(const Route& route, const httplib::Request& request) {
   if (route.conditional || std::string_view(route.method) == "GET") return;
   // Read as a conditional write reads it: one line, a tag the server writes (else 400).
-  if (precondition_of(request).kind != Precondition::Kind::kRevision) return;
-  throw Error(ErrorCode::kPreconditionFailed,
-              std::string(route.method) + " " + request.path +
-                  " has no ETag for If-Match to match, so the condition cannot hold; send the "
-                  "write without it");
+  const Precondition::Kind kind = precondition_of(request).kind;
+  if (kind == Precondition::Kind::kRevision) {
+    throw Error(ErrorCode::kPreconditionFailed,
+                std::string(route.method) + " " + request.path +
+                    " has no ETag for If-Match to match, so the condition cannot hold; send the "
+                    "write without it");
+  }
+  // What these writes act on exists (the annotation deleted, the prior, the training job, the
+  // collection a label joins), so "only if nothing is there" is false (RFC 9110 13.1.2).
+  if (kind == Precondition::Kind::kAbsent) {
+    throw Error(ErrorCode::kPreconditionFailed,
+                std::string(route.method) + " " + request.path +
+                    " writes to what is there (it has no ETag to be absent), so If-None-Match: * "
+                    "cannot hold; send the write without it");
+  }
 }
 
 constexpr const char* kCorsMethods = "GET, POST, PUT, DELETE, OPTIONS";

@@ -149,11 +149,14 @@ TEST_F(ApiErrorsTest, AFieldGivenTwiceIsRefused) {
   EXPECT_TRUE(
       is_error(client.Get("/v1/grasp-types?a?b"), 400, "invalid_input", "unknown field \"a?b\""));
   // A count is digits, not what strtoull takes ("+5", " 5").
-  for (const char* limit : {"+5", "%205", "-0", "5%20", "0x5"}) {
+  // Nor 0, which would list the whole table past the page's cap.
+  for (const char* limit : {"+5", "%205", "-0", "5%20", "0x5", "0", "10001"}) {
     EXPECT_TRUE(is_error(client.Get(std::string("/v1/annotations?limit=") + limit), 400,
                          "invalid_input", "limit must be a whole number"))
         << limit;
   }
+  EXPECT_TRUE(is_error(client.Get("/v1/annotations?limit=0&offset=50"), 400, "invalid_input",
+                       "limit must be a whole number from 1 to 10000"));
   // An image is the body's: "?image=" is not a field the form forgot.
   EXPECT_TRUE(is_error(client.Post("/v1/recognize?image=x",
                                    httplib::MultipartFormDataItems{
@@ -252,6 +255,14 @@ TEST_F(ApiErrorsTest, AnIfMatchOnAWriteWithoutAnETagIs412) {
                        412, "precondition_failed", "has no ETag for If-Match to match"));
   EXPECT_TRUE(is_error(client.Delete("/v1/annotations/1", stale), 412, "precondition_failed"));
   EXPECT_TRUE(is_error(client.Delete("/v1/models/prior", stale), 412, "precondition_failed"));
+  // Nor can "only if nothing is there" (RFC 9110 13.1.2): the prior, a label's collection are.
+  const httplib::Headers absent = {{"If-None-Match", "*"}};
+  EXPECT_TRUE(is_error(client.Delete("/v1/models/prior", absent), 412, "precondition_failed",
+                       "If-None-Match: * cannot hold"));
+  EXPECT_TRUE(is_error(client.Post("/v1/annotations?grasp=medium_wrap", absent, png, "image/png"),
+                       412, "precondition_failed", "If-None-Match: * cannot hold"));
+  EXPECT_TRUE(is_error(client.Post("/v1/models/train", absent, "{}", "application/json"), 412,
+                       "precondition_failed"));
   expect_unchanged();
   // "*" asks only that something be there, which a write's own answer tells.
   const auto any = client.Delete("/v1/annotations/1", {{"If-Match", "*"}});
