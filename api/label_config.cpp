@@ -3,6 +3,7 @@
 #include <cctype>
 #include <pugixml.hpp>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "error.h"
@@ -66,11 +67,12 @@ LabelConfig parse_label_config(std::string_view xml) {
   }
   const std::vector<pugi::xml_node> images = elements(document, "Image");
   const std::vector<pugi::xml_node> all_choices = elements(document, "Choices");
+  // By name, the first of each: a config of many images and many names to match stays linear.
+  std::unordered_map<std::string, const pugi::xml_node*> by_name;
+  for (const auto& image : images) by_name.emplace(image.attribute("name").value(), &image);
   const auto image_named = [&](const std::string& name) -> const pugi::xml_node* {
-    for (const auto& image : images) {
-      if (name == image.attribute("name").value()) return &image;
-    }
-    return nullptr;
+    const auto found = by_name.find(name);
+    return found == by_name.end() ? nullptr : found->second;
   };
   const pugi::xml_node* choices = nullptr;
   const pugi::xml_node* image = nullptr;
