@@ -89,6 +89,12 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_EQ(server_wide.rfind("HTTP/1.1 204", 0), 0u) << server_wide;
   EXPECT_NE(server_wide.find("Allow: GET, HEAD, POST, PUT, DELETE, OPTIONS\r\n"), std::string::npos)
       << server_wide;
+  // A HEAD refused from its head has a GET's headers and no content (RFC 9110 9.3.2).
+  const std::string head = raw_exchange(
+      server_->port(), "HEAD /v1/recognize HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(head.rfind("HTTP/1.1 405", 0), 0u) << head;
+  EXPECT_NE(head.find("Content-Length: "), std::string::npos) << head;
+  EXPECT_EQ(head.size(), head.find("\r\n\r\n") + 4) << head;
   const std::string get_star =
       raw_exchange(server_->port(), "GET * HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(get_star.rfind("HTTP/1.1 400", 0), 0u) << get_star;
