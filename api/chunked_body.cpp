@@ -1,6 +1,8 @@
 #include "chunked_body.h"
 
 #include <algorithm>
+#include <cctype>
+#include <string_view>
 
 namespace grasp::api {
 namespace {
@@ -8,6 +10,76 @@ namespace {
 constexpr std::size_t kMaxSizeLine = 1024;  // the size, extensions and CRLF
 constexpr std::size_t kMaxTrailers = 8192;
 constexpr std::size_t kMaxSizeDigits = 15;  // 2^60: far over any body limit, far from overflow
+
+bool is_tchar(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) ||
+         std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
+}
+
+// The end of a token starting at `at` (at itself when none is there).
+std::size_t token_end(std::string_view text, std::size_t at) {
+  while (at < text.size() && is_tchar(text[at])) ++at;
+  return at;
+}
+
+std::size_t skip_blanks(std::string_view text, std::size_t at) {
+  while (at < text.size() && (text[at] == ' ' || text[at] == '\t')) ++at;
+  return at;
+}
+
+// The end of a quoted-string starting at `at` (its opening quote), or npos when it is not one.
+std::size_t quoted_end(std::string_view text, std::size_t at) {
+  for (++at; at < text.size(); ++at) {
+    const auto c = static_cast<unsigned char>(text[at]);
+    if (c == '"') return at + 1;
+    if (c == '\\') {
+      if (++at == text.size()) return std::string_view::npos;
+      const auto escaped = static_cast<unsigned char>(text[at]);
+      if (escaped < 0x20 && escaped != '\t') return std::string_view::npos;
+      if (escaped == 0x7F) return std::string_view::npos;
+    } else if ((c < 0x20 && c != '\t') || c == 0x7F) {
+      return std::string_view::npos;
+    }
+  }
+  return std::string_view::npos;
+}
+
+// Whether what follows a chunk size is chunk extensions as RFC 9112 7.1.1 writes them:
+// *( BWS ";" BWS name [ BWS "=" BWS ( token / quoted-string ) ] ).
+bool valid_extensions(std::string_view text) {
+  std::size_t at = 0;
+  while (at < text.size()) {
+    at = skip_blanks(text, at);
+    if (at == text.size() || text[at] != ';') return false;
+    at = skip_blanks(text, at + 1);
+    const std::size_t name = token_end(text, at);
+    if (name == at) return false;
+    at = skip_blanks(text, name);
+    if (at < text.size() && text[at] == '=') {
+      at = skip_blanks(text, at + 1);
+      if (at < text.size() && text[at] == '"') {
+        at = quoted_end(text, at);
+        if (at == std::string_view::npos) return false;
+      } else {
+        const std::size_t value = token_end(text, at);
+        if (value == at) return false;
+        at = value;
+      }
+    }
+  }
+  return true;
+}
+
+// Whether a trailer line is a field line: a token, a colon, then a value without control
+// characters (but HTAB). A line that starts with whitespace is obsolete folding, refused.
+bool valid_trailer(std::string_view line) {
+  const std::size_t name = token_end(line, 0);
+  if (name == 0 || name == line.size() || line[name] != ':') return false;
+  return std::none_of(line.begin() + static_cast<std::ptrdiff_t>(name), line.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return (u < 0x20 && u != '\t') || u == 0x7F;
+  });
+}
 
 int hex_value(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -39,17 +111,24 @@ std::size_t ChunkedBody::feed(std::string_view input, std::string& body) {
             fail("a chunk has no size");
             return at;
           }
+          if (!valid_extensions(line_)) {
+            fail("a chunk size is followed by something other than extensions (;name=value)");
+            return at;
+          }
+          line_.clear();
           step_ = Step::kSizeEnd;
         } else if (step_ == Step::kExtension) {
           if (c == '\n') {
             fail("a chunk-size line ends without CR");
             return at;
           }
+          line_.push_back(c);
         } else if (c == ';' || c == ' ' || c == '\t') {
           if (size_digits_ == 0) {
             fail("a chunk has no size");
             return at;
           }
+          line_.push_back(c);
           step_ = Step::kExtension;
         } else if (hex_value(c) >= 0) {
           if (++size_digits_ > kMaxSizeDigits) {
@@ -113,12 +192,18 @@ std::size_t ChunkedBody::feed(std::string_view input, std::string& body) {
           return at;
         }
         if (c == '\r') {
+          if (line_bytes_ > 0 && !valid_trailer(line_)) {
+            fail("a trailer line is not a field (name: value)");
+            return at;
+          }
+          line_.clear();
           step_ = Step::kTrailerEnd;
         } else if (c == '\n') {
           fail("a trailer line ends without CR");
           return at;
         } else {
           ++line_bytes_;
+          line_.push_back(c);
         }
         ++at;
         break;

@@ -38,6 +38,7 @@ class ChunkedBody {
   std::size_t line_bytes_ = 0;     // bytes of the current size or trailer line
   std::size_t trailer_bytes_ = 0;  // all trailer bytes so far
   std::size_t received_ = 0;       // body bytes so far
+  std::string line_;               // the size line's extensions, or the trailer line, so far
 };
 
 }  // namespace grasp::api

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <memory>
@@ -54,16 +55,21 @@ void send_flag(httplib::Response& response, const char* key, bool value) {
 
 std::optional<std::size_t> header_length(const httplib::Request& request) {
   if (!request.has_header("Inference-Header-Content-Length")) return std::nullopt;
+  // Sent twice, which of the two lengths was meant cannot be told.
+  if (request.get_header_value_count("Inference-Header-Content-Length") > 1) {
+    throw Error(ErrorCode::kInvalidInput,
+                "Inference-Header-Content-Length is sent more than once; send it once");
+  }
   const std::string text = request.get_header_value("Inference-Header-Content-Length");
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
-  // ERANGE: strtoull clamps to its largest value, which the message would quote back.
-  if (text.empty() || text[0] == '-' || end != text.c_str() + text.size() || errno == ERANGE) {
+  // Digits only (strtoull would take "+5" and " 5"), and few enough not to overflow.
+  const bool digits =
+      !text.empty() && text.size() <= 18 &&
+      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!digits) {
     throw Error(ErrorCode::kInvalidInput,
                 "Inference-Header-Content-Length must be a byte count, not '" + text + "'");
   }
-  return static_cast<std::size_t>(value);
+  return static_cast<std::size_t>(std::strtoull(text.c_str(), nullptr, 10));
 }
 
 }  // namespace

@@ -358,6 +358,13 @@ TEST_F(OipApiTest, ErrorsUseTheProtocolShapeAndV1KeepsItsOwn) {
   EXPECT_TRUE(is_oip_error(
       infer(kClassificationRequest, {{"Inference-Header-Content-Length", "99999999999999999999"}}),
       400, "Inference-Header-Content-Length must be a byte count, not '99999999999999999999'"));
+  EXPECT_TRUE(
+      is_oip_error(infer(kClassificationRequest, {{"Inference-Header-Content-Length", "+5"}}), 400,
+                   "must be a byte count, not '+5'"));
+  EXPECT_TRUE(is_oip_error(
+      infer(kClassificationRequest,
+            {{"Inference-Header-Content-Length", "5"}, {"Inference-Header-Content-Length", "6"}}),
+      400, "sent more than once"));
   EXPECT_TRUE(is_oip_error(
       client.Post("/v2/models/other/infer", kClassificationRequest, "application/json"), 404,
       "no model 'other'"));

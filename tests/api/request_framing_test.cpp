@@ -316,12 +316,20 @@ TEST(ChunkedBodyTest, DecodesInAnyPiecesAndStopsAtTheEnd) {
     EXPECT_EQ(d.consumed, body.size());  // the pipelined request after it stays unread
   }
   EXPECT_EQ(decode("A\r\n0123456789\r\n0\r\n\r\n", 3).body, "0123456789");
+  // Extensions as RFC 9112 7.1.1 writes them, blanks around ';' and '=', quoted values.
+  EXPECT_EQ(decode("2 ; a = \"q\\\"x;y\" ;b\r\nab\r\n0;z=1\r\nX-Sum:\t1\r\n\r\n", 4).state,
+            ChunkedBody::State::kDone);
 }
 
 TEST(ChunkedBodyTest, RefusesMalformedChunksAndTooMuch) {
   for (const char* bad :
        {"x\r\n", "\r\n", "5\nhello\r\n0\r\n\r\n", "5\r\nhelloX\r\n", "5\r\nhello\n0\r\n\r\n",
-        "5;\n", "1234567890abcdef0\r\n", "0\r\nTrailer\n\r\n", "-1\r\n"}) {
+        "5;\n", "1234567890abcdef0\r\n", "0\r\nTrailer\n\r\n", "-1\r\n",
+        // Not extensions: junk after the size, no name, a control character, an open quote.
+        "2 zz\r\n{}\r\n0\r\n\r\n", "2;\r\n{}\r\n0\r\n\r\n", "2;a=\x01\r\n{}\r\n0\r\n\r\n",
+        "2;a=\"b\r\n{}\r\n0\r\n\r\n", "2 \r\n{}\r\n0\r\n\r\n",
+        // Not a field: no colon, a folded line, a name with a space.
+        "0\r\ngarbage\r\n\r\n", "0\r\nX: a\r\n folded\r\n\r\n", "0\r\nX Y: a\r\n\r\n"}) {
     SCOPED_TRACE(bad);
     EXPECT_EQ(decode(bad, 1).state, ChunkedBody::State::kMalformed);
   }
