@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <cerrno>
 #include <cstdlib>
 #include <memory>
 
