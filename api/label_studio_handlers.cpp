@@ -9,6 +9,7 @@ namespace grasp::api {
 
 void ls_health(Context& context, const httplib::Request&, httplib::Response& response) {
   const bool ready = context.readiness().first == Readiness::kReady && context.serving.current();
+  if (!ready) response.set_header("Retry-After", "1");  // as every 503 says when to come back
   send_json(response, ready ? 200 : 503,
             {{"status", ready ? "UP" : "LOADING"}, {"model_class", "grasp-server"}});
 }

@@ -684,6 +684,11 @@ TEST(ApiWithoutModel, HealthIs503AndRecognizeIsUnavailableUntilAModelIsSet) {
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 503);
   EXPECT_EQ(json_of(health)["status"], "loading");
+  EXPECT_EQ(health->get_header_value("Retry-After"), "1");
+  const auto ls_health = client.Get("/ls/health");  // every 503 says when to come back
+  ASSERT_TRUE(ls_health);
+  EXPECT_EQ(ls_health->status, 503);
+  EXPECT_EQ(ls_health->get_header_value("Retry-After"), "1");
   const auto recognize = client.Post("/v1/recognize", "x", "image/png");
   EXPECT_TRUE(is_error(recognize, 503, "unavailable", "still loading"));
   EXPECT_EQ(recognize->get_header_value("Retry-After"), "1");
