@@ -338,7 +338,13 @@ std::variant<RequestHead, Refusal> parse_request_head(std::string_view head,
 
 std::string normalized_content_type(std::string_view content_type) {
   constexpr std::string_view kMultipart = "multipart/form-data";
+  constexpr std::string_view kForm = "application/x-www-form-urlencoded";
   const std::size_t semicolon = content_type.find(';');
+  // The library compares this type case-sensitively; a media type's case means nothing.
+  if (same_token(trim(content_type.substr(0, semicolon)), kForm)) {
+    return "Application/x-www-form-urlencoded" +
+           std::string(semicolon == std::string_view::npos ? "" : content_type.substr(semicolon));
+  }
   if (!same_token(trim(content_type.substr(0, semicolon)), kMultipart)) {
     return std::string(content_type);
   }

@@ -157,6 +157,21 @@ TEST_F(ObjectsApiTest, PutCreatesThenReplacesWithEtagsAndIfMatch) {
       201);
 }
 
+// curl -d sends its body as application/x-www-form-urlencoded: a JSON body over 8 KiB sent so is
+// read as any JSON body, not refused as a form too large (the HTTP library's limit for forms).
+TEST_F(ObjectsApiTest, AJsonBodySentWithCurlsDefaultFormTypeIsReadWhateverItsSize) {
+  const std::string body = json{{"counts", {{"tripod", 1}}}}.dump() + std::string(9000, ' ');
+  auto client = server_.client();
+  for (const char* type :
+       {"application/x-www-form-urlencoded", "APPLICATION/x-www-form-urlencoded; charset=utf-8"}) {
+    SCOPED_TRACE(type);
+    const auto answer = client.Put("/v1/objects/pen", body, type);
+    ASSERT_TRUE(answer);
+    EXPECT_EQ(answer->status, 200) << answer->body;
+    EXPECT_EQ(json_of(answer)["counts"], (json{{"tripod", 1}}));
+  }
+}
+
 TEST_F(ObjectsApiTest, PutSetsAndClearsAnExplicitAffordanceAndRenames) {
   const auto set = put("/v1/objects/mug", {{"affordance", {{"tripod", 0.25}, {"lateral", 0.75}}}});
   ASSERT_EQ(set->status, 200) << set->body;

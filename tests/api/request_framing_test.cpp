@@ -276,6 +276,11 @@ TEST(RequestHeadTest, AMultipartContentTypeKeepsOnlyItsBoundary) {
   EXPECT_EQ(normalized_content_type("multipart/form-data"), "multipart/form-data");
   EXPECT_EQ(normalized_content_type("application/json; charset=utf-8"),
             "application/json; charset=utf-8");
+  // Not parsed as a form by the library (which would refuse one over 8 KiB): no route reads one.
+  EXPECT_EQ(normalized_content_type("application/x-www-form-urlencoded"),
+            "Application/x-www-form-urlencoded");
+  EXPECT_EQ(normalized_content_type("APPLICATION/X-WWW-FORM-URLENCODED; charset=utf-8"),
+            "Application/x-www-form-urlencoded; charset=utf-8");
   const RequestHead head =
       accepted("POST /x HTTP/1.1\r\n" + kHost +
                "Content-Type: multipart/form-data; boundary=B; charset=utf-8\r\n"
