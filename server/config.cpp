@@ -277,6 +277,12 @@ const FlagSpec kFlags[] = {
        }
        c.fps = *fps;
      }},
+    {"layout", "L", Scope::kOneShot, "", "", "", "",
+     [](Config& c, const std::string& f, const std::string& v) {
+       if (v != "reference" && v != "tasks")
+         bad(f + " must be reference or tasks, not '" + v + "'");
+       c.task_layout = v == "tasks";
+     }},
     {"replace", "", Scope::kOneShot, "", "", "", "",
      [](Config& c, const std::string& /*flag*/, const std::string& /*value*/) {
        c.replace = true;
@@ -331,6 +337,7 @@ std::string_view command_name(Command command) {
 // Whether `command` reads the one-shot flag `flag`, as --help lists them.
 bool reads_flag(Command command, std::string_view flag) {
   if (flag == "replace") return command == Command::kImportCsv;
+  if (flag == "layout") return command == Command::kExportCsv;
   if (flag == "json") return command == Command::kRecognize || command == Command::kEvaluate;
   if (flag == "affordance") {
     return command == Command::kRecognize || command == Command::kEvaluate ||
@@ -541,8 +548,9 @@ usage:
                                                DIR/<grasp>/<image> with DIR/objects.csv
   grasp-server import-csv FILE [--replace]     import affordances (the reference CSV layout,
                                                or the task layout the export writes)
-  grasp-server export-csv [FILE] [--affordance varied|uniform]
-                                               write affordances as CSV (stdout without FILE)
+  grasp-server export-csv [FILE] [--affordance varied|uniform] [--layout reference|tasks]
+                                               write affordances as CSV (stdout without FILE);
+                                               --layout tasks adds each object's tasks
   grasp-server health [--host ADDR] [--port N] exit 0 when the server there answers GET /health
                                                with 200, else 1 (a container's health check)
   grasp-server version                         print the version (as --version does)

@@ -61,7 +61,8 @@ struct Config {
   double smoothing = 0.0;
   double fps = 0.0;  // recognize VIDEO: frames analysed per second; 0 for every frame
   bool replace = false;
-  bool json = false;  // evaluate: print JSON instead of the table
+  bool task_layout = false;  // export-csv --layout tasks
+  bool json = false;         // evaluate: print JSON instead of the table
 };
 
 // Parses argv[1..] on top of the environment. invalid_input naming the bad flag or value.

@@ -255,15 +255,16 @@ int import_csv(const Config& config) {
   Application app(config);
   const ImportSummary summary =
       app.affordances().import_csv(read_file(config.files[0]), config.replace);
-  std::cout << "imported " << summary.objects << " objects over " << summary.grasp_types
-            << " grasp types into " << postgres::redact_url(config.db) << " (revision "
-            << summary.revision << ")\n";
+  std::cout << "imported " << summary.objects << " objects";
+  if (summary.tasks > 0) std::cout << " and " << summary.tasks << " tasks";
+  std::cout << " over " << summary.grasp_types << " grasp types into "
+            << postgres::redact_url(config.db) << " (revision " << summary.revision << ")\n";
   return 0;
 }
 
 int export_csv(const Config& config) {
   Application app(config);
-  const std::string csv = app.affordances().export_csv(config.affordance);
+  const std::string csv = app.affordances().export_csv(config.affordance, config.task_layout);
   if (config.files.empty()) {
     std::cout << csv;
     return 0;

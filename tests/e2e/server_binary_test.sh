@@ -122,6 +122,12 @@ status=0
 [[ $status == 2 ]] || fail "a bad CSV exited with $status"
 grep -q "CSV line 2" "$work/bad.err" || fail "the error does not name the line: $(cat "$work/bad.err")"
 [[ $("$server_bin" export-csv --db "$db" | head -1) == ",mug,Whisk" ]] || fail "a failed import changed the database"
+# The task layout: imported with its tasks counted, exported with them (--layout tasks).
+printf ',Whisk,Whisk\ntask,,stir\nMediumWrap,1,0\nTripod,0,1\n' >"$work/tasks.csv"
+"$server_bin" import-csv "$work/tasks.csv" --db "$db" >"$work/tasks.out" || fail "import the task layout"
+grep -q "imported 1 objects and 1 tasks" "$work/tasks.out" || fail "task import summary: $(cat "$work/tasks.out")"
+"$server_bin" export-csv --db "$db" --layout tasks | sed -n 2p | grep -q ',stir' \
+  || fail "the task export lacks the task: $("$server_bin" export-csv --db "$db" --layout tasks)"
 
 echo "== a model that cannot load: the server exits 1, never hangs"
 for _ in 1 2 3 4 5; do

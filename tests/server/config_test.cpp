@@ -140,6 +140,12 @@ TEST(ParseConfig, ReadsTheOneShotCommands) {
   EXPECT_EQ(parse({"--help"}).command, Command::kHelp);
   EXPECT_EQ(parse({"health", "--port", "9000"}).command, Command::kHealth);
   EXPECT_TRUE(parse({"evaluate", "dir", "--json"}).json);
+  EXPECT_TRUE(parse({"export-csv", "--layout", "tasks"}).task_layout);
+  EXPECT_FALSE(parse({"export-csv", "--layout=reference"}).task_layout);
+  EXPECT_EQ(error_of({"export-csv", "--layout", "wide"}),
+            "--layout must be reference or tasks, not 'wide'");
+  EXPECT_EQ(error_of({"import-csv", "a.csv", "--layout", "tasks"}),
+            "--layout is a flag of export-csv, not of import-csv (see --help)");
 }
 
 TEST(ParseConfig, BadValuesNameTheFlag) {
