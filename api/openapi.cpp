@@ -594,14 +594,19 @@ Json schemas() {
                            {"name", "kind", "version", "labels", "prior"});
   out["Models"] = object_of({{"active", nullable(string)}, {"models", array_of(ref("Model"))}},
                             {"active", "models"});
-  out["ImageJson"] = object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
-                                {"images", strings},
-                                {"object", string},
-                                {"task", string},
-                                {"instruction", string},
-                                {"roi", object},
-                                {"affordance", string},
-                                {"smoothing", number}});
+  out["ImageJson"] = object_of(
+      {{"image", {{"type", "string"}, {"format", "byte"}}},
+       {"images", strings},
+       {"object", string},
+       {"task", string},
+       {"instruction", string},
+       {"roi",
+        {{"oneOf",
+          {{{"type", "string"}, {"description", "x,y,w,h in pixels"}},
+           object_of({{"x", number}, {"y", number}, {"width", number}, {"height", number}},
+                     {"x", "y", "width", "height"})}}}},
+       {"affordance", string},
+       {"smoothing", number}});
   out["AnnotationJson"] = object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
                                      {"object", string},
                                      {"grasp", string},
