@@ -247,6 +247,22 @@ void refuse_unheld_if_match(const Route& route, const httplib::Request& request)
   }
 }
 
+// Only these routes read a multipart form. On another, the HTTP library would move its fields out
+// of the body unread, and the handler would see an empty body: "send a JSON object", or worse,
+// an optional body's defaults (POST /v1/models/train -F held_out=0.5 trained on the defaults).
+bool reads_forms(const Route& route) {
+  return route.handler == post_recognize || route.handler == post_recognize_video ||
+         route.handler == post_annotation || route.handler == post_annotation_video;
+}
+
+void refuse_unread_form(const Route& route, const httplib::Request& request) {
+  if (!request.is_multipart_form_data() || reads_forms(route)) return;
+  throw Error(ErrorCode::kUnsupportedMedia,
+              std::string(route.method) + " " + request.path +
+                  " reads no multipart form: send the body its operation in /openapi.json "
+                  "describes (JSON, or text/csv for the table)");
+}
+
 constexpr const char* kCorsMethods = "GET, POST, PUT, DELETE, OPTIONS";
 constexpr const char* kCorsHeaders =
     "Authorization, Content-Type, If-Match, If-None-Match, X-Request-Id";
@@ -670,6 +686,7 @@ void HttpServer::register_route(const Route& route) {
     authorize(route.access, options_, request.path, request.get_header_value("Authorization"));
     refuse_unknown_query(route, request);
     refuse_unheld_if_match(route, request);
+    refuse_unread_form(route, request);
     const DeclaredQuery declared(route.query);
     route.handler(*context_, request, response);
   };

@@ -101,6 +101,21 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_NE(get_star.find("or * with OPTIONS"), std::string::npos) << get_star;
 }
 
+// A form on a route that reads none would reach its handler as an empty body (the HTTP library
+// moves the fields out of it): "send a JSON object", or an optional body's defaults. 415 instead.
+TEST_F(ApiErrorsTest, AFormWhereNoneIsReadIs415) {
+  auto client = server_->client();
+  const httplib::MultipartFormDataItems form = {{"held_out", "0.5", "", ""}};
+  for (const char* path : {"/v1/models/train", "/v1/instructions/parse", "/v1/evaluate",
+                           "/v1/objects/mug/observations"}) {
+    SCOPED_TRACE(path);
+    EXPECT_TRUE(is_error(client.Post(path, form), 415, "unsupported_media_type",
+                         "reads no multipart form"));
+  }
+  EXPECT_EQ(json_of(client.Get("/v1/models/train"))["state"], "idle");
+  expect_unchanged();
+}
+
 // A field that takes one value, sent twice, is refused: which of the two was meant cannot be
 // told (the HTTP library would take the first part, JSON the last key).
 TEST_F(ApiErrorsTest, AFieldGivenTwiceIsRefused) {
