@@ -27,9 +27,15 @@ std::size_t progress_steps(const TrainingRequest& request, std::size_t examples)
 
 // The serving model's prediction for a stored annotation: a learned head predicts from the
 // features; any other model from the p(g|i) it gave when the label arrived.
+// What the serving model says of a held-out label without having learned from it: the head's
+// answer for a label that arrived after the head was fitted; for one it may have been fitted on
+// (the head served learns from every label, the held-out ones of its own training too), the
+// answer recorded when the label arrived, which nothing had learned from yet. Judged on labels it
+// had learned, a head would look near perfect and no new one would ever beat it.
 std::string current_prediction(const ServingModel& current, const Annotation& annotation) {
   if (const LearnedHead* head = current.head.get()) {
-    if (annotation.features.size() == head->model.dimensions) {
+    const bool unseen = annotation.created_at > head->created_at;  // both ISO 8601, UTC
+    if (unseen && annotation.features.size() == head->model.dimensions) {
       return head->labels[argmax(head->model.predict(annotation.features))];
     }
   }
@@ -178,6 +184,12 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   result.held_out = held_out_indices.size();
   if (held_out_indices.empty()) {
     throw Error(ErrorCode::kInvalidInput, "too few annotations per grasp type to hold any out");
+  }
+  if (train.size() < kMinExamples) {
+    throw Error(ErrorCode::kInvalidInput,
+                "the held-out part leaves " + std::to_string(train.size()) +
+                    " annotations to train on; at least " + std::to_string(kMinExamples) +
+                    " are needed (hold fewer out)");
   }
 
   LearnedHead head = fit_head(train, request, result);

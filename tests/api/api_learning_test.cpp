@@ -314,6 +314,38 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/1/ready")->status, 404);
 }
 
+// The head served learns from every label, the held-out ones too: trained again on the same
+// labels, it is judged by the answers recorded when they arrived (which nothing had learned
+// from), not by its own, which would have seen them and beaten every new head.
+TEST_F(LearningApiTest, AServedHeadIsNotJudgedOnLabelsItLearnedFrom) {
+  ApiServer server;
+  auto client = server.client();
+  annotate_colour_set(client, 12);
+  ASSERT_EQ(client.Post("/v1/models/train", "{}", "application/json")->status, 202);
+  const json first = wait_for_training(client)["result"];
+  ASSERT_TRUE(first["accepted"].get<bool>()) << first.dump();
+  ASSERT_EQ(client.Post("/v1/models/train", "{}", "application/json")->status, 202);
+  const json second = wait_for_training(client)["result"];
+  EXPECT_EQ(second["current_accuracy"], first["current_accuracy"]) << second.dump();
+  EXPECT_TRUE(second["accepted"].get<bool>()) << second.dump();
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model+learned-v2");
+}
+
+// A held-out part that leaves too few labels to learn from is refused, not fitted on five.
+TEST_F(LearningApiTest, AHeldOutPartThatLeavesTooFewToTrainOnIsRefused) {
+  ApiServer server;
+  auto client = server.client();
+  annotate_colour_set(client, 6);
+  ASSERT_EQ(client.Post("/v1/models/train", R"({"held_out": 0.9})", "application/json")->status,
+            202);
+  const json status = wait_for_training(client);
+  EXPECT_EQ(status["state"], "failed") << status.dump();
+  EXPECT_NE(status["error"].get<std::string>().find("annotations to train on; at least 10"),
+            std::string::npos)
+      << status.dump();
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model");
+}
+
 // A head stored for the fake model's features, of `dimensions` features that weigh nothing.
 LearnedHead stored_head(std::size_t dimensions) {
   LearnedHead head;
