@@ -142,6 +142,15 @@ std::optional<Refusal> parse_request_line(std::string_view line, RequestHead& he
       head.target.replace(at, 1, "%3F");
     }
   }
+  // A '%' in the path that begins no %XX is a '%' (as the query reads it): the handlers' library
+  // would decode "%u0075" as "u", so "m%u0075g" would name the mug by another spelling.
+  for (std::size_t at = head.target.find('%');
+       at != std::string::npos && at < head.target.find('?'); at = head.target.find('%', at + 1)) {
+    const auto hex = [&](std::size_t i) {
+      return i < head.target.size() && std::isxdigit(static_cast<unsigned char>(head.target[i]));
+    };
+    if (!hex(at + 1) || !hex(at + 2)) head.target.insert(at + 1, "25");
+  }
   head.path = head.target.substr(0, head.target.find('?'));
   return std::nullopt;
 }

@@ -95,6 +95,11 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_EQ(head.rfind("HTTP/1.1 405", 0), 0u) << head;
   EXPECT_NE(head.find("Content-Length: "), std::string::npos) << head;
   EXPECT_EQ(head.size(), head.find("\r\n\r\n") + 4) << head;
+  // "%u0075" is no percent-encoding: the path names "m%u0075g", not the mug.
+  const std::string u_escape = raw_exchange(
+      server_->port(), "GET /v1/objects/m%u0075g HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(u_escape.rfind("HTTP/1.1 404", 0), 0u) << u_escape;
+  EXPECT_NE(u_escape.find("m%u0075g"), std::string::npos) << u_escape;
   const std::string get_star =
       raw_exchange(server_->port(), "GET * HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(get_star.rfind("HTTP/1.1 400", 0), 0u) << get_star;

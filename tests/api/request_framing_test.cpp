@@ -181,6 +181,11 @@ TEST(RequestHeadTest, AQuestionMarkInTheQueryIsEncodedAndAFragmentDropped) {
   const RequestHead fragment = accepted("GET /v1/objects?x=1#top?y HTTP/1.1\r\n" + kHost + "\r\n");
   EXPECT_EQ(fragment.target, "/v1/objects?x=1");
   EXPECT_EQ(accepted("GET /index.html#x HTTP/1.1\r\n" + kHost + "\r\n").path, "/index.html");
+  // In the path as in the query, only %XX decodes: a '%' that begins none is a '%'.
+  const RequestHead percent =
+      accepted("GET /v1/objects/m%u0075g%41%4 HTTP/1.1\r\n" + kHost + "\r\n");
+  EXPECT_EQ(percent.path, "/v1/objects/m%25u0075g%41%254");
+  EXPECT_EQ(accepted("GET /a%zz?b=%u HTTP/1.1\r\n" + kHost + "\r\n").target, "/a%25zz?b=%u");
 }
 
 // The query as written: '&' splits pairs, the first '=' splits a pair, only %XX and '+' decode.
