@@ -113,6 +113,10 @@ void oip_infer(Context& context, const httplib::Request& request, httplib::Respo
   }
   // The snapshot addressed answers, whatever is swapped in meanwhile.
   const std::vector<Recognition> results = context.recognition.recognize_all(model, requests);
+  for (const Recognition& recognition : results) {
+    for (const auto& [stage, ms] : recognition.timings)
+      context.metrics.record_stage(stage, ms / 1e3);
+  }
   const OipBody body = encode_oip_infer(protocol_info(*model), decoded, results);
   response.status = 200;
   if (body.header_length) {
