@@ -65,6 +65,10 @@ EvaluationReport evaluate_annotations(
     }
     if (progress) progress(i + 1, stored.size());
   }
+  if (stored.empty()) {
+    throw Error(ErrorCode::kInvalidInput,
+                "no stored annotation matches the filter: nothing to evaluate");
+  }
   if (samples.empty()) {
     throw Error(ErrorCode::kInvalidInput, "no stored annotation has p(g|i) from " +
                                               model->info().name + " (of " +

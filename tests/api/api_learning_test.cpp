@@ -561,6 +561,9 @@ TEST_F(LearningApiTest, EvaluateOverStoredAnnotationsMatchesACountByHand) {
   }
   const json report = json_of(client.Post("/v1/evaluate", "{}", "application/json"));
   EXPECT_EQ(report["samples"], total);
+  EXPECT_TRUE(test::is_error(
+      client.Post("/v1/evaluate", R"({"subjects": ["nobody"]})", "application/json"), 400,
+      "invalid_input", "no stored annotation matches the filter"));
   EXPECT_DOUBLE_EQ(report["classifier"]["accuracy"].get<double>(),
                    static_cast<double>(right) / total);
   EXPECT_EQ(right, 1);
