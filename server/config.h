@@ -59,7 +59,8 @@ struct Config {
   std::optional<std::string> roi;
   AffordanceKind affordance = AffordanceKind::kVaried;
   double smoothing = 0.0;
-  double fps = 0.0;  // recognize VIDEO: frames analysed per second; 0 for every frame
+  // recognize VIDEO: frames analysed per second, 0 for every frame; unset: every frame
+  std::optional<double> fps;
   bool replace = false;
   bool task_layout = false;  // export-csv --layout tasks
   bool json = false;         // evaluate: print JSON instead of the table

@@ -167,7 +167,7 @@ int serve(const Config& config) {
 int recognize_video_once(const Config& config, Application& app) {
   VideoRecognitionRequest request;
   request.video.path = config.files[0];
-  request.video.sample_fps = config.fps;
+  request.video.sample_fps = config.fps.value_or(0.0);
   if (config.roi) request.video.roi = parse_roi(*config.roi);
   request.object = config.object;
   request.affordance_kind = config.affordance;
@@ -202,6 +202,10 @@ int recognize_once(const Config& config) {
   Application app(config);
   app.load_model();
   if (looks_like_video(config.files[0])) return recognize_video_once(config, app);
+  if (config.fps) {
+    throw Error(ErrorCode::kInvalidInput,
+                "--fps is for a video; " + config.files[0] + " is no video this server reads");
+  }
   RecognitionRequest request;
   const std::string image = read_file(config.files[0]);
   request.image = image;

@@ -105,6 +105,12 @@ for key in ("fused", "classifier", "affordance", "prior"):
 assert http["grasp"] == oneshot["grasp"] and http["object"] == oneshot["object"]
 EOF
 
+status=0
+"$server_bin" recognize "$work/red.png" --fps 3 --models "$model_dir" --db "$db" \
+  >/dev/null 2>"$work/fps.err" || status=$?
+[[ $status == 2 ]] && grep -q -- "--fps is for a video" "$work/fps.err" \
+  || fail "--fps on an image exited $status: $(cat "$work/fps.err")"
+
 echo "== export-csv and import-csv"
 "$server_bin" export-csv "$work/export.csv" --db "$db" || fail "export-csv to a file"
 head -1 "$work/export.csv" | grep -q ',teapot' || fail "the export lacks teapot"

@@ -212,8 +212,9 @@ TEST(ParseConfig, AOneShotFlagOfAnotherCommandIsRefused) {
             AffordanceKind::kUniform);
   EXPECT_TRUE(parse({"recognize", "clip.mp4", "--fps", "5", "--json"}).json);
   // --fps as the API's fps: a number over 0 or "all" (every frame, 0).
-  EXPECT_DOUBLE_EQ(parse({"recognize", "clip.mp4", "--fps", "2.5"}).fps, 2.5);
-  EXPECT_DOUBLE_EQ(parse({"recognize", "clip.mp4", "--fps", "all"}).fps, 0.0);
+  EXPECT_EQ(parse({"recognize", "clip.mp4", "--fps", "2.5"}).fps, 2.5);
+  EXPECT_EQ(parse({"recognize", "clip.mp4", "--fps", "all"}).fps, 0.0);
+  EXPECT_FALSE(parse({"recognize", "clip.mp4"}).fps);
   EXPECT_NE(error_of({"recognize", "clip.mp4", "--fps", "0"}).find("or \"all\""),
             std::string::npos);
   EXPECT_EQ(parse({"health", "--replace", "--help"}).command, Command::kHelp);
