@@ -1,6 +1,6 @@
 # The OpenCV adapter: image decoding, preprocessing and the classifiers behind GraspClassifier.
 add_library(grasp_vision STATIC
-  avi_frames.cpp
+  jpeg_frames.cpp
   dnn_image_classifier.cpp
   image_decoder.cpp
   jpeg_decoder.cpp

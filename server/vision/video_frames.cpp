@@ -6,9 +6,9 @@
 #include <limits>
 #include <opencv2/videoio.hpp>
 
-#include "avi_frames.h"
 #include "error.h"
 #include "image_decoder.h"
+#include "jpeg_frames.h"
 
 namespace grasp {
 namespace {
@@ -109,6 +109,21 @@ VideoFrames::VideoFrames(const VideoInput& video, const VideoLimits& limits)
                 "the file is not a video read here: send MP4 (H.264), WebM, AVI (MJPEG), Ogg or "
                 "MPEG");
   }
+  // FFmpeg decodes an MJPEG frame at the size it states, whatever the header says, before
+  // scaling it to the header's, and may decode one already while opening: an AVI's JPEG frames
+  // are held to the limit from their own headers first.
+  if (*container == "AVI" && limits_.max_frame_pixels > 0) {
+    if (const auto largest = largest_jpeg_frame_in_file(video.path)) {
+      const double pixels = static_cast<double>(largest->width) * largest->height;
+      if (pixels > static_cast<double>(limits_.max_frame_pixels)) {
+        too_large("a frame of the video (its JPEG header at byte " +
+                  std::to_string(largest->offset) + ") is " + std::to_string(largest->width) + "x" +
+                  std::to_string(largest->height) + ", over the limit of " +
+                  std::to_string(limits_.max_frame_pixels) +
+                  " pixels a frame (--max-image-pixels)");
+      }
+    }
+  }
   capture_ = std::make_unique<cv::VideoCapture>();
   bool opened = false;
   try {
@@ -137,19 +152,6 @@ VideoFrames::VideoFrames(const VideoInput& video, const VideoLimits& limits)
   info_.seconds = counted / info_.fps;
   info_.sampled_frames = count_sampled(info_.frames, info_.fps, video.sample_fps);
   check_declared(info_, limits_);
-  // FFmpeg decodes an MJPEG frame at the size it states, whatever the header says, before
-  // scaling it to the header's: an AVI's frames are held to the limit from their own headers.
-  if (*container == "AVI" && limits_.max_frame_pixels > 0) {
-    if (const auto largest = largest_avi_jpeg_frame(video.path)) {
-      const double pixels = static_cast<double>(largest->width) * largest->height;
-      if (pixels > static_cast<double>(limits_.max_frame_pixels)) {
-        too_large("frame " + std::to_string(largest->index) + " of the video is " +
-                  std::to_string(largest->width) + "x" + std::to_string(largest->height) +
-                  ", over the limit of " + std::to_string(limits_.max_frame_pixels) +
-                  " pixels a frame (--max-image-pixels)");
-      }
-    }
-  }
 }
 
 VideoFrames::~VideoFrames() = default;

@@ -6,8 +6,8 @@
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
-#include "avi_frames.h"
 #include "error.h"
+#include "jpeg_frames.h"
 #include "temp_dir.h"
 #include "test_videos.h"
 
@@ -168,7 +168,7 @@ TEST_F(VideoFramesTest, RefusesPastTheLimitsFromTheHeader) {
 TEST_F(VideoFramesTest, AnAviFrameStatingMorePixelsThanItsHeaderIsRefusedBeforeDecoding) {
   const std::string path = clip("clip.avi", 6, 10.0, "MJPG");
   ASSERT_FALSE(path.empty());
-  auto largest = largest_avi_jpeg_frame(path);
+  auto largest = largest_jpeg_frame_in_file(path);
   ASSERT_TRUE(largest);
   EXPECT_EQ(largest->width, 160);
   EXPECT_EQ(largest->height, 120);
@@ -184,9 +184,9 @@ TEST_F(VideoFramesTest, AnAviFrameStatingMorePixelsThanItsHeaderIsRefusedBeforeD
   ASSERT_NE(at, std::string::npos) << "no fourth baseline SOF of 160x120";
   bytes.replace(at + 5, 4, std::string("\x0B\xB8\x0F\xA0", 4));
   const std::string patched = write_bytes(dir_, "patched.avi", bytes);
-  largest = largest_avi_jpeg_frame(patched);
+  largest = largest_jpeg_frame_in_file(patched);
   ASSERT_TRUE(largest);
-  EXPECT_EQ(largest->index, 3u);
+  EXPECT_EQ(largest->offset, at);
   EXPECT_EQ(largest->width, 4000);
   EXPECT_EQ(largest->height, 3000);
   VideoInput input;
@@ -199,15 +199,34 @@ TEST_F(VideoFramesTest, AnAviFrameStatingMorePixelsThanItsHeaderIsRefusedBeforeD
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kTooLarge);
     EXPECT_EQ(std::string(e.what()),
-              "frame 3 of the video is 4000x3000, over the limit of 1000000 pixels a frame "
-              "(--max-image-pixels)");
+              "a frame of the video (its JPEG header at byte " + std::to_string(at) +
+                  ") is 4000x3000, over the limit of 1000000 pixels a frame (--max-image-pixels)");
   }
   input.path = path;
   EXPECT_NO_THROW(VideoFrames(input, limits));
-  // Not a RIFF file, or one without JPEG chunks: nothing to say.
-  EXPECT_FALSE(largest_avi_jpeg_frame(write_bytes(dir_, "junk", "not a video")));
-  EXPECT_FALSE(largest_avi_jpeg_frame(
-      write_bytes(dir_, "bare", std::string("RIFF\x14\0\0\0AVI 00dc\x04\0\0\0abcd", 24))));
+}
+
+// The headers are found wherever they are (FFmpeg's demuxer finds frames in nested lists and
+// past chunks it does not know), with the checks FFmpeg's decoder makes of a SOF.
+TEST(JpegFrameHeaders, AreFoundAnywhereAndOnlyWhenTheyHoldTogether) {
+  const std::string sof("\xFF\xC2\x00\x11\x08\x3E\x80\x3E\x80\x03", 10);  // 16000x16000
+  const std::string junk = "RIFFxxxxAVI LIST\x04\0\0\0recLISTzzzz" + std::string(300, '\xFF');
+  auto found = largest_jpeg_frame(junk + sof + "tail");
+  ASSERT_TRUE(found);
+  EXPECT_EQ(found->offset, junk.size());
+  EXPECT_EQ(found->width, 16000);
+  EXPECT_EQ(found->height, 16000);
+  std::string bad_length = sof;
+  bad_length[3] = '\x12';  // not 8 + 3 x 3
+  std::string no_components = sof;
+  no_components[9] = '\0';
+  std::string dht = sof;
+  dht[1] = '\xC4';  // a Huffman table, not a frame
+  for (const std::string& other : {bad_length, no_components, dht, sof.substr(0, 9)}) {
+    EXPECT_FALSE(largest_jpeg_frame(junk + other)) << other.size();
+  }
+  EXPECT_FALSE(largest_jpeg_frame(std::string(1 << 20, '\xFF')));
+  EXPECT_FALSE(largest_jpeg_frame(""));
 }
 
 TEST_F(VideoFramesTest, TakesImagesAsFramesAtTheirRate) {
