@@ -765,7 +765,11 @@ class ConnectionLoop::Impl {
   void refuse(const std::shared_ptr<Connection>& c, const Refusal& refusal,
               const RequestHead* head) {
     Refusal shaped = refusal;
-    if (!head) shaped.oip_path = names_oip_path(std::string_view(c->in).substr(c->in_pos));
+    if (!head) {
+      const std::string_view pending = std::string_view(c->in).substr(c->in_pos);
+      shaped.oip_path = names_oip_path(pending);
+      shaped.head_method = pending.substr(0, 5) == "HEAD ";
+    }
     const std::string answer = handlers_.render(shaped, head);
     release(*c);
     c->head.reset();

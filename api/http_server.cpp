@@ -644,7 +644,7 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
     out += "Access-Control-Allow-Origin: " + origin +
            "\r\nAccess-Control-Expose-Headers: ETag, X-Request-Id, Retry-After\r\n";
   }
-  const std::string method = head ? head->method : "-";
+  const std::string method = head ? head->method : refusal.head_method ? "HEAD" : "-";
   // A HEAD answer has the headers a GET would have and no content (RFC 9110 9.3.2).
   out += "\r\n" + (method == "HEAD" ? std::string() : body);
   metrics_.record_request(method, "unrouted", refusal.status, 0.0);

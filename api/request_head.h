@@ -57,6 +57,8 @@ struct Refusal {
   // The request line names a path under /v2 though the head around it was refused: the answer
   // takes the Open Inference Protocol's error shape, as every answer under /v2 does.
   bool oip_path = false;
+  // The request line, parsed or not, is a HEAD's: the answer carries headers and no content.
+  bool head_method = false;
 };
 
 // Whether the request line at the start of `pending` (parsed or not) names a path under /v2.

@@ -95,6 +95,13 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_EQ(head.rfind("HTTP/1.1 405", 0), 0u) << head;
   EXPECT_NE(head.find("Content-Length: "), std::string::npos) << head;
   EXPECT_EQ(head.size(), head.find("\r\n\r\n") + 4) << head;
+  // So is one refused while its headers are read (an empty If-Match, two Hosts).
+  for (const char* headers : {"Host: x\r\nIf-Match:\r\n", "Host: x\r\nHost: y\r\n"}) {
+    const std::string refused = raw_exchange(
+        server_->port(), std::string("HEAD /v1/objects HTTP/1.1\r\n") + headers + "\r\n");
+    EXPECT_EQ(refused.rfind("HTTP/1.1 400", 0), 0u) << refused;
+    EXPECT_EQ(refused.size(), refused.find("\r\n\r\n") + 4) << refused;
+  }
   // "%u0075" is no percent-encoding: the path names "m%u0075g", not the mug.
   const std::string u_escape = raw_exchange(
       server_->port(), "GET /v1/objects/m%u0075g HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
