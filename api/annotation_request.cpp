@@ -94,8 +94,8 @@ AnnotationRequest decode_annotation(const httplib::Request& request, std::string
         request, [](const char*) -> std::optional<std::string> { return std::nullopt; }, out);
   } else {
     throw Error(ErrorCode::kUnsupportedMedia,
-                "Content-Type '" + type +
-                    "' is not accepted: send multipart/form-data, application/json, or the "
+                content_type_phrase(request) +
+                    " is not accepted: send multipart/form-data, application/json, or the "
                     "image (image/*) with object and grasp in the query");
   }
   if (out.image.empty()) bad("the image is empty");

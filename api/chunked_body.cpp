@@ -45,12 +45,14 @@ std::size_t quoted_end(std::string_view text, std::size_t at) {
 }
 
 // Whether what follows a chunk size is chunk extensions as RFC 9112 7.1.1 writes them:
-// *( BWS ";" BWS name [ BWS "=" BWS ( token / quoted-string ) ] ).
+// *( BWS ";" BWS name [ BWS "=" BWS ( token / quoted-string ) ] ), blanks at the end taken as
+// the BWS before an extension that never came (a size followed by blanks alone, too).
 bool valid_extensions(std::string_view text) {
   std::size_t at = 0;
   while (at < text.size()) {
     at = skip_blanks(text, at);
-    if (at == text.size() || text[at] != ';') return false;
+    if (at == text.size()) return true;
+    if (text[at] != ';') return false;
     at = skip_blanks(text, at + 1);
     const std::size_t name = token_end(text, at);
     if (name == at) return false;

@@ -237,13 +237,14 @@ void refuse_unheld_if_match(const Route& route, const httplib::Request& request)
                     " has no ETag for If-Match to match, so the condition cannot hold; send the "
                     "write without it");
   }
-  // What these writes act on exists (the annotation deleted, the prior, the training job, the
-  // collection a label joins), so "only if nothing is there" is false (RFC 9110 13.1.2).
+  // What these requests act on exists (the annotation deleted, the prior, the training job, the
+  // collection a label joins, the recognizer), so "only if nothing is there" is false (RFC 9110
+  // 13.1.2).
   if (kind == Precondition::Kind::kAbsent) {
     throw Error(ErrorCode::kPreconditionFailed,
                 std::string(route.method) + " " + request.path +
-                    " writes to what is there (it has no ETag to be absent), so If-None-Match: * "
-                    "cannot hold; send the write without it");
+                    " acts on what is there (it has no ETag to be absent), so If-None-Match: * "
+                    "cannot hold; send the request without it");
   }
 }
 

@@ -264,6 +264,16 @@ std::optional<std::string> query_param(const httplib::Request& request, const ch
   return std::move(values.front());
 }
 
+std::string content_type_phrase(const httplib::Request& request) {
+  std::string type = request.get_header_value("Content-Type");
+  const std::size_t end = std::min(type.find(';'), type.size());
+  for (std::size_t i = 0; i < end; ++i) {
+    type[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(type[i])));
+  }
+  const bool form = type.rfind("application/x-www-form-urlencoded", 0) == 0;
+  return "Content-Type '" + type + "'" + (form ? " (curl -d's default)" : "");
+}
+
 std::optional<std::string> form_field(const httplib::Request& request, const char* key) {
   if (request.is_multipart_form_data()) {
     const std::size_t n = request.files.count(key);

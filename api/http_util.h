@@ -85,6 +85,11 @@ std::string query_or(const httplib::Request& request, const char* key, const std
 // refused (invalid_input), since which of the two was meant cannot be told.
 std::optional<std::string> query_param(const httplib::Request& request, const char* key);
 
+// "Content-Type 'T'" for a refusal's message, T as the client wrote it but its media type in
+// lower case (the connection layer respells curl -d's form type so that the HTTP library leaves
+// it unparsed), and for that form type "(curl -d's default)".
+std::string content_type_phrase(const httplib::Request& request);
+
 // A field of a form that takes one value: its multipart part `key` (a multipart body), else the
 // query parameter; nullopt when neither. Two parts, or two parameters, of that name are refused.
 std::optional<std::string> form_field(const httplib::Request& request, const char* key);

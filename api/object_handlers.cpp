@@ -113,7 +113,7 @@ void put_affordance_csv(Context& context, const httplib::Request& request,
   for (const char* other : {"application/json", "multipart/", "image/", "video/"}) {
     if (type.rfind(other, 0) == 0) {
       throw Error(ErrorCode::kUnsupportedMedia,
-                  "Content-Type '" + type + "' is not a CSV file; send it as text/csv");
+                  content_type_phrase(request) + " is not a CSV file; send it as text/csv");
     }
   }
   const std::string replace = query_or(request, "replace", "false");

@@ -185,8 +185,8 @@ DecodedRecognize decode_recognize(const httplib::Request& request) {
     out = from_json(request);
   } else {
     throw Error(ErrorCode::kUnsupportedMedia,
-                "Content-Type '" + type +
-                    "' is not accepted: send multipart/form-data, image/*, or application/json");
+                content_type_phrase(request) +
+                    " is not accepted: send multipart/form-data, image/*, or application/json");
   }
   if (out.requests.size() > kMaxBatch) {
     bad("at most " + std::to_string(kMaxBatch) + " images per request");

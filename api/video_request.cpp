@@ -151,8 +151,8 @@ std::unique_ptr<DecodedVideo> decode_video_request(const httplib::Request& reque
     out->file = std::make_unique<TempFile>(request.body);
   } else {
     throw Error(ErrorCode::kUnsupportedMedia,
-                "Content-Type '" + type +
-                    "' is not accepted: send video/* (the file as the body) or multipart/form-data "
+                content_type_phrase(request) +
+                    " is not accepted: send video/* (the file as the body) or multipart/form-data "
                     "with a \"video\" part or \"frame\" parts");
   }
   if (out->file) {

@@ -118,7 +118,9 @@ class LabelStudioService {
   // are answered. unavailable only while the model loads.
   PredictionBatch predict(const LabelConfig& config, const std::vector<LabelStudioTask>& tasks);
   // An event's annotations are all read, their images fetched and recognized, before any is
-  // written: one that fails (an unknown grasp type, an image refused) leaves every one as it was.
+  // written: one that fails (an unknown grasp type, an image refused or unreadable) leaves every
+  // one as it was. Each is then stored in its own transaction, as a webhook delivered again
+  // would store it: a database failure part-way leaves those before it stored.
   EventOutcome handle(const LabelStudioEvent& event);
   // The server's own training (POST /v1/models/train with no filter); conflict while one runs.
   TrainingStatus train();

@@ -125,6 +125,11 @@ TEST_F(ApiErrorsTest, AFormWhereNoneIsReadIs415) {
                          "reads no multipart form"));
   }
   EXPECT_EQ(json_of(client.Get("/v1/models/train"))["state"], "idle");
+  // A route that takes several kinds of body needs its type named; curl -d's is said as sent.
+  EXPECT_TRUE(is_error(
+      client.Post("/v1/recognize", "{\"image\": \"\"}", "application/x-www-form-urlencoded"), 415,
+      "unsupported_media_type",
+      "Content-Type 'application/x-www-form-urlencoded' (curl -d's default) is not accepted"));
   expect_unchanged();
 }
 

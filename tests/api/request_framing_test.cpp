@@ -329,6 +329,11 @@ TEST(ChunkedBodyTest, DecodesInAnyPiecesAndStopsAtTheEnd) {
   // Extensions as RFC 9112 7.1.1 writes them, blanks around ';' and '=', quoted values.
   EXPECT_EQ(decode("2 ; a = \"q\\\"x;y\" ;b\r\nab\r\n0;z=1\r\nX-Sum:\t1\r\n\r\n", 4).state,
             ChunkedBody::State::kDone);
+  // Blanks at the end of the line, after a name, a value or the size alone, are taken alike.
+  for (const char* line : {"2 ", "2;a ", "2;a=b ", "2;a=\"b\" \t"}) {
+    SCOPED_TRACE(line);
+    EXPECT_EQ(decode(std::string(line) + "\r\nab\r\n0\r\n\r\n", 3).state, ChunkedBody::State::kDone);
+  }
 }
 
 TEST(ChunkedBodyTest, RefusesMalformedChunksAndTooMuch) {
@@ -337,7 +342,7 @@ TEST(ChunkedBodyTest, RefusesMalformedChunksAndTooMuch) {
         "5;\n", "1234567890abcdef0\r\n", "0\r\nTrailer\n\r\n", "-1\r\n",
         // Not extensions: junk after the size, no name, a control character, an open quote.
         "2 zz\r\n{}\r\n0\r\n\r\n", "2;\r\n{}\r\n0\r\n\r\n", "2;a=\x01\r\n{}\r\n0\r\n\r\n",
-        "2;a=\"b\r\n{}\r\n0\r\n\r\n", "2 \r\n{}\r\n0\r\n\r\n",
+        "2;a=\"b\r\n{}\r\n0\r\n\r\n", "2 x\r\n{}\r\n0\r\n\r\n", "2;a b\r\n{}\r\n0\r\n\r\n",
         // Not a field: no colon, a folded line, a name with a space.
         "0\r\ngarbage\r\n\r\n", "0\r\nX: a\r\n folded\r\n\r\n", "0\r\nX Y: a\r\n\r\n"}) {
     SCOPED_TRACE(bad);

@@ -104,6 +104,8 @@ TEST(ParseConfig, AFlagReplacesABadVariable) {
   const Config c = parse({"--port", "9000", "--label-studio-image-host", "cdn.example"}, env);
   EXPECT_EQ(c.port, 9000);
   EXPECT_EQ(c.label_studio_image_hosts, std::vector<std::string>{"cdn.example"});
+  EXPECT_EQ(parse({"--help"}, env).command, Command::kHelp);
+  EXPECT_EQ(parse({"version"}, env).command, Command::kVersion);
 }
 
 // After "--" every argument is a file, one that begins with a dash too.
