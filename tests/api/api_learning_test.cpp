@@ -10,6 +10,7 @@
 
 #include "api_server.h"
 #include "fake_classifier.h"
+#include "learned_heads.h"
 #include "test_images.h"
 #include "test_paths.h"
 
@@ -348,16 +349,7 @@ TEST_F(LearningApiTest, AHeldOutPartThatLeavesTooFewToTrainOnIsRefused) {
 
 // A head stored for the fake model's features, of `dimensions` features that weigh nothing.
 LearnedHead stored_head(std::size_t dimensions) {
-  LearnedHead head;
-  head.base_model = "fake";
-  head.labels = {"medium_wrap", "tripod"};
-  head.prior = {0.5, 0.5};
-  head.model.classes = 2;
-  head.model.dimensions = dimensions;
-  head.model.mean.assign(dimensions, 0.0);
-  head.model.scale.assign(dimensions, 1.0);
-  head.model.weights.assign(2 * (dimensions + 1), 0.0);
-  return head;
+  return test::blank_head("fake", {"medium_wrap", "tripod"}, dimensions);
 }
 
 // Retiring a head gives back the newest one before it that reads this model's features, past
@@ -561,9 +553,9 @@ TEST_F(LearningApiTest, EvaluateOverStoredAnnotationsMatchesACountByHand) {
   }
   const json report = json_of(client.Post("/v1/evaluate", "{}", "application/json"));
   EXPECT_EQ(report["samples"], total);
-  EXPECT_TRUE(test::is_error(
-      client.Post("/v1/evaluate", R"({"subjects": ["nobody"]})", "application/json"), 400,
-      "invalid_input", "no stored annotation matches the filter"));
+  EXPECT_TRUE(
+      test::is_error(client.Post("/v1/evaluate", R"({"subjects": ["nobody"]})", "application/json"),
+                     400, "invalid_input", "no stored annotation matches the filter"));
   EXPECT_DOUBLE_EQ(report["classifier"]["accuracy"].get<double>(),
                    static_cast<double>(right) / total);
   EXPECT_EQ(right, 1);

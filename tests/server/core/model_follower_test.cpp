@@ -7,6 +7,7 @@
 #include <string>
 
 #include "fake_classifier.h"
+#include "learned_heads.h"
 #include "memory_model_repositories.h"
 
 namespace grasp {
@@ -23,16 +24,7 @@ ServingModel fake() {
 }
 
 LearnedHead head(std::size_t dimensions = 1) {
-  LearnedHead head;
-  head.base_model = "fake";
-  head.labels = kLabels;
-  head.prior = {0.75, 0.25};
-  head.model.classes = 2;
-  head.model.dimensions = dimensions;
-  head.model.mean.assign(dimensions, 0.0);
-  head.model.scale.assign(dimensions, 1.0);
-  head.model.weights.assign(2 * (dimensions + 1), 0.5);
-  return head;
+  return test::blank_head("fake", kLabels, dimensions, 0.5);
 }
 
 // Another server's writes, as the store's notifications count them.
