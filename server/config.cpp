@@ -468,7 +468,8 @@ Config parse_config(const std::vector<std::string>& args,
   // Help and the version read no variable: a bad one must not hide how to set it right.
   const bool serving_nothing = c.command == Command::kHelp || c.command == Command::kVersion;
   for (const auto& [spec, message] : variable_errors) {
-    if (!serving_nothing && std::find(given.begin(), given.end(), spec) == given.end()) bad(message);
+    if (!serving_nothing && std::find(given.begin(), given.end(), spec) == given.end())
+      bad(message);
   }
   for (const FlagSpec* spec : given) check_flag_is_read(c.command, *spec);
   // `help junk` and `version 2` are mistakes; --help anywhere else asks for the usage.

@@ -332,7 +332,8 @@ TEST(ChunkedBodyTest, DecodesInAnyPiecesAndStopsAtTheEnd) {
   // Blanks at the end of the line, after a name, a value or the size alone, are taken alike.
   for (const char* line : {"2 ", "2;a ", "2;a=b ", "2;a=\"b\" \t"}) {
     SCOPED_TRACE(line);
-    EXPECT_EQ(decode(std::string(line) + "\r\nab\r\n0\r\n\r\n", 3).state, ChunkedBody::State::kDone);
+    EXPECT_EQ(decode(std::string(line) + "\r\nab\r\n0\r\n\r\n", 3).state,
+              ChunkedBody::State::kDone);
   }
 }
 
