@@ -355,7 +355,12 @@ std::string normalized_content_type(std::string_view content_type) {
            std::string(semicolon == std::string_view::npos ? "" : content_type.substr(semicolon));
   }
   if (!same_token(trim(content_type.substr(0, semicolon)), kMultipart)) {
-    return std::string(content_type);
+    // The handlers compare media types as written in lower case: "Image/JPEG" is image/jpeg.
+    std::string out(content_type);
+    for (std::size_t i = 0; i < std::min(semicolon, out.size()); ++i) {
+      out[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(out[i])));
+    }
+    return out;
   }
   for (std::size_t at = semicolon; at != std::string_view::npos;) {
     const std::size_t next = content_type.find(';', at + 1);

@@ -85,7 +85,8 @@ std::string normalized_head(const RequestHead& head, std::size_t body_length);
 // A Content-Type as the handlers' library reads it: a multipart/form-data one becomes
 // "multipart/form-data; boundary=B", its other parameters dropped (the library takes everything
 // after "boundary=" as the boundary, so "boundary=B; charset=utf-8" would not parse); any other
-// is returned as it is, but application/x-www-form-urlencoded (curl -d's default), spelt
+// has its media type (not its parameters) put in lower case, as media types compare, but
+// application/x-www-form-urlencoded (curl -d's default), spelt
 // "Application/x-www-form-urlencoded": the library would parse such a body as a form, and answer
 // 413 past 8 KiB, though no route reads a form from one (a JSON body sent by curl -d is read).
 std::string normalized_content_type(std::string_view content_type);

@@ -130,6 +130,11 @@ TEST_F(ApiErrorsTest, AFormWhereNoneIsReadIs415) {
       client.Post("/v1/recognize", "{\"image\": \"\"}", "application/x-www-form-urlencoded"), 415,
       "unsupported_media_type",
       "Content-Type 'application/x-www-form-urlencoded' (curl -d's default) is not accepted"));
+  // A media type's case means nothing (RFC 9110 8.3.1).
+  const auto upper =
+      client.Post("/v1/recognize", encode(solid(32, 32, test::kRed), ".png"), "Image/PNG");
+  ASSERT_TRUE(upper);
+  EXPECT_EQ(upper->status, 200) << upper->body;
   expect_unchanged();
 }
 

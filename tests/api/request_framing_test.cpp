@@ -281,6 +281,9 @@ TEST(RequestHeadTest, AMultipartContentTypeKeepsOnlyItsBoundary) {
   EXPECT_EQ(normalized_content_type("multipart/form-data"), "multipart/form-data");
   EXPECT_EQ(normalized_content_type("application/json; charset=utf-8"),
             "application/json; charset=utf-8");
+  EXPECT_EQ(normalized_content_type("Image/JPEG"), "image/jpeg");
+  EXPECT_EQ(normalized_content_type("Application/JSON; Charset=UTF-8"),
+            "application/json; Charset=UTF-8");
   // Not parsed as a form by the library (which would refuse one over 8 KiB): no route reads one.
   EXPECT_EQ(normalized_content_type("application/x-www-form-urlencoded"),
             "Application/x-www-form-urlencoded");
