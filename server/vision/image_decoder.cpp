@@ -41,11 +41,6 @@ ImageHeader png_header(std::string_view b) {
   return {ImageFormat::kPng, be32(b, 16), be32(b, 20)};
 }
 
-bool is_jpeg_frame_marker(std::uint8_t marker) {
-  // SOF0..SOF15, except DHT (C4), JPG (C8) and DAC (CC), which share the range.
-  return marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
-}
-
 ImageHeader jpeg_header(std::string_view b) {
   std::size_t at = 2;
   while (true) {
@@ -187,6 +182,11 @@ cv::Mat decode_image(std::string_view bytes, std::size_t max_pixels,
                 std::string("the ") + to_string(header.format) + " image is corrupt or truncated");
   }
   return image;
+}
+
+bool is_jpeg_frame_marker(std::uint8_t marker) {
+  // SOF0..SOF15, except DHT (C4), JPG (C8) and DAC (CC), which share the range.
+  return marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
 }
 
 }  // namespace grasp

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -22,6 +23,9 @@ const char* to_string(ImageFormat format);
 // unsupported_media for formats other than JPEG, PNG, BMP and WebP; invalid_input for empty or
 // truncated headers.
 ImageHeader read_image_header(std::string_view bytes);
+
+// Whether a JPEG marker (the byte after 0xFF) starts a frame header (SOF0-SOF15).
+bool is_jpeg_frame_marker(std::uint8_t marker);
 
 // OpenCV's warps address pixels with 16-bit coordinates (remap() asserts on a side of SHRT_MAX),
 // so no side may reach it, whatever the pixel limit.

@@ -4,13 +4,10 @@
 #include <fstream>
 #include <iterator>
 
+#include "image_decoder.h"
+
 namespace grasp {
 namespace {
-
-bool is_sof(unsigned char marker) {
-  // SOF0-SOF15 but DHT (C4), JPG (C8) and DAC (CC), which share the range.
-  return marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
-}
 
 std::uint64_t pixels(const JpegFrameHeader& frame) {
   return static_cast<std::uint64_t>(frame.width) * static_cast<std::uint64_t>(frame.height);
@@ -32,8 +29,9 @@ std::optional<JpegFrameHeader> largest_jpeg_frame(std::string_view bytes) {
     const unsigned precision = p[4], components = p[9];
     const int height = (p[5] << 8) | p[6];
     const int width = (p[7] << 8) | p[8];
-    if (is_sof(p[1]) && components >= 1 && components <= 4 && length == 8 + 3 * components &&
-        (precision == 8 || precision == 12 || precision == 16) && height > 0 && width > 0) {
+    if (is_jpeg_frame_marker(p[1]) && components >= 1 && components <= 4 &&
+        length == 8 + 3 * components && (precision == 8 || precision == 12 || precision == 16) &&
+        height > 0 && width > 0) {
       const JpegFrameHeader frame{at, width, height};
       if (!largest || pixels(frame) > pixels(*largest)) largest = frame;
     }
