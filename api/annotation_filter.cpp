@@ -28,23 +28,6 @@ std::vector<std::string> values(const httplib::Request& request, const char* key
   return out;
 }
 
-std::size_t count_param(const httplib::Request& request, const char* key, std::size_t fallback,
-                        std::size_t least, std::size_t most) {
-  const auto given = query_param(request, key);
-  if (!given) return fallback;
-  const std::string& text = *given;
-  // Digits only: strtoull would also take leading spaces and a sign ("+5", " 5", "-0").
-  const bool digits =
-      !text.empty() && text.size() <= 19 &&
-      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-  const unsigned long long value = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
-  if (!digits || value < least || value > most) {
-    bad(std::string(key) + " must be a whole number from " + std::to_string(least) + " to " +
-        std::to_string(most));
-  }
-  return static_cast<std::size_t>(value);
-}
-
 std::vector<std::string> strings(const nlohmann::json& body, const char* key) {
   std::vector<std::string> out;
   if (!body.contains(key)) return out;
@@ -88,8 +71,8 @@ AnnotationFilter filter_from_query(const httplib::Request& request) {
   filter.sources = values(request, "source");
   filter.purposes = purposes(values(request, "purpose"));
   // A limit of 0 would be the repository's "no limit": the whole table, past the page's cap.
-  filter.limit = count_param(request, "limit", 100, 1, 10000);
-  filter.offset = count_param(request, "offset", 0, 0, 1u << 30);
+  filter.limit = query_count(request, "limit").value_or(100);
+  filter.offset = query_count(request, "offset").value_or(0);
   return checked(std::move(filter));
 }
 

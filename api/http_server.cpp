@@ -80,7 +80,7 @@ const Route kRoutes[] = {
     {"POST", "/v1/annotations", post_annotation, Access::kWrite, kUncheckedQuery},
     {"POST", "/v1/annotations/video", post_annotation_video, Access::kWrite, kUncheckedQuery},
     {"GET", "/v1/annotations", list_annotations, Access::kOpen,
-     "object,subject[],exclude_subject[],source[],purpose[],limit,offset"},
+     "object,subject[],exclude_subject[],source[],purpose[],limit=1..10000,offset=0..1073741824"},
     {"GET", "/v1/annotations/(\\d+)", get_annotation, Access::kOpen},
     {"DELETE", "/v1/annotations/(\\d+)", delete_annotation, Access::kWrite},
     {"GET", "/v1/models/prior", get_prior, Access::kOpen},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "error.h"
 
@@ -42,17 +43,32 @@ std::string decode_query_text(std::string_view text) {
 // The route's declared query parameters (DeclaredQuery), or nullptr.
 thread_local const char* tl_declared_query = nullptr;
 
-void check_declared(std::string_view key, bool list) {
-  if (tl_declared_query == nullptr) return;
+// The route's declaration of `key`, checked against how the handler reads it (a list or one
+// value); nullopt on a route that declares none (it checks its own fields).
+std::optional<DeclaredParameter> check_declared(std::string_view key, bool list) {
+  if (tl_declared_query == nullptr) return std::nullopt;
   for (const DeclaredParameter& declared : declared_parameters(tl_declared_query)) {
     if (declared.name != key) continue;
-    if (declared.list == list) return;
+    if (declared.list == list) return declared;
     throw Error(ErrorCode::kInternal,
                 "the handler reads the query parameter \"" + std::string(key) + "\" as " +
                     (list ? "a list" : "one value") + ", which its route's table entry does not");
   }
   throw Error(ErrorCode::kInternal, "the handler reads the query parameter \"" + std::string(key) +
                                         "\", which its route's table entry does not list");
+}
+
+bool all_digits(std::string_view text) {
+  return !text.empty() &&
+         std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// "12" as a number, for text of at most 19 digits (all_digits checked); nullopt past that.
+std::optional<std::uint64_t> digits_value(std::string_view text) {
+  if (!all_digits(text) || text.size() > 19) return std::nullopt;
+  std::uint64_t value = 0;
+  for (char c : text) value = value * 10 + static_cast<std::uint64_t>(c - '0');
+  return value;
 }
 
 std::vector<std::string> values_of(const httplib::Request& request, std::string_view key) {
@@ -240,9 +256,28 @@ DeclaredQuery::~DeclaredQuery() { tl_declared_query = previous_; }
 
 std::vector<DeclaredParameter> declared_parameters(std::string_view declared) {
   std::vector<DeclaredParameter> out;
-  for (std::string_view name : split_names(declared)) {
-    const bool list = name.size() > 2 && name.substr(name.size() - 2) == "[]";
-    out.push_back({list ? name.substr(0, name.size() - 2) : name, list});
+  for (std::string_view entry : split_names(declared)) {
+    DeclaredParameter parameter;
+    const std::size_t equals = entry.find('=');
+    parameter.name = entry.substr(0, equals);
+    if (equals != std::string_view::npos) {
+      const std::string_view range = entry.substr(equals + 1);
+      const std::size_t dots = range.find("..");
+      const auto least = digits_value(range.substr(0, dots));
+      const auto most =
+          dots == std::string_view::npos ? std::nullopt : digits_value(range.substr(dots + 2));
+      if (!least || !most || *least > *most) {
+        throw std::logic_error("the query declaration \"" + std::string(entry) +
+                               "\" is not name=least..most");
+      }
+      parameter.whole_number = true;
+      parameter.least = *least;
+      parameter.most = *most;
+    } else if (entry.size() > 2 && entry.substr(entry.size() - 2) == "[]") {
+      parameter.name = entry.substr(0, entry.size() - 2);
+      parameter.list = true;
+    }
+    out.push_back(parameter);
   }
   return out;
 }
@@ -262,6 +297,26 @@ std::optional<std::string> query_param(const httplib::Request& request, const ch
                                               " times; give it once");
   }
   return std::move(values.front());
+}
+
+std::optional<std::uint64_t> query_count(const httplib::Request& request, const char* key) {
+  const auto declared = check_declared(key, false);
+  if (!declared || !declared->whole_number) {
+    throw Error(ErrorCode::kInternal, "the handler reads the query parameter \"" +
+                                          std::string(key) +
+                                          "\" as a number, which its route's table entry does "
+                                          "not declare with bounds");
+  }
+  const auto given = query_param(request, key);
+  if (!given) return std::nullopt;
+  // Digits only: strtoull would also take leading spaces and a sign ("+5", " 5", "-0").
+  const auto value = digits_value(*given);
+  if (!value || *value < declared->least || *value > declared->most) {
+    throw Error(ErrorCode::kInvalidInput, std::string(key) + " must be a whole number from " +
+                                              std::to_string(declared->least) + " to " +
+                                              std::to_string(declared->most));
+  }
+  return value;
 }
 
 std::string content_type_phrase(const httplib::Request& request) {

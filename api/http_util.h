@@ -51,12 +51,19 @@ std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Requ
 // The items of a comma-separated list of names, empty ones skipped ("a,b" -> {"a", "b"}).
 std::vector<std::string_view> split_names(std::string_view list);
 
-// One parameter of a route's declared query (the route table's comma list): "limit", or
-// "subject[]" for one that takes a list (the parameter repeated, or items joined by commas).
+// One parameter of a route's declared query (the route table's comma list): "object", "subject[]"
+// for one that takes a list (the parameter repeated, or items joined by commas), or
+// "limit=1..10000" for a whole number in those bounds (query_count reads it; the OpenAPI
+// document types it so).
 struct DeclaredParameter {
   std::string_view name;
   bool list = false;
+  bool whole_number = false;
+  std::uint64_t least = 0;
+  std::uint64_t most = 0;
 };
+// A malformed entry (a range that is not "digits..digits", or least > most) is a logic_error:
+// the table is the program's own.
 std::vector<DeclaredParameter> declared_parameters(std::string_view declared);
 
 // While alive, the query parameters the route being answered on this thread declares in the
@@ -84,6 +91,10 @@ std::string query_or(const httplib::Request& request, const char* key, const std
 // A field that takes one value: the query parameter `key`, nullopt when absent. Given twice it is
 // refused (invalid_input), since which of the two was meant cannot be told.
 std::optional<std::string> query_param(const httplib::Request& request, const char* key);
+
+// A whole-number parameter ("limit=1..10000" in the table): its value, nullopt when absent. Not
+// digits (a sign, a space), or outside its bounds, is refused (invalid_input) naming them.
+std::optional<std::uint64_t> query_count(const httplib::Request& request, const char* key);
 
 // "Content-Type 'T'" for a refusal's message, T as the client wrote it but its media type in
 // lower case (the connection layer respells curl -d's form type so that the HTTP library leaves

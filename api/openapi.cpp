@@ -395,9 +395,18 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
     throw std::logic_error(std::string(op.id) + " lists a query its route's table entry holds");
   }
   const std::string declared = checked ? route->query : std::string(op.query);
-  for (const auto& [view, list] : declared_parameters(declared)) {
-    const std::string name(view);
-    if (list) {
+  for (const DeclaredParameter& parameter : declared_parameters(declared)) {
+    const std::string name(parameter.name);
+    if (parameter.whole_number) {
+      parameters.push_back(
+          {{"name", name},
+           {"in", "query"},
+           {"required", false},
+           {"schema",
+            {{"type", "integer"}, {"minimum", parameter.least}, {"maximum", parameter.most}}}});
+      continue;
+    }
+    if (parameter.list) {
       parameters.push_back({{"name", name},
                             {"in", "query"},
                             {"required", false},

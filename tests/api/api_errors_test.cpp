@@ -260,7 +260,8 @@ TEST_F(ApiErrorsTest, EveryQueryParameterARouteDeclaresIsOneItReads) {
       if (at != std::string::npos) path.replace(at, std::string(segment).size(), "mug");
     }
     if (route.method == "DELETE" || route.pattern.find("(\\d+)") != std::string::npos) continue;
-    for (const auto& [name, list] : api::declared_parameters(route.query)) {
+    for (const auto& parameter : api::declared_parameters(route.query)) {
+      const std::string name(parameter.name);
       ASSERT_TRUE(valid.count(std::string(name))) << name << " of " << route.pattern;
       path += std::string(name) + "=" + valid.at(std::string(name)) + "&";
     }

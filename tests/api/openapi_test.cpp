@@ -177,6 +177,17 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
   }
   const auto& paths = document["paths"];
   EXPECT_EQ(paths["/v1/annotations"]["get"]["parameters"].size(), 7u);
+  // A page's bounds are the route table's, as the handler enforces them.
+  for (const auto& p : paths["/v1/annotations"]["get"]["parameters"]) {
+    if (p["name"] == "limit") {
+      EXPECT_EQ(p["schema"],
+                nlohmann::json::parse(R"({"type": "integer", "minimum": 1, "maximum": 10000})"));
+    }
+    if (p["name"] == "offset") {
+      EXPECT_EQ(p["schema"]["type"], "integer");
+      EXPECT_EQ(p["schema"]["minimum"], 0);
+    }
+  }
   const auto header_names = [](const nlohmann::json& op) {
     std::set<std::string> names;
     for (const auto& p : op.value("parameters", nlohmann::json::array())) {

@@ -2,8 +2,12 @@
 // body decoder, the multipart check, and route matching without std::regex.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <variant>
+#include <vector>
 
 #include "chunked_body.h"
 #include "error.h"
@@ -238,6 +242,42 @@ TEST(QueryPairsTest, AParameterTheRouteDoesNotDeclareIsAnInternalError) {
   EXPECT_EQ(parameters[1].name, "subject");
   EXPECT_TRUE(parameters[1].list);
   EXPECT_FALSE(parameters[2].list);
+}
+
+// "limit=1..10000" declares a whole number in those bounds: query_count reads it, refusing what
+// is not digits or outside them, and a number read where none is declared is an internal error.
+TEST(QueryPairsTest, AWholeNumberIsReadWithinItsDeclaredBounds) {
+  const auto parameters = declared_parameters("limit=1..10000,object,offset=0..0");
+  ASSERT_EQ(parameters.size(), 3u);
+  EXPECT_EQ(parameters[0].name, "limit");
+  EXPECT_TRUE(parameters[0].whole_number);
+  EXPECT_FALSE(parameters[0].list);
+  EXPECT_EQ(parameters[0].least, 1u);
+  EXPECT_EQ(parameters[0].most, 10000u);
+  EXPECT_FALSE(parameters[1].whole_number);
+  EXPECT_EQ(parameters[2].most, 0u);
+  for (const char* wrong : {"limit=", "limit=5", "limit=1..", "limit=..9", "limit=9..1",
+                            "limit=-1..5", "limit=1..99999999999999999999"}) {
+    EXPECT_THROW(declared_parameters(wrong), std::logic_error) << wrong;
+  }
+
+  httplib::Request request;
+  const DeclaredQuery declared("limit=1..10000,object");
+  for (const auto& [query, expected] : std::vector<std::pair<std::string, std::uint64_t>>{
+           {"limit=1", 1}, {"limit=10000", 10000}, {"limit=0042", 42}}) {
+    request.target = "/v1/annotations?" + query;
+    EXPECT_EQ(query_count(request, "limit"), expected) << query;
+  }
+  request.target = "/v1/annotations";
+  EXPECT_FALSE(query_count(request, "limit"));
+  for (const char* query : {"limit=0", "limit=10001", "limit=%2B5", "limit=%205",
+                            "limit=", "limit=1e3", "limit=99999999999999999999"}) {
+    request.target = std::string("/v1/annotations?") + query;
+    EXPECT_GRASP_ERROR(query_count(request, "limit"), ErrorCode::kInvalidInput,
+                       "limit must be a whole number from 1 to 10000");
+  }
+  request.target = "/v1/annotations?object=3";
+  EXPECT_GRASP_ERROR(query_count(request, "object"), ErrorCode::kInternal, "with bounds");
 }
 
 TEST(RequestHeadTest, ExpectContinueIsNoted) {

@@ -11,6 +11,7 @@ import json
 import os
 import resource
 import select
+import shutil
 import signal
 import socket
 import subprocess
@@ -87,10 +88,13 @@ class Server:
         return self.process.poll() is None
 
     def stop(self):
+        """Kills the server and removes its folder (database and log): a run leaves nothing in
+        /tmp. Read `log_text()` first where a failure's message needs it."""
         if self.process.poll() is None:
             self.process.kill()
             self.process.wait(10)
         self.log.close()
+        shutil.rmtree(self.work, ignore_errors=True)
 
 
 def get(path, key=None, extra=""):
