@@ -313,13 +313,18 @@ Annotation SqlAnnotationRepository::add(const Annotation& annotation) {
   });
 }
 
-Annotation SqlAnnotationRepository::replace_source(const Annotation& annotation) {
+std::vector<Annotation> SqlAnnotationRepository::replace_sources(
+    const std::vector<Annotation>& annotations) {
   return connection_->with([&](Database& db) {
     sql::Transaction transaction(db);
     LazyRevision revision(db);
     Emptied emptied;
-    erase_source(db, annotation.source, revision, emptied);
-    Annotation stored = insert(db, annotation, revision);
+    std::vector<Annotation> stored;
+    stored.reserve(annotations.size());
+    for (const Annotation& annotation : annotations) {
+      erase_source(db, annotation.source, revision, emptied);
+      stored.push_back(insert(db, annotation, revision));
+    }
     drop_emptied(db, emptied);
     transaction.commit();
     return stored;

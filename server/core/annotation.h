@@ -79,9 +79,14 @@ class AnnotationRepository {
   // Deletes it and takes its count (if it added one) back out; false when there is no such
   // annotation.
   virtual bool remove(std::int64_t id) = 0;
-  // In one transaction, deletes every annotation with annotation.source (their counts taken back
-  // out) and stores this one as add() does: all of it happens, or none.
-  virtual Annotation replace_source(const Annotation& annotation) = 0;
+  // In one transaction, for each annotation in order: deletes every stored annotation with its
+  // source (their counts taken back out) and stores it as add() does. All of it happens, or none:
+  // a video's frames or a Label Studio event's annotations are never stored in part.
+  virtual std::vector<Annotation> replace_sources(const std::vector<Annotation>& annotations) = 0;
+  // replace_sources() of one.
+  Annotation replace_source(const Annotation& annotation) {
+    return replace_sources({annotation}).front();
+  }
   // Deletes every annotation with this source and takes their counts out, in one transaction;
   // how many there were.
   virtual std::size_t remove_source(const std::string& source) = 0;

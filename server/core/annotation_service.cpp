@@ -89,11 +89,7 @@ std::vector<Annotation> AnnotationService::add_frames(const AnnotationRequest& r
     take_recognition(annotation, frame.recognition);
     prepared.push_back(std::move(annotation));
   }
-  std::vector<Annotation> stored;
-  for (const Annotation& annotation : prepared) {
-    stored.push_back(repository_.replace_source(annotation));
-  }
-  return stored;
+  return repository_.replace_sources(prepared);
 }
 
 AnnotationResult AnnotationService::replace_source(const AnnotationRequest& request) {
@@ -105,11 +101,7 @@ std::vector<Annotation> AnnotationService::replace_sources(
     const std::vector<AnnotationRequest>& requests) {
   std::vector<Annotation> prepared;
   for (const AnnotationRequest& request : requests) prepared.push_back(prepare(request).first);
-  std::vector<Annotation> stored;
-  for (const Annotation& annotation : prepared) {
-    stored.push_back(repository_.replace_source(annotation));
-  }
-  return stored;
+  return repository_.replace_sources(prepared);
 }
 
 std::size_t AnnotationService::remove_source(const std::string& source) {

@@ -41,8 +41,8 @@ class AnnotationService {
   // The frames of a video labelled as `request` says (its image unused): one annotation per
   // frame, its features and p(g|i) from that frame's recognition, its image hash
   // `video_sha256`, its source request.source + "#<frame index>", each replacing what that
-  // source held. So labelling a segment again relabels its frames, and a request that failed
-  // part-way can be sent again. invalid_input as add(), and for no frames.
+  // source held, all in one transaction (none stored when any fails). So labelling a segment
+  // again relabels its frames. invalid_input as add(), and for no frames.
   std::vector<Annotation> add_frames(const AnnotationRequest& request,
                                      const std::vector<FrameRecognition>& frames,
                                      const std::string& video_sha256);
@@ -52,7 +52,8 @@ class AnnotationService {
   // transaction; the image is recognized first, so a failure leaves them as they were.
   AnnotationResult replace_source(const AnnotationRequest& request);
   // replace_source() for each request, every image recognized (and label checked) before any is
-  // stored, so that one that fails leaves them all as they were; the stored ones, in order.
+  // stored, and all stored in one transaction, so that one that fails (to recognize or to store)
+  // leaves them all as they were; the stored ones, in order.
   std::vector<Annotation> replace_sources(const std::vector<AnnotationRequest>& requests);
   // Removes every annotation with this source; how many there were.
   std::size_t remove_source(const std::string& source);

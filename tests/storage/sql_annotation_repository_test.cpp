@@ -5,6 +5,7 @@
 #include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <thread>
 #include <utility>
 
@@ -58,6 +59,26 @@ class AnnotationStoreTest : public test::StoreTest {
     objects_ = std::make_unique<SqlAffordanceRepository>(connection_);
     annotations_ = std::make_unique<SqlAnnotationRepository>(connection_);
   }
+  // From now on the database refuses to insert an annotation of `grasp` (a trigger), as a full
+  // disk or a lost connection would fail a write part-way through its transaction.
+  void refuse_inserts_of(const std::string& grasp) {
+    const bool sqlite = GetParam() == test::Backend::kSqlite;
+    connection_->with([&](sql::Database& db) {
+      if (sqlite) {
+        db.execute(
+            "CREATE TEMP TRIGGER refuse_grasp BEFORE INSERT ON annotations WHEN NEW.grasp = '" +
+            grasp + "' BEGIN SELECT RAISE(ABORT, 'refused'); END");
+        return;
+      }
+      db.execute(
+          "CREATE FUNCTION refuse() RETURNS trigger LANGUAGE plpgsql AS "
+          "$$ BEGIN RAISE EXCEPTION 'refused'; END $$; "
+          "CREATE TRIGGER refuse_grasp BEFORE INSERT ON annotations FOR EACH ROW "
+          "WHEN (NEW.grasp = '" +
+          grasp + "') EXECUTE FUNCTION refuse()");
+    });
+  }
+
   std::shared_ptr<StoreConnection> connection_;
   std::unique_ptr<SqlAffordanceRepository> objects_;
   std::unique_ptr<SqlAnnotationRepository> annotations_;
@@ -117,20 +138,7 @@ TEST_P(AnnotationStoreTest, AReplacementThatFailsToInsertKeepsTheOldAnnotationAn
   annotations_->add(from("label-studio:41", "medium_wrap"));
   const auto before = objects_->revision();
   // The insert fails after the delete ran, inside the same transaction.
-  const bool sqlite = GetParam() == test::Backend::kSqlite;
-  connection_->with([sqlite](sql::Database& db) {
-    if (sqlite) {
-      db.execute(
-          "CREATE TEMP TRIGGER refuse_tripod BEFORE INSERT ON annotations "
-          "WHEN NEW.grasp = 'tripod' BEGIN SELECT RAISE(ABORT, 'refused'); END");
-      return;
-    }
-    db.execute(
-        "CREATE FUNCTION refuse() RETURNS trigger LANGUAGE plpgsql AS "
-        "$$ BEGIN RAISE EXCEPTION 'refused'; END $$; "
-        "CREATE TRIGGER refuse_tripod BEFORE INSERT ON annotations FOR EACH ROW "
-        "WHEN (NEW.grasp = 'tripod') EXECUTE FUNCTION refuse()");
-  });
+  refuse_inserts_of("tripod");
   EXPECT_THROW(annotations_->replace_source(from("label-studio:41", "tripod")), Error);
   EXPECT_EQ(objects_->revision(), before);
   EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
@@ -139,6 +147,32 @@ TEST_P(AnnotationStoreTest, AReplacementThatFailsToInsertKeepsTheOldAnnotationAn
   const auto listed = annotations_->list(filter);
   ASSERT_EQ(listed.size(), 1u);
   EXPECT_EQ(listed[0].grasp, "medium_wrap");
+}
+
+// A batch (a video's frames, a Label Studio event) is one transaction and one revision; when one
+// of its inserts fails, nothing of it is stored and the replaced annotations stay.
+TEST_P(AnnotationStoreTest, ABatchOfReplacementsIsStoredWholeOrNotAtAll) {
+  annotations_->add(from("label-studio:41", "medium_wrap"));
+  auto before = objects_->revision();
+  const auto stored = annotations_->replace_sources(
+      {from("label-studio:41", "power_sphere"), from("label-studio:42", "power_sphere")});
+  ASSERT_EQ(stored.size(), 2u);
+  EXPECT_EQ(stored[1].source, "label-studio:42");
+  EXPECT_EQ(objects_->revision(), before + 1);
+  EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"power_sphere", 2.0}}));
+
+  refuse_inserts_of("tripod");
+  before = objects_->revision();
+  EXPECT_THROW(annotations_->replace_sources({from("label-studio:41", "medium_wrap"),
+                                              from("label-studio:43", "medium_wrap"),
+                                              from("label-studio:42", "tripod")}),
+               Error);
+  EXPECT_EQ(objects_->revision(), before);
+  EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"power_sphere", 2.0}}));
+  EXPECT_EQ(annotations_->count({}), 2u);
+  AnnotationFilter filter;
+  filter.sources = {"label-studio:43"};
+  EXPECT_TRUE(annotations_->list(filter).empty());
 }
 
 TEST_P(AnnotationStoreTest, RemovingASourceTakesEachCountOutAndNothingIsNoRevision) {
