@@ -143,7 +143,7 @@ TrainingStatus TrainingService::start(const TrainingRequest& request) {
     status_ = TrainingStatus{};
     status_.state = TrainingStatus::State::kRunning;
     status_.stage = "collecting annotations";
-    status_.started_at = utc_now();
+    status_.started_at = utc_now(TimePrecision::kMilliseconds);  // also the job's id
   }
   if (finished.joinable()) finished.join();
   std::lock_guard<std::mutex> lock(mutex_);

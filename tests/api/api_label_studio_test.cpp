@@ -752,6 +752,9 @@ TEST_F(LabelStudioTest, TheTrainHooksStartTheServersTraining) {
   EXPECT_EQ(again["status"], "ok");
   server_->training().wait();
   EXPECT_EQ(server_->training().status().started_at, again["job"]);
+  // Two jobs within one second are told apart: the id is the start to the millisecond.
+  EXPECT_NE(again["job"], started["job"]);
+  EXPECT_EQ(again["job"].get<std::string>().size(), std::string("2026-01-01T00:00:00.123Z").size());
 }
 
 // Protocols, item 9: newer personal access tokens are JWT refresh tokens; label-studio-sdk
