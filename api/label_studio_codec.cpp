@@ -13,9 +13,14 @@ namespace {
   throw Error(ErrorCode::kInvalidInput, message);
 }
 
-std::string text_of(const Json& data, const std::string& field) {
+// The task data's text `field`, empty when absent; when it is not text, empty and `problem` says
+// so (unless it already holds a problem).
+std::string text_of(const Json& data, const std::string& field, std::string& problem) {
   if (!data.is_object() || !data.contains(field) || data[field].is_null()) return "";
-  if (!data[field].is_string()) bad("task data \"" + field + "\" must be a string");
+  if (!data[field].is_string()) {
+    if (problem.empty()) problem = "task data \"" + field + "\" must be a string";
+    return "";
+  }
   return data[field].get<std::string>();
 }
 
@@ -30,15 +35,20 @@ std::int64_t id_value(const Json& id, const std::string& what) {
   return id.get<std::int64_t>();
 }
 
+// A task as far as it can be read: what is wrong with its data is its `problem`, so that one
+// task of a batch cannot cost the others their predictions.
 LabelStudioTask task_of(const Json& task, const LabelConfig& config,
                         const std::string& object_field) {
-  if (!task.is_object()) bad("a task must be a JSON object");
   LabelStudioTask out;
+  if (!task.is_object()) {
+    out.problem = "a task must be a JSON object";
+    return out;
+  }
   if (task.contains("id") && task["id"].is_number_integer())
     out.id = id_value(task["id"], "a task");
   const Json data = task.value("data", Json::object());
-  out.image_url = text_of(data, config.image_field);
-  out.object = text_of(data, object_field);
+  out.image_url = text_of(data, config.image_field, out.problem);
+  out.object = text_of(data, object_field, out.problem);
   return out;
 }
 
@@ -78,6 +88,7 @@ LabelStudioAnnotation annotation_of(const Json& annotation, const Json& task,
   if (!annotation.value("was_cancelled", false)) out.choice = chosen(annotation, config);
   out.subject = subject_of(annotation);
   out.task = task_of(task.is_object() ? task : Json::object(), config, object_field);
+  if (!out.task.problem.empty()) bad(out.task.problem);  // a webhook's event is taken whole
   return out;
 }
 

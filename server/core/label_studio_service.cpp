@@ -81,6 +81,7 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
   for (const auto& task : tasks) {
     TaskPrediction prediction;
     try {
+      if (!task.problem.empty()) throw Error(ErrorCode::kInvalidInput, task.problem);
       if (task.image_url.empty()) {
         throw Error(ErrorCode::kInvalidInput,
                     "the task has no \"" + config.image_field + "\" image in its data");

@@ -26,6 +26,7 @@ struct LabelStudioTask {
   std::optional<std::int64_t> id;
   std::string image_url;  // empty when the task's data has no image
   std::string object;
+  std::string problem = {};  // why the task cannot be read (its data's image is not text), or empty
 };
 
 // One annotation a webhook delivered.

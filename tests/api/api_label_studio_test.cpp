@@ -453,6 +453,30 @@ TEST_F(LabelStudioTest, PredictAnswersOneChoicesResultPerTaskInOrder) {
   }
 }
 
+// A task whose data Label Studio holds in another shape (the image a number, the task not an
+// object) is left without a prediction, as one whose image cannot be fetched is; the others are
+// answered in their places.
+TEST_F(LabelStudioTest, ATaskThatCannotBeReadCostsTheOthersNothing) {
+  const json good = {{"id", 1},
+                     {"data", {{"picture", "/data/upload/1/red.png"}, {"thing", "mug"}}}};
+  const json body = {
+      {"label_config", kLabelConfig},
+      {"tasks",
+       {{{"id", 2}, {"data", {{"picture", 7}, {"thing", "mug"}}}},
+        good,
+        "junk",
+        {{"id", 3}, {"data", {{"picture", "/data/upload/1/red.png"}, {"thing", 5}}}}}}};
+  const json answer = post("/ls/predict", body);
+  ASSERT_EQ(answer["results"].size(), 4u);
+  EXPECT_TRUE(answer["results"][0]["result"].empty());
+  ASSERT_EQ(answer["results"][1]["result"].size(), 1u);
+  EXPECT_EQ(answer["results"][1]["result"][0]["value"]["choices"],
+            json::array({recognize(studio_->red(), "mug")["grasp"]}));
+  EXPECT_TRUE(answer["results"][2]["result"].empty());
+  EXPECT_TRUE(answer["results"][3]["result"].empty());
+  EXPECT_EQ(studio_->fetches(), 1);
+}
+
 // Hostile clients, item 1: std::regex over a label config recursed once per character of a tag
 // and overflowed the stack (a segfault, before any key was asked for on an open server).
 TEST_F(LabelStudioTest, AFortyKilobyteTagAnswersCleanly) {
