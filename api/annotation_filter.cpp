@@ -77,9 +77,10 @@ AnnotationFilter filter_from_query(const httplib::Request& request) {
 }
 
 AnnotationFilter filter_from_json(const nlohmann::json& body,
-                                  std::initializer_list<std::string_view> also) {
-  std::vector<std::string_view> known = {"object", "subjects", "exclude_subjects", "sources",
-                                         "purposes"};
+                                  std::initializer_list<std::string_view> also,
+                                  FilterObject object) {
+  std::vector<std::string_view> known = {"subjects", "exclude_subjects", "sources", "purposes"};
+  if (object == FilterObject::kField) known.insert(known.begin(), "object");
   known.insert(known.end(), also);
   for (const auto& [key, unused] : body.items()) refuse_unknown_field(key, known);
   AnnotationFilter filter;

@@ -70,7 +70,7 @@ void post_rebuild(Context& context, const httplib::Request& request, httplib::Re
     throw Error(ErrorCode::kInvalidInput,
                 "a rebuild's object is the one its path names; \"object\" is not read here");
   }
-  AnnotationFilter filter = filter_from_json(body);
+  AnnotationFilter filter = filter_from_json(body, {}, FilterObject::kFromPath);
   const ObjectAffordance object =
       context.annotations.rebuild(request.matches[1].str(), filter, precondition_of(request));
   response.set_header("ETag", etag(object.revision));

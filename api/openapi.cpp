@@ -110,7 +110,7 @@ const Operation kOperations[] = {
      Body::kCsv, "", "200", "CsvImport", "400,404,409,412,413,415", ""},
     {"rebuildObject", "POST", "/v1/objects/{name}/rebuild", "annotations",
      "Replace an object's counts by its annotations' histogram (If-Match)", Body::kOptionalJson,
-     "Object", "200", "AffordanceObject", "400,404,409,412", ""},
+     "RebuildFilter", "200", "AffordanceObject", "400,404,409,412", ""},
     {"addAnnotation", "POST", "/v1/annotations", "annotations",
      "Label an image with the grasp seen: multipart, JSON (base64 image) or the image itself "
      "with the fields in the query",
@@ -135,15 +135,15 @@ const Operation kOperations[] = {
     {"deletePrior", "DELETE", "/v1/models/prior", "models", "Back to the model's own p(g)",
      Body::kNone, "", "200", "Prior", "503", ""},
     {"startTraining", "POST", "/v1/models/train", "models",
-     "Train a learned head on the annotations", Body::kOptionalJson, "Object", "202", "Training",
-     "400,409,415,503", ""},
+     "Train a learned head on the annotations", Body::kOptionalJson, "TrainingRequest", "202",
+     "Training", "400,409,415,503", ""},
     {"getTraining", "GET", "/v1/models/train", "models", "The training job's state", Body::kNone,
      "", "200", "Training", "", ""},
     {"retireHead", "DELETE", "/v1/models/head", "models",
      "Stop serving the learned head: the one before it, or the model as shipped, is served",
      Body::kNone, "", "200", "RetiredHead", "404,409,503", ""},
     {"evaluate", "POST", "/v1/evaluate", "models", "The paper's Table I on the annotations",
-     Body::kOptionalJson, "Object", "200", "Evaluation", "400,415,503", "", "200:text"},
+     Body::kOptionalJson, "AnnotationFilter", "200", "Evaluation", "400,415,503", "", "200:text"},
     {"oipServerMetadata", "GET", "/v2", kOip, "Server metadata", Body::kNone, "", "200",
      "OipServerMetadata", "", ""},
     {"oipServerMetadataSlash", "GET", "/v2/", kOip, "Server metadata, as at /v2", Body::kNone, "",
@@ -483,6 +483,11 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
                                                {"required", true},
                                                {"schema", {{"type", "string"}}}};
   }
+  if (std::string(op.id) == "startTraining") {
+    responses["202"]["headers"]["Location"] = {{"description", "where the job is followed"},
+                                               {"required", true},
+                                               {"schema", {{"type", "string"}}}};
+  }
   for (auto& [status, response] : responses.items()) {
     response["headers"]["X-Request-Id"] = {{"$ref", "#/components/headers/X-Request-Id"}};
   }
@@ -776,10 +781,30 @@ Json schemas() {
   out["TaskAffordance"] = task_affordance;
   out["TaskAffordance"]["properties"]["object"] = string;
   out["TaskAffordance"]["required"].push_back("object");
-  out["TaskEdit"] = object_of({{"counts", counts}, {"affordance", nullable(distribution)}});
+  // What an edit sends as its affordance: weights the server normalizes; null clears it.
+  const Json weights = nullable({{"type", "object"},
+                                 {"additionalProperties", {{"type", "number"}, {"minimum", 0}}},
+                                 {"description", "grasp id to weight, normalized by the server"}});
+  out["TaskEdit"] = object_of({{"counts", counts}, {"affordance", weights}});
   out["TaskEdit"]["additionalProperties"] = false;
   out["ObjectEdit"] = object_of(
-      {{"counts", counts}, {"affordance", distribution}, {"aliases", strings}, {"name", string}});
+      {{"counts", counts}, {"affordance", weights}, {"aliases", strings}, {"name", string}});
+  // The annotations a rebuild, a training or an evaluation reads (api/annotation_filter.h).
+  const Json lists = {{"subjects", strings},
+                      {"exclude_subjects", strings},
+                      {"sources", strings},
+                      {"purposes", array_of(purpose_schema())}};
+  out["RebuildFilter"] = object_of(lists);
+  out["RebuildFilter"]["additionalProperties"] = false;
+  out["AnnotationFilter"] = out["RebuildFilter"];
+  out["AnnotationFilter"]["properties"]["object"] = string;
+  out["TrainingRequest"] = out["AnnotationFilter"];
+  out["TrainingRequest"]["properties"]["held_out"] = {
+      {"type", "number"},
+      {"minimum", 0},
+      {"maximum", 1},
+      {"description", "the part held out to judge the new head, strictly between 0 and 1"}};
+  out["TrainingRequest"]["properties"]["seed"] = {{"type", "integer"}, {"minimum", 0}};
   out["Observations"] =
       object_of({{"grasp", string}, {"count", number}, {"observations", array_of(object)}});
   out["Annotation"] = object_of({{"id", integer},

@@ -215,7 +215,7 @@ TEST_F(LearningApiTest, ARebuildHonoursIfMatchAndRefusesKeysItDoesNotRead) {
   EXPECT_TRUE(test::is_error(post("{}", {{"If-None-Match", "*"}}), 412, "precondition_failed",
                              "already exists"));
   EXPECT_TRUE(test::is_error(post(R"({"exclude_subject": ["alice"]})"), 400, "invalid_input",
-                             "unknown field \"exclude_subject\" (known: object, subjects, "
+                             "unknown field \"exclude_subject\" (known: subjects, "
                              "exclude_subjects, sources, purposes)"));
   EXPECT_TRUE(test::is_error(post(R"({"object": "gadget"})"), 400, "invalid_input",
                              "the one its path names"));

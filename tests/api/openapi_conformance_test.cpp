@@ -84,6 +84,23 @@ TEST(OpenApiConformanceTest, BodiesAreCheckedAgainstTheirSchemas) {
   EXPECT_NE(problems_of("GET", "/v1/objects", 200, "application/json", "not json"), "");
 }
 
+// What README's edits send is what the request schemas allow: an affordance of weights the server
+// normalizes (above 1 too), and null to clear it, on an object as on a task.
+TEST(OpenApiConformanceTest, TheEditsReadmeSendsSatisfyTheirRequestSchemas) {
+  for (const char* name : {"ObjectEdit", "TaskEdit"}) {
+    SCOPED_TRACE(name);
+    const Json schema = {{"$ref", std::string("#/components/schemas/") + name}};
+    for (const char* body :
+         {R"({"affordance": null})", R"({"affordance": {"lateral": 3, "tripod": 1}})",
+          R"({"counts": {"tripod": 2}})"}) {
+      EXPECT_TRUE(test::schema_problems(document(), schema, Json::parse(body)).empty()) << body;
+    }
+    EXPECT_FALSE(
+        test::schema_problems(document(), schema, Json::parse(R"({"affordance": {"tripod": -1}})"))
+            .empty());
+  }
+}
+
 TEST(OpenApiConformanceTest, AKeywordTheValidatorCannotReadIsAProblemNotAPass) {
   const Json schema = {{"type", "string"}, {"pattern", "^a"}};
   const auto problems = test::schema_problems(document(), schema, "b");
