@@ -41,33 +41,41 @@ ImageHeader png_header(std::string_view b) {
   return {ImageFormat::kPng, be32(b, 16), be32(b, 20)};
 }
 
+// The frame header libjpeg will decode, found as its marker reader (jdmarker.c) finds it, so that
+// the size checked is the size decoded: between segments, bytes other than 0xFF are skipped, a run
+// of 0xFF is fill, and 0xFF 0x00 is no marker (stuffed data) but skipped too. Treating 0xFF 0x00
+// as a segment with a length let a 16x16 frame header stand after a hidden 30000x30000 one that
+// libjpeg decoded. What libjpeg refuses (a second SOI, a marker it does not know, a scan or the
+// end before any frame) is refused here; a segment length below 2, which it would step over, is
+// refused too.
 ImageHeader jpeg_header(std::string_view b) {
-  std::size_t at = 2;
+  std::size_t at = 2;  // after SOI
   while (true) {
-    need(b, at + 4, "JPEG");
-    if (static_cast<std::uint8_t>(b[at]) != 0xFF) {
-      throw Error(ErrorCode::kInvalidInput, "the JPEG is corrupt (no marker where one belongs)");
-    }
+    while (at < b.size() && static_cast<std::uint8_t>(b[at]) != 0xFF) ++at;          // junk
+    while (at + 1 < b.size() && static_cast<std::uint8_t>(b[at + 1]) == 0xFF) ++at;  // fill
+    need(b, at + 2, "JPEG");
     const auto marker = static_cast<std::uint8_t>(b[at + 1]);
-    if (marker == 0xFF) {  // fill byte
-      ++at;
-      continue;
-    }
-    if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {
-      at += 2;  // markers without a length
-      continue;
-    }
+    at += 2;
+    if (marker == 0x00) continue;  // stuffed data, not a marker
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // TEM, RSTn: no length
+    if (marker == 0xD8) throw Error(ErrorCode::kInvalidInput, "the JPEG has a second start");
     if (marker == 0xD9 || marker == 0xDA) {
       throw Error(ErrorCode::kInvalidInput, "the JPEG has no frame header");
     }
-    const std::size_t length = be16(b, at + 2);
+    const bool known = (marker >= 0xC0 && marker <= 0xCF) || marker == 0xDB || marker == 0xDC ||
+                       marker == 0xDD || marker == 0xFE || (marker >= 0xE0 && marker <= 0xEF);
+    if (!known) {
+      throw Error(ErrorCode::kInvalidInput, "the JPEG is corrupt (an unknown marker)");
+    }
+    need(b, at + 2, "JPEG");
+    const std::size_t length = be16(b, at);
     if (is_jpeg_frame_marker(marker)) {
-      need(b, at + 9, "JPEG");
-      return {ImageFormat::kJpeg, be16(b, at + 7), be16(b, at + 5)};
+      need(b, at + 7, "JPEG");
+      return {ImageFormat::kJpeg, be16(b, at + 5), be16(b, at + 3)};
     }
     if (length < 2)
       throw Error(ErrorCode::kInvalidInput, "the JPEG is corrupt (bad segment length)");
-    at += 2 + length;
+    at += length;
   }
 }
 

@@ -206,6 +206,43 @@ TEST(DecodeImage, ADecompressionBombIsRefusedBeforeItIsAllocated) {
                      "corrupt or truncated");
 }
 
+// libjpeg reads 0xFF 0x00 between segments as no marker and skips it (jdmarker.c next_marker);
+// the header check read it as a segment with a length, stepped over a real frame header of
+// 30000x30000 and trusted a 16x16 one after the end: 688 bytes made a 2.8 GB decode. The check
+// now finds the frame header libjpeg decodes, and junk and fill bytes are skipped as it skips them.
+TEST(DecodeImage, TheJpegFrameCheckedIsTheFrameLibjpegDecodes) {
+  const std::string real = encode(solid(40, 30, test::kRed), ".jpg");
+  ASSERT_EQ(read_image_header(real).width, 40);
+  std::string hidden = real.substr(2);  // its segments, the scan and the end
+  const std::size_t sof = hidden.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  hidden[sof + 5] = '\x75';  // height 30000 (0x7530)
+  hidden[sof + 6] = '\x30';
+  hidden[sof + 7] = '\x75';  // width 30000
+  hidden[sof + 8] = '\x30';
+  const std::size_t length = 2 + hidden.size();
+  const std::string fake_sof("\xFF\xC0\x00\x0B\x08\x00\x10\x00\x10\x01\x01\x11\x00", 13);
+  const std::string bomb = std::string("\xFF\xD8\xFF\x00", 4) + static_cast<char>(length >> 8) +
+                           static_cast<char>(length & 0xFF) + hidden + fake_sof;
+  EXPECT_EQ(read_image_header(bomb).width, 30000);
+  EXPECT_EQ(read_image_header(bomb).height, 30000);
+  EXPECT_GRASP_ERROR(decode_image(bomb, kLimit), ErrorCode::kTooLarge, "30000x30000");
+
+  // Junk bytes and fill after a segment are stepped over to the frame header, as libjpeg does.
+  std::string padded = real;
+  const std::size_t first_end =
+      4 + ((static_cast<unsigned char>(real[4]) << 8) | static_cast<unsigned char>(real[5]));
+  padded.insert(first_end, std::string("junk\xFF\xFF\xFF\x00\x00", 9));
+  EXPECT_EQ(read_image_header(padded).width, 40);
+  EXPECT_EQ(decode_image(padded, kLimit).cols, 40);
+  // What libjpeg refuses is refused: a second start, a marker it does not know.
+  EXPECT_GRASP_ERROR(read_image_header(std::string("\xFF\xD8\xFF\xD8", 4) + real.substr(2)),
+                     ErrorCode::kInvalidInput, "second start");
+  EXPECT_GRASP_ERROR(
+      read_image_header(std::string("\xFF\xD8\xFF\xF1\x00\x04xx", 8) + real.substr(2)),
+      ErrorCode::kInvalidInput, "unknown marker");
+}
+
 TEST(DecodeImage, TheLimitCountsPixelsOfEveryFormat) {
   const cv::Mat image = solid(40, 30, test::kRed);
   for (const std::string extension : {".png", ".jpg", ".bmp", ".webp"}) {
