@@ -1,7 +1,11 @@
 #include "instruction_parser.h"
 
+#include <algorithm>
 #include <cctype>
 #include <map>
+#include <optional>
+#include <string>
+#include <utility>
 
 #include "error.h"
 #include "instruction_rules.h"
@@ -331,11 +335,21 @@ std::string join(const std::vector<Token>& words, std::size_t from, std::size_t 
   return out;
 }
 
-// The longest final words of words[from, to) that name a known object, tried as written and then
-// with the last word singular.
+// The most words an object's name is read from: the last ones of a phrase. Every name tried
+// costs a dictionary walk for it and each of its final parts, so 40 words in one phrase ("cut s s
+// s ... with", repeated) were 3 s of one thread's time; six cover any name a person says.
+constexpr std::size_t kMaxNameWords = 6;
+
+// What a parse has resolved, by name, so that a name met in several phrases is looked up once.
+using Resolved =
+    std::map<std::string, std::pair<ObjectResolution, std::optional<ObjectAffordance>>>;
+
+// The longest final words of words[from, to) (at most kMaxNameWords) that name a known object,
+// tried as written and then with the last word singular.
 std::optional<InstructionObject> resolve_words(const std::vector<Token>& words, std::size_t from,
-                                               std::size_t to, const ObjectLookup& objects) {
-  for (std::size_t start = from; start < to; ++start) {
+                                               std::size_t to, const ObjectLookup& objects,
+                                               Resolved& resolved) {
+  for (std::size_t start = std::max(from, to - std::min(to, kMaxNameWords)); start < to; ++start) {
     const std::string text = join(words, start, to);
     std::vector<std::string> tries = {text};
     const std::string head = words[to - 1].text;
@@ -345,12 +359,15 @@ std::optional<InstructionObject> resolve_words(const std::vector<Token>& words, 
     }
     for (const std::string& attempt : tries) {
       if (attempt.size() > kMaxNameBytes || name_key(attempt).empty()) continue;
-      auto [resolution, object] = objects.resolve(attempt);
+      auto known = resolved.find(attempt);
+      if (known == resolved.end())
+        known = resolved.emplace(attempt, objects.resolve(attempt)).first;
+      const auto& [resolution, object] = known->second;
       if (!object) continue;
       InstructionObject out;
       out.phrase = join(words, from, to);
       out.words = attempt;
-      out.resolved = std::move(resolution);
+      out.resolved = resolution;
       return out;
     }
   }
@@ -359,17 +376,18 @@ std::optional<InstructionObject> resolve_words(const std::vector<Token>& words, 
 
 // The object a phrase names: a part of something named with it ("the mug's handle") is that
 // thing; otherwise the words after a possessive, then the possessor.
-std::optional<InstructionObject> resolve_phrase(const Phrase& phrase, const ObjectLookup& objects) {
+std::optional<InstructionObject> resolve_phrase(const Phrase& phrase, const ObjectLookup& objects,
+                                                Resolved& resolved) {
   const auto& words = phrase.words;
   if (words.empty() || phrase.pronoun) return std::nullopt;
   for (std::size_t k = 0; k + 1 < words.size(); ++k) {
     if (!words[k].possessive) continue;
     if (!rules::is_part(words.back().text)) {
-      if (auto owned = resolve_words(words, k + 1, words.size(), objects)) return owned;
+      if (auto owned = resolve_words(words, k + 1, words.size(), objects, resolved)) return owned;
     }
-    return resolve_words(words, 0, k + 1, objects);
+    return resolve_words(words, 0, k + 1, objects, resolved);
   }
-  return resolve_words(words, 0, words.size(), objects);
+  return resolve_words(words, 0, words.size(), objects, resolved);
 }
 
 std::string role_of(const Phrase& phrase, const std::vector<VerbUse>& verbs) {
@@ -411,6 +429,7 @@ InstructionParse parse_instruction(std::string_view instruction, const ObjectLoo
 
   // "the handle of the pan" is the pan where the parent is a part; "a glass of water" the glass.
   std::vector<Candidate> candidates;
+  Resolved resolved;
   std::vector<bool> dropped(phrases.size(), false);
   for (std::size_t i = 0; i < phrases.size(); ++i) {
     Phrase& phrase = phrases[i];
@@ -430,7 +449,7 @@ InstructionParse parse_instruction(std::string_view instruction, const ObjectLoo
         rules::is_part(phrase.words.back().text)) {
       continue;
     }
-    if (auto object = resolve_phrase(phrase, objects)) {
+    if (auto object = resolve_phrase(phrase, objects, resolved)) {
       object->role = role_of(phrase, verbs);
       candidates.push_back({&phrase, std::move(*object)});
     } else if (!phrase.pronoun && !phrase.words.empty()) {

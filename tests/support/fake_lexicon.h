@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <map>
 #include <optional>
 #include <string>
@@ -51,7 +52,10 @@ class FakeLexicon : public Lexicon {
   }
 
   std::optional<std::string> unavailable_reason() const override { return unavailable_; }
+  // How many times a noun was looked up: what a parse or a resolution costs, counted.
+  std::size_t noun_lookups() const { return noun_lookups_; }
   std::optional<LexicalEntry> find_noun(std::string_view word) const override {
+    ++noun_lookups_;
     auto it = words_.find(std::string(word));
     if (it == words_.end()) return std::nullopt;
     return LexicalEntry{it->first, it->second};
@@ -80,6 +84,7 @@ class FakeLexicon : public Lexicon {
   std::map<std::string, std::vector<std::string>> verb_words_;
   ObjectScope scope_;
   std::optional<std::string> unavailable_;
+  mutable std::size_t noun_lookups_ = 0;
 };
 
 }  // namespace grasp::test

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 #include "expect_error.h"
 #include "fake_lexicon.h"
 #include "memory_repository.h"
@@ -105,6 +108,26 @@ TEST_F(InstructionParserTest, AnOverlongInstructionOrAControlCharacterIsInvalidI
   std::string long_phrase = "pick up the";
   for (int i = 0; i < 60; ++i) long_phrase += " red";
   EXPECT_EQ(object_of(parse(long_phrase + " mug")), "mug");
+}
+
+// What a parse looks up is bounded by the instruction's words, not their square: a name is read
+// from a phrase's last kMaxNameWords words, and a name met again is not looked up again. Forty
+// words in a phrase, eleven times over ("cut s s ... s with"), were 3 s of a thread's time on
+// WordNet (a hostile-client review).
+TEST_F(InstructionParserTest, WhatAParseLooksUpIsBoundedByItsWords) {
+  std::string text;
+  for (int phrase = 0; phrase < 11; ++phrase) {
+    text += "cut";
+    for (int word = 0; word < 40; ++word) text += " s";
+    text += " with ";
+  }
+  text.resize(std::min(text.size(), kMaxInstructionBytes));
+  const std::size_t before = lexicon_->noun_lookups();
+  EXPECT_EQ(object_of(parse(text)), "-");
+  EXPECT_LT(lexicon_->noun_lookups() - before, 400u) << lexicon_->noun_lookups() - before;
+  // Within the last six words a name is still found, however long the phrase.
+  EXPECT_EQ(object_of(parse("pick up the s s s s s s s s s s s s s s s s s s big blue coffee mug")),
+            "mug");
 }
 
 // Verbs the rules lack are read through the lexicon where a verb stands, never in a noun phrase.
