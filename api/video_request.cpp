@@ -95,7 +95,7 @@ SegmentLabel decode_segment_label(const httplib::Request& request, const Decoded
   if (!grasp || grasp->empty()) bad("a segment's label needs \"grasp\"");
   segment.label.grasp = *grasp;
   segment.label.subject = get("subject").value_or("");
-  segment.label.source = get("source").value_or("video");
+  const auto source = get("source");
   if (auto purpose = get("purpose"); purpose && !purpose->empty()) {
     const auto parsed = parse_annotation_purpose(*purpose);
     if (!parsed) {
@@ -112,6 +112,9 @@ SegmentLabel decode_segment_label(const httplib::Request& request, const Decoded
     for (const std::string& frame : decoded.frames) bytes += sha256_hex(frame);
   }
   segment.video_sha256 = sha256_hex(bytes);
+  // Without a source, the video's own: "video" alone made every video's frame 3 "video#3", so
+  // labelling one video replaced another's labels.
+  segment.label.source = source.value_or("video:" + segment.video_sha256.substr(0, 16));
   return segment;
 }
 

@@ -1,5 +1,7 @@
 #include "annotation_service.h"
 
+#include <map>
+
 #include "affordance_service.h"
 #include "error.h"
 #include "grasp_taxonomy.h"
@@ -77,16 +79,26 @@ AnnotationResult AnnotationService::add(const AnnotationRequest& request) {
 
 std::vector<Annotation> AnnotationService::add_frames(const AnnotationRequest& request,
                                                       const std::vector<FrameRecognition>& frames,
+                                                      const std::vector<std::string>& objects,
                                                       const std::string& video_sha256) {
-  const Annotation label = labelled(request);
   if (frames.empty()) throw Error(ErrorCode::kInvalidInput, "there are no frames to label");
+  if (objects.size() != frames.size()) {
+    throw Error(ErrorCode::kInternal, "add_frames needs one object per frame");
+  }
   std::vector<Annotation> prepared;
-  for (const FrameRecognition& frame : frames) {
-    Annotation annotation = label;
-    annotation.source = validate_label_text(label.source + "#" + std::to_string(frame.index),
-                                            "source and frame index");
+  std::map<std::string, Annotation> labels;  // one check of the label per object
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    auto label = labels.find(objects[i]);
+    if (label == labels.end()) {
+      AnnotationRequest of_object = request;
+      of_object.object = objects[i];
+      label = labels.emplace(objects[i], labelled(of_object)).first;
+    }
+    Annotation annotation = label->second;
+    annotation.source = validate_label_text(
+        label->second.source + "#" + std::to_string(frames[i].index), "source and frame index");
     annotation.image_sha256 = video_sha256;
-    take_recognition(annotation, frame.recognition);
+    take_recognition(annotation, frames[i].recognition);
     prepared.push_back(std::move(annotation));
   }
   return repository_.replace_sources(prepared);

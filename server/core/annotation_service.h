@@ -38,13 +38,15 @@ class AnnotationService {
       : recognition_(recognition), repository_(repository) {}
 
   AnnotationResult add(const AnnotationRequest& request);
-  // The frames of a video labelled as `request` says (its image unused): one annotation per
-  // frame, its features and p(g|i) from that frame's recognition, its image hash
-  // `video_sha256`, its source request.source + "#<frame index>", each replacing what that
-  // source held, all in one transaction (none stored when any fails). So labelling a segment
-  // again relabels its frames. invalid_input as add(), and for no frames.
+  // The frames of a video labelled as `request` says (its image and object unused): one
+  // annotation per frame, of the object `objects[i]` names for frames[i] (the video's at its
+  // time), its features and p(g|i) from that frame's recognition, its image hash `video_sha256`,
+  // its source request.source + "#<frame index>", each replacing what that source held, all in
+  // one transaction (none stored when any fails). So labelling a segment again relabels its
+  // frames. invalid_input as add(), and for no frames.
   std::vector<Annotation> add_frames(const AnnotationRequest& request,
                                      const std::vector<FrameRecognition>& frames,
+                                     const std::vector<std::string>& objects,
                                      const std::string& video_sha256);
   // What add() checks of a label before it recognizes anything: invalid_input when it fails.
   void check_label(const AnnotationRequest& request) const { labelled(request); }

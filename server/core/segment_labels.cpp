@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 
 #include "error.h"
 
@@ -14,8 +13,7 @@ std::vector<Annotation> label_segment(const VideoRecognitionService& video,
         segment.from <= segment.to)) {
     throw Error(ErrorCode::kInvalidInput, "from and to must be seconds, 0 <= from <= to");
   }
-  // Each frame's object is the video's at its time: frames are grouped by it, so each group is
-  // one label's worth of the same object.
+  // Each frame's object is the video's at its time; the first one's label is checked now.
   AnnotationRequest first = segment.label;
   first.object = object_at(segment.video, segment.from);
   annotations.check_label(first);
@@ -42,7 +40,8 @@ std::vector<Annotation> label_segment(const VideoRecognitionService& video,
   }
   // Frames come in time order: past the segment's end there is nothing more to label.
   struct PastTheSegment {};
-  std::map<std::string, std::vector<FrameRecognition>> by_object;
+  std::vector<FrameRecognition> frames;
+  std::vector<std::string> objects;  // each frame's: the video's object at its time
   bool past = false;
   double last_time = -1.0;
   try {
@@ -50,28 +49,22 @@ std::vector<Annotation> label_segment(const VideoRecognitionService& video,
       if (frame.time > segment.to + kEdge) throw PastTheSegment{};
       last_time = frame.time;
       if (frame.time >= segment.from - kEdge) {
-        by_object[object_at(segment.video, frame.time)].push_back(frame);
+        frames.push_back(frame);
+        objects.push_back(object_at(segment.video, frame.time));
       }
     });
   } catch (const PastTheSegment&) {
     past = true;
   }
-  if (by_object.empty()) {
+  if (frames.empty()) {
     if (!past && last_time >= 0.0 && segment.from > last_time + kEdge) {
       throw after_the_end(last_time);
     }
     throw Error(ErrorCode::kInvalidInput, "no sampled frame lies between " + seconds(segment.from) +
                                               " and " + seconds(segment.to) + " s");
   }
-  std::vector<Annotation> stored;
-  for (const auto& [object, frames] : by_object) {
-    AnnotationRequest label = segment.label;
-    label.object = object;
-    for (Annotation& annotation : annotations.add_frames(label, frames, segment.video_sha256)) {
-      stored.push_back(std::move(annotation));
-    }
-  }
-  return stored;
+  // Every frame, whatever its object, in one transaction: a failure stores none of them.
+  return annotations.add_frames(segment.label, frames, objects, segment.video_sha256);
 }
 
 }  // namespace grasp

@@ -469,5 +469,45 @@ TEST_F(ApiVideoHandsTest, ALabelledSegmentStoresItsFramesAndRelabelsThemWhenSent
   EXPECT_EQ(json_of(client.Get("/v1/annotations?subject=alice"))["count"], 7);
 }
 
+// Without a source, a video's frames are the video's own ("video:<its hash>#i"): two videos
+// labelled so keep each other's labels. And a segment spanning two objects is stored in one
+// transaction: when a later frame's label fails (its source and index over 100 bytes), none is.
+TEST_F(ApiVideoHandsTest, SegmentsOfTwoVideosOrTwoObjectsAreStoredWholeAndApart) {
+  auto s = server();
+  auto client = s->client();
+  const auto label = [&](const std::string& clip, httplib::MultipartFormDataItems fields) {
+    fields.push_back({"grasp", "power_sphere", "", ""});
+    fields.push_back({"fps", "all", "", ""});
+    fields.push_back({"from", "0", "", ""});
+    fields.push_back({"to", "0.4", "", ""});
+    fields.push_back({"video", clip, "clip.avi", "video/x-msvideo"});
+    return client.Post("/v1/annotations/video", fields);
+  };
+  const auto one = label(apple_clip(4), {{"object", "apple", "", ""}});
+  ASSERT_EQ(one->status, 201) << one->body;
+  const auto two = label(apple_clip(5), {{"object", "apple", "", ""}});
+  ASSERT_EQ(two->status, 201) << two->body;
+  const std::string first_source = json_of(one)["annotations"][0]["source"];
+  EXPECT_EQ(first_source.rfind("video:", 0), 0u) << first_source;
+  EXPECT_EQ(first_source.size(), std::string("video:0123456789abcdef#0").size());
+  EXPECT_NE(json_of(two)["annotations"][0]["source"], first_source);
+  EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 9) << "4 frames and 5 kept";
+  EXPECT_EQ(json_of(client.Get("/v1/objects/apple"))["counts"],
+            (nlohmann::json{{"power_sphere", 9.0}}));
+
+  // Frames 0-6 are the apple's, 7-11 the ball's; "#10" makes a 98-byte source 101 bytes.
+  const auto split = label(
+      apple_clip(12),
+      {{"objects",
+        R"([{"from": 0, "to": 0.2, "object": "apple"}, {"from": 0.2, "to": 1, "object": "ball"}])",
+        "", ""},
+       {"source", std::string(98, 's'), "", ""}});
+  EXPECT_TRUE(is_error(split, 400, "invalid_input", "longer than 100 bytes"));
+  EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 9);
+  EXPECT_EQ(json_of(client.Get("/v1/objects/apple"))["counts"],
+            (nlohmann::json{{"power_sphere", 9.0}}));
+  EXPECT_EQ(client.Get("/v1/objects/ball")->status, 404);
+}
+
 }  // namespace
 }  // namespace grasp
