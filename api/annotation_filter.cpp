@@ -16,14 +16,20 @@ namespace {
   throw Error(ErrorCode::kInvalidInput, message);
 }
 
+// A list's items: given, it names at least one, since "?subject=" read as no filter would list
+// every label where the client asked for few.
 std::vector<std::string> values(const httplib::Request& request, const char* key) {
   std::vector<std::string> out;
-  for (const std::string& given : query_values(request, key)) {
-    std::istringstream items(given);
+  const std::vector<std::string> given = query_values(request, key);
+  for (const std::string& list : given) {
+    std::istringstream items(list);
     std::string item;
     while (std::getline(items, item, ',')) {
       if (!item.empty()) out.push_back(item);
     }
+  }
+  if (!given.empty() && out.empty()) {
+    bad(std::string(key) + "= names no value: leave it out to match every one");
   }
   return out;
 }
@@ -54,7 +60,10 @@ std::vector<AnnotationPurpose> purposes(const std::vector<std::string>& names) {
 // The names a filter matches are checked as the names it matches were on their way in: a control
 // character, which name_key drops, would otherwise make "mu\0g" select the mug's labels.
 AnnotationFilter checked(AnnotationFilter filter) {
-  if (filter.object) check_name(*filter.object, "object");
+  if (filter.object) {
+    if (filter.object->empty()) bad("object is empty: leave it out to match every object");
+    check_name(*filter.object, "object");
+  }
   for (const auto& subject : filter.subjects) check_name(subject, "subject");
   for (const auto& subject : filter.exclude_subjects) check_name(subject, "exclude_subject");
   for (const auto& source : filter.sources) check_name(source, "source");

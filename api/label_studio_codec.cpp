@@ -108,6 +108,9 @@ LabelConfig decode_ls_config(const Json& body) {
   const Json project = body.value("project", Json());
   std::string config;
   for (const char* key : {"label_config", "schema"}) {
+    if (body.contains(key) && !body[key].is_string() && !body[key].is_null()) {
+      bad(std::string("\"") + key + "\" must be the label config's XML, as text");
+    }
     if (body.contains(key) && body[key].is_string()) config = body[key].get<std::string>();
     if (!config.empty()) break;
   }

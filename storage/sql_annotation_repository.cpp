@@ -87,8 +87,14 @@ Where where_of(Database& db, const AnnotationFilter& filter) {
     terms.push_back(std::string(column) + (negate ? " NOT IN (" : " IN (") + list + ")");
   };
   if (filter.object) {
-    auto id = rows::owner_of(db, name_key(*filter.object));
-    terms.push_back("object_id = " + placeholder(id ? std::to_string(*id) : "-1"));
+    // A known object's labels by its id (any of its names); else those written under the name
+    // and linked to no object: labels of an object not created (training or evaluation ones), or
+    // of one deleted since.
+    if (auto id = rows::owner_of(db, name_key(*filter.object))) {
+      terms.push_back("object_id = " + placeholder(std::to_string(*id)));
+    } else {
+      terms.push_back("(object_id IS NULL AND object = " + placeholder(*filter.object) + ")");
+    }
   }
   if (!filter.subjects.empty()) in_list("subject", filter.subjects, false);
   if (!filter.exclude_subjects.empty()) in_list("subject", filter.exclude_subjects, true);

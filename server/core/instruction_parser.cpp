@@ -411,11 +411,9 @@ void check_instruction(std::string_view instruction) {
                                               std::to_string(kMaxInstructionBytes) + " bytes (" +
                                               std::to_string(instruction.size()) + ")");
   }
-  for (unsigned char c : instruction) {
-    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
-      throw Error(ErrorCode::kInvalidInput, "instruction has a control character");
-    }
-  }
+  // What a name may not hold the instruction may not either, or a phrase of it would be refused
+  // as an "object" the client never sent.
+  check_characters(instruction, "instruction", true);
 }
 
 InstructionParse parse_instruction(std::string_view instruction, const ObjectLookup& objects) {

@@ -175,6 +175,10 @@ void check_name(std::string_view text, std::string_view field) {
                                               std::to_string(kMaxNameBytes) + " bytes (" +
                                               std::to_string(text.size()) + ")");
   }
+  check_characters(text, field, false);
+}
+
+void check_characters(std::string_view text, std::string_view field, bool line_breaks) {
   // Names that are not UTF-8 would all print as U+FFFD in JSON, one indistinguishable from
   // another, and none could be named back from what was printed.
   for (std::size_t i = 0; i < text.size();) {
@@ -185,7 +189,9 @@ void check_name(std::string_view text, std::string_view field) {
                                                 std::to_string(i + 1) + " of " +
                                                 std::to_string(text.size()) + ")");
     }
-    if (c < 0x20 || c == 0x7f || (c >= 0x80 && c <= 0x9f) || c == 0x2028 || c == 0x2029) {
+    const bool line_break = c == '\t' || c == '\n' || c == '\r';
+    if ((c < 0x20 && !(line_breaks && line_break)) || c == 0x7f || (c >= 0x80 && c <= 0x9f) ||
+        c == 0x2028 || c == 0x2029) {
       // name_key drops them, so "mu\0g" would name the mug: refused on reads as on writes. The
       // C1 controls and the line separators break lines or drive terminals as the C0 ones do.
       throw Error(ErrorCode::kInvalidInput, std::string(field) + " has a control character");

@@ -35,6 +35,10 @@ std::optional<std::string> nearest_name(std::string_view query,
 // control character (a tab included; callers trim a name's surrounding spaces and tabs first).
 void check_name(std::string_view text, std::string_view field);
 
+// check_name's checks of its characters alone, at any length: UTF-8, no control character (a
+// tab, line feed or carriage return allowed where `line_breaks`), no bidirectional control.
+void check_characters(std::string_view text, std::string_view field, bool line_breaks);
+
 // Whether `text` begins with a combining mark (U+0301), a variation selector (U+FE0F) or a
 // skin-tone modifier (U+1F3FB), leading characters name_key drops aside: shown
 // after a quote, a comma or another name it joins that character, and a name of only such marks

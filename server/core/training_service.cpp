@@ -128,7 +128,8 @@ void TrainingService::report(const std::string& stage, double progress) {
 }
 
 TrainingStatus TrainingService::start(const TrainingRequest& request) {
-  serving_.require();  // unavailable while loading
+  serving_.require();                           // unavailable while loading
+  trainable_purposes(request.filter.purposes);  // a filter of none is refused now, not by the job
   std::thread finished;
   {
     std::lock_guard<std::mutex> lock(mutex_);

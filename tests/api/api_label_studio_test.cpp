@@ -409,6 +409,9 @@ TEST_F(LabelStudioTest, SetupNeedsBasicAuthAndTheVersionFollowsEdits) {
   edit.counts = NamedValues{{"power_sphere", 5}};
   server_->affordances().put(edit, {});
   EXPECT_NE(post("/ls/setup", json::object())["model_version"], before);
+  // A config that is not text is refused, not read as none.
+  EXPECT_TRUE(test::is_error(client().Post("/ls/setup", R"({"schema": 5})", "application/json"),
+                             400, "invalid_input", "\"schema\" must be the label config's XML"));
 }
 
 // One predict call is one request: its tasks' images are held to --max-image-pixels in all, as

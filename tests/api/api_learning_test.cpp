@@ -88,6 +88,41 @@ TEST_F(LearningApiTest, AnnotationsMoveCountsAndADeleteUndoesThem) {
   EXPECT_EQ(listed["count"], 1);
 }
 
+// A filter given with nothing in it is refused, not read as no filter (an unset variable in
+// "?subject=$WHO" listed every label); an object the table lacks finds the labels written under
+// its name (training ones, or those of an object deleted since).
+TEST_F(LearningApiTest, AListFilterFindsWhatItNamesAndNeverWidensToEverything) {
+  ApiServer server;
+  auto client = server.client();
+  annotate(client, test::kRed, "widget", "medium_wrap", "alice");
+  httplib::MultipartFormDataItems training = {
+      {"image", test::encode(test::solid(32, 32, test::kBlue), ".png"), "b.png", "image/png"},
+      {"object", "gizmo", "", ""},
+      {"grasp", "tripod", "", ""},
+      {"purpose", "training", "", ""}};
+  ASSERT_EQ(client.Post("/v1/annotations", training)->status, 201);
+  ASSERT_EQ(client.Get("/v1/objects/gizmo")->status, 404) << "a training label creates nothing";
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?object=gizmo"))["count"], 1);
+  ASSERT_EQ(client.Delete("/v1/objects/widget")->status, 204);
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?object=widget"))["count"], 1);
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?object=nothing"))["count"], 0);
+  for (const char* query : {"subject=", "source=,", "exclude_subject=", "purpose="}) {
+    SCOPED_TRACE(query);
+    EXPECT_TRUE(test::is_error(client.Get(std::string("/v1/annotations?") + query), 400,
+                               "invalid_input", "names no value"));
+  }
+  EXPECT_TRUE(test::is_error(client.Get("/v1/annotations?object="), 400, "invalid_input",
+                             "object is empty"));
+  EXPECT_TRUE(
+      test::is_error(client.Post("/v1/models/train", R"({"object": ""})", "application/json"), 400,
+                     "invalid_input", "object is empty"));
+  // A training on labels it never trains on is refused now, not by the job it would start.
+  EXPECT_TRUE(test::is_error(
+      client.Post("/v1/models/train", R"({"purposes": ["evaluation"]})", "application/json"), 400,
+      "invalid_input", "never trained on"));
+  EXPECT_EQ(json_of(client.Get("/v1/models/train"))["state"], "idle");
+}
+
 TEST_F(LearningApiTest, BadAnnotationsAreRefusedAndChangeNothing) {
   ApiServer server;
   auto client = server.client();

@@ -296,7 +296,12 @@ TEST_P(AnnotationStoreTest, AnObjectMadeAgainTakesUpItsNamesLabels) {
   objects_->remove("widget", {});
   AnnotationFilter widget;
   widget.object = "widget";
-  EXPECT_EQ(annotations_->count(widget), 0u) << "no object of that name";
+  // No object of that name: the labels written under exactly that name (both were written as
+  // the object's name, "widget", while it existed), linked to none.
+  EXPECT_EQ(annotations_->count(widget), 2u);
+  AnnotationFilter capital;
+  capital.object = "Widget";
+  EXPECT_EQ(annotations_->count(capital), 0u);
   objects_->apply(counts_of("widget", {{"power_sphere", 5}}));
   EXPECT_EQ(annotations_->count(widget), 2u);
   EXPECT_TRUE(annotations_->remove(a.id));

@@ -104,6 +104,16 @@ TEST_F(InstructionParserTest, AnOverlongInstructionOrAControlCharacterIsInvalidI
   EXPECT_GRASP_ERROR(parse(std::string(kMaxInstructionBytes + 1, 'a')), ErrorCode::kInvalidInput,
                      "longer than 1000 bytes");
   EXPECT_GRASP_ERROR(parse("pick up\x01 the mug"), ErrorCode::kInvalidInput, "control character");
+  // What a name may not hold is refused as the instruction's, not as an "object" never sent.
+  EXPECT_GRASP_ERROR(parse("pour\u2028the kettle"), ErrorCode::kInvalidInput,
+                     "instruction has a control character");
+  EXPECT_GRASP_ERROR(parse("pour the \xc2\x85kettle"), ErrorCode::kInvalidInput,
+                     "instruction has a control character");
+  EXPECT_GRASP_ERROR(parse("pour the \u202ekettle"), ErrorCode::kInvalidInput,
+                     "instruction has a bidirectional control character");
+  EXPECT_GRASP_ERROR(parse("pour the \xffkettle"), ErrorCode::kInvalidInput,
+                     "instruction is not UTF-8");
+  EXPECT_EQ(object_of(parse("pick up\tthe\r\nmug")), "mug");
   // A phrase of many words is never too long a name: it is tried in pieces.
   std::string long_phrase = "pick up the";
   for (int i = 0; i < 60; ++i) long_phrase += " red";
