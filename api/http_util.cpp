@@ -260,7 +260,19 @@ std::vector<DeclaredParameter> declared_parameters(std::string_view declared) {
     DeclaredParameter parameter;
     const std::size_t equals = entry.find('=');
     parameter.name = entry.substr(0, equals);
-    if (equals != std::string_view::npos) {
+    if (equals != std::string_view::npos && entry.find("..") == std::string_view::npos) {
+      std::string_view words = entry.substr(equals + 1);
+      while (true) {
+        const std::size_t bar = std::min(words.find('|'), words.size());
+        if (bar == 0) {
+          throw std::logic_error("the query declaration \"" + std::string(entry) +
+                                 "\" has an empty choice");
+        }
+        parameter.choices.push_back(words.substr(0, bar));
+        if (bar == words.size()) break;
+        words.remove_prefix(bar + 1);
+      }
+    } else if (equals != std::string_view::npos) {
       const std::string_view range = entry.substr(equals + 1);
       const std::size_t dots = range.find("..");
       const auto least = digits_value(range.substr(0, dots));
@@ -317,6 +329,29 @@ std::optional<std::uint64_t> query_count(const httplib::Request& request, const 
                                               std::to_string(declared->most));
   }
   return value;
+}
+
+std::string query_choice(const httplib::Request& request, const char* key) {
+  const auto declared = check_declared(key, false);
+  if (!declared || declared->choices.empty()) {
+    throw Error(ErrorCode::kInternal, "the handler reads the query parameter \"" +
+                                          std::string(key) +
+                                          "\" as one of some words, which its route's table "
+                                          "entry does not declare");
+  }
+  const auto given = query_param(request, key);
+  if (!given) return std::string(declared->choices.front());
+  const auto& choices = declared->choices;
+  if (std::find(choices.begin(), choices.end(), *given) != choices.end()) return *given;
+  std::string words;
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    words += (i == 0                    ? ""
+              : i + 1 == choices.size() ? " or "
+                                        : ", ") +
+             ("\"" + std::string(choices[i]) + "\"");
+  }
+  throw Error(ErrorCode::kInvalidInput,
+              std::string(key) + " must be " + words + ", not '" + *given + "'");
 }
 
 std::string content_type_phrase(const httplib::Request& request) {

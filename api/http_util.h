@@ -52,18 +52,20 @@ std::vector<std::pair<std::string, std::string>> query_pairs(const httplib::Requ
 std::vector<std::string_view> split_names(std::string_view list);
 
 // One parameter of a route's declared query (the route table's comma list): "object", "subject[]"
-// for one that takes a list (the parameter repeated, or items joined by commas), or
-// "limit=1..10000" for a whole number in those bounds (query_count reads it; the OpenAPI
-// document types it so).
+// for one that takes a list (the parameter repeated, or items joined by commas),
+// "limit=1..10000" for a whole number in those bounds (query_count reads it), or
+// "layout=reference|tasks" for one of those words, the first when absent (query_choice reads
+// it). The OpenAPI document types each so.
 struct DeclaredParameter {
   std::string_view name;
   bool list = false;
   bool whole_number = false;
   std::uint64_t least = 0;
   std::uint64_t most = 0;
+  std::vector<std::string_view> choices;  // the first is the default
 };
-// A malformed entry (a range that is not "digits..digits", or least > most) is a logic_error:
-// the table is the program's own.
+// A malformed entry (a range that is not "digits..digits", least > most, an empty choice) is a
+// logic_error: the table is the program's own.
 std::vector<DeclaredParameter> declared_parameters(std::string_view declared);
 
 // While alive, the query parameters the route being answered on this thread declares in the
@@ -95,6 +97,10 @@ std::optional<std::string> query_param(const httplib::Request& request, const ch
 // A whole-number parameter ("limit=1..10000" in the table): its value, nullopt when absent. Not
 // digits (a sign, a space), or outside its bounds, is refused (invalid_input) naming them.
 std::optional<std::uint64_t> query_count(const httplib::Request& request, const char* key);
+
+// A parameter of declared words ("layout=reference|tasks"): its value, the first word when
+// absent; any other value is refused (invalid_input) naming the words.
+std::string query_choice(const httplib::Request& request, const char* key);
 
 // "Content-Type 'T'" for a refusal's message, T as the client wrote it but its media type in
 // lower case (the connection layer respells curl -d's form type so that the HTTP library leaves

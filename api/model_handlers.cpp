@@ -77,11 +77,7 @@ void delete_head(Context& context, const httplib::Request&, httplib::Response& r
 
 void post_evaluate(Context& context, const httplib::Request& request, httplib::Response& response) {
   const AnnotationFilter filter = filter_from_json(optional_body(request));
-  const std::string format = query_or(request, "format", "json");
-  if (format != "json" && format != "text") {
-    throw Error(ErrorCode::kInvalidInput,
-                "format must be \"json\" or \"text\", not '" + format + "'");
-  }
+  const std::string format = query_choice(request, "format");
   const EvaluationReport report = evaluate_annotations(
       context.recognition, context.serving.current(), context.annotations.repository(), filter, {});
   if (format == "text") {

@@ -90,10 +90,7 @@ void get_affordance_csv(Context& context, const httplib::Request& request,
                         httplib::Response& response) {
   // Decoded first: an error must not go out with the download's headers.
   const AffordanceKind kind = kind_of(request);
-  const std::string layout = query_or(request, "layout", "reference");
-  if (layout != "reference" && layout != "tasks") {
-    throw Error(ErrorCode::kInvalidInput, "layout must be \"reference\" or \"tasks\"");
-  }
+  const std::string layout = query_choice(request, "layout");
   const std::int64_t revision = context.affordances.revision();
   response.set_header("ETag", etag(revision));
   if (none_match(request, revision)) {
@@ -116,10 +113,7 @@ void put_affordance_csv(Context& context, const httplib::Request& request,
                   content_type_phrase(request) + " is not a CSV file; send it as text/csv");
     }
   }
-  const std::string replace = query_or(request, "replace", "false");
-  if (replace != "true" && replace != "false") {
-    throw Error(ErrorCode::kInvalidInput, "replace must be true or false");
-  }
+  const std::string replace = query_choice(request, "replace");
   const ImportSummary summary =
       context.affordances.import_csv(request.body, replace == "true", precondition_of(request));
   send_json(response, 200,

@@ -406,6 +406,16 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
             {{"type", "integer"}, {"minimum", parameter.least}, {"maximum", parameter.most}}}});
       continue;
     }
+    if (!parameter.choices.empty()) {
+      Json words = Json::array();
+      for (std::string_view word : parameter.choices) words.push_back(std::string(word));
+      parameters.push_back({{"name", name},
+                            {"in", "query"},
+                            {"required", false},
+                            {"description", "when absent: " + words.front().get<std::string>()},
+                            {"schema", {{"type", "string"}, {"enum", words}}}});
+      continue;
+    }
     if (parameter.list) {
       parameters.push_back({{"name", name},
                             {"in", "query"},

@@ -671,7 +671,7 @@ TEST_F(ApiErrorsTest, MalformedCsvIs400NamingTheLineAndChangesNothing) {
                        "invalid_input", "negative"));
   EXPECT_TRUE(
       is_error(client.Put("/v1/affordances.csv?replace=maybe", ",Pen\ntripod,1\n", "text/csv"), 400,
-               "invalid_input", "replace must be true or false"));
+               "invalid_input", "replace must be \"false\" or \"true\""));
   const auto bad_kind = client.Get("/v1/affordances.csv?affordance=sideways");
   EXPECT_TRUE(is_error(bad_kind, 400, "invalid_input", "affordance must be"));
   EXPECT_FALSE(bad_kind->has_header("Content-Disposition"))

@@ -177,6 +177,13 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
   }
   const auto& paths = document["paths"];
   EXPECT_EQ(paths["/v1/annotations"]["get"]["parameters"].size(), 7u);
+  // A layout's words are the route table's, as the handler enforces them.
+  for (const auto& p : paths["/v1/affordances.csv"]["get"]["parameters"]) {
+    if (p["name"] == "layout") {
+      EXPECT_EQ(p["schema"],
+                nlohmann::json::parse(R"({"type": "string", "enum": ["reference", "tasks"]})"));
+    }
+  }
   // A page's bounds are the route table's, as the handler enforces them.
   for (const auto& p : paths["/v1/annotations"]["get"]["parameters"]) {
     if (p["name"] == "limit") {

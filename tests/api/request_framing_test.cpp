@@ -256,8 +256,8 @@ TEST(QueryPairsTest, AWholeNumberIsReadWithinItsDeclaredBounds) {
   EXPECT_EQ(parameters[0].most, 10000u);
   EXPECT_FALSE(parameters[1].whole_number);
   EXPECT_EQ(parameters[2].most, 0u);
-  for (const char* wrong : {"limit=", "limit=5", "limit=1..", "limit=..9", "limit=9..1",
-                            "limit=-1..5", "limit=1..99999999999999999999"}) {
+  for (const char* wrong : {"limit=", "limit=1..", "limit=..9", "limit=9..1", "limit=-1..5",
+                            "limit=1..99999999999999999999", "layout=a||b", "layout=a|"}) {
     EXPECT_THROW(declared_parameters(wrong), std::logic_error) << wrong;
   }
 
@@ -278,6 +278,30 @@ TEST(QueryPairsTest, AWholeNumberIsReadWithinItsDeclaredBounds) {
   }
   request.target = "/v1/annotations?object=3";
   EXPECT_GRASP_ERROR(query_count(request, "object"), ErrorCode::kInternal, "with bounds");
+}
+
+// "layout=reference|tasks" declares words: query_choice answers the one given, the first when
+// absent, and refuses any other naming them all.
+TEST(QueryPairsTest, AChoiceIsOneOfItsDeclaredWords) {
+  const auto parameters = declared_parameters("layout=reference|tasks,format=json|text|csv,x=one");
+  ASSERT_EQ(parameters.size(), 3u);
+  EXPECT_EQ(parameters[0].choices, (std::vector<std::string_view>{"reference", "tasks"}));
+  EXPECT_FALSE(parameters[0].whole_number);
+  EXPECT_EQ(parameters[2].choices, (std::vector<std::string_view>{"one"}));
+
+  httplib::Request request;
+  const DeclaredQuery declared("layout=reference|tasks,format=json|text|csv,object");
+  request.target = "/v1/affordances.csv";
+  EXPECT_EQ(query_choice(request, "layout"), "reference");
+  request.target = "/v1/affordances.csv?layout=tasks&format=csv";
+  EXPECT_EQ(query_choice(request, "layout"), "tasks");
+  EXPECT_EQ(query_choice(request, "format"), "csv");
+  request.target = "/v1/affordances.csv?layout=Tasks&format=xml";
+  EXPECT_GRASP_ERROR(query_choice(request, "layout"), ErrorCode::kInvalidInput,
+                     "layout must be \"reference\" or \"tasks\", not 'Tasks'");
+  EXPECT_GRASP_ERROR(query_choice(request, "format"), ErrorCode::kInvalidInput,
+                     "format must be \"json\", \"text\" or \"csv\", not 'xml'");
+  EXPECT_GRASP_ERROR(query_choice(request, "object"), ErrorCode::kInternal, "some words");
 }
 
 TEST(RequestHeadTest, ExpectContinueIsNoted) {
