@@ -92,16 +92,31 @@ struct FlagSpec {
   // A list's flag, which may be given again to add to it: empties the list, which the flag's
   // first appearance on the command line does (the command line replaces the variable's list).
   void (*clear)(Config&) = nullptr;
+  // A whole number's flag (most > 0): the value is checked to lie from least to most before set()
+  // reads it (whole()), and --help and README show the bounds.
+  std::size_t least = 0;
+  std::size_t most = 0;
 };
+
+// A count flag's value, checked already against its bounds by set_flag.
+std::size_t whole(const std::string& text) {
+  return static_cast<std::size_t>(std::strtoull(text.c_str(), nullptr, 10));
+}
+
+void set_flag(Config& c, const FlagSpec& spec, const std::string& flag, const std::string& value) {
+  if (spec.most > 0) to_count(flag, value, spec.least, spec.most);
+  spec.set(c, flag, value);
+}
 
 const FlagSpec kFlags[] = {
     {"host", "ADDR", Scope::kServe, "127.0.0.1", "", "listen address", "listen address",
      [](Config& c, const std::string& /*flag*/, const std::string& v) { c.host = v; }},
     {"port", "N", Scope::kServe, "8080", "", "listen port, 0 = any",
      "listen port (0 picks a free one)",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.port = static_cast<int>(to_count(f, v, 0, 65535));
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.port = static_cast<int>(whole(v));
+     },
+     nullptr, 0, 65535},
     {"db", "LOCATION", Scope::kServe, "data/affordances.db", "",
      "SQLite file, or postgresql:// URL; created and seeded when new",
      "SQLite file, or a `postgresql://` URL that replicas share; created, migrated and seeded "
@@ -114,16 +129,14 @@ const FlagSpec kFlags[] = {
      "inference workers, each with its own copy of the networks",
      "inference workers, each running one image at a time on its own copy of the networks (see "
      "[Under load](#under-load))",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.threads = to_count(f, v, 1, 256);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.threads = whole(v); },
+     nullptr, 1, 256},
     {"queue", "N", Scope::kServe, "32", "",
      "images that may wait for a worker; past that, 503 with Retry-After",
      "images that may wait for a worker; past that, recognitions are answered 503 with "
      "`Retry-After` at once",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.queue = to_count(f, v, 0, 4096);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.queue = whole(v); },
+     nullptr, 0, 4096},
     {"log-format", "F", Scope::kServe, "text", "", "text, or json (one object per line)",
      "`text`, or `json`: one JSON object per line on stderr",
      [](Config& c, const std::string& f, const std::string& v) {
@@ -136,35 +149,38 @@ const FlagSpec kFlags[] = {
      "when serving (1 with the default one worker per core, so the workers never oversubscribe the "
      "cores), OpenCV's default of one per core for the one-off commands. See [Under "
      "load](#under-load) for the latency trade",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.opencv_threads = to_count(f, v, 0, 256);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.opencv_threads = whole(v);
+     },
+     nullptr, 0, 256},
     {"max-body-mb", "N", Scope::kServe, "32", "", "largest request body in MiB",
      "largest request body; over it, 413 naming this flag",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.max_body_mb = to_count(f, v, 1, 4096);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) { c.max_body_mb = whole(v); },
+     nullptr, 1, 4096},
     {"max-image-pixels", "N", Scope::kServe, "40000000", "",
      "most pixels per request: width x height summed over its images",
      "most pixels per request: width × height summed over a batch's images (one image has it all); "
      "refused from the headers, before decoding or queueing (413). Whatever it is, no side may "
      "exceed 32766 pixels",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.max_image_pixels = to_count(f, v, 1, 1'000'000'000);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.max_image_pixels = whole(v);
+     },
+     nullptr, 1, 1'000'000'000},
     {"max-video-seconds", "N", Scope::kServe, "120", "", "longest video to recognize, in seconds",
      "longest video `/v1/recognize/video` takes (or frame sequence, at its `frames_fps`); refused "
      "with 413 from the container's header when it declares more, else as the frames decode",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.max_video_seconds = to_count(f, v, 1, 86400);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.max_video_seconds = whole(v);
+     },
+     nullptr, 1, 86400},
     {"max-video-frames", "N", Scope::kServe, "3600", "",
      "most frames analysed in one video, after sampling",
      "most frames one video request analyses, after sampling (`fps`); over it, 413 saying to "
      "sample fewer. Each frame also stays under `--max-image-pixels`",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.max_video_frames = to_count(f, v, 1, 1'000'000);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.max_video_frames = whole(v);
+     },
+     nullptr, 1, 1'000'000},
     {"static", "DIR", Scope::kServe, "static", "", "web page folder served at /",
      "the web page, served at `/`",
      [](Config& c, const std::string& /*flag*/, const std::string& v) { c.static_dir = v; }},
@@ -193,29 +209,33 @@ const FlagSpec kFlags[] = {
      "on SIGTERM, how long in-flight requests may finish while new ones get 503",
      "on SIGTERM/SIGINT, how long requests in flight may take to finish while new ones (and "
      "`/health`) get 503; connections with no request in progress are closed at once",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.drain_seconds = to_count(f, v, 0, 3600);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.drain_seconds = whole(v);
+     },
+     nullptr, 0, 3600},
     {"max-connections", "N", Scope::kServe, "1024", "",
      "connections open at once; past it the longest idle one is closed, or the new one gets 503",
      "connections open at once; past it a new one closes the longest-idle connection (else the one "
      "longest in its headers), or gets 503 when every one has a request in progress. The open-file "
      "limit is raised to fit",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.max_connections = to_count(f, v, 8, 1'000'000);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.max_connections = whole(v);
+     },
+     nullptr, 8, 1'000'000},
     {"keep-alive-seconds", "N", Scope::kServe, "15", "", "how long an idle connection stays open",
      "how long an idle keep-alive connection stays open",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.keep_alive_seconds = to_count(f, v, 1, 3600);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.keep_alive_seconds = whole(v);
+     },
+     nullptr, 1, 3600},
     {"request-timeout-seconds", "N", Scope::kServe, "10", "",
      "a request's headers must arrive within it, its body within it plus 1 s per 16 KiB (else 408)",
      "a request's headers must arrive within it, its body within it plus 1 s per 16 KiB; else 408 "
      "and the connection closes",
-     [](Config& c, const std::string& f, const std::string& v) {
-       c.request_timeout_seconds = to_count(f, v, 1, 3600);
-     }},
+     [](Config& c, const std::string& /*flag*/, const std::string& v) {
+       c.request_timeout_seconds = whole(v);
+     },
+     nullptr, 1, 3600},
     {"wordnet", "DIR", Scope::kServe, "/usr/share/wordnet", "",
      "WordNet 3.0 database for unknown object names", "WordNet database for unknown names",
      [](Config& c, const std::string& /*flag*/, const std::string& v) { c.wordnet = v; }},
@@ -404,7 +424,7 @@ Config parse_config(const std::vector<std::string>& args,
     const std::string variable = env_name(spec.name);
     if (const char* value = getenv(variable.c_str())) {
       try {
-        spec.set(c, "--" + std::string(spec.name), value);
+        set_flag(c, spec, "--" + std::string(spec.name), value);
       } catch (const Error& e) {
         variable_errors.emplace_back(&spec, variable + ": " + e.what());
       }
@@ -462,7 +482,7 @@ Config parse_config(const std::vector<std::string>& args,
       }
       value = args[++i];
     }
-    spec->set(c, flag, value.value_or(""));
+    set_flag(c, *spec, flag, value.value_or(""));
     given.push_back(spec);
   }
   // Help and the version read no variable: a bad one must not hide how to set it right.
@@ -487,6 +507,12 @@ Config parse_config(const std::vector<std::string>& args,
 }
 
 namespace {
+
+// "; from 1 to 256" for a count flag, else nothing.
+std::string bounds(const FlagSpec& spec) {
+  if (spec.most == 0) return "";
+  return "; from " + std::to_string(spec.least) + " to " + std::to_string(spec.most);
+}
 
 std::string bracketed_default(const FlagSpec& spec) {
   if (!spec.default_value.empty()) return " [" + std::string(spec.default_value) + "]";
@@ -514,7 +540,7 @@ void append_flag_help(std::string& out, const FlagSpec& spec) {
     line += env_name(spec.name);
   }
   pad_to(kHelpColumn);
-  std::string words = std::string(spec.help) + bracketed_default(spec);
+  std::string words = std::string(spec.help) + bounds(spec) + bracketed_default(spec);
   std::size_t start = 0;
   bool first = true;
   while (start < words.size()) {
@@ -581,7 +607,7 @@ std::string flags_markdown() {
             ? std::string(spec.default_note.empty() ? "none" : spec.default_note)
             : "`" + std::string(spec.default_value) + "`";
     out += "| " + flag + " |" + (variable.empty() ? "" : " " + variable) + " | " + fallback +
-           " | " + std::string(spec.meaning) + " |\n";
+           " | " + std::string(spec.meaning) + bounds(spec) + " |\n";
   }
   return out;
 }
