@@ -56,6 +56,10 @@ namespace {
 
 constexpr const char* kUncheckedQuery = nullptr;
 
+// What a page of an allowed origin may read of an answer besides the basic headers: the ETag it
+// sends back, the request id, when to retry, and where a 201 put what it made.
+constexpr const char* kExposedHeaders = "ETag, X-Request-Id, Retry-After, Location";
+
 const Route kRoutes[] = {
     {"GET", "/health", get_health, Access::kPublic, kUncheckedQuery},
     {"GET", "/metrics", get_metrics, Access::kOpen, kUncheckedQuery},
@@ -395,7 +399,7 @@ bool answered_before_routing(const httplib::Request& request, httplib::Response&
   if (!options.cors_origins.empty()) response.set_header("Vary", "Origin");
   if (origin_allowed(options.cors_origins, origin)) {
     response.set_header("Access-Control-Allow-Origin", origin);
-    response.set_header("Access-Control-Expose-Headers", "ETag, X-Request-Id, Retry-After");
+    response.set_header("Access-Control-Expose-Headers", kExposedHeaders);
     // A preflight carries no credentials, so it is answered before any key is asked for.
     if (request.method == "OPTIONS") {
       trace.route = "preflight";
@@ -643,8 +647,8 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
   const std::string origin = head ? head->header("Origin").value_or("") : "";
   if (!options_.cors_origins.empty()) out += "Vary: Origin\r\n";  // as answered_before_routing
   if (origin_allowed(options_.cors_origins, origin)) {
-    out += "Access-Control-Allow-Origin: " + origin +
-           "\r\nAccess-Control-Expose-Headers: ETag, X-Request-Id, Retry-After\r\n";
+    out += "Access-Control-Allow-Origin: " + origin + "\r\nAccess-Control-Expose-Headers: " +
+           kExposedHeaders + "\r\n";
   }
   const std::string method = head ? head->method : refusal.head_method ? "HEAD" : "-";
   // A HEAD answer has the headers a GET would have and no content (RFC 9110 9.3.2).

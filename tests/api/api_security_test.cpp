@@ -174,6 +174,9 @@ TEST_F(CorsTest, AllowlistedOriginsOnly) {
   EXPECT_EQ(allowed->status, 200);
   EXPECT_EQ(allowed->get_header_value("Access-Control-Allow-Origin"), "http://localhost:3000");
   EXPECT_EQ(allowed->get_header_value("Vary"), "Origin");
+  // The page may read the headers it acts on: a 201's Location among them.
+  EXPECT_EQ(allowed->get_header_value("Access-Control-Expose-Headers"),
+            "ETag, X-Request-Id, Retry-After, Location");
   // Errors carry the headers too, or a browser hides the JSON error from the page.
   auto denied = client.Get("/v1/objects", {{"Origin", "https://app.example"}});
   EXPECT_TRUE(is_error(denied, 401, "unauthorized"));
