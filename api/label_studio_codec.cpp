@@ -202,9 +202,10 @@ Json encode_ls_event(const std::string& action, const LabelStudioEvent& event,
       std::string status;
       for (std::size_t i = 0; i < outcome.synced.size(); ++i) {
         const SyncOutcome& synced = outcome.synced[i];
-        status = i == 0 || status == synced.status ? synced.status : "mixed";
+        const std::string name = to_string(synced.status);
+        status = i == 0 || status == name ? name : "mixed";
         each.push_back({{"label_studio_annotation", event.annotations[i].id},
-                        {"status", synced.status},
+                        {"status", name},
                         {"annotation", synced.annotation ? Json(*synced.annotation) : Json()}});
       }
       out = {{"status", status.empty() ? "unchanged" : status}, {"results", each}};

@@ -116,6 +116,20 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
   return out;
 }
 
+const char* to_string(SyncStatus status) {
+  switch (status) {
+    case SyncStatus::kCreated:
+      return "created";
+    case SyncStatus::kUpdated:
+      return "updated";
+    case SyncStatus::kUnchanged:
+      return "unchanged";
+    case SyncStatus::kDeleted:
+      return "deleted";
+  }
+  return "unchanged";
+}
+
 LabelStudioService::Planned LabelStudioService::plan(const LabelStudioAnnotation& annotation) {
   Planned out;
   out.source = source_of(annotation.id);
@@ -123,21 +137,21 @@ LabelStudioService::Planned LabelStudioService::plan(const LabelStudioAnnotation
   filter.sources = {out.source};
   const std::vector<Annotation> existing = annotations_.list(filter);
   if (!annotation.choice) {  // nothing chosen (any more): what we had goes
-    out.status = existing.empty() ? "unchanged" : "deleted";
+    out.status = existing.empty() ? SyncStatus::kUnchanged : SyncStatus::kDeleted;
     return out;
   }
   const std::string grasp = std::string(resolve_grasp_type(*annotation.choice).id);
   const auto resolved = objects_.resolve(annotation.task.object).first.name;
   if (existing.size() == 1 && existing[0].grasp == grasp &&
       existing[0].object == resolved.value_or(annotation.task.object)) {
-    out.status = "unchanged";
+    out.status = SyncStatus::kUnchanged;
     out.annotation = existing[0].id;
     return out;
   }
   if (annotation.task.image_url.empty()) {
     throw Error(ErrorCode::kInvalidInput, "the annotation's task has no image in its data");
   }
-  out.status = existing.empty() ? "created" : "updated";
+  out.status = existing.empty() ? SyncStatus::kCreated : SyncStatus::kUpdated;
   out.image = fetcher_.fetch(annotation.task.image_url, annotation.task.id);
   out.request.object = annotation.task.object;
   out.request.grasp = grasp;
@@ -155,7 +169,7 @@ std::vector<SyncOutcome> LabelStudioService::upsert(
   for (const auto& annotation : annotations) plans.push_back(plan(annotation));
   std::vector<AnnotationRequest> writes;
   for (Planned& planned : plans) {
-    if (planned.status != "created" && planned.status != "updated") continue;
+    if (!planned.writes()) continue;
     planned.request.image = planned.image;
     writes.push_back(planned.request);
   }
@@ -163,9 +177,8 @@ std::vector<SyncOutcome> LabelStudioService::upsert(
   std::vector<SyncOutcome> out;
   std::size_t next = 0;
   for (const Planned& planned : plans) {
-    if (planned.status == "deleted") annotations_.remove_source(planned.source);
-    const bool wrote = planned.status == "created" || planned.status == "updated";
-    out.push_back({planned.status, wrote ? written[next++].id : planned.annotation});
+    if (planned.status == SyncStatus::kDeleted) annotations_.remove_source(planned.source);
+    out.push_back({planned.status, planned.writes() ? written[next++].id : planned.annotation});
   }
   return out;
 }

@@ -55,8 +55,12 @@ struct PredictionBatch {
   std::vector<TaskPrediction> tasks;  // in the order of the tasks asked for
 };
 
+// What an annotation's delivery did to ours.
+enum class SyncStatus { kCreated, kUpdated, kUnchanged, kDeleted };
+const char* to_string(SyncStatus status);  // "created", "updated", "unchanged", "deleted"
+
 struct SyncOutcome {
-  std::string status;                      // created | updated | unchanged | deleted
+  SyncStatus status = SyncStatus::kUnchanged;
   std::optional<std::int64_t> annotation;  // ours, when one stands for it now
 };
 
@@ -130,10 +134,11 @@ class LabelStudioService {
   // What one annotation asks, read and its image fetched, but nothing written.
   struct Planned {
     std::string source;
-    std::string status;                      // created | updated | unchanged | deleted
+    SyncStatus status = SyncStatus::kUnchanged;
     std::optional<std::int64_t> annotation;  // unchanged: the one standing for it
     std::string image;                       // created, updated: the task's image
     AnnotationRequest request;               // created, updated: its image set when written
+    bool writes() const { return status == SyncStatus::kCreated || status == SyncStatus::kUpdated; }
   };
   Planned plan(const LabelStudioAnnotation& annotation);
   std::vector<SyncOutcome> upsert(const std::vector<LabelStudioAnnotation>& annotations);

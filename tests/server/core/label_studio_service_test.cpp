@@ -128,8 +128,8 @@ TEST_F(LabelStudioServiceTest, ATaskThatCannotBeFetchedOrReadCostsOnlyItsOwnPred
 }
 
 TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNothing) {
-  EXPECT_EQ(upsert(annotation(41, "Medium Wrap")).status, "created");
-  EXPECT_EQ(upsert(annotation(41, "medium_wrap")).status, "unchanged");
+  EXPECT_EQ(upsert(annotation(41, "Medium Wrap")).status, SyncStatus::kCreated);
+  EXPECT_EQ(upsert(annotation(41, "medium_wrap")).status, SyncStatus::kUnchanged);
   EXPECT_EQ(fetcher_.fetches, 1);
   ASSERT_EQ(stored(41).size(), 1u);
   const std::int64_t first = stored(41)[0].id;
@@ -141,11 +141,12 @@ TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNot
   EXPECT_EQ(stored(41)[0].id, first);
   EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"medium_wrap", 1.0}}));
 
-  EXPECT_EQ(upsert(annotation(41, "Power Sphere")).status, "updated");
+  EXPECT_EQ(upsert(annotation(41, "Power Sphere")).status, SyncStatus::kUpdated);
   EXPECT_EQ(objects_.find("widget")->counts, (GraspDistribution{{"power_sphere", 1.0}}));
-  EXPECT_EQ(upsert(annotation(41, std::nullopt)).status, "deleted");  // cancelled or emptied
+  EXPECT_EQ(upsert(annotation(41, std::nullopt)).status,
+            SyncStatus::kDeleted);  // cancelled or emptied
   EXPECT_TRUE(stored(41).empty());
-  EXPECT_EQ(upsert(annotation(41, std::nullopt)).status, "unchanged");
+  EXPECT_EQ(upsert(annotation(41, std::nullopt)).status, SyncStatus::kUnchanged);
 
   EXPECT_THROW(upsert(annotation(42, "karate chop")), Error);
   EXPECT_TRUE(stored(42).empty());
@@ -154,7 +155,7 @@ TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNot
 // An event with several annotations is read whole before any is written: one that fails (an
 // unknown type, an image refused or unreadable) leaves every one of them as it was.
 TEST_F(LabelStudioServiceTest, AnEventWithAFailingAnnotationWritesNoneOfIt) {
-  EXPECT_EQ(upsert(annotation(50, "Medium Wrap")).status, "created");
+  EXPECT_EQ(upsert(annotation(50, "Medium Wrap")).status, SyncStatus::kCreated);
   const auto counts = objects_.find("widget")->counts;
   const std::int64_t revision = objects_.revision();
   LabelStudioEvent event;
@@ -175,9 +176,9 @@ TEST_F(LabelStudioServiceTest, AnEventWithAFailingAnnotationWritesNoneOfIt) {
                        annotation(52, "Power Sphere")};
   const EventOutcome done = service_.handle(event);
   ASSERT_EQ(done.synced.size(), 3u);
-  EXPECT_EQ(done.synced[0].status, "created");
-  EXPECT_EQ(done.synced[1].status, "deleted");
-  EXPECT_EQ(done.synced[2].status, "created");
+  EXPECT_EQ(done.synced[0].status, SyncStatus::kCreated);
+  EXPECT_EQ(done.synced[1].status, SyncStatus::kDeleted);
+  EXPECT_EQ(done.synced[2].status, SyncStatus::kCreated);
   EXPECT_EQ(done.synced[2].annotation, stored(52).at(0).id);
   EXPECT_TRUE(stored(50).empty());
 }
