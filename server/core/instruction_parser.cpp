@@ -340,9 +340,31 @@ std::string join(const std::vector<Token>& words, std::size_t from, std::size_t 
 // s ... with", repeated) were 3 s of one thread's time; six cover any name a person says.
 constexpr std::size_t kMaxNameWords = 6;
 
-// What a parse has resolved, by name, so that a name met in several phrases is looked up once.
-using Resolved =
-    std::map<std::string, std::pair<ObjectResolution, std::optional<ObjectAffordance>>>;
+// Of the words of the names a parse tries, how many are read through the lexicon: each costs a
+// dictionary walk of its own (a name is also tried by its final parts), about 0.3 ms on WordNet.
+// Past it, names are matched to the database's names, aliases and head nouns only, so 1000 bytes
+// of six-word phrases of distinct nouns cost tens of milliseconds, not 0.4 s.
+constexpr std::size_t kLexiconWords = 96;
+
+// What a parse has resolved, by name, so that a name met in several phrases is looked up once,
+// and how much of its lexicon budget is left.
+struct Resolved {
+  std::map<std::string, std::pair<ObjectResolution, std::optional<ObjectAffordance>>> names;
+  std::size_t lexicon_words = kLexiconWords;
+  bool spent = false;  // a name was matched without the lexicon for want of budget
+
+  const std::pair<ObjectResolution, std::optional<ObjectAffordance>>& resolve(
+      const std::string& name, std::size_t words, const ObjectLookup& objects) {
+    if (auto known = names.find(name); known != names.end()) return known->second;
+    const bool through_lexicon = words <= lexicon_words;
+    if (through_lexicon) {
+      lexicon_words -= words;
+    } else {
+      spent = true;
+    }
+    return names.emplace(name, objects.resolve(name, through_lexicon)).first->second;
+  }
+};
 
 // The longest final words of words[from, to) (at most kMaxNameWords) that name a known object,
 // tried as written and then with the last word singular.
@@ -359,10 +381,7 @@ std::optional<InstructionObject> resolve_words(const std::vector<Token>& words, 
     }
     for (const std::string& attempt : tries) {
       if (attempt.size() > kMaxNameBytes || name_key(attempt).empty()) continue;
-      auto known = resolved.find(attempt);
-      if (known == resolved.end())
-        known = resolved.emplace(attempt, objects.resolve(attempt)).first;
-      const auto& [resolution, object] = known->second;
+      const auto& [resolution, object] = resolved.resolve(attempt, to - start, objects);
       if (!object) continue;
       InstructionObject out;
       out.phrase = join(words, from, to);
@@ -454,6 +473,11 @@ InstructionParse parse_instruction(std::string_view instruction, const ObjectLoo
       out.evidence.push_back("'" + join(phrase.words, 0, phrase.words.size()) +
                              "' names no known object");
     }
+  }
+  if (resolved.spent) {
+    out.evidence.push_back("the instruction names more than " + std::to_string(kLexiconWords) +
+                           " words' worth of things: the later ones were matched to the "
+                           "database's names only, not looked up in the lexicon");
   }
 
   std::optional<std::size_t> chosen;

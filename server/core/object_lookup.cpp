@@ -58,7 +58,7 @@ const char* to_string(ObjectMatch match) {
 }
 
 std::pair<ObjectResolution, std::optional<ObjectAffordance>> ObjectLookup::resolve(
-    const std::string& query) const {
+    const std::string& query, bool through_lexicon) const {
   check_name(query, "object");
   ObjectResolution resolution;
   resolution.query = query;
@@ -77,10 +77,11 @@ std::pair<ObjectResolution, std::optional<ObjectAffordance>> ObjectLookup::resol
   } else {
     // Without a lexicon a compound still resolves through a known head noun.
     static const NoLexicon kNone;
+    const Lexicon* lexicon = through_lexicon ? lexicon_.get() : nullptr;
     const NameResolution found =
-        resolve_object_name(query, RepositoryNames(affordances_), lexicon_ ? *lexicon_ : kNone);
+        resolve_object_name(query, RepositoryNames(affordances_), lexicon ? *lexicon : kNone);
     resolution.method = match_of(found.method);
-    resolution.reason = lexicon_ || found.match
+    resolution.reason = lexicon || found.match
                             ? found.reason
                             : "unknown object '" + query + "' (no lexicon to look it up in)";
     if (found.match) {

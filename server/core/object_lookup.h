@@ -46,8 +46,10 @@ class ObjectLookup {
 
   // Not an error when the name resolves to nothing: the resolution says so. invalid_input when
   // it is longer than kMaxNameBytes.
+  // With `through_lexicon` false, the lexicon is not read (names, aliases and known head nouns
+  // only), as when there is none.
   std::pair<ObjectResolution, std::optional<ObjectAffordance>> resolve(
-      const std::string& query) const;
+      const std::string& query, bool through_lexicon = true) const;
   // The lexicon it resolves names through; nullptr when there is none. The instruction parser
   // reads the verbs it does not know from it too.
   const Lexicon* lexicon() const { return lexicon_.get(); }

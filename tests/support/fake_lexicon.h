@@ -52,7 +52,7 @@ class FakeLexicon : public Lexicon {
   }
 
   std::optional<std::string> unavailable_reason() const override { return unavailable_; }
-  // How many times a noun was looked up: what a parse or a resolution costs, counted.
+  // How many times a noun or a noun's sense was looked up: what a parse or a resolution costs.
   std::size_t noun_lookups() const { return noun_lookups_; }
   std::optional<LexicalEntry> find_noun(std::string_view word) const override {
     ++noun_lookups_;
@@ -61,6 +61,7 @@ class FakeLexicon : public Lexicon {
     return LexicalEntry{it->first, it->second};
   }
   std::optional<LexicalSense> sense(std::string_view id) const override {
+    ++noun_lookups_;
     auto it = senses_.find(std::string(id));
     if (it == senses_.end()) return std::nullopt;
     return it->second;

@@ -135,6 +135,29 @@ TEST_F(InstructionParserTest, WhatAParseLooksUpIsBoundedByItsWords) {
   const std::size_t before = lexicon_->noun_lookups();
   EXPECT_EQ(object_of(parse(text)), "-");
   EXPECT_LT(lexicon_->noun_lookups() - before, 400u) << lexicon_->noun_lookups() - before;
+  // Phrases of distinct words share no name: past a budget of words, names are matched to the
+  // database alone, and the evidence says so (0.4 s of WordNet for 1000 bytes, before).
+  std::string distinct = "pick up";
+  lexicon_->add({"thing"}, {}).add({"artifact"}, {"thing"});
+  for (int phrase = 0; phrase < 28; ++phrase) {
+    for (int word = 0; word < 6; ++word) {
+      const std::string noun = "w" + std::to_string(phrase * 6 + word);
+      lexicon_->add({noun}, {"artifact"});  // a dictionary noun of no known object's kind
+      distinct += " " + noun;
+    }
+    distinct += ",";
+  }
+  distinct += " the mug";
+  ASSERT_LE(distinct.size(), kMaxInstructionBytes);
+  const std::size_t start = lexicon_->noun_lookups();
+  const InstructionParse spread = parse(distinct);
+  EXPECT_LT(lexicon_->noun_lookups() - start, 600u) << lexicon_->noun_lookups() - start;
+  EXPECT_EQ(object_of(spread), "mug") << "a known name is found past the budget";
+  EXPECT_EQ(std::count_if(spread.evidence.begin(), spread.evidence.end(),
+                          [](const std::string& line) {
+                            return line.find("database's names only") != std::string::npos;
+                          }),
+            1);
   // Within the last six words a name is still found, however long the phrase.
   EXPECT_EQ(object_of(parse("pick up the s s s s s s s s s s s s s s s s s s big blue coffee mug")),
             "mug");
