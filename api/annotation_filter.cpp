@@ -42,6 +42,8 @@ std::vector<std::string> strings(const nlohmann::json& body, const char* key) {
     if (!item.is_string()) bad(std::string("\"") + key + "\" must be a list of strings");
     out.push_back(item.get<std::string>());
   }
+  // [] read as no filter would match every label where the client asked for few.
+  if (out.empty()) bad(std::string("\"") + key + "\" is empty: leave it out to match every one");
   return out;
 }
 
@@ -60,13 +62,20 @@ std::vector<AnnotationPurpose> purposes(const std::vector<std::string>& names) {
 // The names a filter matches are checked as the names it matches were on their way in: a control
 // character, which name_key drops, would otherwise make "mu\0g" select the mug's labels.
 AnnotationFilter checked(AnnotationFilter filter) {
+  // A value of only spaces names nothing, as an empty one does.
+  const auto named = [](const std::string& value, const char* field) {
+    if (name_key(value).empty()) {
+      bad(std::string(field) + " '" + value + "' names nothing: leave it out to match every one");
+    }
+    check_name(value, field);
+  };
   if (filter.object) {
     if (filter.object->empty()) bad("object is empty: leave it out to match every object");
-    check_name(*filter.object, "object");
+    named(*filter.object, "object");
   }
-  for (const auto& subject : filter.subjects) check_name(subject, "subject");
-  for (const auto& subject : filter.exclude_subjects) check_name(subject, "exclude_subject");
-  for (const auto& source : filter.sources) check_name(source, "source");
+  for (const auto& subject : filter.subjects) named(subject, "subject");
+  for (const auto& subject : filter.exclude_subjects) named(subject, "exclude_subject");
+  for (const auto& source : filter.sources) named(source, "source");
   return filter;
 }
 

@@ -58,19 +58,6 @@ std::optional<DeclaredParameter> check_declared(std::string_view key, bool list)
                                         "\", which its route's table entry does not list");
 }
 
-bool all_digits(std::string_view text) {
-  return !text.empty() &&
-         std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
-// "12" as a number, for text of at most 19 digits (all_digits checked); nullopt past that.
-std::optional<std::uint64_t> digits_value(std::string_view text) {
-  if (!all_digits(text) || text.size() > 19) return std::nullopt;
-  std::uint64_t value = 0;
-  for (char c : text) value = value * 10 + static_cast<std::uint64_t>(c - '0');
-  return value;
-}
-
 std::vector<std::string> values_of(const httplib::Request& request, std::string_view key) {
   std::vector<std::string> out;
   for (auto& [name, value] : query_pairs(request)) {
@@ -126,8 +113,7 @@ Precondition precondition_of(const httplib::Request& request) {
   // or a leading zero (strtoll would read "r+2" and "r02" as r2, which no strong comparison does).
   const std::string digits = tag.size() > 1 && tag[0] == 'r' ? tag.substr(1) : "";
   const bool canonical =
-      !digits.empty() && digits.size() <= 18 && (digits == "0" || digits[0] != '0') &&
-      std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+      digits.size() <= 18 && digits_value(digits) && (digits == "0" || digits[0] != '0');
   if (!canonical) {
     throw Error(ErrorCode::kInvalidInput,
                 "If-Match must be an ETag this server sent (like \"r12\") or *");
@@ -253,6 +239,16 @@ DeclaredQuery::DeclaredQuery(const char* names) : previous_(tl_declared_query) {
 }
 
 DeclaredQuery::~DeclaredQuery() { tl_declared_query = previous_; }
+
+std::optional<std::uint64_t> digits_value(std::string_view text) {
+  const bool digits =
+      !text.empty() && text.size() <= 19 &&
+      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!digits) return std::nullopt;
+  std::uint64_t value = 0;
+  for (char c : text) value = value * 10 + static_cast<std::uint64_t>(c - '0');
+  return value;
+}
 
 std::vector<DeclaredParameter> declared_parameters(std::string_view declared) {
   std::vector<DeclaredParameter> out;

@@ -94,6 +94,10 @@ std::string query_or(const httplib::Request& request, const char* key, const std
 // refused (invalid_input), since which of the two was meant cannot be told.
 std::optional<std::string> query_param(const httplib::Request& request, const char* key);
 
+// "12" as a number: digits only (no sign or space, which strtoull would take), at most 19 of
+// them, so that it fits; nullopt otherwise.
+std::optional<std::uint64_t> digits_value(std::string_view text);
+
 // A whole-number parameter ("limit=1..10000" in the table): its value, nullopt when absent. Not
 // digits (a sign, a space), or outside its bounds, is refused (invalid_input) naming them.
 std::optional<std::uint64_t> query_count(const httplib::Request& request, const char* key);

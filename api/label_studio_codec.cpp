@@ -44,8 +44,13 @@ LabelStudioTask task_of(const Json& task, const LabelConfig& config,
     out.problem = "a task must be a JSON object";
     return out;
   }
-  if (task.contains("id") && task["id"].is_number_integer())
-    out.id = id_value(task["id"], "a task");
+  if (task.contains("id") && task["id"].is_number_integer()) {
+    try {
+      out.id = id_value(task["id"], "a task");
+    } catch (const Error& e) {
+      out.problem = e.what();
+    }
+  }
   const Json data = task.value("data", Json::object());
   out.image_url = text_of(data, config.image_field, out.problem);
   out.object = text_of(data, object_field, out.problem);

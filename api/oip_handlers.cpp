@@ -60,15 +60,12 @@ std::optional<std::size_t> header_length(const httplib::Request& request) {
                 "Inference-Header-Content-Length is sent more than once; send it once");
   }
   const std::string text = request.get_header_value("Inference-Header-Content-Length");
-  // Digits only (strtoull would take "+5" and " 5"), and few enough not to overflow.
-  const bool digits =
-      !text.empty() && text.size() <= 18 &&
-      std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-  if (!digits) {
+  const auto count = text.size() <= 18 ? digits_value(text) : std::nullopt;
+  if (!count) {
     throw Error(ErrorCode::kInvalidInput,
                 "Inference-Header-Content-Length must be a byte count, not '" + text + "'");
   }
-  return static_cast<std::size_t>(std::strtoull(text.c_str(), nullptr, 10));
+  return static_cast<std::size_t>(*count);
 }
 
 }  // namespace

@@ -131,7 +131,7 @@ const Operation kOperations[] = {
     {"getPrior", "GET", "/v1/models/prior", "models", "p(g) used in the fusion", Body::kNone, "",
      "200", "Prior", "503", ""},
     {"putPrior", "PUT", "/v1/models/prior", "models", "Set p(g) explicitly or from annotations",
-     Body::kJson, "Object", "200", "Prior", "400,415,503", ""},
+     Body::kJson, "PriorEdit", "200", "Prior", "400,415,503", ""},
     {"deletePrior", "DELETE", "/v1/models/prior", "models", "Back to the model's own p(g)",
      Body::kNone, "", "200", "Prior", "503", ""},
     {"startTraining", "POST", "/v1/models/train", "models",
@@ -295,7 +295,9 @@ Json request_body(const Operation& op) {
         properties["from"] = {{"type", "string"}, {"description", "the segment's start, seconds"}};
         properties["to"] = {{"type", "string"}, {"description", "the segment's end, seconds"}};
         properties["subject"] = {{"type", "string"}};
-        properties["source"] = {{"type", "string"}, {"description", "\"video\" unless given"}};
+        properties["source"] = {
+            {"type", "string"},
+            {"description", "video:<the first 16 hex digits of its SHA-256> unless given"}};
         properties["purpose"] = {{"type", "string"},
                                  {"enum", {"affordance", "training", "evaluation"}}};
       }
@@ -812,9 +814,20 @@ Json schemas() {
   out["TrainingRequest"]["properties"]["held_out"] = {
       {"type", "number"},
       {"minimum", 0},
+      {"exclusiveMinimum", true},
       {"maximum", 1},
+      {"exclusiveMaximum", true},
       {"description", "the part held out to judge the new head, strictly between 0 and 1"}};
   out["TrainingRequest"]["properties"]["seed"] = {{"type", "integer"}, {"minimum", 0}};
+  // p(g) itself ({"prior": {...}}), or {"from": "annotations"} with a filter of the labels.
+  out["PriorEdit"] = object_of(
+      {{"prior",
+        {{"type", "object"},
+         {"additionalProperties", {{"type", "number"}, {"minimum", 0}}},
+         {"description", "grasp id to weight for every type the model answers, normalized"}}},
+       {"from", {{"type", "string"}, {"enum", {"annotations"}}}},
+       {"filter", ref("AnnotationFilter")}});
+  out["PriorEdit"]["additionalProperties"] = false;
   out["Observations"] =
       object_of({{"grasp", string}, {"count", number}, {"observations", array_of(object)}});
   out["Annotation"] = object_of({{"id", integer},

@@ -114,7 +114,9 @@ SegmentLabel decode_segment_label(const httplib::Request& request, const Decoded
   segment.video_sha256 = sha256_hex(bytes);
   // Without a source, the video's own: "video" alone made every video's frame 3 "video#3", so
   // labelling one video replaced another's labels.
-  segment.label.source = source.value_or("video:" + segment.video_sha256.substr(0, 16));
+  // Given empty it is absent too: "#3" alone would be every such video's frame 3.
+  segment.label.source =
+      source && !source->empty() ? *source : "video:" + segment.video_sha256.substr(0, 16);
   return segment;
 }
 

@@ -88,12 +88,14 @@ async function labelSegment() {
   form.append("from", String(timeOf(segment.first_frame) ?? segment.start));
   form.append("to", String(timeOf(segment.last_frame) ?? segment.end));
   form.append("subject", $("video-label-subject").value.trim());
-  form.append("source", `video:${run.file.name}`);
+  // No source: the server's is the video's own (video:<its hash>), so two files of one name
+  // never relabel each other's frames, and labelling this one again relabels its own.
   say(`labelling frames ${segment.first_frame}–${segment.last_frame}…`);
   try {
     const { body } = await request("POST", "/v1/annotations/video", { body: form });
+    const source = (body.annotations[0]?.source ?? "").replace(/#\d+$/, "");
     say(`stored ${body.frames} annotation${body.frames === 1 ? "" : "s"} of ` +
-      `${nameOf($("video-label-grasp").value)} (source video:${run.file.name}#frame)`, "ok");
+      `${nameOf($("video-label-grasp").value)} (source ${source}#frame)`, "ok");
   } catch (error) {
     say(error.message, "error");
   }

@@ -462,15 +462,17 @@ TEST_F(LabelStudioTest, PredictAnswersOneChoicesResultPerTaskInOrder) {
 TEST_F(LabelStudioTest, ATaskThatCannotBeReadCostsTheOthersNothing) {
   const json good = {{"id", 1},
                      {"data", {{"picture", "/data/upload/1/red.png"}, {"thing", "mug"}}}};
-  const json body = {
-      {"label_config", kLabelConfig},
-      {"tasks",
-       {{{"id", 2}, {"data", {{"picture", 7}, {"thing", "mug"}}}},
-        good,
-        "junk",
-        {{"id", 3}, {"data", {{"picture", "/data/upload/1/red.png"}, {"thing", 5}}}}}}};
+  const json body = {{"label_config", kLabelConfig},
+                     {"tasks",
+                      {{{"id", 2}, {"data", {{"picture", 7}, {"thing", "mug"}}}},
+                       good,
+                       "junk",
+                       {{"id", 3}, {"data", {{"picture", "/data/upload/1/red.png"}, {"thing", 5}}}},
+                       {{"id", 9223372036854775808u},  // past 2^63 - 1
+                        {"data", {{"picture", "/data/upload/1/red.png"}, {"thing", "mug"}}}}}}};
   const json answer = post("/ls/predict", body);
-  ASSERT_EQ(answer["results"].size(), 4u);
+  ASSERT_EQ(answer["results"].size(), 5u);
+  EXPECT_TRUE(answer["results"][4]["result"].empty());
   EXPECT_TRUE(answer["results"][0]["result"].empty());
   ASSERT_EQ(answer["results"][1]["result"].size(), 1u);
   EXPECT_EQ(answer["results"][1]["result"][0]["value"]["choices"],

@@ -113,6 +113,21 @@ TEST_F(LearningApiTest, AListFilterFindsWhatItNamesAndNeverWidensToEverything) {
   }
   EXPECT_TRUE(test::is_error(client.Get("/v1/annotations?object="), 400, "invalid_input",
                              "object is empty"));
+  for (const char* query : {"object=%20", "subject=%20%20", "source=-"}) {
+    SCOPED_TRACE(query);
+    EXPECT_TRUE(test::is_error(client.Get(std::string("/v1/annotations?") + query), 400,
+                               "invalid_input", "names nothing"));
+  }
+  // The same in a body: an empty list is no filter the client meant.
+  EXPECT_TRUE(test::is_error(
+      client.Post("/v1/objects/gizmo/rebuild", R"({"subjects": []})", "application/json"), 400,
+      "invalid_input", "\"subjects\" is empty"));
+  EXPECT_TRUE(test::is_error(client.Post("/v1/evaluate", R"({"sources": []})", "application/json"),
+                             400, "invalid_input", "\"sources\" is empty"));
+  EXPECT_TRUE(test::is_error(
+      client.Put("/v1/models/prior", R"({"from": "annotations", "filter": {"subjects": []}})",
+                 "application/json"),
+      400, "invalid_input", "\"subjects\" is empty"));
   EXPECT_TRUE(
       test::is_error(client.Post("/v1/models/train", R"({"object": ""})", "application/json"), 400,
                      "invalid_input", "object is empty"));

@@ -491,6 +491,10 @@ TEST_F(ApiVideoHandsTest, SegmentsOfTwoVideosOrTwoObjectsAreStoredWholeAndApart)
   EXPECT_EQ(first_source.rfind("video:", 0), 0u) << first_source;
   EXPECT_EQ(first_source.size(), std::string("video:0123456789abcdef#0").size());
   EXPECT_NE(json_of(two)["annotations"][0]["source"], first_source);
+  // Given empty, the source is the video's own too: "#0" would be every such video's frame 0.
+  const auto blank = label(apple_clip(4), {{"object", "apple", "", ""}, {"source", "", "", ""}});
+  ASSERT_EQ(blank->status, 201) << blank->body;
+  EXPECT_EQ(json_of(blank)["annotations"][0]["source"], first_source) << "the same video again";
   EXPECT_EQ(json_of(client.Get("/v1/annotations"))["count"], 9) << "4 frames and 5 kept";
   EXPECT_EQ(json_of(client.Get("/v1/objects/apple"))["counts"],
             (nlohmann::json{{"power_sphere", 9.0}}));
