@@ -647,8 +647,8 @@ std::string HttpServer::render_refusal(const Refusal& refusal, const RequestHead
   const std::string origin = head ? head->header("Origin").value_or("") : "";
   if (!options_.cors_origins.empty()) out += "Vary: Origin\r\n";  // as answered_before_routing
   if (origin_allowed(options_.cors_origins, origin)) {
-    out += "Access-Control-Allow-Origin: " + origin + "\r\nAccess-Control-Expose-Headers: " +
-           kExposedHeaders + "\r\n";
+    out += "Access-Control-Allow-Origin: " + origin +
+           "\r\nAccess-Control-Expose-Headers: " + kExposedHeaders + "\r\n";
   }
   const std::string method = head ? head->method : refusal.head_method ? "HEAD" : "-";
   // A HEAD answer has the headers a GET would have and no content (RFC 9110 9.3.2).
