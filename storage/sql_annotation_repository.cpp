@@ -320,7 +320,7 @@ Annotation SqlAnnotationRepository::add(const Annotation& annotation) {
 }
 
 std::vector<Annotation> SqlAnnotationRepository::replace_sources(
-    const std::vector<Annotation>& annotations) {
+    const std::vector<Annotation>& annotations, const std::vector<std::string>& removed) {
   return connection_->with([&](Database& db) {
     sql::Transaction transaction(db);
     LazyRevision revision(db);
@@ -331,6 +331,7 @@ std::vector<Annotation> SqlAnnotationRepository::replace_sources(
       erase_source(db, annotation.source, revision, emptied);
       stored.push_back(insert(db, annotation, revision));
     }
+    for (const std::string& source : removed) erase_source(db, source, revision, emptied);
     drop_emptied(db, emptied);
     transaction.commit();
     return stored;

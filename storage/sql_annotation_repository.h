@@ -18,7 +18,8 @@ class SqlAnnotationRepository : public AnnotationRepository {
   std::vector<Annotation> list(const AnnotationFilter& filter) const override;
   std::size_t count(const AnnotationFilter& filter) const override;
   bool remove(std::int64_t id) override;
-  std::vector<Annotation> replace_sources(const std::vector<Annotation>& annotations) override;
+  std::vector<Annotation> replace_sources(const std::vector<Annotation>& annotations,
+                                          const std::vector<std::string>& removed = {}) override;
   std::size_t remove_source(const std::string& source) override;
   ObjectAffordance rebuild_counts(const std::string& object, const AnnotationFilter& filter,
                                   const Precondition& precondition) override;

@@ -80,9 +80,11 @@ class AnnotationRepository {
   // annotation.
   virtual bool remove(std::int64_t id) = 0;
   // In one transaction, for each annotation in order: deletes every stored annotation with its
-  // source (their counts taken back out) and stores it as add() does. All of it happens, or none:
-  // a video's frames or a Label Studio event's annotations are never stored in part.
-  virtual std::vector<Annotation> replace_sources(const std::vector<Annotation>& annotations) = 0;
+  // source (their counts taken back out) and stores it as add() does; then deletes those of each
+  // of `removed` likewise. All of it happens, or none: a video's frames or a Label Studio event's
+  // annotations are never stored in part.
+  virtual std::vector<Annotation> replace_sources(const std::vector<Annotation>& annotations,
+                                                  const std::vector<std::string>& removed = {}) = 0;
   // replace_sources() of one.
   Annotation replace_source(const Annotation& annotation) {
     return replace_sources({annotation}).front();

@@ -110,10 +110,14 @@ AnnotationResult AnnotationService::replace_source(const AnnotationRequest& requ
 }
 
 std::vector<Annotation> AnnotationService::replace_sources(
-    const std::vector<AnnotationRequest>& requests) {
+    const std::vector<AnnotationRequest>& requests, const std::vector<std::string>& removed) {
   std::vector<Annotation> prepared;
   for (const AnnotationRequest& request : requests) prepared.push_back(prepare(request).first);
-  return repository_.replace_sources(prepared);
+  std::vector<std::string> checked;
+  for (const std::string& source : removed) {
+    checked.push_back(validate_label_text(source, "source"));
+  }
+  return repository_.replace_sources(prepared, checked);
 }
 
 std::size_t AnnotationService::remove_source(const std::string& source) {

@@ -56,7 +56,9 @@ class AnnotationService {
   // replace_source() for each request, every image recognized (and label checked) before any is
   // stored, and all stored in one transaction, so that one that fails (to recognize or to store)
   // leaves them all as they were; the stored ones, in order.
-  std::vector<Annotation> replace_sources(const std::vector<AnnotationRequest>& requests);
+  // `removed`: sources whose annotations go in the same transaction.
+  std::vector<Annotation> replace_sources(const std::vector<AnnotationRequest>& requests,
+                                          const std::vector<std::string>& removed = {});
   // Removes every annotation with this source; how many there were.
   std::size_t remove_source(const std::string& source);
   // not_found when there is no such annotation.

@@ -168,16 +168,18 @@ std::vector<SyncOutcome> LabelStudioService::upsert(
   plans.reserve(annotations.size());
   for (const auto& annotation : annotations) plans.push_back(plan(annotation));
   std::vector<AnnotationRequest> writes;
+  std::vector<std::string> removed;
   for (Planned& planned : plans) {
+    if (planned.status == SyncStatus::kDeleted) removed.push_back(planned.source);
     if (!planned.writes()) continue;
     planned.request.image = planned.image;
     writes.push_back(planned.request);
   }
-  const std::vector<Annotation> written = annotations_.replace_sources(writes);
+  // The event's writes and removals in one transaction: taken whole or not at all.
+  const std::vector<Annotation> written = annotations_.replace_sources(writes, removed);
   std::vector<SyncOutcome> out;
   std::size_t next = 0;
   for (const Planned& planned : plans) {
-    if (planned.status == SyncStatus::kDeleted) annotations_.remove_source(planned.source);
     out.push_back({planned.status, planned.writes() ? written[next++].id : planned.annotation});
   }
   return out;

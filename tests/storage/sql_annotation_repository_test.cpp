@@ -173,6 +173,14 @@ TEST_P(AnnotationStoreTest, ABatchOfReplacementsIsStoredWholeOrNotAtAll) {
   AnnotationFilter filter;
   filter.sources = {"label-studio:43"};
   EXPECT_TRUE(annotations_->list(filter).empty());
+  // A removal in a batch that fails is undone with it; in one that holds, it is made.
+  EXPECT_THROW(
+      annotations_->replace_sources({from("label-studio:44", "tripod")}, {"label-studio:41"}),
+      Error);
+  EXPECT_EQ(annotations_->count({}), 2u);
+  annotations_->replace_sources({from("label-studio:44", "power_sphere")}, {"label-studio:41"});
+  EXPECT_EQ(objects_->revision(), before + 1);
+  EXPECT_EQ(objects_->find("widget")->counts, (GraspDistribution{{"power_sphere", 2.0}}));
 }
 
 TEST_P(AnnotationStoreTest, RemovingASourceTakesEachCountOutAndNothingIsNoRevision) {
