@@ -29,9 +29,11 @@ std::optional<JpegFrameHeader> largest_jpeg_frame(std::string_view bytes) {
     const unsigned precision = p[4], components = p[9];
     const int height = (p[5] << 8) | p[6];
     const int width = (p[7] << 8) | p[8];
-    if (is_jpeg_frame_marker(p[1]) && components >= 1 && components <= 4 &&
-        length == 8 + 3 * components && (precision == 8 || precision == 12 || precision == 16) &&
-        height > 0 && width > 0) {
+    // FFmpeg's MJPEG decoder reads JPEG-LS frames too (SOF55, 0xF7), and any precision from 1
+    // to 16 bits (lossless frames take 2 to 16).
+    const bool frame_marker = is_jpeg_frame_marker(p[1]) || p[1] == 0xF7;
+    if (frame_marker && components >= 1 && components <= 4 && length == 8 + 3 * components &&
+        precision >= 1 && precision <= 16 && height > 0 && width > 0) {
       const JpegFrameHeader frame{at, width, height};
       if (!largest || pixels(frame) > pixels(*largest)) largest = frame;
     }

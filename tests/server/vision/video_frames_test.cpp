@@ -225,6 +225,20 @@ TEST(JpegFrameHeaders, AreFoundAnywhereAndOnlyWhenTheyHoldTogether) {
   for (const std::string& other : {bad_length, no_components, dht, sof.substr(0, 9)}) {
     EXPECT_FALSE(largest_jpeg_frame(junk + other)) << other.size();
   }
+  // As FFmpeg reads them: a JPEG-LS frame (0xF7), a lossless one of 7 bits (SOF3).
+  std::string jpeg_ls = sof;
+  jpeg_ls[1] = '\xF7';
+  std::string lossless = sof;
+  lossless[1] = '\xC3';
+  lossless[4] = '\x07';
+  for (const std::string& other : {jpeg_ls, lossless}) {
+    const auto seen = largest_jpeg_frame(junk + other);
+    ASSERT_TRUE(seen);
+    EXPECT_EQ(seen->width, 16000);
+  }
+  std::string no_precision = sof;
+  no_precision[4] = '\0';
+  EXPECT_FALSE(largest_jpeg_frame(junk + no_precision));
   EXPECT_FALSE(largest_jpeg_frame(std::string(1 << 20, '\xFF')));
   EXPECT_FALSE(largest_jpeg_frame(""));
 }
