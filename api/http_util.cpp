@@ -66,6 +66,18 @@ std::vector<std::string> values_of(const httplib::Request& request, std::string_
   return out;
 }
 
+// The query's one value of `key` (declared already), nullopt when absent; given twice, refused.
+std::optional<std::string> single_value(const httplib::Request& request, const char* key) {
+  std::vector<std::string> values = values_of(request, key);
+  if (values.empty()) return std::nullopt;
+  if (values.size() > 1) {
+    throw Error(ErrorCode::kInvalidInput, "the query gives \"" + std::string(key) + "\" " +
+                                              std::to_string(values.size()) +
+                                              " times; give it once");
+  }
+  return std::move(values.front());
+}
+
 // Fields that carry an image or a video: a form part or a JSON key, never the query.
 constexpr std::string_view kBodyOnlyFields[] = {"image", "images", "video", "frame"};
 
@@ -297,14 +309,7 @@ std::vector<std::string> query_values(const httplib::Request& request, std::stri
 
 std::optional<std::string> query_param(const httplib::Request& request, const char* key) {
   check_declared(key, false);
-  std::vector<std::string> values = values_of(request, key);
-  if (values.empty()) return std::nullopt;
-  if (values.size() > 1) {
-    throw Error(ErrorCode::kInvalidInput, "the query gives \"" + std::string(key) + "\" " +
-                                              std::to_string(values.size()) +
-                                              " times; give it once");
-  }
-  return std::move(values.front());
+  return single_value(request, key);
 }
 
 std::optional<std::uint64_t> query_count(const httplib::Request& request, const char* key) {
@@ -315,7 +320,7 @@ std::optional<std::uint64_t> query_count(const httplib::Request& request, const 
                                           "\" as a number, which its route's table entry does "
                                           "not declare with bounds");
   }
-  const auto given = query_param(request, key);
+  const auto given = single_value(request, key);
   if (!given) return std::nullopt;
   // Digits only: strtoull would also take leading spaces and a sign ("+5", " 5", "-0").
   const auto value = digits_value(*given);
@@ -335,7 +340,7 @@ std::string query_choice(const httplib::Request& request, const char* key) {
                                           "\" as one of some words, which its route's table "
                                           "entry does not declare");
   }
-  const auto given = query_param(request, key);
+  const auto given = single_value(request, key);
   if (!given) return std::string(declared->choices.front());
   const auto& choices = declared->choices;
   if (std::find(choices.begin(), choices.end(), *given) != choices.end()) return *given;
