@@ -184,6 +184,7 @@ target_compile_definitions(api_video_tests PRIVATE GRASP_BUILD_MODELS_DIR="${GRA
 add_executable(converted_models_test converted_models_test.cpp)
 target_link_libraries(converted_models_test PRIVATE ${OpenCV_LIBS} GTest::gtest GTest::gtest_main)
 target_include_directories(converted_models_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(converted_models_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 # One variable per property: gtest_discover_tests splits a ';' inside a property value.
 gtest_discover_tests(converted_models_test DISCOVERY_TIMEOUT 60
   PROPERTIES

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -58,26 +60,6 @@ std::string shell_quote(const std::string& text) {
   for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
 }
-
-// A directory under the system temp dir, removed with everything in it on destruction.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "grasp-reference-XXXXXX").string();
-    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    if (!path_.empty()) fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // Returns the reference ONNX path, decompressing an .xz copy into temp_dir; nullopt if neither
 // exists or xz fails.
@@ -149,8 +131,7 @@ TEST_P(ConvertedModelTest, MatchesReferenceOnEveryImage) {
   const fs::path ours_path = *converted_dir / (spec.name + ".onnx");
   ASSERT_TRUE(fs::is_regular_file(ours_path))
       << ours_path << " missing: run tools/prepare_models.sh OUT_DIR";
-  TempDir temp_dir;
-  ASSERT_FALSE(temp_dir.path().empty()) << "cannot create a temporary directory";
+  const grasp::test::TempDir temp_dir;
   const auto reference_path =
       reference_model(*shared_dir / "models" / "reference", spec, temp_dir.path());
   ASSERT_TRUE(reference_path) << "no usable reference for " << spec.name << " in "

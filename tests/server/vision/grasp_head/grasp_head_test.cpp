@@ -6,7 +6,6 @@
 #include "grasp_head.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +20,7 @@
 
 #include "error.h"
 #include "grasp_taxonomy.h"
+#include "temp_dir.h"
 
 namespace {
 
@@ -280,11 +280,9 @@ TEST(GraspHeadGroups, SeparableTypesAreNotTiedToEachOther) {
 // load() on a copy of the committed weights with one thing broken.
 class GraspHeadLoad : public ::testing::Test {
  protected:
+  // In a folder of this test's own (ctest runs the suite's tests in parallel), removed after it.
   std::string write(const std::string& name, const std::string& text) {
-    // ctest runs the tests of this suite in parallel processes: one file per test and process.
-    const std::string path = ::testing::TempDir() + "grasp_head_test_" + name + "_" +
-                             ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
-                             std::to_string(::getpid()) + ".json";
+    const std::string path = folder_.file(name + ".json");
     std::ofstream(path) << text;
     return path;
   }
@@ -303,6 +301,9 @@ class GraspHeadLoad : public ::testing::Test {
       EXPECT_NE(message.find(needle), std::string::npos) << message;
     }
   }
+
+ private:
+  grasp::test::TempDir folder_;
 };
 
 TEST_F(GraspHeadLoad, AnUnbrokenCopyLoads) {
