@@ -87,13 +87,22 @@ Where where_of(Database& db, const AnnotationFilter& filter) {
     terms.push_back(std::string(column) + (negate ? " NOT IN (" : " IN (") + list + ")");
   };
   if (filter.object) {
-    // A known object's labels by its id (any of its names); else those written under the name
-    // and linked to no object: labels of an object not created (training or evaluation ones), or
-    // of one deleted since.
-    if (auto id = rows::owner_of(db, name_key(*filter.object))) {
+    // A known object's labels by its id (any of its names); else those linked to no object whose
+    // name has the same name_key(), as the object would adopt them were it made (labels of an
+    // object not created, training or evaluation ones, or of one deleted since).
+    const std::string key = name_key(*filter.object);
+    if (auto id = rows::owner_of(db, key)) {
       terms.push_back("object_id = " + placeholder(std::to_string(*id)));
     } else {
-      terms.push_back("(object_id IS NULL AND object = " + placeholder(*filter.object) + ")");
+      std::vector<std::string> spellings;
+      Statement unlinked(db, "SELECT DISTINCT object FROM annotations WHERE object_id IS NULL");
+      while (unlinked.step()) {
+        std::string spelling = unlinked.column_text(0);
+        if (name_key(spelling) == key) spellings.push_back(std::move(spelling));
+      }
+      if (spellings.empty()) spellings.push_back(*filter.object);  // IN () is no SQL
+      in_list("object", spellings, false);
+      terms.back() = "(object_id IS NULL AND " + terms.back() + ")";
     }
   }
   if (!filter.subjects.empty()) in_list("subject", filter.subjects, false);

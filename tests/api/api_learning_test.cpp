@@ -90,7 +90,7 @@ TEST_F(LearningApiTest, AnnotationsMoveCountsAndADeleteUndoesThem) {
 
 // A filter given with nothing in it is refused, not read as no filter (an unset variable in
 // "?subject=$WHO" listed every label); an object the table lacks finds the labels written under
-// its name (training ones, or those of an object deleted since).
+// its name in any spelling (training ones, or those of an object deleted since).
 TEST_F(LearningApiTest, AListFilterFindsWhatItNamesAndNeverWidensToEverything) {
   ApiServer server;
   auto client = server.client();
@@ -103,6 +103,8 @@ TEST_F(LearningApiTest, AListFilterFindsWhatItNamesAndNeverWidensToEverything) {
   ASSERT_EQ(client.Post("/v1/annotations", training)->status, 201);
   ASSERT_EQ(client.Get("/v1/objects/gizmo")->status, 404) << "a training label creates nothing";
   EXPECT_EQ(json_of(client.Get("/v1/annotations?object=gizmo"))["count"], 1);
+  EXPECT_EQ(json_of(client.Get("/v1/annotations?object=Gizmo"))["count"], 1)
+      << "the name as a known object's is compared, up to case, spaces and punctuation";
   ASSERT_EQ(client.Delete("/v1/objects/widget")->status, 204);
   EXPECT_EQ(json_of(client.Get("/v1/annotations?object=widget"))["count"], 1);
   EXPECT_EQ(json_of(client.Get("/v1/annotations?object=nothing"))["count"], 0);

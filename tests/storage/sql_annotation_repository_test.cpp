@@ -304,12 +304,15 @@ TEST_P(AnnotationStoreTest, AnObjectMadeAgainTakesUpItsNamesLabels) {
   objects_->remove("widget", {});
   AnnotationFilter widget;
   widget.object = "widget";
-  // No object of that name: the labels written under exactly that name (both were written as
-  // the object's name, "widget", while it existed), linked to none.
+  // No object of that name: the labels linked to none whose name is that name up to name_key(),
+  // as a known object is found under any spelling (both were written as "widget").
   EXPECT_EQ(annotations_->count(widget), 2u);
   AnnotationFilter capital;
-  capital.object = "Widget";
-  EXPECT_EQ(annotations_->count(capital), 0u);
+  capital.object = "Widget ";
+  EXPECT_EQ(annotations_->count(capital), 2u);
+  AnnotationFilter other;
+  other.object = "widgets";
+  EXPECT_EQ(annotations_->count(other), 0u);
   objects_->apply(counts_of("widget", {{"power_sphere", 5}}));
   EXPECT_EQ(annotations_->count(widget), 2u);
   EXPECT_TRUE(annotations_->remove(a.id));
