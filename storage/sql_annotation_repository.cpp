@@ -428,6 +428,9 @@ ObjectAffordance SqlAnnotationRepository::rebuild_counts(const std::string& obje
     sql::Transaction transaction(db);
     auto id = rows::written_object(db, object, WriteMatch::kExactName);
     if (!id) throw Error(ErrorCode::kNotFound, "no object or alias named '" + object + "'");
+    // Before anything the filter says (RFC 9110 13.2.1): a stale ETag is 412 even when no label
+    // would match.
+    rows::check_precondition(db, precondition, id, object);
     AnnotationFilter scoped = filter;
     scoped.object = object;
     // Only affordance labels are observations: a filter for other purposes matches none.

@@ -287,6 +287,20 @@ TEST_P(AnnotationStoreTest, ARebuildThatMatchesNoAnnotationLeavesTheObjectAsItWa
   EXPECT_EQ(after.counts, before.counts);
   EXPECT_EQ(after.distribution, before.distribution);
   EXPECT_EQ(objects_->revision(), revision);
+
+  // A stale ETag is the answer before what the filter finds, as for every conditional write.
+  Precondition stale;
+  stale.kind = Precondition::Kind::kRevision;
+  stale.revision = revision - 1;
+  EXPECT_GRASP_ERROR(annotations_->rebuild_counts("widget", nobody, stale),
+                     ErrorCode::kPreconditionFailed, "reload it");
+  Precondition absent;
+  absent.kind = Precondition::Kind::kAbsent;
+  AnnotationFilter evaluation;
+  evaluation.purposes = {AnnotationPurpose::kEvaluation};
+  EXPECT_GRASP_ERROR(annotations_->rebuild_counts("widget", evaluation, absent),
+                     ErrorCode::kPreconditionFailed, "already exists (If-None-Match)");
+  EXPECT_EQ(objects_->revision(), revision);
 }
 
 TEST_P(AnnotationStoreTest, DeletingTheObjectKeepsItsAnnotations) {
