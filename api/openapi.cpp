@@ -241,7 +241,10 @@ Json multipart_form(bool annotation) {
     properties["smoothing"] = {{"type", "string"}};
   }
   Json required = annotation ? Json{"image", "grasp"} : Json{"image"};
-  return {{"type", "object"}, {"required", required}, {"properties", properties}};
+  return {{"type", "object"},
+          {"required", required},
+          {"properties", properties},
+          {"additionalProperties", false}};
 }
 
 Json request_body(const Operation& op) {
@@ -307,7 +310,10 @@ Json request_body(const Operation& op) {
                "body (MP4/H.264, WebM, AVI/MJPEG, Ogg, MPEG) with the options in the query"},
               {"content",
                {{"multipart/form-data",
-                 {{"schema", {{"type", "object"}, {"properties", std::move(properties)}}}}},
+                 {{"schema",
+                   {{"type", "object"},
+                    {"properties", std::move(properties)},
+                    {"additionalProperties", false}}}}},
                 {"video/*", {{"schema", binary}}}}}};
     }
     case Body::kOipInfer:
@@ -524,6 +530,9 @@ Json operation(const Operation& op, const std::vector<RouteInfo>& routes) {
       errors.push_back(status);
     }
   }
+  // Every route: a compressed body (Content-Encoding) is refused from the head, and a multipart
+  // form by every route but the four that read one.
+  if (std::find(errors.begin(), errors.end(), "415") == errors.end()) errors.push_back("415");
   // Every route: a draining server refuses new requests, the model may still be loading.
   if (std::find(errors.begin(), errors.end(), "503") == errors.end() && !responses.count("503")) {
     errors.push_back("503");
@@ -801,6 +810,10 @@ Json schemas() {
   out["TaskEdit"]["additionalProperties"] = false;
   out["ObjectEdit"] = object_of(
       {{"counts", counts}, {"affordance", weights}, {"aliases", strings}, {"name", string}});
+  // Every request body the server reads refuses a key it does not know.
+  for (const char* name : {"ObjectEdit", "ImageJson", "AnnotationJson", "InstructionRequest"}) {
+    out[name]["additionalProperties"] = false;
+  }
   // The annotations a rebuild, a training or an evaluation reads (api/annotation_filter.h).
   const Json lists = {{"subjects", strings},
                       {"exclude_subjects", strings},
@@ -830,6 +843,7 @@ Json schemas() {
   out["PriorEdit"]["additionalProperties"] = false;
   out["Observations"] =
       object_of({{"grasp", string}, {"count", number}, {"observations", array_of(object)}});
+  out["Observations"]["additionalProperties"] = false;
   out["Annotation"] = object_of({{"id", integer},
                                  {"object", string},
                                  {"grasp", string},
@@ -993,8 +1007,15 @@ Json openapi_document(const std::string& version) {
          {{"description", "with 405: the methods the path takes"},
           {"schema", {{"type", "string"}}}}}}},
       {"content", json_content("Error")}};
-  const Json oip_error_response = {{"description", "an Open Inference Protocol error"},
-                                   {"content", json_content("OipError")}};
+  const Json oip_error_response = {
+      {"description", "an Open Inference Protocol error"},
+      {"headers",
+       {{"X-Request-Id", request_id},
+        {"Retry-After", {{"$ref", "#/components/headers/Retry-After"}}},
+        {"WWW-Authenticate",
+         {{"description", "with 401: the scheme to answer (Bearer)"},
+          {"schema", {{"type", "string"}}}}}}},
+      {"content", json_content("OipError")}};
   return {{"openapi", "3.0.3"},
           {"info",
            {{"title", "grasp-server"},

@@ -228,6 +228,47 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
   EXPECT_TRUE(error.contains("X-Request-Id"));
 }
 
+// The server refuses a key it does not read in every form and JSON body of its own (Label
+// Studio's and the Open Inference Protocol's bodies are theirs, and take more).
+TEST(OpenApiTest, EveryRequestSchemaOfTheServersOwnRefusesUnknownKeys) {
+  const nlohmann::json doc = nlohmann::json::parse(api::dump(api::openapi_document("1")));
+  const nlohmann::json& schemas = doc["components"]["schemas"];
+  std::size_t checked = 0;
+  for (const auto& [path, operations] : doc["paths"].items()) {
+    if (path.rfind("/v1/", 0) != 0) continue;
+    for (const auto& [method, op] : operations.items()) {
+      if (!op.contains("requestBody")) continue;
+      for (const auto& [type, content] : op["requestBody"]["content"].items()) {
+        nlohmann::json schema = content["schema"];
+        if (schema.contains("$ref")) {
+          const std::string ref = schema["$ref"];
+          schema = schemas[ref.substr(ref.rfind('/') + 1)];
+        }
+        if (schema.value("type", "") != "object") continue;
+        SCOPED_TRACE(method + " " + path + " " + type);
+        EXPECT_EQ(schema["additionalProperties"], false);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 15u);
+}
+
+// Any route answers 415 to a compressed body, and every route but the form readers to a form.
+TEST(OpenApiTest, EveryOperationDeclares415AndOipErrorsTheirHeaders) {
+  const nlohmann::json doc = nlohmann::json::parse(api::dump(api::openapi_document("1")));
+  for (const auto& [path, operations] : doc["paths"].items()) {
+    for (const auto& [method, op] : operations.items()) {
+      SCOPED_TRACE(method + " " + path);
+      EXPECT_TRUE(op["responses"].contains("415"));
+    }
+  }
+  const nlohmann::json& headers = doc["components"]["responses"]["OipError"]["headers"];
+  for (const char* name : {"X-Request-Id", "Retry-After", "WWW-Authenticate"}) {
+    EXPECT_TRUE(headers.contains(name)) << name;
+  }
+}
+
 TEST(OpenApiTest, TheStatusesTheServerAnswersAreTheOnesDocumented) {
   const nlohmann::json document = nlohmann::json::parse(api::dump(api::openapi_document("1")));
   const auto& paths = document["paths"];
