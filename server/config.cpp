@@ -154,7 +154,7 @@ const FlagSpec kFlags[] = {
      },
      nullptr, 0, 256},
     {"max-body-mb", "N", Scope::kServe, "32", "", "largest request body in MiB",
-     "largest request body; over it, 413 naming this flag",
+     "largest request body in MiB; over it, 413 naming this flag",
      [](Config& c, const std::string& /*flag*/, const std::string& v) { c.max_body_mb = whole(v); },
      nullptr, 1, 4096},
     {"max-image-pixels", "N", Scope::kServe, "40000000", "",
@@ -406,9 +406,6 @@ void check_arguments(const Config& c) {
     case Command::kVersion:
       break;
   }
-  if (!c.read_key.empty() && c.api_key.empty()) {
-    bad("--read-key needs --api-key too: with reads closed, writes must not stay open");
-  }
 }
 
 }  // namespace
@@ -497,6 +494,13 @@ Config parse_config(const std::vector<std::string>& args,
     bad(std::string(command_name(*named)) + " takes no arguments, not '" + c.files[0] + "'");
   }
   check_arguments(c);
+  if (!c.read_key.empty() && c.api_key.empty()) {
+    const bool on_command_line = std::any_of(given.begin(), given.end(), [](const FlagSpec* spec) {
+      return std::string_view(spec->name) == "read-key";
+    });
+    bad(std::string(on_command_line ? "--read-key" : "GRASP_READ_KEY (--read-key)") +
+        " needs --api-key too: with reads closed, writes must not stay open");
+  }
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   if (c.threads == 0) c.threads = cores;
   // A server's workers share the cores: each forward on cores / workers threads, so that a busy

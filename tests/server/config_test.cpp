@@ -108,6 +108,16 @@ TEST(ParseConfig, AFlagReplacesABadVariable) {
   EXPECT_EQ(parse({"version"}, env).command, Command::kVersion);
 }
 
+// Closed reads need closed writes; the refusal names the variable when the key came from one.
+TEST(ParseConfig, AReadKeyNeedsAnAdminKeyNamingWhereItCameFrom) {
+  EXPECT_EQ(error_of({"--read-key", "r"}),
+            "--read-key needs --api-key too: with reads closed, writes must not stay open");
+  EXPECT_EQ(error_of({}, {{"GRASP_READ_KEY", "r"}}),
+            "GRASP_READ_KEY (--read-key) needs --api-key too: with reads closed, writes must not "
+            "stay open");
+  EXPECT_EQ(parse({"--api-key", "a"}, {{"GRASP_READ_KEY", "r"}}).read_key, "r");
+}
+
 // After "--" every argument is a file, one that begins with a dash too.
 TEST(ParseConfig, DoubleDashEndsTheFlags) {
   const Config c = parse({"recognize", "--object", "mug", "--", "--odd.jpg"});
