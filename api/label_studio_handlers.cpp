@@ -22,14 +22,15 @@ void ls_setup(Context& context, const httplib::Request& request, httplib::Respon
 void ls_predict(Context& context, const httplib::Request& request, httplib::Response& response) {
   const LabelStudioPredict predict =
       decode_ls_predict(parse_json_object(request.body), context.options.label_studio.object_field);
-  const PredictionBatch batch = context.label_studio.predict(predict.config, predict.tasks);
+  const PredictionBatch batch =
+      context.label_studio.predict(predict.config, predict.tasks, abandonment_check());
   send_json(response, 200, encode_ls_predictions(predict.config, batch));
 }
 
 void ls_webhook(Context& context, const httplib::Request& request, httplib::Response& response) {
   const Json body = parse_json_object(request.body);
   const LabelStudioEvent event = decode_ls_webhook(body, context.options.label_studio.object_field);
-  const EventOutcome outcome = context.label_studio.handle(event);
+  const EventOutcome outcome = context.label_studio.handle(event, abandonment_check());
   // A training started is a job created, as label-studio-ml-backend answers it.
   send_json(response, event.kind == LabelStudioEvent::Kind::kTrain ? 201 : 200,
             encode_ls_event(body.value("action", ""), event, outcome));

@@ -110,9 +110,13 @@ AnnotationResult AnnotationService::replace_source(const AnnotationRequest& requ
 }
 
 std::vector<Annotation> AnnotationService::replace_sources(
-    const std::vector<AnnotationRequest>& requests, const std::vector<std::string>& removed) {
+    const std::vector<AnnotationRequest>& requests, const std::vector<std::string>& removed,
+    const std::function<void()>& before_each) {
   std::vector<Annotation> prepared;
-  for (const AnnotationRequest& request : requests) prepared.push_back(prepare(request).first);
+  for (const AnnotationRequest& request : requests) {
+    if (before_each) before_each();
+    prepared.push_back(prepare(request).first);
+  }
   std::vector<std::string> checked;
   for (const std::string& source : removed) {
     checked.push_back(validate_label_text(source, "source"));

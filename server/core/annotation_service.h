@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -56,9 +57,11 @@ class AnnotationService {
   // replace_source() for each request, every image recognized (and label checked) before any is
   // stored, and all stored in one transaction, so that one that fails (to recognize or to store)
   // leaves them all as they were; the stored ones, in order.
-  // `removed`: sources whose annotations go in the same transaction.
+  // `removed`: sources whose annotations go in the same transaction. `before_each` runs before
+  // each image is recognized, and may throw to stop (a client gone) with nothing stored.
   std::vector<Annotation> replace_sources(const std::vector<AnnotationRequest>& requests,
-                                          const std::vector<std::string>& removed = {});
+                                          const std::vector<std::string>& removed = {},
+                                          const std::function<void()>& before_each = {});
   // Removes every annotation with this source; how many there were.
   std::size_t remove_source(const std::string& source);
   // not_found when there is no such annotation.

@@ -1,5 +1,7 @@
 #include "label_studio_service.h"
 
+#include <set>
+
 #include "error.h"
 #include "grasp_taxonomy.h"
 #include "log.h"
@@ -13,6 +15,15 @@ std::string source_of(std::int64_t ls_annotation) {
 
 std::string task_name(const LabelStudioTask& task) {
   return task.id ? std::to_string(*task.id) : "(no id)";
+}
+
+// unavailable once the client has gone or the server is stopping: the rest would be for no one.
+void stop_if(const std::function<bool()>& abandoned, const char* what) {
+  if (abandoned && abandoned()) {
+    throw Error(ErrorCode::kUnavailable, std::string(what) +
+                                             " stopped: the client went away or the server is "
+                                             "stopping");
+  }
 }
 
 }  // namespace
@@ -60,15 +71,26 @@ std::string LabelStudioService::version_of(const ServingModel& model) const {
 
 SetupResult LabelStudioService::setup(const LabelConfig& config) const {
   SetupResult out{model_version(), map_choices(config.choices).unknown};
-  for (const auto& choice : out.unknown_choices) {
-    log_event(LogLevel::kWarning, "label studio choice matches no grasp type",
-              {{"choice", choice}, {"choices", config.from_name}});
+  if (!out.unknown_choices.empty()) {
+    // One line a request, however many choices it sends: the answer lists them all.
+    log_event(LogLevel::kWarning, "label studio choices match no grasp type",
+              {{"count", std::to_string(out.unknown_choices.size())},
+               {"first", out.unknown_choices.front()},
+               {"choices", config.from_name}});
   }
   return out;
 }
 
 PredictionBatch LabelStudioService::predict(const LabelConfig& config,
-                                            const std::vector<LabelStudioTask>& tasks) {
+                                            const std::vector<LabelStudioTask>& tasks,
+                                            const std::function<bool()>& abandoned) {
+  if (tasks.size() > kMaxPredictTasks) {
+    throw Error(ErrorCode::kTooLarge,
+                std::to_string(tasks.size()) + " tasks in one request; at most " +
+                    std::to_string(kMaxPredictTasks) +
+                    " (each is a recognition, and Label Studio waits 100 s for the answer): ask "
+                    "for fewer tasks at a time");
+  }
   // Every task is answered by the snapshot the version names.
   const auto model = serving_.require();
   PredictionBatch out{version_of(*model), {}};
@@ -78,7 +100,10 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
   // each would buy minutes of work.
   const std::size_t most = model->classifier->max_pixels();
   unsigned long long pixels = 0;
+  std::size_t unanswered = 0;
+  std::pair<std::string, std::string> first;  // the first task unanswered, and why
   for (const auto& task : tasks) {
+    stop_if(abandoned, "the predictions");
     TaskPrediction prediction;
     try {
       if (!task.problem.empty()) throw Error(ErrorCode::kInvalidInput, task.problem);
@@ -101,11 +126,21 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
         throw Error(ErrorCode::kInvalidInput, "no choice of the config is a model label");
       prediction = *chosen;
     } catch (const Error& e) {
+      // A full queue (unavailable, with a time to come back) is the server's state, not the
+      // task's: Label Studio is to ask again. An image that could not be fetched is the task's.
+      if (e.code() == ErrorCode::kUnavailable && e.retry_after_seconds() > 0) throw;
       // One task's image must not cost the others their predictions.
-      log_event(LogLevel::kWarning, "label studio task left without a prediction",
-                {{"task", task_name(task)}, {"reason", e.what()}});
+      if (unanswered++ == 0) first = {task_name(task), e.what()};
     }
     out.tasks.push_back(prediction);
+  }
+  if (unanswered > 0) {
+    // One line a request, however many tasks it sends.
+    log_event(LogLevel::kWarning, "label studio tasks left without a prediction",
+              {{"count", std::to_string(unanswered)},
+               {"of", std::to_string(tasks.size())},
+               {"first_task", first.first},
+               {"reason", first.second}});
   }
   if (most > 0 && pixels > most) {
     throw Error(ErrorCode::kTooLarge,
@@ -163,10 +198,23 @@ LabelStudioService::Planned LabelStudioService::plan(const LabelStudioAnnotation
 }
 
 std::vector<SyncOutcome> LabelStudioService::upsert(
-    const std::vector<LabelStudioAnnotation>& annotations) {
+    const std::vector<LabelStudioAnnotation>& annotations, const std::function<bool()>& abandoned) {
+  // Two entries for one annotation would be two writes of one source in a transaction: the
+  // second replaces the first, and the answer would name an annotation that is not stored.
+  std::set<std::int64_t> ids;
+  for (const auto& annotation : annotations) {
+    if (!ids.insert(annotation.id).second) {
+      throw Error(ErrorCode::kInvalidInput, "the event names annotation " +
+                                                std::to_string(annotation.id) +
+                                                " twice; send each annotation once");
+    }
+  }
   std::vector<Planned> plans;
   plans.reserve(annotations.size());
-  for (const auto& annotation : annotations) plans.push_back(plan(annotation));
+  for (const auto& annotation : annotations) {
+    stop_if(abandoned, "the event's annotations");
+    plans.push_back(plan(annotation));
+  }
   std::vector<AnnotationRequest> writes;
   std::vector<std::string> removed;
   for (Planned& planned : plans) {
@@ -176,7 +224,8 @@ std::vector<SyncOutcome> LabelStudioService::upsert(
     writes.push_back(planned.request);
   }
   // The event's writes and removals in one transaction: taken whole or not at all.
-  const std::vector<Annotation> written = annotations_.replace_sources(writes, removed);
+  const std::vector<Annotation> written = annotations_.replace_sources(
+      writes, removed, [&abandoned] { stop_if(abandoned, "the event's annotations"); });
   std::vector<SyncOutcome> out;
   std::size_t next = 0;
   for (const Planned& planned : plans) {
@@ -185,11 +234,12 @@ std::vector<SyncOutcome> LabelStudioService::upsert(
   return out;
 }
 
-EventOutcome LabelStudioService::handle(const LabelStudioEvent& event) {
+EventOutcome LabelStudioService::handle(const LabelStudioEvent& event,
+                                        const std::function<bool()>& abandoned) {
   EventOutcome out;
   switch (event.kind) {
     case LabelStudioEvent::Kind::kUpsert:
-      out.synced = upsert(event.annotations);
+      out.synced = upsert(event.annotations, abandoned);
       break;
     case LabelStudioEvent::Kind::kRemove:
       for (std::int64_t id : event.removed)

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -96,6 +98,10 @@ ChoiceMap map_choices(const std::vector<std::string>& choices);
 // it offers none), or nullopt when no offered type is one the model knows.
 std::optional<TaskPrediction> choose(const Recognition& recognition, const ChoiceMap& map);
 
+// Tasks one predict request may ask for: each costs a recognition, one after another, and Label
+// Studio stops waiting for the answer after 100 s (ML_TIMEOUT_PREDICT).
+constexpr std::size_t kMaxPredictTasks = 100;
+
 // Label Studio's ML backend protocol, as the domain sees it: predictions for tasks, annotations
 // kept in step with Label Studio's, and its train hook. Each Label Studio annotation is stored
 // with the source "label-studio:<its id>": a repeated delivery finds it and changes nothing, and
@@ -117,16 +123,21 @@ class LabelStudioService {
 
   // "<model>@<fingerprint>-r<affordance revision>"; unavailable while the model loads.
   std::string model_version() const;
-  // Logs each unknown choice.
+  // Logs the unknown choices, in one line.
   SetupResult setup(const LabelConfig& config) const;
-  // A task whose image cannot be had or read gets no choice (score 0) and a log line; the others
-  // are answered. unavailable only while the model loads.
-  PredictionBatch predict(const LabelConfig& config, const std::vector<LabelStudioTask>& tasks);
+  // A task whose image cannot be had or read gets no choice (score 0), and one log line says how
+  // many had none and why the first did not; the others are answered. too_large past
+  // kMaxPredictTasks; unavailable while the model loads, when the inference queue is full (Label
+  // Studio asks again, where empty predictions would be stored as answers), and once `abandoned`
+  // says the client left or the server is stopping (checked before each task).
+  PredictionBatch predict(const LabelConfig& config, const std::vector<LabelStudioTask>& tasks,
+                          const std::function<bool()>& abandoned = {});
   // An event's annotations are all read, their images fetched and recognized, before any is
   // written: one that fails (an unknown grasp type, an image refused or unreadable) leaves every
-  // one as it was. Each is then stored in its own transaction, as a webhook delivered again
-  // would store it: a database failure part-way leaves those before it stored.
-  EventOutcome handle(const LabelStudioEvent& event);
+  // one as it was, and so does an event naming one annotation twice (invalid_input). They are
+  // then written, and the annotations it cleared removed, in one transaction. unavailable once
+  // `abandoned` says so (checked before each annotation's image is fetched and recognized).
+  EventOutcome handle(const LabelStudioEvent& event, const std::function<bool()>& abandoned = {});
   // The server's own training (POST /v1/models/train with no filter); conflict while one runs.
   TrainingStatus train();
 
@@ -141,7 +152,8 @@ class LabelStudioService {
     bool writes() const { return status == SyncStatus::kCreated || status == SyncStatus::kUpdated; }
   };
   Planned plan(const LabelStudioAnnotation& annotation);
-  std::vector<SyncOutcome> upsert(const std::vector<LabelStudioAnnotation>& annotations);
+  std::vector<SyncOutcome> upsert(const std::vector<LabelStudioAnnotation>& annotations,
+                                  const std::function<bool()>& abandoned);
   std::string version_of(const ServingModel& model) const;
 
   const ServingModelSlot& serving_;

@@ -11,7 +11,8 @@
 namespace grasp::test {
 
 // A classifier that answers fixed probabilities, so service and API tests control p(g|i). An
-// image equal to "bad" is refused as a decoder would refuse it.
+// image equal to "bad" is refused as a decoder would refuse it, one equal to "busy" as a full
+// inference queue refuses it (unavailable, with a time to come back).
 class FakeClassifier : public GraspClassifier {
  public:
   FakeClassifier(std::vector<std::string> labels, Probabilities probabilities,
@@ -33,6 +34,7 @@ class FakeClassifier : public GraspClassifier {
     ++calls_;
     last_roi_ = roi;
     if (encoded == "bad") throw Error(ErrorCode::kInvalidInput, "the image is corrupt");
+    if (encoded == "busy") throw Error(ErrorCode::kUnavailable, "the server is busy", 1);
     ClassifierOutput out;
     out.probabilities = probabilities_;
     out.timings.emplace_back("classify", 0.0);

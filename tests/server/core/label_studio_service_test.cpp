@@ -8,6 +8,7 @@
 #include <string>
 
 #include "error.h"
+#include "expect_error.h"
 #include "fake_classifier.h"
 #include "sql_affordance_repository.h"
 #include "sql_annotation_repository.h"
@@ -39,7 +40,8 @@ class LabelStudioServiceTest : public ::testing::Test {
                           std::vector<std::string>{"medium_wrap", "power_sphere", "lateral_tripod"},
                           Probabilities{0.6, 0.3, 0.1}),
                       ""));
-    fetcher_.images = {{"a.png", "image a"}, {"b.png", "image b"}, {"bad.png", "bad"}};
+    fetcher_.images = {
+        {"a.png", "image a"}, {"b.png", "image b"}, {"bad.png", "bad"}, {"busy.png", "busy"}};
   }
 
   LabelStudioAnnotation annotation(std::int64_t id, std::optional<std::string> choice,
@@ -127,6 +129,28 @@ TEST_F(LabelStudioServiceTest, ATaskThatCannotBeFetchedOrReadCostsOnlyItsOwnPred
   EXPECT_THROW(service.predict(LabelConfig{}, {{1, "a.png", ""}}), Error);
 }
 
+// What one request may cost is bounded: at most kMaxPredictTasks tasks, and none once its client
+// has gone; a full queue is the server's answer to the whole request, not each task's.
+TEST_F(LabelStudioServiceTest, APredictRequestIsBoundedStopsForNoOneAndIsRefusedWhenBusy) {
+  const std::vector<LabelStudioTask> most(kMaxPredictTasks, LabelStudioTask{1, "a.png", ""});
+  EXPECT_EQ(service_.predict(LabelConfig{}, most).tasks.size(), kMaxPredictTasks);
+  std::vector<LabelStudioTask> over = most;
+  over.push_back({2, "a.png", ""});
+  const int fetched = fetcher_.fetches;
+  EXPECT_GRASP_ERROR(service_.predict(LabelConfig{}, over), ErrorCode::kTooLarge, "at most 100");
+  EXPECT_EQ(fetcher_.fetches, fetched) << "refused before any task is worked on";
+
+  int asked = 0;
+  const auto gone_after_two = [&asked] { return ++asked > 2; };
+  EXPECT_GRASP_ERROR(service_.predict(LabelConfig{}, most, gone_after_two), ErrorCode::kUnavailable,
+                     "the client went away");
+  EXPECT_EQ(fetcher_.fetches, fetched + 2);
+
+  EXPECT_GRASP_ERROR(
+      service_.predict(LabelConfig{}, {{1, "a.png", ""}, {2, "busy.png", ""}, {3, "a.png", ""}}),
+      ErrorCode::kUnavailable, "busy");
+}
+
 TEST_F(LabelStudioServiceTest, AnnotationsFollowLabelStudiosAndFailuresChangeNothing) {
   EXPECT_EQ(upsert(annotation(41, "Medium Wrap")).status, SyncStatus::kCreated);
   EXPECT_EQ(upsert(annotation(41, "medium_wrap")).status, SyncStatus::kUnchanged);
@@ -181,6 +205,33 @@ TEST_F(LabelStudioServiceTest, AnEventWithAFailingAnnotationWritesNoneOfIt) {
   EXPECT_EQ(done.synced[2].status, SyncStatus::kCreated);
   EXPECT_EQ(done.synced[2].annotation, stored(52).at(0).id);
   EXPECT_TRUE(stored(50).empty());
+}
+
+// An event naming one annotation twice is refused whole: writing both would store the second and
+// answer an id for the first that is not stored. One whose client has gone stops, writing none.
+TEST_F(LabelStudioServiceTest, AnEventNamingAnAnnotationTwiceOrForNoOneWritesNothing) {
+  EXPECT_EQ(upsert(annotation(60, "Tripod")).status, SyncStatus::kCreated);
+  const std::int64_t revision = objects_.revision();
+  LabelStudioEvent event;
+  event.kind = LabelStudioEvent::Kind::kUpsert;
+  event.annotations = {annotation(61, "Medium Wrap"), annotation(61, "Lateral")};
+  EXPECT_GRASP_ERROR(service_.handle(event), ErrorCode::kInvalidInput, "names annotation 61 twice");
+  event.annotations = {annotation(60, "Medium Wrap"), annotation(60, std::nullopt)};
+  EXPECT_GRASP_ERROR(service_.handle(event), ErrorCode::kInvalidInput, "names annotation 60 twice");
+  EXPECT_TRUE(stored(61).empty());
+  ASSERT_EQ(stored(60).size(), 1u);
+  EXPECT_EQ(stored(60)[0].grasp, "tripod");
+
+  event.annotations = {annotation(62, "Medium Wrap"), annotation(63, "Lateral", "b.png")};
+  for (int stop_at : {1, 3}) {  // while images are fetched, and while they are recognized
+    SCOPED_TRACE(stop_at);
+    int asked = 0;
+    EXPECT_GRASP_ERROR(service_.handle(event, [&] { return ++asked >= stop_at; }),
+                       ErrorCode::kUnavailable, "the client went away");
+    EXPECT_TRUE(stored(62).empty());
+    EXPECT_TRUE(stored(63).empty());
+  }
+  EXPECT_EQ(objects_.revision(), revision);
 }
 
 TEST_F(LabelStudioServiceTest, RemoveAndTrainEvents) {
