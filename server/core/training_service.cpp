@@ -105,7 +105,23 @@ const char* to_string(TrainingStatus::State state) {
   return "";
 }
 
-TrainingService::~TrainingService() { wait(); }
+TrainingService::~TrainingService() {
+  stop();
+  wait();
+}
+
+void TrainingService::stop() { stopping_ = true; }
+
+namespace {
+
+void stop_if(const std::atomic<bool>& stopping) {
+  if (stopping) {
+    throw Error(ErrorCode::kUnavailable,
+                "the training stopped: the server is stopping; start it again once it is back");
+  }
+}
+
+}  // namespace
 
 void TrainingService::wait() {
   std::thread worker;
@@ -122,12 +138,14 @@ TrainingStatus TrainingService::status() const {
 }
 
 void TrainingService::report(const std::string& stage, double progress) {
+  stop_if(stopping_);
   std::lock_guard<std::mutex> lock(mutex_);
   status_.stage = stage;
   status_.progress = progress;
 }
 
 TrainingStatus TrainingService::start(const TrainingRequest& request) {
+  stop_if(stopping_);
   serving_.require();                           // unavailable while loading
   trainable_purposes(request.filter.purposes);  // a filter of none is refused now, not by the job
   std::thread finished;
@@ -217,6 +235,7 @@ TrainingResult TrainingService::train(const TrainingRequest& request) {
   LearnedHead served = fitted_head(examples, result);
   served.base_model = head.base_model;
   result.served_examples = examples.size();
+  stop_if(stopping_);
   swap_in(*current, std::move(served), result);
   return result;
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -63,6 +64,8 @@ class TrainingService {
   TrainingService(ServingModelSlot& serving, const AnnotationRepository& annotations,
                   LearnedHeadRepository& heads, TrainingLock* lock = nullptr)
       : serving_(serving), annotations_(annotations), heads_(heads), lock_(lock) {}
+  // Stops a running job at its next step (a server that is stopping must not wait minutes for
+  // it), then waits for it.
   ~TrainingService();
 
   // conflict while a job runs; unavailable while no model is loaded.
@@ -70,6 +73,9 @@ class TrainingService {
   TrainingStatus status() const;
   // Blocks until the running job, if any, has finished.
   void wait();
+  // Asks the running job, if any, to stop at its next step: it fails ("the server is stopping")
+  // and swaps nothing in. Returns at once; no job may start after it.
+  void stop();
 
   // Runs a job in the calling thread (what start() runs in the background).
   TrainingResult train(const TrainingRequest& request);
@@ -104,6 +110,7 @@ class TrainingService {
   mutable std::mutex mutex_;
   TrainingStatus status_;
   std::thread worker_;
+  std::atomic<bool> stopping_{false};
 };
 
 }  // namespace grasp

@@ -370,6 +370,25 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
 // The head served learns from every label, the held-out ones too: trained again on the same
 // labels, it is judged by the answers recorded when they arrived (which nothing had learned
 // from), not by its own, which would have seen them and beaten every new head.
+// A server that is stopping does not wait for a training to run its course: the job stops at its
+// next step, swaps nothing in, and no job starts after.
+TEST_F(LearningApiTest, AStoppedTrainingSwapsNothingInAndNoneStartsAfter) {
+  ApiServer server;
+  auto client = server.client();
+  annotate_colour_set(client, 12);
+  server.training().stop();
+  EXPECT_TRUE(test::is_error(client.Post("/v1/models/train", "{}", "application/json"), 503,
+                             "unavailable", "the server is stopping"));
+  try {
+    server.training().train(TrainingRequest{});
+    ADD_FAILURE() << "a stopped service trained";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kUnavailable);
+    EXPECT_NE(std::string(e.what()).find("the server is stopping"), std::string::npos);
+  }
+  EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model");
+}
+
 TEST_F(LearningApiTest, AServedHeadIsNotJudgedOnLabelsItLearnedFrom) {
   ApiServer server;
   auto client = server.client();
