@@ -86,13 +86,16 @@ std::vector<std::string> input_elements(const json& input, const std::string& na
           " remain after the JSON header (is Inference-Header-Content-Length right?)");
     }
     if (input.contains("data")) bad("input " + name + " has both binary data and \"data\"");
-    elements = decode_oip_bytes(binary.substr(cursor, length));
+    elements = decode_oip_bytes(binary.substr(cursor, length), expected);
     cursor += length;
   } else {
     if (!input.contains("data")) bad("input " + name + " needs \"data\" or binary_data_size");
     flatten(input["data"], elements, name);
   }
-  if (elements.size() != expected) {
+  if (elements.size() > expected) {
+    bad("input " + name + " has more elements than its shape's " + std::to_string(expected));
+  }
+  if (elements.size() < expected) {
     bad("input " + name + " has " + std::to_string(elements.size()) +
         " elements but its shape says " + std::to_string(expected));
   }
@@ -185,10 +188,10 @@ std::string encode_oip_bytes(const std::vector<std::string>& elements) {
   return out;
 }
 
-std::vector<std::string> decode_oip_bytes(std::string_view data) {
+std::vector<std::string> decode_oip_bytes(std::string_view data, std::size_t most) {
   std::vector<std::string> out;
   std::size_t at = 0;
-  while (at < data.size()) {
+  while (at < data.size() && out.size() <= most) {
     if (data.size() - at < 4) bad("BYTES binary data ends inside an element's 4-byte length");
     const std::size_t length = read_le32(data, at);
     at += 4;

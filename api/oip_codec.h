@@ -52,6 +52,9 @@ Json encode_oip_model_metadata(const ModelInfo& model);
 
 // Elements of a BYTES tensor in the binary form: each a 4-byte little-endian length, then bytes.
 std::string encode_oip_bytes(const std::vector<std::string>& elements);
-std::vector<std::string> decode_oip_bytes(std::string_view data);
+// Reads at most `most` + 1 elements: one past the shape's count is enough to refuse the tensor,
+// and 32 MiB of empty elements would otherwise be 8 million strings.
+std::vector<std::string> decode_oip_bytes(std::string_view data,
+                                          std::size_t most = static_cast<std::size_t>(-1) - 1);
 
 }  // namespace grasp::api

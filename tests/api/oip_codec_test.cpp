@@ -38,6 +38,23 @@ TEST(OipCodecTest, BytesElementsAreALittleEndianLengthThenTheBytes) {
             (std::vector<std::string>{"mug", "\xff"}));
 }
 
+// Past the shape's count, reading on only costs memory: 32 MiB of empty elements are 8 million
+// strings.
+TEST(OipCodecTest, BytesAreReadNoFurtherThanOnePastTheShape) {
+  const std::string empties(4 * 1000, '\0');
+  EXPECT_EQ(api::decode_oip_bytes(empties).size(), 1000u);
+  EXPECT_EQ(api::decode_oip_bytes(empties, 2).size(), 3u);
+  const std::string header =
+      R"({"inputs":[{"name":"IMAGE","shape":[1],"datatype":"BYTES","parameters":{"binary_data_size":4000}}]})";
+  try {
+    api::decode_oip_infer(header + empties, header.size(), 16);
+    ADD_FAILURE() << "took 1000 elements for a shape of 1";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+    EXPECT_STREQ(e.what(), "input IMAGE has more elements than its shape's 1");
+  }
+}
+
 TEST(OipCodecTest, TruncatedBytesAreInvalidInput) {
   EXPECT_EQ(code_of([] { api::decode_oip_bytes("\x03\x00"s); }), ErrorCode::kInvalidInput);
   EXPECT_EQ(code_of([] {
