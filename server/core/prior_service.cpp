@@ -8,6 +8,9 @@
 namespace grasp {
 namespace {
 
+// The least share of the total an explicit prior may give a label.
+constexpr double kMinPriorShare = 1e-12;
+
 PriorView view_of(const ServingModel& model) {
   const ModelInfo& info = model.info();
   PriorView view;
@@ -44,7 +47,18 @@ PriorView PriorService::set_explicit(const NamedValues& values) {
     }
   }
   GraspDistribution restricted;
-  for (const auto& label : labels) restricted[label] = prior.at(label);
+  double total = 0.0;
+  for (const auto& label : labels) total += restricted[label] = prior.at(label);
+  // Fusion divides by p(g): a share that rounds to zero, or so near it that the quotient could
+  // overflow, would be replaced by the model's prior and the edit lost.
+  for (const auto& [label, weight] : restricted) {
+    if (!(weight / total >= kMinPriorShare)) {
+      throw Error(ErrorCode::kInvalidInput,
+                  "prior: " + label +
+                      "'s share of the total is below 1e-12; p(g|i,o) divides "
+                      "by p(g), so give every label a weight nearer the others'");
+    }
+  }
   return store(restricted, PriorSource::kExplicit, 0);
 }
 

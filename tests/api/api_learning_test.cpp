@@ -708,6 +708,13 @@ TEST_F(LearningApiTest, ThePriorCanComeFromAnnotationsOrBeSetAndReset) {
   EXPECT_TRUE(test::is_error(
       client.Put("/v1/models/prior", R"({"prior": {"medium_wrap": 1}})", "application/json"), 400,
       "invalid_input", "power_sphere"));
+  // A share that would round to zero (or near it) is refused, not silently replaced.
+  json tiny = {{"prior", json::object()}};
+  for (const auto& [label, share] : counted["prior"].items()) tiny["prior"][label] = 1.0;
+  tiny["prior"]["power_sphere"] = 5e-324;
+  EXPECT_TRUE(test::is_error(client.Put("/v1/models/prior", tiny.dump(), "application/json"), 400,
+                             "invalid_input", "power_sphere's share of the total is below 1e-12"));
+  EXPECT_EQ(json_of(client.Get("/v1/models/prior"))["source"], "annotations");
   const json reset = json_of(client.Delete("/v1/models/prior"));
   EXPECT_EQ(reset["source"], "model");
   EXPECT_DOUBLE_EQ(reset["prior"]["medium_wrap"].get<double>(), 0.25);
