@@ -157,7 +157,9 @@ TEST_F(TasksApiTest, TheTaskCsvLayoutExportsAndImportsTasksAllOrNothing) {
   EXPECT_TRUE(
       is_error(server_.client().Put("/v1/affordances.csv",
                                     "object,mug,whisk\ntask,,stir\ntripod,1,1\n", "text/csv"),
-               404, "not_found", "no object named 'whisk'"));
+               400, "invalid_input",
+               "CSV line 1: column 3: task 'stir' is of 'whisk', which is no column of the file "
+               "and no object stored"));
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects"))["revision"], before);
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug"))["affordance"],
             (json{{"tripod", 1.0}}));
