@@ -425,6 +425,13 @@ bool answered_before_routing(const httplib::Request& request, httplib::Response&
       response.set_header("Allow", allow + ", OPTIONS");
       return true;
     }
+    // A file of the web page: what GET serves.
+    if (!options.static_dir.empty() && resolve_static_file(options.static_dir, request.path)) {
+      trace.route = "options";
+      response.status = 204;
+      response.set_header("Allow", "GET, HEAD, OPTIONS");
+      return true;
+    }
   }
   if (draining) {
     trace.route = "draining";

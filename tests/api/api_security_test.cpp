@@ -68,6 +68,16 @@ TEST_F(StaticSecurityTest, ServesTheFolderWithContentTypes) {
   EXPECT_EQ(client.Get("/v1/grasp-types")->status, 200);
   EXPECT_TRUE(is_error(client.Get("/nothing.html"), 404, "not_found", "no route GET"));
   EXPECT_TRUE(is_error(client.Get("/v1/nothing"), 404, "not_found", "no route GET"));
+  // OPTIONS on a file says what GET serves it with; on no file, or one outside, it is 404.
+  for (const char* path : {"/", "/index.html", "/js/app.js"}) {
+    SCOPED_TRACE(path);
+    const auto options = client.Options(path);
+    ASSERT_TRUE(options);
+    EXPECT_EQ(options->status, 204);
+    EXPECT_EQ(options->get_header_value("Allow"), "GET, HEAD, OPTIONS");
+  }
+  EXPECT_TRUE(is_error(client.Options("/nothing.html"), 404, "not_found"));
+  EXPECT_TRUE(is_error(client.Options("/leak.txt"), 404, "not_found"));
 }
 
 TEST_F(StaticSecurityTest, NoPathLeavesTheFolder) {
