@@ -67,7 +67,7 @@ const Route kRoutes[] = {
     {"GET", "/v1/models", get_models, Access::kOpen},
     {"POST", "/v1/recognize", post_recognize, Access::kOpen, kUncheckedQuery},
     {"POST", "/v1/recognize/video", post_recognize_video, Access::kOpen, kUncheckedQuery},
-    {"GET", "/v1/objects", list_objects, Access::kOpen},
+    {"GET", "/v1/objects", list_objects, Access::kOpen, "limit=1..10000,offset=0..1073741824"},
     {"GET", "/v1/objects/" NAME, get_object, Access::kOpen},
     {"PUT", "/v1/objects/" NAME, put_object, Access::kWrite, "", true},
     {"DELETE", "/v1/objects/" NAME, delete_object, Access::kWrite, "", true},

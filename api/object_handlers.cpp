@@ -1,3 +1,7 @@
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
 #include "error.h"
 #include "handlers.h"
 #include "http_util.h"
@@ -50,13 +54,20 @@ void list_objects(Context& context, const httplib::Request& request, httplib::Re
     response.set_header("ETag", etag(revision));
     return;
   }
+  // Every object unless a page is asked for (a table of many thousands is better read in pages).
+  const std::vector<ObjectAffordance> all = context.affordances.list();
+  const auto limit = query_count(request, "limit");
+  const std::uint64_t asked_offset = query_count(request, "offset").value_or(0);
+  const std::size_t offset = std::min<std::uint64_t>(asked_offset, all.size());
+  const std::size_t end =
+      limit ? offset + std::min<std::uint64_t>(*limit, all.size() - offset) : all.size();
   Json objects = Json::array();
-  for (const auto& object : context.affordances.list()) {
-    objects.push_back(encode_object_summary(object));
-  }
+  for (std::size_t i = offset; i < end; ++i) objects.push_back(encode_object_summary(all[i]));
   response.set_header("ETag", etag(revision));
-  send_json(response, 200,
-            {{"revision", revision}, {"count", objects.size()}, {"objects", objects}});
+  Json body = {{"revision", revision}, {"count", all.size()}, {"objects", std::move(objects)}};
+  if (limit) body["limit"] = *limit;
+  if (limit || asked_offset > 0) body["offset"] = asked_offset;
+  send_json(response, 200, body);
 }
 
 void get_object(Context& context, const httplib::Request& request, httplib::Response& response) {

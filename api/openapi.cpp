@@ -784,9 +784,12 @@ Json schemas() {
                                     {"revision", integer},
                                     {"tasks", strings}},
                                    {"name", "aliases", "affordance", "revision"});
-  out["ObjectList"] = object_of(
-      {{"revision", integer}, {"count", integer}, {"objects", array_of(ref("ObjectSummary"))}},
-      {"revision", "count", "objects"});
+  out["ObjectList"] = object_of({{"revision", integer},
+                                 {"count", integer},
+                                 {"limit", integer},
+                                 {"offset", integer},
+                                 {"objects", array_of(ref("ObjectSummary"))}},
+                                {"revision", "count", "objects"});
   out["AffordanceObject"] = object_of({{"name", string},
                                        {"aliases", strings},
                                        {"affordance", distribution},

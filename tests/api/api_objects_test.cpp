@@ -90,6 +90,21 @@ TEST_F(ObjectsApiTest, ListsTheSeededObjectsWithTheRevision) {
   for (const char* key : {"name", "aliases", "affordance", "source", "revision"}) {
     EXPECT_TRUE(first.contains(key)) << key;
   }
+  EXPECT_FALSE(body.contains("limit"));
+
+  // A page of the same list: count is still the whole table's.
+  ASSERT_GE(body["objects"].size(), 3u);
+  const json page = json_of(server_.client().Get("/v1/objects?limit=2&offset=1"));
+  EXPECT_EQ(page["count"], body["count"]);
+  EXPECT_EQ(page["limit"], 2);
+  EXPECT_EQ(page["offset"], 1);
+  ASSERT_EQ(page["objects"].size(), 2u);
+  EXPECT_EQ(page["objects"][0], body["objects"][1]);
+  EXPECT_EQ(page["objects"][1], body["objects"][2]);
+  const json past = json_of(server_.client().Get("/v1/objects?offset=100000"));
+  EXPECT_TRUE(past["objects"].empty());
+  EXPECT_EQ(past["offset"], 100000);
+  EXPECT_TRUE(is_error(server_.client().Get("/v1/objects?limit=0"), 400, "invalid_input", "limit"));
 }
 
 TEST_F(ObjectsApiTest, GetsAnObjectByNameOrAliasWithAnEtag) {
