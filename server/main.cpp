@@ -122,13 +122,15 @@ int serve(const Config& config) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   std::atomic<bool> stopped_by_itself{false};
-  std::thread stopper([&server, signals, &config, &stopped_by_itself] {
+  std::thread stopper([&server, &app, signals, &config, &stopped_by_itself] {
     int received = 0;
     sigwait(&signals, &received);
     if (stopped_by_itself) return;  // woken below, not signalled: nothing to drain or say
     log_event(LogLevel::kInfo,
               std::string("received ") + (received == SIGINT ? "SIGINT" : "SIGTERM") +
                   ", draining for up to " + std::to_string(config.drain_seconds) + " s");
+    // A training job is no request in flight: it stops at its next step and swaps nothing in.
+    app.training().stop();
     server.drain(std::chrono::seconds(config.drain_seconds));
   });
 

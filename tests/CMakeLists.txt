@@ -102,6 +102,7 @@ grasp_test(core_storage_tests
   SOURCES
     server/core/affordance_service_test.cpp
     server/core/label_studio_service_test.cpp
+    server/core/training_service_test.cpp
   LIBS grasp_core grasp_storage)
 
 # The name resolver with a fake lexicon, and the WordNet adapter on a database the test writes and

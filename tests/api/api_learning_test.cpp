@@ -367,11 +367,8 @@ TEST_F(LearningApiTest, ALearnedHeadBeatsTheUntrainedOneOnHeldOutAnnotationsAndI
   EXPECT_EQ(client.Get("/v2/models/colour-test-model/versions/1/ready")->status, 404);
 }
 
-// The head served learns from every label, the held-out ones too: trained again on the same
-// labels, it is judged by the answers recorded when they arrived (which nothing had learned
-// from), not by its own, which would have seen them and beaten every new head.
-// A server that is stopping does not wait for a training to run its course: the job stops at its
-// next step, swaps nothing in, and no job starts after.
+// Once the service is told to stop (the server is stopping), neither a job nor a training in the
+// caller's thread starts (a job stopped part-way: training_service_test.cpp).
 TEST_F(LearningApiTest, AStoppedTrainingSwapsNothingInAndNoneStartsAfter) {
   ApiServer server;
   auto client = server.client();
@@ -389,6 +386,9 @@ TEST_F(LearningApiTest, AStoppedTrainingSwapsNothingInAndNoneStartsAfter) {
   EXPECT_EQ(json_of(client.Get("/v1/models"))["active"], "colour-test-model");
 }
 
+// The head served learns from every label, the held-out ones too: trained again on the same
+// labels, it is judged by the answers recorded when they arrived (which nothing had learned
+// from), not by its own, which would have seen them and beaten every new head.
 TEST_F(LearningApiTest, AServedHeadIsNotJudgedOnLabelsItLearnedFrom) {
   ApiServer server;
   auto client = server.client();
