@@ -64,13 +64,19 @@ std::size_t element_count(const json& shape, const std::string& input) {
 }
 
 // The elements of one BYTES input: binary tensor data taken from `binary` at `cursor`, or the
-// JSON "data".
+// JSON "data". A shape of more than `most` elements (images, or names, one per image) is refused
+// before any is read.
 std::vector<std::string> input_elements(const json& input, const std::string& name,
-                                        std::string_view binary, std::size_t& cursor) {
+                                        std::string_view binary, std::size_t& cursor,
+                                        std::size_t most) {
   if (!input.contains("datatype") || input["datatype"] != "BYTES") {
     bad("input " + name + " must have \"datatype\": \"BYTES\"");
   }
   const std::size_t expected = element_count(input.value("shape", json()), name);
+  if (expected > most) {
+    bad("input " + name + ": its shape asks for " + std::to_string(expected) +
+        " elements; at most " + std::to_string(most) + " images per request, and one name each");
+  }
   std::vector<std::string> elements;
   const json parameters = input.value("parameters", json::object());
   if (!parameters.is_object()) bad("input " + name + ": \"parameters\" must be an object");
@@ -239,14 +245,14 @@ OipInferRequest decode_oip_infer(std::string_view body, std::optional<std::size_
       have_image = true;
       const bool binary_input =
           input.contains("parameters") && input["parameters"].contains("binary_data_size");
-      for (auto& element : input_elements(input, name, binary, cursor)) {
+      for (auto& element : input_elements(input, name, binary, cursor, max_batch)) {
         // JSON has no bytes: there each image is base64; binary data carries it as it is.
         out.images.push_back(binary_input ? std::move(element) : decode_base64(element));
       }
     } else if (name == kOipObject) {
       if (have_object) bad("input OBJECT is given twice");
       have_object = true;
-      out.objects = input_elements(input, name, binary, cursor);
+      out.objects = input_elements(input, name, binary, cursor, max_batch);
     } else {
       bad("unknown input '" + name + "' (the inputs are IMAGE and OBJECT)");
     }

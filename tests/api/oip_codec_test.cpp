@@ -53,6 +53,21 @@ TEST(OipCodecTest, BytesAreReadNoFurtherThanOnePastTheShape) {
     EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
     EXPECT_STREQ(e.what(), "input IMAGE has more elements than its shape's 1");
   }
+  // Nor may the shape itself ask for more than a request takes, before anything is read.
+  for (const char* input : {"IMAGE", "OBJECT"}) {
+    const std::string big = std::string(R"({"inputs":[{"name":")") + input +
+                            R"(","shape":[1048576],"datatype":"BYTES","parameters":)" +
+                            R"({"binary_data_size":4000}}]})";
+    try {
+      api::decode_oip_infer(big + empties, big.size(), 16);
+      ADD_FAILURE() << input;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kInvalidInput);
+      EXPECT_NE(std::string(e.what()).find("its shape asks for 1048576 elements; at most 16"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(OipCodecTest, TruncatedBytesAreInvalidInput) {
