@@ -166,7 +166,14 @@ void SqlAffordanceRepository::import_all(const std::vector<ObjectChange>& change
     for (const auto& task : tasks) {
       std::optional<Kept> kept = repeated_task(db, task);
       if (!kept) {
-        const TaskWriteResult written = rows::apply_task_change(db, task, revision);
+        const TaskWriteResult written = [&] {
+          try {
+            return rows::apply_task_change(db, task, revision);
+          } catch (const Error& e) {
+            if (e.code() != ErrorCode::kNotFound || task.origin.empty()) throw;
+            throw Error(ErrorCode::kInvalidInput, task.origin + ": " + e.what());
+          }
+        }();
         kept = Kept{*rows::owner_of(db, name_key(written.object.name)), written.object.name};
         kept->task_id =
             *rows::written_task(db, kept->object_id, kept->object_name, written.task.name);

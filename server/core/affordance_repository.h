@@ -64,6 +64,9 @@ struct TaskChange {
   GraspDistribution add_counts;  // observations added after the replacements above
   bool create_if_missing = true;
   Precondition precondition;  // on the task: its revision, its existence
+  // Where an import read it ("CSV line 1: column 3"): a missing object is then the file's
+  // mistake, invalid_input naming the place, not not_found. Empty for a request's own task.
+  std::string origin = {};
 };
 
 struct TaskWriteResult {

@@ -191,6 +191,8 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
       task.object = named(1, column, column.object, "object name");
       task.task = named(column.task_line, column, column.task, "task");
       task.match = WriteMatch::kSameSpelling;
+      // A task of an object neither in the file nor stored is the file's mistake: 400 here.
+      task.origin = "CSV line 1: column " + std::to_string(column.column);
       task.distribution = validate_grasp_values(
           column.values, "column '" + column.object + "', task '" + column.task + "'");
       tasks.push_back(std::move(task));
@@ -203,20 +205,6 @@ ImportSummary AffordanceService::import_csv(std::string_view csv, bool replace_a
     change.match = WriteMatch::kSameSpelling;
     change.distribution = validate_grasp_values(column.values, "column '" + column.object + "'");
     changes.push_back(std::move(change));
-  }
-  // A task's object is a column of the file or an object already stored: a mistake in the
-  // file is 400 with its place, as every other one is, not the store's 404.
-  std::set<std::string> columns_objects;
-  for (const ObjectChange& change : changes) columns_objects.insert(name_key(change.name));
-  for (const CsvColumn& column : columns) {
-    if (column.task.empty() || columns_objects.count(name_key(column.object)) > 0) continue;
-    if (!repository_.find(column.object)) {
-      throw Error(ErrorCode::kInvalidInput,
-                  "CSV line 1: column " + std::to_string(column.column) + ": task '" + column.task +
-                      "' is of '" + column.object +
-                      "', which is no column of the file and no object stored: give it a "
-                      "column of its own, with no task, before its tasks");
-    }
   }
   AffordanceRepository::ImportOptions options;
   options.replace_all = replace_all;

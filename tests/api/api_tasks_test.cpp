@@ -157,10 +157,14 @@ TEST_F(TasksApiTest, TheTaskCsvLayoutExportsAndImportsTasksAllOrNothing) {
   EXPECT_TRUE(
       is_error(server_.client().Put("/v1/affordances.csv",
                                     "object,mug,whisk\ntask,,stir\ntripod,1,1\n", "text/csv"),
-               400, "invalid_input",
-               "CSV line 1: column 3: task 'stir' is of 'whisk', which is no column of the file "
-               "and no object stored"));
+               400, "invalid_input", "CSV line 1: column 3: no object named 'whisk'"));
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects"))["revision"], before);
+  // A stale ETag is 412 first, whatever the file holds.
+  EXPECT_TRUE(
+      is_error(server_.client().Put("/v1/affordances.csv",
+                                    {{"If-Match", "\"r" + std::to_string(before - 1) + "\""}},
+                                    "object,mug,whisk\ntask,,stir\ntripod,1,1\n", "text/csv"),
+               412, "precondition_failed", "export it again"));
   EXPECT_EQ(json_of(server_.client().Get("/v1/objects/mug"))["affordance"],
             (json{{"tripod", 1.0}}));
 
