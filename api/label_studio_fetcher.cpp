@@ -214,16 +214,21 @@ HttpImageFetcher::HttpImageFetcher(LabelStudioOptions options, std::size_t max_b
       label_studio_(parse_http_url(options_.url)),
       max_bytes_(max_bytes) {}
 
-std::string HttpImageFetcher::fetch(const std::string& url, std::optional<std::int64_t> task_id) {
+std::string HttpImageFetcher::fetch(const std::string& url, std::optional<std::int64_t> task_id,
+                                    std::string* why) {
   // Inside the request body already, so bounded by --max-body-mb.
   if (starts_with(url, "data:")) return decode_base64(url);
   try {
     return download(resolve_task_url(url, options_.url, task_id));
   } catch (const Refused& refused) {
-    log_event(LogLevel::kWarning, "label studio image not fetched",
-              {{"url", loggable(url)},
-               {"task", task_id ? std::to_string(*task_id) : ""},
-               {"reason", refused.what()}});
+    if (why != nullptr) {
+      *why = std::string(refused.what()) + " (" + loggable(url) + ")";
+    } else {
+      log_event(LogLevel::kWarning, "label studio image not fetched",
+                {{"url", loggable(url)},
+                 {"task", task_id ? std::to_string(*task_id) : ""},
+                 {"reason", refused.what()}});
+    }
     if (refused.permanent) {
       throw Error(ErrorCode::kInvalidInput,
                   "the task's image is not one this server may fetch (its address or host: see "

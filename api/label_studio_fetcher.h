@@ -43,12 +43,13 @@ std::optional<long long> jwt_expiry(const std::string& token);
 // only up to `max_bytes` (refused from its Content-Length when that says more); connect, read
 // and whole-download deadlines apply. A personal access token (a JWT whose exp is ahead, as
 // label-studio-sdk decides) is exchanged at /api/token/refresh/ and the access token sent as
-// "Bearer"; any other token goes as "Token". Failures are logged with their reason and thrown
-// as unavailable "could not fetch the task's image". data: URLs are decoded in place.
+// "Bearer"; any other token goes as "Token". Failures' reasons go to `why` (else the log); they are
+// thrown as unavailable "could not fetch the task's image". data: URLs are decoded in place.
 class HttpImageFetcher : public ImageFetcher {
  public:
   HttpImageFetcher(LabelStudioOptions options, std::size_t max_bytes);
-  std::string fetch(const std::string& url, std::optional<std::int64_t> task_id) override;
+  std::string fetch(const std::string& url, std::optional<std::int64_t> task_id,
+                    std::string* why) override;
 
  private:
   std::string download(const std::string& absolute);

@@ -105,13 +105,14 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
   for (const auto& task : tasks) {
     stop_if(abandoned, "the predictions");
     TaskPrediction prediction;
+    std::string why;  // a fetch's reason, for the one log line
     try {
       if (!task.problem.empty()) throw Error(ErrorCode::kInvalidInput, task.problem);
       if (task.image_url.empty()) {
         throw Error(ErrorCode::kInvalidInput,
                     "the task has no \"" + config.image_field + "\" image in its data");
       }
-      const std::string image = fetcher_.fetch(task.image_url, task.id);
+      const std::string image = fetcher_.fetch(task.image_url, task.id, &why);
       if (const auto size = model->classifier->declared_size(image);
           size && size->width > 0 && size->height > 0) {
         pixels += static_cast<unsigned long long>(size->width) *
@@ -130,7 +131,9 @@ PredictionBatch LabelStudioService::predict(const LabelConfig& config,
       // task's: Label Studio is to ask again. An image that could not be fetched is the task's.
       if (e.code() == ErrorCode::kUnavailable && e.retry_after_seconds() > 0) throw;
       // One task's image must not cost the others their predictions.
-      if (unanswered++ == 0) first = {task_name(task), e.what()};
+      if (unanswered++ == 0) {
+        first = {task_name(task), e.what() + (why.empty() ? "" : ": " + why)};
+      }
     }
     out.tasks.push_back(prediction);
   }
@@ -187,7 +190,7 @@ LabelStudioService::Planned LabelStudioService::plan(const LabelStudioAnnotation
     throw Error(ErrorCode::kInvalidInput, "the annotation's task has no image in its data");
   }
   out.status = existing.empty() ? SyncStatus::kCreated : SyncStatus::kUpdated;
-  out.image = fetcher_.fetch(annotation.task.image_url, annotation.task.id);
+  out.image = fetcher_.fetch(annotation.task.image_url, annotation.task.id, nullptr);
   out.request.object = annotation.task.object;
   out.request.grasp = grasp;
   out.request.subject = annotation.subject;

@@ -82,8 +82,10 @@ class ImageFetcher {
  public:
   virtual ~ImageFetcher() = default;
   // The bytes at a task image URL; `task_id` presigns cloud URIs. Throws unavailable ("could not
-  // fetch the task's image", the details logged) or too_large; never names what answered.
-  virtual std::string fetch(const std::string& url, std::optional<std::int64_t> task_id) = 0;
+  // fetch the task's image") or too_large; never names what answered. Why it failed, for the
+  // server's log only, goes to `why` when given, else is logged.
+  virtual std::string fetch(const std::string& url, std::optional<std::int64_t> task_id,
+                            std::string* why) = 0;
 };
 
 // A config's choices against our taxonomy (grasp::find_grasp_type): the grasp id each value

@@ -21,7 +21,7 @@ namespace {
 // Serves the bytes it was given per URL; anything else could not be fetched.
 class FakeFetcher : public ImageFetcher {
  public:
-  std::string fetch(const std::string& url, std::optional<std::int64_t>) override {
+  std::string fetch(const std::string& url, std::optional<std::int64_t>, std::string*) override {
     ++fetches;
     auto it = images.find(url);
     if (it == images.end())
