@@ -563,6 +563,12 @@ Json object_of(Json properties, Json required = Json::array()) {
 
 Json array_of(Json items) { return {{"type", "array"}, {"items", std::move(items)}}; }
 
+// An object the server refuses any other key of.
+Json closed(Json schema) {
+  schema["additionalProperties"] = false;
+  return schema;
+}
+
 Json nullable(Json schema) {
   schema["nullable"] = true;
   return schema;
@@ -629,19 +635,20 @@ Json schemas() {
                            {"name", "kind", "version", "labels", "prior"});
   out["Models"] = object_of({{"active", nullable(string)}, {"models", array_of(ref("Model"))}},
                             {"active", "models"});
-  out["ImageJson"] = object_of(
-      {{"image", {{"type", "string"}, {"format", "byte"}}},
-       {"images", strings},
-       {"object", string},
-       {"task", string},
-       {"instruction", string},
-       {"roi",
-        {{"oneOf",
-          {{{"type", "string"}, {"description", "x,y,w,h in pixels"}},
-           object_of({{"x", number}, {"y", number}, {"width", number}, {"height", number}},
-                     {"x", "y", "width", "height"})}}}},
-       {"affordance", string},
-       {"smoothing", number}});
+  out["ImageJson"] =
+      object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
+                 {"images", strings},
+                 {"object", string},
+                 {"task", string},
+                 {"instruction", string},
+                 {"roi",
+                  {{"oneOf",
+                    {{{"type", "string"}, {"description", "x,y,w,h in pixels"}},
+                     closed(object_of(
+                         {{"x", integer}, {"y", integer}, {"width", integer}, {"height", integer}},
+                         {"x", "y", "width", "height"}))}}}},
+                 {"affordance", string},
+                 {"smoothing", number}});
   out["AnnotationJson"] = object_of({{"image", {{"type", "string"}, {"format", "byte"}}},
                                      {"object", string},
                                      {"grasp", string},
@@ -844,9 +851,9 @@ Json schemas() {
        {"from", {{"type", "string"}, {"enum", {"annotations"}}}},
        {"filter", ref("AnnotationFilter")}});
   out["PriorEdit"]["additionalProperties"] = false;
-  out["Observations"] =
-      object_of({{"grasp", string}, {"count", number}, {"observations", array_of(object)}});
-  out["Observations"]["additionalProperties"] = false;
+  const Json observation = closed(object_of({{"grasp", string}, {"count", number}}, {"grasp"}));
+  out["Observations"] = closed(
+      object_of({{"grasp", string}, {"count", number}, {"observations", array_of(observation)}}));
   out["Annotation"] = object_of({{"id", integer},
                                  {"object", string},
                                  {"grasp", string},

@@ -55,6 +55,11 @@ RecognitionRequest options_from_text(const Get& get) {
 
 // {"x", "y", "width", "height"}, each an integer.
 Roi roi_from_json(const nlohmann::json& value) {
+  for (const auto& [key, unused] : value.items()) {
+    if (key != "x" && key != "y" && key != "width" && key != "height") {
+      bad("unknown field \"" + key + "\" in \"roi\" (known: x, y, width, height)");
+    }
+  }
   long long sides[4];
   int i = 0;
   for (const char* side : {"x", "y", "width", "height"}) {

@@ -449,6 +449,8 @@ TEST_F(ApiErrorsTest, MalformedJsonRecognizeRequestsAre400) {
        "\"roi\" needs"},
       {R"({"image": "AAAA", "roi": {"x": 0, "y": 0, "width": 8}})", "\"roi\" needs"},
       {R"({"image": "AAAA", "roi": {"x": 0.5, "y": 0, "width": 8, "height": 8}})", "\"roi\" needs"},
+      {R"({"image": "AAAA", "roi": {"x": 0, "y": 0, "width": 8, "height": 8, "w": 8}})",
+       "unknown field \"w\" in \"roi\""},
       {R"({"image": "AAAA", "smoothing": 1e400})", "JSON"},
   };
   for (const auto& [body, text] : cases) {

@@ -228,6 +228,28 @@ TEST(OpenApiTest, QueryParametersAndHeadersFollowTheRouteTable) {
   EXPECT_TRUE(error.contains("X-Request-Id"));
 }
 
+// How many object schemas with properties `schema` holds, at any depth (through $ref, items,
+// properties and oneOf), each expected to refuse other keys.
+std::size_t closed_objects(nlohmann::json schema, const nlohmann::json& schemas) {
+  if (schema.contains("$ref")) {
+    const std::string ref = schema["$ref"];
+    schema = schemas[ref.substr(ref.rfind('/') + 1)];
+  }
+  std::size_t found = 0;
+  if (schema.contains("properties")) {
+    EXPECT_EQ(schema.value("additionalProperties", nlohmann::json()), false) << schema.dump();
+    ++found;
+    for (const auto& [name, property] : schema["properties"].items()) {
+      found += closed_objects(property, schemas);
+    }
+  }
+  if (schema.contains("items")) found += closed_objects(schema["items"], schemas);
+  for (const auto& choice : schema.value("oneOf", nlohmann::json::array())) {
+    found += closed_objects(choice, schemas);
+  }
+  return found;
+}
+
 // The server refuses a key it does not read in every form and JSON body of its own (Label
 // Studio's and the Open Inference Protocol's bodies are theirs, and take more).
 TEST(OpenApiTest, EveryRequestSchemaOfTheServersOwnRefusesUnknownKeys) {
@@ -244,14 +266,12 @@ TEST(OpenApiTest, EveryRequestSchemaOfTheServersOwnRefusesUnknownKeys) {
           const std::string ref = schema["$ref"];
           schema = schemas[ref.substr(ref.rfind('/') + 1)];
         }
-        if (schema.value("type", "") != "object") continue;
         SCOPED_TRACE(method + " " + path + " " + type);
-        EXPECT_EQ(schema["additionalProperties"], false);
-        ++checked;
+        checked += closed_objects(schema, schemas);
       }
     }
   }
-  EXPECT_GE(checked, 15u);
+  EXPECT_GE(checked, 19u);  // the bodies, their roi and observations, and the filter a prior reads
 }
 
 // Any route answers 415 to a compressed body, and every route but the form readers to a form.
