@@ -215,8 +215,10 @@ TEST_F(ApiErrorsTest, AQueryParameterNoRouteReadsIsRefused) {
   EXPECT_TRUE(is_error(client.Get("/v1/annotations?subjet=3"), 400, "invalid_input",
                        "unknown field \"subjet\" (known: object, subject, exclude_subject, "
                        "source, purpose, limit, offset)"));
-  EXPECT_TRUE(is_error(client.Get("/v1/objects?limit=1"), 400, "invalid_input",
-                       "unknown field \"limit\" (GET /v1/objects reads no query parameters)"));
+  EXPECT_TRUE(is_error(client.Get("/v1/grasp-types?limit=1"), 400, "invalid_input",
+                       "unknown field \"limit\" (GET /v1/grasp-types reads no query parameters)"));
+  EXPECT_TRUE(is_error(client.Get("/v1/objects?limt=1"), 400, "invalid_input",
+                       "unknown field \"limt\" (known: limit, offset)"));
   EXPECT_TRUE(is_error(client.Put("/v1/objects/mug?force=1",
                                   R"({"affordance": {"medium_wrap": 1}})", "application/json"),
                        400, "invalid_input", "unknown field \"force\""));
