@@ -494,7 +494,8 @@ Config parse_config(const std::vector<std::string>& args,
     bad(std::string(command_name(*named)) + " takes no arguments, not '" + c.files[0] + "'");
   }
   check_arguments(c);
-  if (!c.read_key.empty() && c.api_key.empty()) {
+  // Only a server has keys to check: help, version and the one-shot commands ignore them.
+  if (c.command == Command::kServe && !c.read_key.empty() && c.api_key.empty()) {
     const bool on_command_line = std::any_of(given.begin(), given.end(), [](const FlagSpec* spec) {
       return std::string_view(spec->name) == "read-key";
     });

@@ -116,6 +116,10 @@ TEST(ParseConfig, AReadKeyNeedsAnAdminKeyNamingWhereItCameFrom) {
             "GRASP_READ_KEY (--read-key) needs --api-key too: with reads closed, writes must not "
             "stay open");
   EXPECT_EQ(parse({"--api-key", "a"}, {{"GRASP_READ_KEY", "r"}}).read_key, "r");
+  for (const char* command : {"version", "--help", "export-csv"}) {
+    SCOPED_TRACE(command);
+    EXPECT_NO_THROW(parse({command}, {{"GRASP_READ_KEY", "r"}}));
+  }
 }
 
 // After "--" every argument is a file, one that begins with a dash too.
