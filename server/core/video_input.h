@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "error.h"
 #include "roi.h"
 
 namespace grasp {
@@ -18,7 +19,20 @@ struct VideoInput {
   double frames_fps = 1.0;               // the rate `frames` were taken at: frame i is at i / fps
   double sample_fps = 0.0;               // frames analysed per second; 0 for every frame
   std::optional<Roi> roi;                // where a lost hand is searched for
+  // Asked before each frame is decoded, sampled or not: true stops the video with unavailable
+  // (see stop_if_abandoned). May be empty.
+  std::function<bool()> abandoned = {};
 };
+
+// unavailable when `abandoned` says the video's client went away or the server's drain stopped
+// waiting: what is left of the video would be decoded for no one.
+inline void stop_if_abandoned(const std::function<bool()>& abandoned) {
+  if (abandoned && abandoned()) {
+    throw Error(ErrorCode::kUnavailable,
+                "the video's recognition stopped: its client went away or the server is "
+                "stopping");
+  }
+}
 
 // What one request may make the server decode (--max-video-seconds, --max-video-frames, and
 // --max-image-pixels for each frame); too_large past any of them, before a network runs when

@@ -78,33 +78,27 @@ VideoRecognition VideoRecognitionService::recognize(
   VideoLimits limits = limits_;
   limits.max_frame_pixels = result.model->classifier->max_pixels();
   std::vector<FrameEvidence> evidence;
-  const auto stop_if_abandoned = [&request] {
-    if (request.abandoned && request.abandoned()) {
-      throw Error(ErrorCode::kUnavailable,
-                  "the video's recognition stopped: its client went away or the server is "
-                  "stopping");
-    }
-  };
+  // The frames unsampled between two sampled ones are decoded too: they are asked as well.
+  VideoInput video = request.video;
+  video.abandoned = request.abandoned;
   const auto job = [&] {
-    stop_if_abandoned();  // it may have waited in the queue while its client left
-    result.info = result.model->classifier->probe_video(request.video, limits);
-    result.model->classifier->classify_video(
-        request.video, limits, [&](GraspClassifier::Frame frame) {
-          RecognitionRequest one;
-          one.object = object_at(request, frame.time);
-          one.affordance_kind = request.affordance_kind;
-          one.smoothing = request.smoothing;
-          FrameRecognition recognized{
-              frame.index, frame.time,
-              recognition_.fuse(result.model, std::move(frame.output), one)};
-          add_runs(result.network_runs, recognized.recognition.network_runs);
-          const Recognition& r = recognized.recognition;
-          evidence.push_back({frame.time, r.hand.has_value(), r.fused, one.object});
-          ++result.frames;
-          result.frame_indices.push_back(frame.index);
-          each(recognized);
-          stop_if_abandoned();
-        });
+    stop_if_abandoned(request.abandoned);  // it may have waited in the queue while its client left
+    result.info = result.model->classifier->probe_video(video, limits);
+    result.model->classifier->classify_video(video, limits, [&](GraspClassifier::Frame frame) {
+      RecognitionRequest one;
+      one.object = object_at(request, frame.time);
+      one.affordance_kind = request.affordance_kind;
+      one.smoothing = request.smoothing;
+      FrameRecognition recognized{frame.index, frame.time,
+                                  recognition_.fuse(result.model, std::move(frame.output), one)};
+      add_runs(result.network_runs, recognized.recognition.network_runs);
+      const Recognition& r = recognized.recognition;
+      evidence.push_back({frame.time, r.hand.has_value(), r.fused, one.object});
+      ++result.frames;
+      result.frame_indices.push_back(frame.index);
+      each(recognized);
+      stop_if_abandoned(request.abandoned);
+    });
   };
   recognition_.run_on_workers(job, /*long_job=*/true);
   if (result.frames < result.info.sampled_frames) {

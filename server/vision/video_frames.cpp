@@ -193,7 +193,11 @@ std::optional<VideoFrames::Frame> VideoFrames::next_from_file() {
   while (true) {
     if (!capture_->grab()) return std::nullopt;
     const std::size_t index = position_++;
-    if (!sampled(index, info_.fps, video_.sample_fps)) continue;
+    if (!sampled(index, info_.fps, video_.sample_fps)) {
+      // Grabbed is decoded: a sparse sampling of a long video of large frames costs seconds here.
+      stop_if_abandoned(video_.abandoned);
+      continue;
+    }
     if (!capture_->retrieve(frame.bgr) || frame.bgr.empty()) return std::nullopt;
     frame.index = index;
     frame.time = static_cast<double>(index) / info_.fps;

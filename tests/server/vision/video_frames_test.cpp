@@ -114,6 +114,28 @@ TEST_F(VideoFramesTest, SamplesAtTheRateAsked) {
   EXPECT_EQ(indices, (std::vector<std::size_t>{0, 3, 6, 9, 12, 15, 18, 21, 24, 27}));
 }
 
+// The frames skipped between two sampled ones are decoded too, so the client's leaving is asked
+// about at each of them: a sparse sampling of a long video of large frames stops as well.
+TEST_F(VideoFramesTest, AVideoWhoseClientLeftStopsBetweenSampledFrames) {
+  const std::string path = clip("clip.avi", 30, 30.0, "MJPG");
+  ASSERT_FALSE(path.empty());
+  VideoInput input;
+  input.path = path;
+  input.sample_fps = 0.1;  // frame 0 only
+  int asked = 0;
+  input.abandoned = [&asked] { return ++asked > 5; };
+  VideoFrames frames(input, VideoLimits{});
+  ASSERT_TRUE(frames.next());  // frame 0, sampled
+  try {
+    frames.next();
+    ADD_FAILURE() << "decoded the whole video for no one";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kUnavailable);
+    EXPECT_NE(std::string(e.what()).find("its client went away"), std::string::npos);
+  }
+  EXPECT_EQ(asked, 6) << "asked at each frame skipped, and stopped at the first 'gone'";
+}
+
 TEST_F(VideoFramesTest, ReadsWhatElseThisFfmpegWrites) {
   int read = 0;
   for (const auto& [name, fourcc] : std::vector<std::pair<std::string, std::string>>{
