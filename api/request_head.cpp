@@ -384,12 +384,20 @@ std::string normalized_head(const RequestHead& head, std::size_t body_length) {
     // Range and If-Range go too: the library would answer any number of overlapping ranges,
     // building each part in memory (8 KiB of header asked for 52 MB of the 19 KB index.html), and
     // under 200 at that. RFC 9110 lets a server ignore Range; every answer is whole.
+    // Connection is written again below as read (its options are case-insensitive, RFC 9110
+    // 7.6.1); the library compares it byte for byte ("Keep-Alive", "close").
     if (same_token(name, "Transfer-Encoding") || same_token(name, "Content-Length") ||
-        same_token(name, "Expect") || same_token(name, "Range") || same_token(name, "If-Range")) {
+        same_token(name, "Expect") || same_token(name, "Range") || same_token(name, "If-Range") ||
+        same_token(name, "Connection")) {
       continue;
     }
     out += name + ": " +
            (same_token(name, "Content-Type") ? normalized_content_type(value) : value) + "\r\n";
+  }
+  if (!head.keep_alive) {
+    out += "Connection: close\r\n";
+  } else if (head.minor_version == 0) {
+    out += "Connection: Keep-Alive\r\n";
   }
   if (head.framing != BodyFraming::kNone || reads_a_body(head.method)) {
     out += "Content-Length: " + std::to_string(body_length) + "\r\n";

@@ -89,6 +89,12 @@ TEST_F(ApiErrorsTest, UnknownRoutesAndMethodsGetTheErrorShape) {
   EXPECT_EQ(server_wide.rfind("HTTP/1.1 204", 0), 0u) << server_wide;
   EXPECT_NE(server_wide.find("Allow: GET, HEAD, POST, PUT, DELETE, OPTIONS\r\n"), std::string::npos)
       << server_wide;
+  // HTTP/1.0 keep-alive in any spelling carries the next request (RFC 9110 7.6.1).
+  const std::string kept = raw_exchange(
+      server_->port(),
+      "GET /health HTTP/1.0\r\nConnection: keep-alive\r\n\r\nGET /health HTTP/1.0\r\n\r\n");
+  EXPECT_EQ(kept.find("HTTP/1.1 200"), 0u) << kept;
+  EXPECT_NE(kept.find("HTTP/1.1 200", 1), std::string::npos) << kept;
   // A HEAD refused from its head has a GET's headers and no content (RFC 9110 9.3.2).
   const std::string head = raw_exchange(
       server_->port(), "HEAD /v1/recognize HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");

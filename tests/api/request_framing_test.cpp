@@ -328,6 +328,12 @@ TEST(RequestHeadTest, TheNormalizedHeadCarriesOneLengthAndNoCoding) {
             "DELETE /x HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n");
   EXPECT_EQ(normalized_head(accepted("GET /x HTTP/1.1\r\n" + kHost + "\r\n"), 0),
             "GET /x HTTP/1.1\r\nHost: x\r\n\r\n");
+  // Connection as read, whatever its spelling (the library compares it byte for byte).
+  EXPECT_EQ(normalized_head(accepted("GET /x HTTP/1.0\r\nConnection: keep-alive\r\n\r\n"), 0),
+            "GET /x HTTP/1.0\r\nConnection: Keep-Alive\r\n\r\n");
+  EXPECT_EQ(
+      normalized_head(accepted("GET /x HTTP/1.1\r\n" + kHost + "Connection: Close, TE\r\n\r\n"), 0),
+      "GET /x HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   // Ranges are not served: every answer is whole.
   EXPECT_EQ(normalized_head(accepted("GET /x HTTP/1.1\r\n" + kHost +
                                      "Range: bytes=0-0,0-\r\nIf-Range: \"r1\"\r\n\r\n"),
