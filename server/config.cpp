@@ -158,8 +158,9 @@ const FlagSpec kFlags[] = {
      [](Config& c, const std::string& /*flag*/, const std::string& v) { c.max_body_mb = whole(v); },
      nullptr, 1, 4096},
     {"max-image-pixels", "N", Scope::kServe, "40000000", "",
-     "most pixels per request: width x height summed over its images",
-     "most pixels per request: width × height summed over a batch's images (one image has it all); "
+     "most pixels per request: width x height summed over its images (a video's: each frame)",
+     "most pixels per request: width × height summed over a batch's images (one image has it all; "
+     "a video's frames and `frame` parts each); "
      "refused from the headers, before decoding or queueing (413). Whatever it is, no side may "
      "exceed 32766 pixels",
      [](Config& c, const std::string& /*flag*/, const std::string& v) {
