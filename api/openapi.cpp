@@ -1004,28 +1004,23 @@ Json openapi_document(const std::string& version) {
     for (auto& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     paths[op.path][method] = operation(op, routes);
   }
-  const Json request_id = {{"$ref", "#/components/headers/X-Request-Id"}};
-  const Json error_response = {
-      {"description", "an error, in the one error shape"},
-      {"headers",
-       {{"X-Request-Id", request_id},
-        {"Retry-After", {{"$ref", "#/components/headers/Retry-After"}}},
-        {"WWW-Authenticate",
-         {{"description", "with 401: the scheme to answer (Basic on /ls, else Bearer)"},
-          {"schema", {{"type", "string"}}}}},
-        {"Allow",
-         {{"description", "with 405: the methods the path takes"},
-          {"schema", {{"type", "string"}}}}}}},
-      {"content", json_content("Error")}};
-  const Json oip_error_response = {
-      {"description", "an Open Inference Protocol error"},
-      {"headers",
-       {{"X-Request-Id", request_id},
-        {"Retry-After", {{"$ref", "#/components/headers/Retry-After"}}},
-        {"WWW-Authenticate",
-         {{"description", "with 401: the scheme to answer (Bearer)"},
-          {"schema", {{"type", "string"}}}}}}},
-      {"content", json_content("OipError")}};
+  // The headers an error may carry: the id, when to come back (503), the scheme to answer (401).
+  const auto error_headers = [](const char* schemes) {
+    return Json{{"X-Request-Id", {{"$ref", "#/components/headers/X-Request-Id"}}},
+                {"Retry-After", {{"$ref", "#/components/headers/Retry-After"}}},
+                {"WWW-Authenticate",
+                 {{"description", std::string("with 401: the scheme to answer (") + schemes + ")"},
+                  {"schema", {{"type", "string"}}}}}};
+  };
+  Json error_headers_v1 = error_headers("Basic on /ls, else Bearer");
+  error_headers_v1["Allow"] = {{"description", "with 405: the methods the path takes"},
+                               {"schema", {{"type", "string"}}}};
+  const Json error_response = {{"description", "an error, in the one error shape"},
+                               {"headers", error_headers_v1},
+                               {"content", json_content("Error")}};
+  const Json oip_error_response = {{"description", "an Open Inference Protocol error"},
+                                   {"headers", error_headers("Bearer")},
+                                   {"content", json_content("OipError")}};
   return {{"openapi", "3.0.3"},
           {"info",
            {{"title", "grasp-server"},
