@@ -111,18 +111,12 @@ bool task_has_affordance(Database& db, std::int64_t id) {
 // again, but their counts are not in its counts until a rebuild counts them. The annotations
 // without an object are read through their index; their names are folded here, as name_key folds.
 void adopt_annotations(Database& db, std::int64_t id, const std::string& name) {
-  const std::string key = name_key(name);
-  std::vector<std::int64_t> named;
-  Statement orphans(db, "SELECT id, object FROM annotations WHERE object_id IS NULL");
-  while (orphans.step()) {
-    if (name_key(orphans.column_text(1)) == key) named.push_back(orphans.column_int(0));
-  }
   Statement adopt(
       db,
       "UPDATE annotations SET object_id = ?1, object = ?2, counted = 0, task_counted = 0 "
-      "WHERE id = ?3");
-  for (std::int64_t annotation : named) {
-    adopt.bind(1, id).bind(2, name).bind(3, annotation).run();
+      "WHERE object_id IS NULL AND object = ?3");
+  for (const std::string& spelling : unlinked_names(db, name_key(name))) {
+    adopt.bind(1, id).bind(2, name).bind(3, spelling).run();
     adopt.reset();
   }
 }
@@ -329,6 +323,16 @@ std::int64_t current_revision(Database& db) {
 std::int64_t bump_revision(Database& db) {
   Statement(db, "UPDATE meta SET value = value + 1 WHERE key = 'revision'").run();
   return current_revision(db);
+}
+
+std::vector<std::string> unlinked_names(Database& db, const std::string& key) {
+  std::vector<std::string> names;
+  Statement unlinked(db, "SELECT DISTINCT object FROM annotations WHERE object_id IS NULL");
+  while (unlinked.step()) {
+    std::string name = unlinked.column_text(0);
+    if (name_key(name) == key) names.push_back(std::move(name));
+  }
+  return names;
 }
 
 void check_precondition(Database& db, const Precondition& precondition,

@@ -38,6 +38,10 @@ void check_precondition(sql::Database& db, const Precondition& precondition,
 // labels' (their annotations are no longer counted); a new object takes up the annotations left
 // without an object that name it; conflict when the object would be left with no affordance.
 WriteResult apply_change(sql::Database& db, const ObjectChange& change, std::int64_t revision);
+// The names, as written, of the annotations linked to no object whose name has the key `key`
+// (a training label's object, or one deleted since): what an object of that name takes up when
+// made, and what a filter by that name finds while there is none.
+std::vector<std::string> unlinked_names(sql::Database& db, const std::string& key);
 // Adds `delta` (may be negative) to a count; a count that reaches zero is removed.
 void add_count(sql::Database& db, std::int64_t object_id, const std::string& grasp, double delta);
 // The task of the object `object_id` with the key of `task`; nullopt when it has none; when

@@ -94,12 +94,7 @@ Where where_of(Database& db, const AnnotationFilter& filter) {
     if (auto id = rows::owner_of(db, key)) {
       terms.push_back("object_id = " + placeholder(std::to_string(*id)));
     } else {
-      std::vector<std::string> spellings;
-      Statement unlinked(db, "SELECT DISTINCT object FROM annotations WHERE object_id IS NULL");
-      while (unlinked.step()) {
-        std::string spelling = unlinked.column_text(0);
-        if (name_key(spelling) == key) spellings.push_back(std::move(spelling));
-      }
+      std::vector<std::string> spellings = rows::unlinked_names(db, key);
       if (spellings.empty()) spellings.push_back(*filter.object);  // IN () is no SQL
       in_list("object", spellings, false);
       terms.back() = "(object_id IS NULL AND " + terms.back() + ")";
